@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(aex VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(AEX_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(AEX_BUILD_TESTS "Build the tests" ON)
+option(AEX_BUILD_BENCH "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Every target of the project gets the same warnings.
+add_library(aex_warnings INTERFACE)
+target_compile_options(aex_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wimplicit-fallthrough)
+if(AEX_WERROR)
+  target_compile_options(aex_warnings INTERFACE -Werror)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Source folders are included from the top: #include "geometry/pose.h".
+add_library(aex_base base/status.cc)
+target_include_directories(aex_base PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(aex_base PUBLIC aex_warnings)
+
+add_subdirectory(geometry)
+add_subdirectory(schema)
+add_subdirectory(blackboard)
+add_subdirectory(scheduler)
+add_subdirectory(daemon)
+
+if(AEX_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(AEX_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,44 @@
+// The blackboard's vocabulary: ids, the entity hierarchy (workspace -> object -> surface ->
+// edge / vertex), descriptor statuses and action states, with their names as stored.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+namespace aex::blackboard {
+
+// Ids start at 1 and are never reused. 0 means "none".
+using EntityId = int64_t;
+using DescriptorId = int64_t;
+using ActionId = int64_t;
+using SessionId = int64_t;
+using ObservationId = int64_t;
+using DecisionId = int64_t;
+// One monotonic sequence number per change, across all kinds of change.
+using Seq = int64_t;
+
+enum class EntityKind { kWorkspace, kObject, kSurface, kEdge, kVertex };
+
+// "workspace", "object", ...
+const char* Name(EntityKind kind);
+std::optional<EntityKind> ParseEntityKind(std::string_view name);
+// The kind a parent of `kind` must have; nullopt for a workspace (a root).
+std::optional<EntityKind> ParentKind(EntityKind kind);
+
+// hypothesized -> verified | rejected | superseded; verified -> rejected | superseded;
+// rejected and superseded are final.
+enum class DescriptorStatus { kHypothesized, kVerified, kRejected, kSuperseded };
+
+const char* Name(DescriptorStatus status);
+std::optional<DescriptorStatus> ParseDescriptorStatus(std::string_view name);
+// True for hypothesized and verified: the descriptor holds now.
+bool IsLive(DescriptorStatus status);
+bool CanChange(DescriptorStatus from, DescriptorStatus to);
+
+enum class ActionState { kRunning, kSucceeded, kFailed, kInterrupted };
+
+const char* Name(ActionState state);
+std::optional<ActionState> ParseActionState(std::string_view name);
+
+}  // namespace aex::blackboard

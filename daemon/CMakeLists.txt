@@ -1,0 +1,6 @@
+add_library(aex_daemon print.cc demo.cc)
+target_link_libraries(aex_daemon PUBLIC aex_blackboard aex_scheduler)
+
+add_executable(aexd main.cc)
+target_link_libraries(aexd PRIVATE aex_daemon CLI11::CLI11)
+target_compile_definitions(aexd PRIVATE AEX_DEFAULT_RULES_DIR="${CMAKE_SOURCE_DIR}/rules")

@@ -1,0 +1,104 @@
+// aexd: the aex daemon. For now: `aexd demo` writes a hand-made workspace into a blackboard
+// and prints it, `aexd show` prints a blackboard, and `aexd rules` checks the rules and prints
+// Table 3.5 with each descriptor's cost including its dependencies.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "blackboard/blackboard.h"
+#include "daemon/demo.h"
+#include "daemon/print.h"
+#include "scheduler/cost.h"
+#include "scheduler/rulebook.h"
+
+namespace {
+
+using namespace aex;
+
+int Fail(const Status& status) {
+  std::cerr << "aexd: " << status.ToString() << "\n";
+  return 1;
+}
+
+Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string& db,
+                                                               const std::string& rules_dir,
+                                                               bool create) {
+  Result<scheduler::Rulebook> rules = scheduler::Rulebook::LoadDirectory(rules_dir);
+  if (!rules.ok()) return rules.status();
+  blackboard::BlackboardOptions options;
+  AEX_RETURN_IF_ERROR(rules->RegisterDescriptors(&options.registry));
+  blackboard::SqliteOptions sqlite;
+  sqlite.create_if_missing = create;
+  return blackboard::Blackboard::OpenFile(db, std::move(options), sqlite);
+}
+
+int PrintRules(const std::string& rules_dir) {
+  Result<scheduler::Rulebook> rules = scheduler::Rulebook::LoadDirectory(rules_dir);
+  if (!rules.ok()) return Fail(rules.status());
+  std::printf("%-30s", "descriptor (cost with deps)");
+  for (const auto& s : rules->sensors()) std::printf("%10s", s.name.c_str());
+  std::printf("\n");
+  for (const auto& d : rules->descriptors()) {
+    std::printf("%-30s", d.name.c_str());
+    for (const auto& s : rules->sensors()) {
+      const auto plan = scheduler::CostWithDependencies(*rules, d.name, s.name, {});
+      if (plan) std::printf("%10g", plan->total); else std::printf("%10s", "-");
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"aexd: active exploration of a robot workcell by sight and touch"};
+  app.require_subcommand(1);
+  std::string rules_dir = AEX_DEFAULT_RULES_DIR;
+  app.add_option("--rules", rules_dir, "directory of the rules files")->capture_default_str();
+
+  std::string db;
+  bool replace = false;
+  auto* demo = app.add_subcommand("demo", "write a hand-made workspace into a blackboard and print it");
+  demo->add_option("--db", db, "blackboard database file")->required();
+  demo->add_flag("--replace", replace, "delete an existing database at that path first");
+
+  auto* show = app.add_subcommand("show", "print what a blackboard holds");
+  show->add_option("--db", db, "blackboard database file")->required();
+
+  app.add_subcommand("rules", "check the rules and print the cost of each descriptor with its "
+                              "dependencies, per sensor");
+  CLI11_PARSE(app, argc, argv);
+
+  if (app.got_subcommand("rules")) return PrintRules(rules_dir);
+
+  if (app.got_subcommand("demo")) {
+    if (replace) {
+      for (const char* suffix : {"", "-wal", "-shm", "-aexlock"}) {
+        std::error_code ec;
+        std::filesystem::remove(db + suffix, ec);
+      }
+    }
+    Result<std::unique_ptr<blackboard::Blackboard>> bb = OpenBlackboard(db, rules_dir, true);
+    if (!bb.ok()) return Fail(bb.status());
+    if ((*bb)->snapshot()->entity_count() > 0) {
+      return Fail(FailedPrecondition(db + " already holds a blackboard; pass --replace to start "
+                                          "over, or use `aexd show`"));
+    }
+    Status st = daemon::WriteDemoWorkspace(**bb);
+    if (!st.ok()) return Fail(st);
+    std::cout << daemon::DescribeBlackboard(*(*bb)->snapshot());
+    std::cout << "\nstored in " << db << "; look inside with\n  sqlite3 " << db
+              << " 'select * from current_descriptors'\n";
+    return 0;
+  }
+
+  Result<std::unique_ptr<blackboard::Blackboard>> bb = OpenBlackboard(db, rules_dir, false);
+  if (!bb.ok()) return Fail(bb.status());
+  std::cout << daemon::DescribeBlackboard(*(*bb)->snapshot());
+  for (blackboard::ActionId id : (*bb)->interrupted_at_open()) {
+    std::cout << "action " << id << " was running when the last process ended: marked interrupted\n";
+  }
+  return 0;
+}

@@ -1,0 +1,45 @@
+// Polygon2: a closed polygon in a plane (the table plane, a face's own frame), its vertices in
+// order without repeating the first. Value type; thread-compatible.
+#pragma once
+
+#include <vector>
+
+#include "geometry/box.h"
+#include "geometry/pose.h"
+
+namespace aex::geometry {
+
+class Polygon2 {
+ public:
+  Polygon2() = default;
+  explicit Polygon2(std::vector<Vec2> vertices) : vertices_(std::move(vertices)) {}
+
+  const std::vector<Vec2>& vertices() const { return vertices_; }
+  size_t size() const { return vertices_.size(); }
+
+  // Shoelace area: positive when the vertices run counter-clockwise.
+  double SignedArea() const;
+  double Area() const;
+  bool IsCounterClockwise() const { return SignedArea() > 0.0; }
+  // Area centroid; the vertex mean for a degenerate (zero-area) polygon.
+  Vec2 Centroid() const;
+  double Perimeter() const;
+  Box2 Bounds() const;
+
+  // True when no two non-adjacent edges touch and no adjacent edges fold back: a simple
+  // polygon with three or more vertices and non-zero area. O(n^2), fine for the few dozen
+  // vertices of an object outline.
+  bool IsSimple() const;
+  // Even-odd rule; a point on the boundary may go either way.
+  bool Contains(const Vec2& p) const;
+  // True when every turn has the same sign (collinear vertices allowed).
+  bool IsConvex() const;
+
+  // The same polygon with its order reversed.
+  Polygon2 Reversed() const;
+
+ private:
+  std::vector<Vec2> vertices_;
+};
+
+}  // namespace aex::geometry
