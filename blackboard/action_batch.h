@@ -37,6 +37,18 @@ class EntityRef {
 };
 
 struct PostOptions {
+  // Shorthands for the common cases.
+  static PostOptions Superseding(DescriptorId old) {
+    PostOptions o;
+    o.supersedes = old;
+    return o;
+  }
+  static PostOptions WithStatus(DescriptorStatus status) {
+    PostOptions o;
+    o.status = status;
+    return o;
+  }
+
   DescriptorStatus status = DescriptorStatus::kHypothesized;
   Uncertainty uncertainty;
   // The estimate this one replaces (same entity and name); it becomes superseded.

@@ -11,8 +11,8 @@ namespace aex::blackboard {
 
 namespace {
 
-std::string Count(size_t n, const char* what) {
-  return std::to_string(n) + " " + what + (n == 1 ? "" : "s");
+std::string Count(size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
 Status CheckUncertainty(const Uncertainty& u, const std::string& where) {
@@ -241,9 +241,10 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     }
     if (!batch.entities().empty() || !batch.posts().empty() || !batch.changes().empty()) {
       return InvalidArgument(act + " failed (" + batch.reason() + ") but carries " +
-                             Count(batch.posts().size(), "descriptor") + ", " +
-                             Count(batch.entities().size(), "new entity") + " and " +
-                             Count(batch.changes().size(), "status change") +
+                             Count(batch.posts().size(), "descriptor", "descriptors") + ", " +
+                             Count(batch.entities().size(), "new entity", "new entities") +
+                             " and " +
+                             Count(batch.changes().size(), "status change", "status changes") +
                              "; a failed run writes none of them");
     }
   }
@@ -282,8 +283,8 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     Result<EntityKind> parent = kind_of(spec.parent, i, where);
     if (!parent.ok()) return parent.status();
     if (*parent != *want) {
-      return InvalidArgument(where + ": its parent must be a " + Name(*want) + ", not a " +
-                             Name(*parent));
+      return InvalidArgument(where + ": its parent must be " + WithArticle(*want) + ", not " +
+                             WithArticle(*parent));
     }
   }
 
@@ -299,8 +300,8 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     Result<EntityKind> kind = kind_of(post.entity, batch.entities().size(), where);
     if (!kind.ok()) return kind.status();
     if (*kind != spec->level) {
-      return InvalidArgument(where + ": describes a " + std::string(Name(spec->level)) +
-                             ", but was posted on a " + Name(*kind));
+      return InvalidArgument(where + ": describes " + WithArticle(spec->level) +
+                             ", but was posted on " + WithArticle(*kind));
     }
     if (TypeOf(post.value) != spec->type) {
       return InvalidArgument(where + ": expected a " + std::string(Name(spec->type)) +

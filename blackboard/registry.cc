@@ -37,8 +37,8 @@ Status DescriptorRegistry::Register(const DescriptorSpec& spec) {
   const DescriptorSpec& old = it->second;
   if (old.level != spec.level || old.type != spec.type) {
     return InvalidArgument("descriptor '" + spec.name + "' is already registered as a " +
-                           Name(old.type) + " of a " + Name(old.level) + ", not a " +
-                           Name(spec.type) + " of a " + Name(spec.level));
+                           Name(old.type) + " of " + WithArticle(old.level) + ", not a " +
+                           Name(spec.type) + " of " + WithArticle(spec.level));
   }
   return Status::Ok();
 }

@@ -53,6 +53,10 @@ std::optional<EntityKind> ParseEntityKind(std::string_view name) {
   return Parse(kEntityKinds, name);
 }
 
+std::string WithArticle(EntityKind kind) {
+  return std::string(kind == EntityKind::kObject ? "an " : "a ") + Name(kind);
+}
+
 std::optional<EntityKind> ParentKind(EntityKind kind) {
   switch (kind) {
     case EntityKind::kWorkspace: return std::nullopt;

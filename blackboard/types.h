@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace aex::blackboard {
@@ -22,6 +23,8 @@ enum class EntityKind { kWorkspace, kObject, kSurface, kEdge, kVertex };
 
 // "workspace", "object", ...
 const char* Name(EntityKind kind);
+// "a workspace", "an object", ... for messages.
+std::string WithArticle(EntityKind kind);
 std::optional<EntityKind> ParseEntityKind(std::string_view name);
 // The kind a parent of `kind` must have; nullopt for a workspace (a root).
 std::optional<EntityKind> ParentKind(EntityKind kind);

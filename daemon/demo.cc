@@ -8,9 +8,21 @@ using geometry::Vec3;
 
 namespace {
 
+// Starts an action as the operator's choice, recording the decision with it.
 Result<ActionId> Begin(Blackboard& bb, SessionId session, const char* ks, const char* sensor,
                        EntityId target) {
-  return bb.BeginAction(ActionStart{session, ks, sensor, target});
+  Result<ActionId> a = bb.BeginAction(ActionStart{session, ks, sensor, target});
+  if (!a.ok()) return a;
+  Decision d;
+  d.session = session;
+  d.chooser = "operator";
+  d.knowledge_source = ks;
+  d.target = target;
+  d.action = *a;
+  d.explanation_json = R"({"why": "the demo's fixed order of steps"})";
+  Result<DecisionId> id = bb.RecordDecision(d);
+  if (!id.ok()) return id.status();
+  return a;
 }
 
 }  // namespace
@@ -24,9 +36,10 @@ Status WriteDemoWorkspace(Blackboard& bb) {
   if (!a1.ok()) return a1.status();
   ActionBatch setup;
   EntityRef ws = setup.NewEntity(EntityKind::kWorkspace, {}, "workcell");
-  setup.PostDescriptor(ws, "workspace.bounds",
-                       Box3(Vec3(0, 0, 0), Vec3(0.305, 0.305, 0.20)),
-                       {DescriptorStatus::kVerified, {1.0, {}}, 0, 0.0});
+  PostOptions given = PostOptions::WithStatus(DescriptorStatus::kVerified);
+  given.uncertainty.confidence = 1.0;
+  setup.PostDescriptor(ws, "workspace.bounds", Box3(Vec3(0, 0, 0), Vec3(0.305, 0.305, 0.20)),
+                       given);
   Result<CommitReceipt> r1 = bb.Commit(*a1, std::move(setup));
   if (!r1.ok()) return r1.status();
   const EntityId workspace = r1->entities[0];
@@ -38,8 +51,10 @@ Status WriteDemoWorkspace(Blackboard& bb) {
   look.set_robot_time_s(2.0);
   look.PostDescriptor(workspace, "workspace.object_count", int64_t{1});
   EntityRef block = look.NewEntity(EntityKind::kObject, workspace, "o1");
-  look.PostDescriptor(block, "object.position", Vec3(0.125, 0.101, 0.0),
-                      {DescriptorStatus::kHypothesized, {std::nullopt, {4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 1e-2}}, 0, {}});
+  // Seen from above: 2 mm in x and y, the height unknown until a range sensor looks.
+  PostOptions seen;
+  seen.uncertainty.covariance = {4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 1e-2};
+  look.PostDescriptor(block, "object.position", Vec3(0.125, 0.101, 0.0), seen);
   look.PostDescriptor(block, "object.bbox", Box3(Vec3(0.09, 0.07, 0.0), Vec3(0.16, 0.13, 0.0)));
   Observation image;
   image.info.kind = "image";
@@ -72,8 +87,10 @@ Status WriteDemoWorkspace(Blackboard& bb) {
   second.set_robot_time_s(8.0);
   Result<geometry::Plane> p2 = geometry::Plane::Create(Vec3(0.0, 0.0, 1.0), 0.0500);
   if (!p2.ok()) return p2.status();
-  second.PostDescriptor(r3->entities[0], "surface.plane", *p2,
-                        {DescriptorStatus::kVerified, {0.95, {}}, r3->descriptors[0], {}});
+  PostOptions better = PostOptions::Superseding(r3->descriptors[0]);
+  better.status = DescriptorStatus::kVerified;
+  better.uncertainty.confidence = 0.95;
+  second.PostDescriptor(r3->entities[0], "surface.plane", *p2, better);
   Result<CommitReceipt> r4 = bb.Commit(*a4, std::move(second));
   if (!r4.ok()) return r4.status();
 

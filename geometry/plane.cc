@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace aex::geometry {
 
@@ -15,6 +16,11 @@ Result<Plane> Plane::Create(const Vec3& normal, double offset) {
   }
   const double length = normal.norm();
   if (length < 1e-12) return InvalidArgument("plane normal has zero length; expected a direction");
+  // A normal that is already unit stays exactly as given, so that planes read back from
+  // storage are bit-for-bit the ones written.
+  if (std::abs(length - 1.0) <= 4 * std::numeric_limits<double>::epsilon()) {
+    return Plane(normal, offset);
+  }
   return Plane(normal / length, offset / length);
 }
 

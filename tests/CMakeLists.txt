@@ -1,1 +1,29 @@
+include(GoogleTest)
 
+# One test program per source folder, named after it.
+function(aex_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             AEX_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+aex_test(geometry_tests
+  SOURCES geometry/pose_test.cc geometry/plane_test.cc geometry/polygon_test.cc
+  LIBS aex_geometry)
+aex_test(blackboard_tests
+  SOURCES blackboard/value_test.cc blackboard/blackboard_test.cc blackboard/sqlite_store_test.cc
+          blackboard/crash_test.cc
+  LIBS aex_blackboard SQLite::SQLite3)
+aex_test(schema_tests
+  SOURCES schema/migrations_test.cc
+  LIBS aex_schema aex_blackboard SQLite::SQLite3)
+aex_test(scheduler_tests
+  SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc
+  LIBS aex_scheduler)
+aex_test(daemon_tests
+  SOURCES daemon/demo_test.cc
+  LIBS aex_daemon SQLite::SQLite3)
+add_dependencies(daemon_tests aexd)

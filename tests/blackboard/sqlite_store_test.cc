@@ -1,0 +1,317 @@
+#include "blackboard/sqlite_store.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "blackboard/blackboard.h"
+#include "fixtures.h"
+#include "temp_dir.h"
+
+namespace aex::blackboard {
+namespace {
+
+using geometry::Vec3;
+using testing::Cell;
+using testing::MakeCell;
+using testing::PlaneZ;
+using testing::RunAction;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs SQL on the file through a plain SQLite connection, as another program would.
+void RawExec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* err = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+  sqlite3_free(err);
+  sqlite3_close(db);
+}
+
+int64_t RawCount(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  sqlite3_open(path.c_str(), &db);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr);
+  int64_t n = -1;
+  if (sqlite3_step(st) == SQLITE_ROW) n = sqlite3_column_int64(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return n;
+}
+
+class SqliteStoreTest : public ::testing::Test {
+ protected:
+  aex::testing::TempDir dir_;
+  std::string path_ = dir_.File("bb.sqlite");
+};
+
+TEST_F(SqliteStoreTest, EverythingComesBackAfterReopening) {
+  Cell cell;
+  DescriptorId second_plane = 0;
+  Seq last_seq = 0;
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    cell = MakeCell(*bb);
+    ActionBatch b;
+    PostOptions options = PostOptions::Superseding(cell.plane);
+    options.status = DescriptorStatus::kVerified;
+    options.uncertainty = {0.9, std::vector<double>(16, 1e-6)};
+    options.time_s = 12.5;
+    b.PostDescriptor(cell.surface, "surface.plane", *geometry::Plane::Create({0, 0.1, 1}, 0.05),
+                     options);
+    Observation o;
+    o.info.kind = "range_scan";
+    o.info.encoding = "f64le";
+    o.info.sensor_pose = geometry::Pose::FromRpy(Vec3(0.1, 0.2, 0.3), 0.1, 0.2, 0.3);
+    o.info.meta_json = R"({"points": 3})";
+    o.data = {0, 255, 7};
+    b.AddObservation(std::move(o));
+    second_plane = RunAction(*bb, cell.session, "range.surface_normal", "range", cell.surface,
+                       std::move(b)).descriptors[0];
+    Decision d;
+    d.session = cell.session;
+    d.chooser = "operator";
+    d.knowledge_source = "range.surface_normal";
+    d.target = cell.surface;
+    d.action = 2;
+    ASSERT_TRUE(bb->RecordDecision(d).ok());
+    last_seq = bb->snapshot()->last_seq();
+  }
+  auto bb = Blackboard::OpenFile(path_);
+  ASSERT_TRUE(bb.ok()) << bb.status().ToString();
+  Snapshot s = (*bb)->snapshot();
+  EXPECT_EQ(s->last_seq(), last_seq);
+  EXPECT_EQ(s->entity_count(), 3u);
+  EXPECT_EQ(s->event_count(), static_cast<size_t>(last_seq));
+  EXPECT_EQ(s->entity(cell.surface)->label, "top");
+  EXPECT_EQ(s->entity(cell.surface)->parent, cell.object);
+  EXPECT_EQ(s->descriptor(cell.plane)->status, DescriptorStatus::kSuperseded);
+  const Descriptor* d = s->Current(cell.surface, "surface.plane");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->id, second_plane);
+  EXPECT_EQ(d->status, DescriptorStatus::kVerified);
+  EXPECT_TRUE(std::get<geometry::Plane>(d->value).normal().isApprox(Vec3(0, 0.1, 1).normalized()));
+  EXPECT_EQ(*d->uncertainty.confidence, 0.9);
+  EXPECT_EQ(d->uncertainty.covariance.size(), 16u);
+  EXPECT_EQ(d->time_s, 12.5);
+  EXPECT_EQ(d->provenance.knowledge_source, "range.surface_normal");
+  std::vector<ObservationId> obs = s->ObservationsOf(d->provenance.action);
+  ASSERT_EQ(obs.size(), 1u);
+  Result<Observation> o = (*bb)->ReadObservation(obs[0]);
+  ASSERT_TRUE(o.ok());
+  EXPECT_EQ(o->data, (std::vector<uint8_t>{0, 255, 7}));
+  EXPECT_TRUE(o->info.sensor_pose->IsApprox(
+      geometry::Pose::FromRpy(Vec3(0.1, 0.2, 0.3), 0.1, 0.2, 0.3), 1e-12));
+  EXPECT_EQ(s->decision(1)->chooser, "operator");
+  EXPECT_EQ(s->action(2)->state, ActionState::kSucceeded);
+}
+
+TEST_F(SqliteStoreTest, AReopenedBlackboardGoesOnWhereItStopped) {
+  Cell cell;
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    cell = MakeCell(*bb);
+  }
+  auto bb = *Blackboard::OpenFile(path_);
+  ActionBatch b;
+  EntityRef obj = b.NewEntity(EntityKind::kObject, cell.workspace, "o2");
+  b.PostDescriptor(obj, "object.position", Vec3(0.2, 0.2, 0));
+  CommitReceipt r = RunAction(*bb, cell.session, "vision.localize_objects", "vision", cell.workspace,
+                        std::move(b));
+  EXPECT_EQ(r.entities[0], 4);
+  EXPECT_EQ(r.descriptors[0], 3);
+  EXPECT_EQ(bb->snapshot()->Children(cell.workspace).size(), 2u);
+}
+
+TEST_F(SqliteStoreTest, AnActionRunningWhenTheProcessStoppedIsMarkedInterrupted) {
+  ActionId running = 0;
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    Cell cell = MakeCell(*bb);
+    running = *bb->BeginAction({cell.session, "tactile.trace_contour", "tactile", cell.surface});
+    // The blackboard goes away without the action committing.
+  }
+  auto bb = *Blackboard::OpenFile(path_);
+  EXPECT_EQ(bb->interrupted_at_open(), std::vector<ActionId>{running});
+  const Action* a = bb->snapshot()->action(running);
+  EXPECT_EQ(a->state, ActionState::kInterrupted);
+  EXPECT_EQ(a->reason, "the process ended while this action was running; nothing it found was kept");
+  EXPECT_EQ(bb->snapshot()->EventsSince(0).back().kind, EventKind::kActionFinished);
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions WHERE state = 'interrupted'"), 1);
+  // Opening again finds nothing more to interrupt.
+  bb.reset();
+  EXPECT_TRUE((*Blackboard::OpenFile(path_))->interrupted_at_open().empty());
+}
+
+TEST_F(SqliteStoreTest, RefusesAFileThatIsNotADatabaseAndLeavesItUntouched) {
+  { std::ofstream(path_) << "this is a shopping list, not a database\n"; }
+  const std::string before = ReadFile(path_);
+  Result<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), StatusCode::kCorrupt);
+  EXPECT_EQ(s.status().message(),
+            path_ + " is not an SQLite database (its header is not 'SQLite format 3'); expected "
+                    "an aex blackboard. The file was left untouched.");
+  EXPECT_EQ(ReadFile(path_), before);
+}
+
+TEST_F(SqliteStoreTest, RefusesAnotherApplicationsDatabase) {
+  RawExec(path_, "CREATE TABLE customers (id INTEGER PRIMARY KEY, name TEXT);"
+                 "INSERT INTO customers VALUES (1, 'Ada');");
+  const std::string before = ReadFile(path_);
+  Result<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().message(),
+            path_ + " is an SQLite database of another application (it has 1 tables but no aex "
+                    "schema); expected an aex blackboard. The file was left untouched.");
+  EXPECT_EQ(ReadFile(path_), before);
+}
+
+TEST_F(SqliteStoreTest, RefusesADatabaseOfANewerSchema) {
+  { auto bb = *Blackboard::OpenFile(path_); MakeCell(*bb); }
+  RawExec(path_, "INSERT INTO aex_schema_version VALUES (99, 'from the future', 0)");
+  Result<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), StatusCode::kIncompatible);
+  EXPECT_NE(s.status().message().find("has schema version 99, newer than version 1 that this aex "
+                                      "supports; open it with a newer aex"),
+            std::string::npos)
+      << s.status().message();
+  // Nothing was lost: the rows are all still there.
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM descriptors"), 2);
+}
+
+TEST_F(SqliteStoreTest, RefusesADamagedDatabase) {
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    Cell cell = MakeCell(*bb);
+    for (int i = 0; i < 40; ++i) {
+      ActionBatch b;
+      for (int k = 0; k < 50; ++k) {
+        b.PostDescriptor(cell.object, "object.position", Vec3(0.001 * k, 0.002 * i, 0));
+      }
+      RunAction(*bb, cell.session, "vision.localize_objects", "vision", cell.workspace, std::move(b));
+    }
+  }
+  // Scribble over pages in the middle of the file (the WAL was checkpointed at close).
+  std::string bytes = ReadFile(path_);
+  ASSERT_GT(bytes.size(), 40000u);
+  for (size_t i = 12 * 4096; i < 20 * 4096 && i < bytes.size(); ++i) bytes[i] = static_cast<char>(i * 31);
+  { std::ofstream(path_, std::ios::binary | std::ios::trunc) << bytes; }
+  Result<std::unique_ptr<Blackboard>> bb = Blackboard::OpenFile(path_);
+  ASSERT_FALSE(bb.ok());
+  EXPECT_EQ(bb.status().code(), StatusCode::kCorrupt) << bb.status().ToString();
+  EXPECT_EQ(bb.status().message().rfind(path_, 0), 0u) << bb.status().message();
+}
+
+TEST_F(SqliteStoreTest, ALockHeldByAnotherProgramIsAClearErrorAndLosesNothing) {
+  SqliteOptions quick;
+  quick.busy_timeout_ms = 50;
+  auto bb = *Blackboard::OpenFile(path_, {}, quick);
+  Cell cell = MakeCell(*bb);
+  ActionId a = *bb->BeginAction({cell.session, "range.surface_normal", "range", cell.surface});
+
+  // Another program takes the write lock.
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path_.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+
+  ActionBatch b;
+  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.052), PostOptions::Superseding(cell.plane));
+  ActionBatch copy = b;
+  Result<CommitReceipt> r = bb->Commit(a, std::move(b));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kUnavailable);
+  EXPECT_NE(r.status().message().find("the database is locked by another process"),
+            std::string::npos) << r.status().message();
+  EXPECT_EQ(bb->snapshot()->Current(cell.surface, "surface.plane")->id, cell.plane);
+
+  // Once it lets go, the same action commits.
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  ASSERT_TRUE(bb->Commit(a, std::move(copy)).ok());
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM descriptors"), 3);
+}
+
+TEST_F(SqliteStoreTest, OneWriterProcessAtATime) {
+  auto first = *Blackboard::OpenFile(path_);
+  Result<std::unique_ptr<Blackboard>> second = Blackboard::OpenFile(path_);
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().message(),
+            path_ + " is open for writing in another aex process (" + path_ +
+                "-aexlock is locked); stop that process or use another database");
+  first.reset();
+  EXPECT_TRUE(Blackboard::OpenFile(path_).ok());
+}
+
+TEST_F(SqliteStoreTest, AFullDiskFailsTheActionAndKeepsWhatWasCommitted) {
+  Cell cell;
+  int committed = 0;
+  {
+    // A database that may not grow past 256 KiB, as on a nearly full disk.
+    SqliteOptions small;
+    small.max_size_bytes = 256 * 1024;
+    auto bb = *Blackboard::OpenFile(path_, {}, small);
+    cell = MakeCell(*bb);
+    Status last;
+    for (int i = 0; i < 100 && last.ok(); ++i) {
+      Result<ActionId> a = bb->BeginAction({cell.session, "vision.localize_objects", "vision", cell.workspace});
+      if (!a.ok()) {
+        last = a.status();
+        break;
+      }
+      ActionBatch b;
+      b.PostDescriptor(cell.workspace, "workspace.object_count", int64_t{i});
+      Observation image;
+      image.info.kind = "image";
+      image.info.encoding = "raw";
+      image.data.assign(20000, static_cast<uint8_t>(i));
+      b.AddObservation(std::move(image));
+      Snapshot before = bb->snapshot();
+      Result<CommitReceipt> r = bb->Commit(*a, std::move(b));
+      last = r.status();
+      if (r.ok()) {
+        ++committed;
+      } else {
+        EXPECT_EQ(bb->snapshot()->last_seq(), before->last_seq());
+      }
+    }
+    ASSERT_EQ(last.code(), StatusCode::kResourceExhausted) << last.ToString();
+    EXPECT_NE(last.message().find("database or disk is full"), std::string::npos);
+    EXPECT_GT(committed, 3);
+  }
+  // Everything committed before the disk filled is there and whole.
+  auto bb = *Blackboard::OpenFile(path_);
+  Snapshot s = bb->snapshot();
+  int succeeded = 0;
+  for (size_t id = 1; id <= s->action_count(); ++id) {
+    const Action* a = s->action(static_cast<ActionId>(id));
+    if (a->knowledge_source != "vision.localize_objects") continue;
+    if (a->state == ActionState::kSucceeded) {
+      ++succeeded;
+      ASSERT_EQ(s->ObservationsOf(a->id).size(), 1u);
+      EXPECT_EQ(bb->ReadObservation(s->ObservationsOf(a->id)[0])->data.size(), 20000u);
+    }
+  }
+  EXPECT_EQ(succeeded, committed);
+}
+
+TEST_F(SqliteStoreTest, MissingFileWithoutCreateIsNotFound) {
+  SqliteOptions no_create;
+  no_create.create_if_missing = false;
+  Result<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_, no_create);
+  EXPECT_EQ(s.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(s.status().message(), path_ + " does not exist (create_if_missing is false)");
+}
+
+}  // namespace
+}  // namespace aex::blackboard

@@ -1,0 +1,68 @@
+#include "geometry/polygon.h"
+
+#include <gtest/gtest.h>
+
+#include "geometry/box.h"
+
+namespace aex::geometry {
+namespace {
+
+// The base polygon of the reference's experiment 1 block, in metres.
+Polygon2 Quad() { return Polygon2({{0, 0}, {0.07, 0}, {0.06, 0.05}, {0, 0.04}}); }
+
+TEST(PolygonTest, AreaCentroidOrientation) {
+  Polygon2 square({{0, 0}, {0.02, 0}, {0.02, 0.02}, {0, 0.02}});
+  EXPECT_DOUBLE_EQ(square.SignedArea(), 4e-4);
+  EXPECT_TRUE(square.IsCounterClockwise());
+  EXPECT_FALSE(square.Reversed().IsCounterClockwise());
+  EXPECT_TRUE(square.Centroid().isApprox(Vec2(0.01, 0.01), 1e-12));
+  EXPECT_DOUBLE_EQ(square.Perimeter(), 0.08);
+  // Shoelace by hand for the quad: 0.5 * (0*0 - 0.07*0 + 0.07*0.05 - 0.06*0 + 0.06*0.04 -
+  // 0*0.05 + 0 - 0) = 0.5 * (0.0035 + 0.0024) = 0.00295.
+  EXPECT_NEAR(Quad().Area(), 0.00295, 1e-15);
+}
+
+TEST(PolygonTest, SimpleConvexAndContains) {
+  EXPECT_TRUE(Quad().IsSimple());
+  EXPECT_TRUE(Quad().IsConvex());
+  // An L shape: simple, not convex.
+  Polygon2 ell({{0, 0}, {0.04, 0}, {0.04, 0.01}, {0.01, 0.01}, {0.01, 0.03}, {0, 0.03}});
+  EXPECT_TRUE(ell.IsSimple());
+  EXPECT_FALSE(ell.IsConvex());
+  EXPECT_TRUE(ell.Contains(Vec2(0.005, 0.02)));
+  EXPECT_FALSE(ell.Contains(Vec2(0.03, 0.02)));
+  // A bow tie crosses itself.
+  Polygon2 bow({{0, 0}, {0.02, 0.02}, {0.02, 0}, {0, 0.02}});
+  EXPECT_FALSE(bow.IsSimple());
+  // A spike that folds back on its own edge.
+  Polygon2 fold({{0, 0}, {0.02, 0}, {0.01, 0}, {0.01, 0.02}});
+  EXPECT_FALSE(fold.IsSimple());
+  // Fewer than three points, or all collinear.
+  EXPECT_FALSE(Polygon2({{0, 0}, {1, 1}}).IsSimple());
+  EXPECT_FALSE(Polygon2({{0, 0}, {1, 1}, {2, 2}}).IsSimple());
+}
+
+TEST(BoxTest, ExtendContainsIntersect) {
+  Box3 empty;
+  EXPECT_TRUE(empty.empty());
+  EXPECT_EQ(empty.Measure(), 0.0);
+  Box3 b;
+  b.Extend(Vec3(0.1, 0.2, 0.0));
+  b.Extend(Vec3(0.0, 0.0, 0.05));
+  EXPECT_FALSE(b.empty());
+  EXPECT_TRUE(b.Size().isApprox(Vec3(0.1, 0.2, 0.05)));
+  EXPECT_NEAR(b.Measure(), 0.001, 1e-15);
+  EXPECT_TRUE(b.Contains(Vec3(0.05, 0.1, 0.05)));
+  EXPECT_FALSE(b.Contains(Vec3(0.05, 0.1, 0.051)));
+  EXPECT_TRUE(b.Contains(Vec3(0.05, 0.1, 0.051), 0.002));
+  Box3 other(Vec3(0.05, 0.15, -1), Vec3(1, 1, 1));
+  EXPECT_TRUE(b.Intersects(other));
+  EXPECT_TRUE(b.Intersection(other).Size().isApprox(Vec3(0.05, 0.05, 0.05)));
+  EXPECT_FALSE(b.Intersects(Box3(Vec3(2, 2, 2), Vec3(3, 3, 3))));
+  Box2 flat = Quad().Bounds();
+  EXPECT_TRUE(flat.max().isApprox(Vec2(0.07, 0.05)));
+  EXPECT_TRUE(flat.Inflated(0.01).min().isApprox(Vec2(-0.01, -0.01)));
+}
+
+}  // namespace
+}  // namespace aex::geometry
