@@ -252,11 +252,12 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     return InvalidArgument(act + ": robot time must be a finite number of seconds >= 0");
   }
 
-  // The kind of an entity reference, or an error.
-  auto kind_of = [&](EntityRef ref, size_t before, const std::string& where) -> Result<EntityKind> {
+  // The kind of an entity reference, or an error. `where` names the place, for messages.
+  auto kind_of = [&](EntityRef ref, size_t before,
+                     const std::function<std::string()>& where) -> Result<EntityKind> {
     if (ref.is_new()) {
       if (ref.new_index() >= before) {
-        return InvalidArgument(where + ": refers to new entity #" +
+        return InvalidArgument(where() + ": refers to new entity #" +
                                std::to_string(ref.new_index()) + ", which this batch does not "
                                "create before it");
       }
@@ -264,26 +265,26 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     }
     const Entity* e = s.entity(ref.existing_id());
     if (e == nullptr) {
-      return NotFound(where + ": entity " + std::to_string(ref.existing_id()) + " does not exist");
+      return NotFound(where() + ": entity " + std::to_string(ref.existing_id()) + " does not exist");
     }
     return e->kind;
   };
 
   for (size_t i = 0; i < batch.entities().size(); ++i) {
     const auto& spec = batch.entities()[i];
-    const std::string where = act + ", new " + Name(spec.kind) + " '" + spec.label + "'";
+    auto where = [&] { return act + ", new " + Name(spec.kind) + " '" + spec.label + "'"; };
     const auto want = ParentKind(spec.kind);
     if (!want) {
-      if (!spec.parent.is_none()) return InvalidArgument(where + ": a workspace has no parent");
+      if (!spec.parent.is_none()) return InvalidArgument(where() + ": a workspace has no parent");
       continue;
     }
     if (spec.parent.is_none()) {
-      return InvalidArgument(where + ": needs a parent " + Name(*want));
+      return InvalidArgument(where() + ": needs a parent " + Name(*want));
     }
     Result<EntityKind> parent = kind_of(spec.parent, i, where);
     if (!parent.ok()) return parent.status();
     if (*parent != *want) {
-      return InvalidArgument(where + ": its parent must be " + WithArticle(*want) + ", not " +
+      return InvalidArgument(where() + ": its parent must be " + WithArticle(*want) + ", not " +
                              WithArticle(*parent));
     }
   }
@@ -291,47 +292,49 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
   std::set<DescriptorId> touched;
   for (size_t i = 0; i < batch.posts().size(); ++i) {
     const auto& post = batch.posts()[i];
-    const std::string where = act + ", descriptor '" + post.name + "'";
+    // Messages are built only when something is wrong: this loop runs per descriptor.
+    auto where = [&] { return act + ", descriptor '" + post.name + "'"; };
     const DescriptorSpec* spec = options_.registry.Find(post.name);
     if (spec == nullptr) {
-      return InvalidArgument(where + ": unknown descriptor; expected one registered from the "
+      return InvalidArgument(where() + ": unknown descriptor; expected one registered from the "
                              "rules (e.g. surface.plane)");
     }
     Result<EntityKind> kind = kind_of(post.entity, batch.entities().size(), where);
     if (!kind.ok()) return kind.status();
     if (*kind != spec->level) {
-      return InvalidArgument(where + ": describes " + WithArticle(spec->level) +
+      return InvalidArgument(where() + ": describes " + WithArticle(spec->level) +
                              ", but was posted on " + WithArticle(*kind));
     }
     if (TypeOf(post.value) != spec->type) {
-      return InvalidArgument(where + ": expected a " + std::string(Name(spec->type)) +
+      return InvalidArgument(where() + ": expected a " + std::string(Name(spec->type)) +
                              " value, got a " + Name(TypeOf(post.value)));
     }
     Status valid = blackboard::Validate(post.value);
-    if (!valid.ok()) return valid.WithContext(where);
-    AEX_RETURN_IF_ERROR(CheckUncertainty(post.options.uncertainty, where));
+    if (!valid.ok()) return valid.WithContext(where());
+    const Uncertainty& u = post.options.uncertainty;
+    if (u.confidence || !u.covariance.empty()) AEX_RETURN_IF_ERROR(CheckUncertainty(u, where()));
     if (post.options.time_s && !std::isfinite(*post.options.time_s)) {
-      return InvalidArgument(where + ": its time is not finite");
+      return InvalidArgument(where() + ": its time is not finite");
     }
     if (!IsLive(post.options.status)) {
-      return InvalidArgument(where + ": a new descriptor is hypothesized or verified, not " +
+      return InvalidArgument(where() + ": a new descriptor is hypothesized or verified, not " +
                              Name(post.options.status));
     }
     if (post.options.supersedes != 0) {
       const Descriptor* old = s.descriptor(post.options.supersedes);
       const std::string which = "descriptor " + std::to_string(post.options.supersedes);
-      if (old == nullptr) return NotFound(where + ": supersedes " + which + ", which does not exist");
+      if (old == nullptr) return NotFound(where() + ": supersedes " + which + ", which does not exist");
       if (post.entity.is_new() || old->entity != post.entity.existing_id() || old->name != post.name) {
-        return InvalidArgument(where + ": supersedes " + which + ", which is '" + old->name +
+        return InvalidArgument(where() + ": supersedes " + which + ", which is '" + old->name +
                                "' of entity " + std::to_string(old->entity) +
                                "; an estimate supersedes one of the same name and entity");
       }
       if (!IsLive(old->status)) {
-        return FailedPrecondition(where + ": supersedes " + which + ", which is already " +
+        return FailedPrecondition(where() + ": supersedes " + which + ", which is already " +
                                   Name(old->status));
       }
       if (!touched.insert(old->id).second) {
-        return InvalidArgument(where + ": " + which + " is superseded or changed twice in one action");
+        return InvalidArgument(where() + ": " + which + " is superseded or changed twice in one action");
       }
     }
   }

@@ -37,6 +37,13 @@ class PersistentVector {
     ++size_;
   }
 
+  // The element for writing, its chunk made private to this copy first.
+  T& mutable_at(size_t i) {
+    assert(i < size_);
+    Own(i / kChunk);
+    return (*chunks_[i / kChunk])[i % kChunk];
+  }
+
   void set(size_t i, T value) {
     assert(i < size_);
     Own(i / kChunk);

@@ -81,13 +81,19 @@ class Stmt {
     sqlite3_bind_double(stmt_, i, v);
     return *this;
   }
+  // Text and blobs are bound without a copy: they must outlive the next Run() or Next(),
+  // which every caller here does by binding and running in one statement.
   Stmt& Bind(int i, const std::string& v) {
-    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_STATIC);
+    return *this;
+  }
+  Stmt& Bind(int i, const char* v) {
+    sqlite3_bind_text(stmt_, i, v, -1, SQLITE_STATIC);
     return *this;
   }
   Stmt& BindBlob(int i, const std::vector<uint8_t>& v) {
     sqlite3_bind_blob(stmt_, i, v.empty() ? "" : static_cast<const void*>(v.data()),
-                      static_cast<int>(v.size()), SQLITE_TRANSIENT);
+                      static_cast<int>(v.size()), SQLITE_STATIC);
     return *this;
   }
   Stmt& BindNull(int i) {
@@ -374,7 +380,8 @@ Status SqliteStore::Impl::Migrate() {
     const std::string doing = "applying schema migration " + std::to_string(m.version) + " (" +
                               std::string(m.name) + ")";
     AEX_RETURN_IF_ERROR(Exec(raw, path, std::string(m.sql), doing.c_str()));
-    record.Bind(1, static_cast<int64_t>(m.version)).Bind(2, std::string(m.name));
+    const std::string name(m.name);
+    record.Bind(1, static_cast<int64_t>(m.version)).Bind(2, name);
     AEX_RETURN_IF_ERROR(record.Run(doing.c_str()));
   }
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA application_id = " + std::to_string(kApplicationId),
@@ -436,13 +443,13 @@ Status SqliteStore::AddSession(const Session& s) {
 Status SqliteStore::StartAction(const Action& a) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
   impl_->insert_action.Bind(1, a.id).Bind(2, a.seq).BindId(3, a.session).Bind(4, a.knowledge_source)
-      .Bind(5, a.sensor).BindId(6, a.target).Bind(7, std::string(Name(a.state)))
+      .Bind(5, a.sensor).BindId(6, a.target).Bind(7, Name(a.state))
       .Bind(8, a.started_at);
   return impl_->insert_action.Run("storing the start of an action");
 }
 
 Status SqliteStore::Impl::InsertEntity(const Entity& e) {
-  insert_entity.Bind(1, e.id).Bind(2, e.seq).Bind(3, std::string(Name(e.kind)))
+  insert_entity.Bind(1, e.id).Bind(2, e.seq).Bind(3, Name(e.kind))
       .BindId(4, e.parent).Bind(5, e.label).BindId(6, e.action);
   return insert_entity.Run("storing an entity");
 }
@@ -451,20 +458,20 @@ Status SqliteStore::Impl::InsertObservation(const Observation& o) {
   const ObservationInfo& i = o.info;
   insert_observation.Bind(1, i.id).Bind(2, i.seq).Bind(3, i.action).Bind(4, i.kind)
       .Bind(5, i.sensor);
-  if (i.sensor_pose) insert_observation.Bind(6, PoseJson(i.sensor_pose));
-  else insert_observation.BindNull(6);
+  const std::string pose = PoseJson(i.sensor_pose);
+  if (pose.empty()) insert_observation.BindNull(6); else insert_observation.Bind(6, pose);
   insert_observation.Bind(7, i.encoding).Bind(8, i.meta_json).BindBlob(9, o.data);
   return insert_observation.Run("storing an observation");
 }
 
 Status SqliteStore::Impl::InsertDescriptor(const Descriptor& d) {
   Stmt& s = insert_descriptor;
+  const std::string value = ToJson(d.value);
   s.Bind(1, d.id).Bind(2, d.seq).Bind(3, d.entity).Bind(4, d.name)
-      .Bind(5, std::string(Name(TypeOf(d.value)))).Bind(6, ToJson(d.value))
-      .Bind(7, std::string(Name(d.posted_status)));
+      .Bind(5, Name(TypeOf(d.value))).Bind(6, value).Bind(7, Name(d.posted_status));
   if (d.uncertainty.confidence) s.Bind(8, *d.uncertainty.confidence); else s.BindNull(8);
-  if (d.uncertainty.covariance.empty()) s.BindNull(9);
-  else s.Bind(9, CovarianceJson(d.uncertainty.covariance));
+  const std::string covariance = CovarianceJson(d.uncertainty.covariance);
+  if (covariance.empty()) s.BindNull(9); else s.Bind(9, covariance);
   s.Bind(10, d.provenance.knowledge_source).Bind(11, d.provenance.sensor)
       .Bind(12, d.provenance.action).BindId(13, d.supersedes).Bind(14, d.time_s)
       .Bind(15, d.recorded_at);
@@ -472,7 +479,7 @@ Status SqliteStore::Impl::InsertDescriptor(const Descriptor& d) {
 }
 
 Status SqliteStore::Impl::InsertStatus(const StatusChange& c) {
-  insert_status.Bind(1, c.seq).Bind(2, c.descriptor).Bind(3, std::string(Name(c.status)))
+  insert_status.Bind(1, c.seq).Bind(2, c.descriptor).Bind(3, Name(c.status))
       .BindId(4, c.action).Bind(5, c.reason);
   return insert_status.Run("storing a status change");
 }
@@ -482,7 +489,7 @@ Status SqliteStore::CommitAction(const ActionCommit& commit) {
   Transaction txn(impl_->db.get(), impl_->path);
   AEX_RETURN_IF_ERROR(txn.Begin());
   const Action& a = commit.action;
-  impl_->finish_action.Bind(1, std::string(Name(a.state))).Bind(2, a.reason)
+  impl_->finish_action.Bind(1, Name(a.state)).Bind(2, a.reason)
       .Bind(3, a.finished_at).Bind(4, a.finished_seq).Bind(5, a.robot_time_s)
       .Bind(6, a.descriptor_count).Bind(7, a.id);
   AEX_RETURN_IF_ERROR(impl_->finish_action.Run("storing the outcome of an action"));

@@ -127,8 +127,6 @@ std::vector<Event> State::EventsSince(Seq after, size_t max) const {
   return out;
 }
 
-State::EntityIndex State::EntityIndexCopy(EntityId id) const { return *entity_index_[id - 1]; }
-State::ActionIndex State::ActionIndexCopy(ActionId id) const { return *action_index_[id - 1]; }
 
 void State::AddSession(Session s) {
   assert(s.id == static_cast<SessionId>(sessions_.size()) + 1);
@@ -142,19 +140,17 @@ void State::AddEntity(Entity e) {
   if (e.parent == 0) {
     workspaces_.push_back(e.id);
   } else {
-    EntityIndex parent = EntityIndexCopy(e.parent);
-    parent.children.push_back(e.id);
-    entity_index_.set(e.parent - 1, std::make_shared<const EntityIndex>(std::move(parent)));
+    Writable(entity_index_, e.parent - 1).children.push_back(e.id);
   }
   entities_.push_back(std::make_shared<const Entity>(std::move(e)));
-  entity_index_.push_back(std::make_shared<const EntityIndex>());
+  entity_index_.push_back(std::make_shared<EntityIndex>());
 }
 
 void State::AddAction(Action a) {
   assert(a.id == static_cast<ActionId>(actions_.size()) + 1);
   Touch(std::max(a.seq, a.finished_seq));
   actions_.push_back(std::make_shared<const Action>(std::move(a)));
-  action_index_.push_back(std::make_shared<const ActionIndex>());
+  action_index_.push_back(std::make_shared<ActionIndex>());
 }
 
 void State::UpdateAction(Action a) {
@@ -167,22 +163,16 @@ void State::UpdateAction(Action a) {
 void State::AddObservation(ObservationInfo o) {
   assert(o.id == static_cast<ObservationId>(observations_.size()) + 1);
   Touch(o.seq);
-  ActionIndex index = ActionIndexCopy(o.action);
-  index.observations.push_back(o.id);
-  action_index_.set(o.action - 1, std::make_shared<const ActionIndex>(std::move(index)));
+  Writable(action_index_, o.action - 1).observations.push_back(o.id);
   observations_.push_back(std::make_shared<const ObservationInfo>(std::move(o)));
 }
 
 void State::AddDescriptor(Descriptor d) {
   assert(d.id == static_cast<DescriptorId>(descriptors_.size()) + 1);
   Touch(d.seq);
-  EntityIndex index = EntityIndexCopy(d.entity);
-  index.descriptors.push_back(d.id);
-  entity_index_.set(d.entity - 1, std::make_shared<const EntityIndex>(std::move(index)));
+  Writable(entity_index_, d.entity - 1).descriptors.push_back(d.id);
   if (action(d.provenance.action) != nullptr) {
-    ActionIndex ai = ActionIndexCopy(d.provenance.action);
-    ai.descriptors.push_back(d.id);
-    action_index_.set(d.provenance.action - 1, std::make_shared<const ActionIndex>(std::move(ai)));
+    Writable(action_index_, d.provenance.action - 1).descriptors.push_back(d.id);
   }
   descriptors_.push_back(std::make_shared<const Descriptor>(std::move(d)));
 }

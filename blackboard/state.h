@@ -6,6 +6,7 @@
 // the blackboard's writer only, on a State that has not been published.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 #include <optional>
 #include <string>
@@ -86,20 +87,27 @@ class State {
   };
 
   template <typename T>
-  static const T* At(const PersistentVector<std::shared_ptr<const T>>& v, int64_t id) {
+  static const T* At(const PersistentVector<std::shared_ptr<T>>& v, int64_t id) {
     return (id >= 1 && static_cast<size_t>(id) <= v.size()) ? v[id - 1].get() : nullptr;
   }
+  // The element at `i` for writing: copied first unless this State is its only holder, so
+  // that published versions never change and repeated writes to one element within one
+  // commit copy it once.
+  template <typename T>
+  static T& Writable(PersistentVector<std::shared_ptr<T>>& v, size_t i) {
+    std::shared_ptr<T>& slot = v.mutable_at(i);
+    if (slot.use_count() > 1) slot = std::make_shared<T>(*slot);
+    return *slot;
+  }
   void Touch(Seq seq) { last_seq_ = std::max(last_seq_, seq); }
-  EntityIndex EntityIndexCopy(EntityId id) const;
-  ActionIndex ActionIndexCopy(ActionId id) const;
 
   PersistentVector<std::shared_ptr<const Session>> sessions_;
   PersistentVector<std::shared_ptr<const Entity>> entities_;
-  PersistentVector<std::shared_ptr<const EntityIndex>> entity_index_;
+  PersistentVector<std::shared_ptr<EntityIndex>> entity_index_;
   PersistentVector<EntityId> workspaces_;
   PersistentVector<std::shared_ptr<const Descriptor>> descriptors_;
   PersistentVector<std::shared_ptr<const Action>> actions_;
-  PersistentVector<std::shared_ptr<const ActionIndex>> action_index_;
+  PersistentVector<std::shared_ptr<ActionIndex>> action_index_;
   PersistentVector<std::shared_ptr<const ObservationInfo>> observations_;
   PersistentVector<std::shared_ptr<const Decision>> decisions_;
   PersistentVector<StatusChange> status_changes_;
