@@ -3,7 +3,13 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
 #include <fstream>
+#include <thread>
 #include <sstream>
 
 #include "blackboard/blackboard.h"
@@ -213,33 +219,81 @@ TEST_F(SqliteStoreTest, RefusesADamagedDatabase) {
   EXPECT_EQ(bb.status().message().rfind(path_, 0), 0u) << bb.status().message();
 }
 
-TEST_F(SqliteStoreTest, ALockHeldByAnotherProgramIsAClearErrorAndLosesNothing) {
+// Another process, the stock sqlite3 shell, holds the database's write lock until told to
+// let go. (A forked copy of this process would share SQLite's in-process lock bookkeeping,
+// so the lock is taken by a fresh program.)
+class LockingProcess {
+ public:
+  explicit LockingProcess(const std::string& path) : ready_(path + ".locked") {
+    std::filesystem::remove(ready_);
+    int in[2];
+    EXPECT_EQ(pipe(in), 0);
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(in[0], 0);
+      close(in[0]);
+      close(in[1]);
+      execlp("sqlite3", "sqlite3", path.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(in[0]);
+    input_ = in[1];
+    Say("BEGIN EXCLUSIVE;\n.system touch " + ready_ + "\n");
+    for (int i = 0; i < 1000 && !std::filesystem::exists(ready_); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(std::filesystem::exists(ready_)) << "sqlite3 did not take the lock";
+  }
+  ~LockingProcess() { Release(); }
+  void Release() {
+    if (pid_ <= 0) return;
+    Say("ROLLBACK;\n.quit\n");
+    close(input_);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+    pid_ = -1;
+  }
+
+ private:
+  void Say(const std::string& text) {
+    EXPECT_EQ(write(input_, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  }
+  std::string ready_;
+  pid_t pid_ = -1;
+  int input_ = -1;
+};
+
+TEST_F(SqliteStoreTest, ALockHeldByAnotherProcessIsAClearErrorAndLosesNothing) {
   SqliteOptions quick;
   quick.busy_timeout_ms = 50;
   auto bb = *Blackboard::OpenFile(path_, {}, quick);
   Cell cell = MakeCell(*bb);
   ActionId a = *bb->BeginAction({cell.session, "range.surface_normal", "range", cell.surface});
 
-  // Another program takes the write lock.
-  sqlite3* other = nullptr;
-  ASSERT_EQ(sqlite3_open(path_.c_str(), &other), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
-
+  // Given another process that holds the write lock,
+  LockingProcess other(path_);
   ActionBatch b;
   b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.052), PostOptions::Superseding(cell.plane));
   ActionBatch copy = b;
+  // when the action commits, it fails with a message that says what to do,
   Result<CommitReceipt> r = bb->Commit(a, std::move(b));
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kUnavailable);
-  EXPECT_NE(r.status().message().find("the database is locked by another process"),
+  EXPECT_NE(r.status().message().find("the database is locked by another process; close the "
+                                      "program that holds it, or try again"),
             std::string::npos) << r.status().message();
   EXPECT_EQ(bb->snapshot()->Current(cell.surface, "surface.plane")->id, cell.plane);
-
-  // Once it lets go, the same action commits.
-  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
-  sqlite3_close(other);
+  // and once the other process lets go, the same action commits and nothing was lost.
+  other.Release();
   ASSERT_TRUE(bb->Commit(a, std::move(copy)).ok());
   EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM descriptors"), 3);
+  bb.reset();
+  // Opening while another process holds the lock is refused the same way.
+  LockingProcess again(path_);
+  Result<std::unique_ptr<Blackboard>> reopened = Blackboard::OpenFile(path_, {}, quick);
+  ASSERT_FALSE(reopened.ok());
+  EXPECT_EQ(reopened.status().code(), StatusCode::kUnavailable) << reopened.status().ToString();
 }
 
 TEST_F(SqliteStoreTest, OneWriterProcessAtATime) {
