@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <memory>
@@ -66,6 +67,18 @@ TEST(DemoTest, WritesPrintsAndEveryViewHasRows) {
   EXPECT_STREQ(reinterpret_cast<const char*>(sqlite3_column_text(st, 2)), "verified");
   sqlite3_finalize(st);
   sqlite3_close(h);
+
+  // The stock sqlite3 tool shows readable rows for each view, as an engineer would see them.
+  for (const char* view : {"current_descriptors", "objects_summary", "surfaces_planes",
+                           "actions_outcomes", "decisions_log", "events"}) {
+    const std::string rows =
+        RunCommand("sqlite3 -readonly " + db + " 'select * from " + view + "'", &rc);
+    EXPECT_EQ(rc, 0) << view << ": " << rows;
+    EXPECT_GT(std::count(rows.begin(), rows.end(), '\n'), 0) << view;
+  }
+  const std::string planes =
+      RunCommand("sqlite3 -readonly " + db + " 'select label, nz, status from surfaces_planes'", &rc);
+  EXPECT_EQ(planes, "top|1.0|verified\n");
 
   // Run twice on the same file: refused unless --replace.
   const std::string again = RunCommand(kAexd + " demo --db " + db, &rc);
