@@ -40,6 +40,7 @@ target_include_directories(aex_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(aex_base PUBLIC aex_warnings)
 
 add_subdirectory(geometry)
+add_subdirectory(modeler)
 add_subdirectory(schema)
 add_subdirectory(blackboard)
 add_subdirectory(scheduler)

@@ -13,6 +13,9 @@ endfunction()
 aex_test(geometry_tests
   SOURCES geometry/pose_test.cc geometry/plane_test.cc geometry/polygon_test.cc
   LIBS aex_geometry)
+aex_test(modeler_tests
+  SOURCES modeler/halfspace_modeler_test.cc
+  LIBS aex_modeler)
 aex_test(blackboard_tests
   SOURCES blackboard/value_test.cc blackboard/blackboard_test.cc blackboard/sqlite_store_test.cc
           blackboard/crash_test.cc
