@@ -13,9 +13,14 @@ endfunction()
 aex_test(geometry_tests
   SOURCES geometry/pose_test.cc geometry/plane_test.cc geometry/polygon_test.cc
   LIBS aex_geometry)
+# Qhull is an independent oracle for the modeler's tests and benchmark, nothing else.
+find_package(Qhull REQUIRED)
+add_library(aex_test_qhull STATIC support/qhull_halfspaces.cc)
+target_link_libraries(aex_test_qhull PUBLIC aex_geometry Qhull::qhull_r)
+
 aex_test(modeler_tests
-  SOURCES modeler/halfspace_modeler_test.cc
-  LIBS aex_modeler)
+  SOURCES modeler/halfspace_modeler_test.cc modeler/qhull_oracle_test.cc
+  LIBS aex_modeler aex_test_qhull)
 aex_test(blackboard_tests
   SOURCES blackboard/value_test.cc blackboard/blackboard_test.cc blackboard/sqlite_store_test.cc
           blackboard/crash_test.cc
