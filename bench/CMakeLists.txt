@@ -1,3 +1,7 @@
 add_executable(blackboard_bench blackboard_bench.cc)
 target_link_libraries(blackboard_bench PRIVATE aex_blackboard SQLite::SQLite3 benchmark::benchmark
                       Threads::Threads)
+
+find_package(Qhull REQUIRED)
+add_executable(modeler_bench modeler_bench.cc ../tests/support/qhull_halfspaces.cc)
+target_link_libraries(modeler_bench PRIVATE aex_modeler Qhull::qhull_r benchmark::benchmark)

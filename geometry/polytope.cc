@@ -3,9 +3,21 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <unordered_map>
 
 namespace aex::geometry {
+
+namespace {
+
+// A number that grows with the angle of (x, y) about the origin, in [0, 4): cheaper than
+// atan2 and good for sorting by angle.
+double PseudoAngle(double x, double y) {
+  const double d = std::abs(x) + std::abs(y);
+  if (d == 0.0) return 0.0;
+  const double t = y / d;  // in [-1, 1]
+  return x >= 0 ? (t >= 0 ? t : 4.0 + t) : 2.0 - t;
+}
+
+}  // namespace
 
 ConvexPolytope ConvexPolytope::FromBox(const Box3& box) {
   ConvexPolytope p;
@@ -27,116 +39,211 @@ ConvexPolytope ConvexPolytope::FromBox(const Box3& box) {
       {{0, -1, 0}, -lo.y(), {0, 1, 5, 4}}, {{0, 1, 0}, hi.y(), {2, 6, 7, 3}},
       {{0, 0, -1}, -lo.z(), {0, 2, 3, 1}}, {{0, 0, 1}, hi.z(), {4, 5, 7, 6}},
   };
-  p.alive_.assign(8, 1);
   for (int i = 0; i < 6; ++i) {
     p.faces_.push_back(Face{kBoxFaceBase - i, *Plane::Create(sides[i].n, sides[i].d), sides[i].loop});
   }
+  p.live_faces_ = 6;
+  p.alive_.assign(8, 1);
+  p.RebuildIncidence();
   return p;
 }
 
+void ConvexPolytope::Clear() {
+  vertices_.clear();
+  faces_.clear();
+  alive_.clear();
+  incident_.clear();
+  dist_.clear();
+  stamp_.clear();
+  queued_.clear();
+  face_mark_.clear();
+  live_faces_ = unused_ = dead_faces_ = 0;
+  hint_ = 0;
+}
+
+void ConvexPolytope::RebuildIncidence() {
+  incident_.assign(vertices_.size(), SmallIntList());
+  for (size_t f = 0; f < faces_.size(); ++f) {
+    for (int v : faces_[f].loop) incident_[v].push_back(static_cast<int>(f));
+  }
+}
+
+double ConvexPolytope::Distance(const Plane& plane, int v) {
+  if (stamp_[v] != clip_) {
+    stamp_[v] = clip_;
+    dist_[v] = plane.SignedDistance(vertices_[v]);
+  }
+  return dist_[v];
+}
+
+void ConvexPolytope::Neighbours(int v, std::vector<int>* out) const {
+  out->clear();
+  for (int f : incident_[v]) {
+    const auto& loop = faces_[f].loop;
+    const size_t m = loop.size();
+    for (size_t i = 0; i < m; ++i) {
+      if (loop[i] != v) continue;
+      out->push_back(loop[(i + 1) % m]);
+      out->push_back(loop[(i + m - 1) % m]);
+      break;
+    }
+  }
+}
+
+int ConvexPolytope::Farthest(const Plane& plane, int v) {
+  std::vector<int> around;
+  for (;;) {
+    const double here = Distance(plane, v);
+    Neighbours(v, &around);
+    int best = v;
+    double best_d = here;
+    for (int u : around) {
+      const double d = Distance(plane, u);
+      if (d > best_d) best_d = d, best = u;
+    }
+    if (best == v) return v;
+    v = best;
+  }
+}
+
 bool ConvexPolytope::Clip(const Plane& plane, int id, double eps) {
-  if (faces_.empty()) return false;
-  const size_t n = vertices_.size();
-  // -1 inside, 0 on, +1 outside.
-  std::vector<signed char> side(n);
-  std::vector<double> dist(n);
-  bool any_out = false, any_in = false;
-  for (size_t v = 0; v < n; ++v) {
-    const double s = plane.SignedDistance(vertices_[v]);
-    dist[v] = s;
-    side[v] = s > eps ? 1 : (s < -eps ? -1 : 0);
+  if (empty()) return false;
+  ++clip_;
+  dist_.resize(vertices_.size());
+  stamp_.resize(vertices_.size(), 0);
+  if (clip_ == 0) {  // the stamp counter wrapped: forget every stamp
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    std::fill(queued_.begin(), queued_.end(), 0);
+    std::fill(face_mark_.begin(), face_mark_.end(), 0);
+    clip_ = 1;
   }
-  // Only live vertices count (dropped ones linger until Compact()).
-  for (size_t v = 0; v < n; ++v) {
-    if (!alive_[v]) continue;
-    any_out |= side[v] > 0;
-    any_in |= side[v] < 0;
+  if (hint_ < 0 || static_cast<size_t>(hint_) >= vertices_.size() || !alive_[hint_]) {
+    hint_ = static_cast<int>(std::find(alive_.begin(), alive_.end(), 1) - alive_.begin());
   }
-  if (!any_out) {
-    // A box face that the plane lies on is that plane's face from now on.
+  const int top = Farthest(plane, hint_);
+  auto side = [&](int v) {
+    const double s = Distance(plane, v);
+    return s > eps ? 1 : (s < -eps ? -1 : 0);
+  };
+
+  if (side(top) <= 0) {
+    // Nothing is beyond the plane. A box face that lies on it becomes the plane's face.
     bool took = false;
-    for (Face& f : faces_) {
-      if (f.id >= 0 || f.plane.normal().dot(plane.normal()) < 1.0 - 1e-12) continue;
-      bool on = true;
-      for (int v : f.loop) on &= side[v] == 0;
-      if (on) {
-        f.id = id;
-        f.plane = plane;
-        took = true;
+    if (side(top) == 0) {
+      for (int f : incident_[top]) {
+        Face& face = faces_[f];
+        if (face.id >= 0 || face.plane.normal().dot(plane.normal()) < 1.0 - 1e-12) continue;
+        bool on = true;
+        for (int v : face.loop) on &= side(v) == 0;
+        if (on) {
+          face.id = id;
+          face.plane = plane;
+          took = true;
+        }
       }
     }
     return took;
   }
-  if (!any_in) {  // nothing is strictly inside: empty (or flat)
-    faces_.clear();
-    vertices_.clear();
-    alive_.clear();
-    unused_ = 0;
+
+  // Every vertex beyond the plane: they are connected, so a search from the farthest finds
+  // them all. The faces around them are the ones to rebuild.
+  std::vector<int>& out = scratch_out_;
+  std::vector<int>& around = scratch_around_;
+  std::vector<int>& affected = scratch_affected_;
+  out.assign(1, top);
+  affected.clear();
+  {
+    // Marks stamped with this clip's number need no clearing between clips.
+    queued_.resize(vertices_.size(), 0);
+    face_mark_.resize(faces_.size(), 0);
+    queued_[top] = clip_;
+    for (size_t i = 0; i < out.size(); ++i) {
+      Neighbours(out[i], &around);
+      for (int u : around) {
+        if (queued_[u] != clip_ && side(u) > 0) {
+          queued_[u] = clip_;
+          out.push_back(u);
+        }
+      }
+    }
+    for (int v : out) {
+      for (int f : incident_[v]) {
+        if (face_mark_[f] != clip_) {
+          face_mark_[f] = clip_;
+          affected.push_back(f);
+        }
+      }
+    }
+  }
+  if (out.size() == vertices_.size() - unused_) {  // everything is cut away
+    Clear();
     return true;
   }
 
-  std::unordered_map<uint64_t, int> cut;  // edge (a, b), a < b -> new vertex
+  // Edge (a, b), a < b -> its new vertex. A clip cuts few edges: a list searched linearly.
+  std::vector<std::pair<uint64_t, int>>& cut = scratch_cut_;
+  cut.clear();
   auto cut_vertex = [&](int a, int b) {
     const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) |
                          static_cast<uint32_t>(std::max(a, b));
-    auto it = cut.find(key);
-    if (it != cut.end()) return it->second;
-    const double t = dist[a] / (dist[a] - dist[b]);
+    for (const auto& [k, v] : cut) {
+      if (k == key) return v;
+    }
+    const double da = Distance(plane, a), db = Distance(plane, b);
+    const double t = da / (da - db);
     vertices_.push_back(vertices_[a] + t * (vertices_[b] - vertices_[a]));
     alive_.push_back(1);
+    incident_.emplace_back();
+    dist_.push_back(0.0);
+    stamp_.push_back(clip_);
     const int v = static_cast<int>(vertices_.size()) - 1;
-    cut.emplace(key, v);
+    cut.emplace_back(key, v);
     return v;
   };
 
-  std::vector<Face> kept;
-  kept.reserve(faces_.size() + 1);
-  std::vector<int> cap;  // vertices on the new face
-  for (Face& f : faces_) {
-    bool out = false;
-    for (int v : f.loop) out |= side[v] > 0;
-    if (!out) {
-      for (int v : f.loop) {
-        if (side[v] == 0) cap.push_back(v);
-      }
-      kept.push_back(std::move(f));
-      continue;
-    }
-    std::vector<int> loop;
-    const size_t m = f.loop.size();
+  const int cap_face = static_cast<int>(faces_.size());
+  std::vector<int>& cap = scratch_cap_;
+  std::vector<int>& loop = scratch_loop_;
+  cap.clear();
+  for (int f : affected) {
+    Face& face = faces_[f];
+    loop.clear();
+    const size_t m = face.loop.size();
     for (size_t i = 0; i < m; ++i) {
-      const int a = f.loop[i];
-      const int b = f.loop[(i + 1) % m];
-      if (side[a] <= 0) loop.push_back(a);
-      if (side[a] == 0) cap.push_back(a);
-      if ((side[a] < 0 && side[b] > 0) || (side[a] > 0 && side[b] < 0)) {
+      const int a = face.loop[i];
+      const int b = face.loop[(i + 1) % m];
+      const int sa = side(a), sb = side(b);
+      if (sa <= 0) loop.push_back(a);
+      if (sa == 0) cap.push_back(a);
+      if ((sa < 0 && sb > 0) || (sa > 0 && sb < 0)) {
         const int c = cut_vertex(a, b);
         loop.push_back(c);
         cap.push_back(c);
       }
     }
+    // The face's old vertices forget it; the kept ones learn it again below.
+    for (int v : face.loop) incident_[v].erase(f);
     if (loop.size() >= 3) {
-      f.loop = std::move(loop);
-      kept.push_back(std::move(f));
+      face.loop.assign(loop.begin(), loop.end());
+    } else {
+      face.loop.clear();
+      --live_faces_;
+      ++dead_faces_;
     }
+    for (int v : face.loop) incident_[v].push_back(f);
   }
-  for (size_t v = 0; v < n; ++v) {
-    if (alive_[v] && side[v] > 0) {
-      alive_[v] = 0;
-      ++unused_;
-    }
+  for (int v : out) {
+    alive_[v] = 0;
+    incident_[v].clear();
+    ++unused_;
   }
-  faces_ = std::move(kept);
 
-  // The new face: its vertices, ordered by angle about their centroid (it is convex).
+  // The new face: the cut vertices and the on-plane ones still in use, ordered by angle
+  // about their centroid (it is convex).
   std::sort(cap.begin(), cap.end());
   cap.erase(std::unique(cap.begin(), cap.end()), cap.end());
-  // On-vertices count only if a kept face still uses them.
-  std::vector<char> in_use(vertices_.size(), 0);
-  for (const Face& f : faces_) {
-    for (int v : f.loop) in_use[v] = 1;
-  }
-  cap.erase(std::remove_if(cap.begin(), cap.end(), [&](int v) { return !in_use[v]; }), cap.end());
+  cap.erase(std::remove_if(cap.begin(), cap.end(), [&](int v) { return incident_[v].empty(); }),
+            cap.end());
   if (cap.size() >= 3) {
     Vec3 c = Vec3::Zero();
     for (int v : cap) c += vertices_[v];
@@ -144,24 +251,37 @@ bool ConvexPolytope::Clip(const Plane& plane, int id, double eps) {
     const Vec3& nrm = plane.normal();
     const Vec3 u = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
     const Vec3 w = nrm.cross(u);
-    std::vector<std::pair<double, int>> by_angle;
+    std::vector<std::pair<double, int>>& by_angle = scratch_angle_;
+    by_angle.clear();
     for (int v : cap) {
       const Vec3 r = vertices_[v] - c;
-      by_angle.emplace_back(std::atan2(r.dot(w), r.dot(u)), v);
+      by_angle.emplace_back(PseudoAngle(r.dot(u), r.dot(w)), v);
     }
     std::sort(by_angle.begin(), by_angle.end());
-    Face f{id, plane, {}};
-    for (const auto& [angle, v] : by_angle) f.loop.push_back(v);
-    faces_.push_back(std::move(f));
+    Face face{id, plane, {}};
+    for (const auto& [angle, v] : by_angle) {
+      face.loop.push_back(v);
+      incident_[v].push_back(cap_face);
+    }
+    faces_.push_back(std::move(face));
+    ++live_faces_;
+    hint_ = cap.front();
   }
-  if (unused_ > vertices_.size() / 2) Compact();
+  if (live_faces_ < 4) {  // flat or gone
+    Clear();
+    return true;
+  }
+  if (unused_ > vertices_.size() / 2 || dead_faces_ > faces_.size() / 2) Compact();
   return true;
 }
 
 void ConvexPolytope::Compact() {
   std::vector<int> remap(vertices_.size(), -1);
   std::vector<Vec3> kept;
+  std::vector<Face> live;
+  live.reserve(live_faces_);
   for (Face& f : faces_) {
+    if (f.loop.empty()) continue;
     for (int& v : f.loop) {
       if (remap[v] < 0) {
         remap[v] = static_cast<int>(kept.size());
@@ -169,10 +289,20 @@ void ConvexPolytope::Compact() {
       }
       v = remap[v];
     }
+    live.push_back(std::move(f));
   }
   vertices_ = std::move(kept);
+  faces_ = std::move(live);
   alive_.assign(vertices_.size(), 1);
-  unused_ = 0;
+  dist_.assign(vertices_.size(), 0.0);
+  stamp_.assign(vertices_.size(), 0);
+  queued_.assign(vertices_.size(), 0);
+  face_mark_.assign(faces_.size(), 0);
+  clip_ = 0;
+  live_faces_ = faces_.size();
+  unused_ = dead_faces_ = 0;
+  hint_ = 0;
+  RebuildIncidence();
 }
 
 void ConvexPolytope::MergeCloseVertices(double tolerance) {
@@ -205,7 +335,6 @@ void ConvexPolytope::CollapseEdges(const std::function<bool(int, int)>& collapse
     const int r = find(static_cast<int>(v));
     vertices_[v] = sum[r] / count[r];
   }
-  std::vector<Face> kept;
   for (Face& f : faces_) {
     std::vector<int> loop;
     for (int v : f.loop) {
@@ -213,18 +342,17 @@ void ConvexPolytope::CollapseEdges(const std::function<bool(int, int)>& collapse
       if (loop.empty() || loop.back() != r) loop.push_back(r);
     }
     while (loop.size() > 1 && loop.front() == loop.back()) loop.pop_back();
-    if (loop.size() >= 3) {
-      f.loop = std::move(loop);
-      kept.push_back(std::move(f));
-    }
+    if (loop.size() < 3) loop.clear();
+    if (loop.empty() && !f.loop.empty()) --live_faces_;
+    f.loop = std::move(loop);
   }
-  faces_ = std::move(kept);
   Compact();
 }
 
 double ConvexPolytope::Volume() const {
   double six_v = 0.0;
   for (const Face& f : faces_) {
+    if (f.loop.empty()) continue;
     const Vec3& a = vertices_[f.loop[0]];
     for (size_t i = 1; i + 1 < f.loop.size(); ++i) {
       six_v += a.dot(vertices_[f.loop[i]].cross(vertices_[f.loop[i + 1]]));
@@ -242,7 +370,8 @@ Box3 ConvexPolytope::Bounds() const {
 }
 
 bool ConvexPolytope::TouchesBox() const {
-  return std::any_of(faces_.begin(), faces_.end(), [](const Face& f) { return f.id < 0; });
+  return std::any_of(faces_.begin(), faces_.end(),
+                     [](const Face& f) { return f.id < 0 && !f.loop.empty(); });
 }
 
 }  // namespace aex::geometry

@@ -200,6 +200,7 @@ Model BuildByClipping(std::span<const SensedPlane> in, const ModelOptions& optio
     solid.Clip(planes[i], static_cast<int>(i), eps);
     if (solid.empty()) return Contradiction(planes, static_cast<int>(i));
   }
+  solid.Compact();
   std::vector<int> box_faces;
   for (const auto& f : solid.faces()) {
     if (f.id < 0) box_faces.push_back(f.id);
@@ -213,7 +214,6 @@ Model BuildByClipping(std::span<const SensedPlane> in, const ModelOptions& optio
                     "; sense a surface there or give a bounding box");
   }
   // Merge the vertices that the planes' uncertainty cannot tell apart.
-  solid.Compact();
   std::vector<Vec3> centres(planes.size(), Vec3::Zero());
   std::vector<std::vector<int>> incident(solid.vertices().size());
   for (const auto& f : solid.faces()) {
