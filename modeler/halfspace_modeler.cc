@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "geometry/polytope.h"
+#include "geometry/union_boundary.h"
 
 namespace aex::modeler {
 
@@ -247,6 +248,34 @@ Model BuildByClipping(std::span<const SensedPlane> in, const ModelOptions& optio
     p.faces.push_back(PolyFace{plane, f.loop, false});
   }
   FillRedundant(&m, planes.size());
+  return m;
+}
+
+Model BuildUnion(std::span<const std::vector<SensedPlane>> cells, const ModelOptions& options) {
+  if (cells.empty()) return Fail(ModelStatus::kInsufficient, "a union needs at least one cell");
+  std::vector<ConvexPolytope> solids;
+  double largest_merge = 0;
+  for (size_t c = 0; c < cells.size(); ++c) {
+    Model cell = BuildByClipping(cells[c], options);
+    if (!cell.ok()) {
+      cell.message = "cell " + std::to_string(c) + ": " + cell.message;
+      return cell;
+    }
+    largest_merge = std::max(largest_merge, cell.merge_distance_m);
+    // The cell again as a polytope, from its (merged) faces.
+    ConvexPolytope solid = ConvexPolytope::FromBox(cell.polyhedron.Bounds().Inflated(1.0));
+    for (int q : cell.polyhedron.SurfacePlanes()) {
+      solid.Clip(cell.polyhedron.planes[q], q, 1e-12);
+    }
+    solid.Compact();
+    solids.push_back(std::move(solid));
+  }
+  Result<geometry::Polyhedron> boundary =
+      geometry::UnionBoundary(solids, std::max(options.min_merge_m, 1e-9));
+  if (!boundary.ok()) return Fail(ModelStatus::kInvalid, boundary.status().message());
+  Model m;
+  m.merge_distance_m = largest_merge;
+  m.polyhedron = std::move(boundary).value();
   return m;
 }
 

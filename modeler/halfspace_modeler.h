@@ -69,6 +69,12 @@ struct Model {
 };
 
 Model BuildByClipping(std::span<const SensedPlane> planes, const ModelOptions& options = {});
+
+// A concave object as a union of convex cells (the reference's Wedge ∪ Block), each given by
+// its planes: the cells are built by clipping, then their union's boundary is taken (coplanar
+// faces merged, faces where cells meet removed). The result's planes are the distinct planes
+// of the boundary, not the inputs. Errors name the cell.
+Model BuildUnion(std::span<const std::vector<SensedPlane>> cells, const ModelOptions& options = {});
 Model BuildByTripleIntersection(std::span<const SensedPlane> planes,
                                 const ModelOptions& options = {});
 

@@ -1,60 +1,13 @@
-// Polyhedron: a solid's boundary as the modeler builds it — vertices, and faces that are loops
-// of vertex indices, counter-clockwise seen from outside, each on one of the input planes. A
-// concave object's plane may carry several loops (list each), and a face with a hole has the
-// hole as a loop of its own that runs clockwise seen from outside (is_hole).
-//
-// Also the derived structure a caller asks of a model: edges with the faces on each side, the
-// surface adjacency graph (Figure 3.4 of the reference), the completeness check of section 3.5
-// and Euler's formula. A value type; thread-compatible.
+// The modeler's output type is the geometry library's Polyhedron: see geometry/polyhedron.h.
 #pragma once
 
-#include <array>
-#include <string>
-#include <vector>
-
-#include "geometry/box.h"
-#include "geometry/plane.h"
+#include "geometry/polyhedron.h"
 
 namespace aex::modeler {
 
+using geometry::Edge;
+using geometry::PolyFace;
+using geometry::Polyhedron;
 using geometry::Vec3;
-
-struct PolyFace {
-  int plane = -1;          // index of the input plane the face lies on
-  std::vector<int> loop;   // vertex indices
-  bool is_hole = false;
-};
-
-struct Edge {
-  std::array<int, 2> vertices{};     // a < b
-  std::array<int, 2> planes{-1, -1};  // the planes of the faces on either side
-};
-
-struct Polyhedron {
-  std::vector<Vec3> vertices;
-  std::vector<geometry::Plane> planes;  // the input planes, by index
-  std::vector<PolyFace> faces;
-
-  // Distinct planes that carry a face: the model's surfaces.
-  std::vector<int> SurfacePlanes() const;
-  // Each undirected edge once, with the planes on both sides.
-  std::vector<Edge> Edges() const;
-  // For each plane index, the planes it shares an edge with (sorted); empty for a plane that
-  // bounds nothing.
-  std::vector<std::vector<int>> Adjacency() const;
-  // The reference's check before a model is declared complete: every surface has at least
-  // two adjacent surfaces. Returns the planes that fail it.
-  std::vector<int> SurfacesWithFewerThanTwoNeighbours() const;
-  // Every edge has exactly two faces, one on each side (a closed, consistently oriented
-  // boundary).
-  bool IsClosed() const;
-  // V - E + F, counting face loops that are not holes as faces, and the Euler-Poincare
-  // characteristic V - E + F - H (H holes), which is 2 for a solid without through-holes.
-  int EulerCharacteristic() const;
-  int EulerPoincare() const;
-
-  double Volume() const;
-  geometry::Box3 Bounds() const;
-};
 
 }  // namespace aex::modeler

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "geometry/polygon.h"
 #include "modeler/features.h"
 #include "shapes.h"
 
@@ -50,6 +51,37 @@ TEST(HalfspaceModelerTest, ExactCountsOfTheReferenceShapes) {
   ExpectBoth(Frustum(), {6, 8, 12, 1}, "frustum of a pyramid");
   ExpectBoth(Pyramid(), {5, 5, 8, 0}, "square pyramid");
   ExpectBoth(Experiment1Block(), {8, 10, 16, 0}, "experiment 1 block");
+}
+
+// Checks the counts of a union and that its boundary is a closed solid.
+void ExpectUnion(const std::vector<std::vector<geometry::Plane>>& cells, const Counts& want,
+                 double volume, const char* what) {
+  std::vector<std::vector<SensedPlane>> in;
+  for (const auto& c : cells) in.push_back(ExactPlanes(c));
+  Model m = BuildUnion(in);
+  ASSERT_TRUE(m.ok()) << what << ": " << m.message;
+  const Features f = ComputeFeatures(m.polyhedron);
+  EXPECT_EQ(f.surfaces, want.surfaces) << what;
+  EXPECT_EQ(f.vertices, want.vertices) << what;
+  EXPECT_EQ(f.edges, want.edges) << what;
+  EXPECT_EQ(f.parallel_pairs, want.parallel_pairs) << what;
+  EXPECT_TRUE(m.polyhedron.IsClosed()) << what;
+  EXPECT_EQ(m.polyhedron.EulerPoincare(), 2) << what;
+  EXPECT_NEAR(f.volume_m3, volume, 1e-12) << what;
+}
+
+TEST(HalfspaceModelerTest, ConcaveObjectsAsUnionsOfConvexCells) {
+  // Wedge ∪ Block: block 80 x 40 x 20 mm, wedge triangle 40 x 30 mm over 40 mm.
+  ExpectUnion(WedgeOnBlock(), {8, 14, 21, 5}, 0.08 * 0.04 * 0.02 + 0.5 * 0.04 * 0.03 * 0.04,
+              "wedge on block");
+  const double area = geometry::Polygon2(Experiment3Outline()).Area();
+  ExpectUnion(Experiment3Cells(), {9, 14, 21, 4}, area * 0.03, "experiment 3 object");
+  // Two boxes side by side, flush: one box.
+  ExpectUnion({Box({0, 0, 0}, {0.02, 0.02, 0.02}), Box({0.02, 0, 0}, {0.05, 0.02, 0.02})},
+              {6, 8, 12, 3}, 0.05 * 0.02 * 0.02, "flush boxes");
+  // Overlapping boxes in an L: 8 surfaces (an L prism), 12 vertices, 18 edges.
+  ExpectUnion({Box({0, 0, 0}, {0.04, 0.02, 0.02}), Box({0, 0, 0}, {0.02, 0.05, 0.02})},
+              {8, 12, 18, 7}, (0.04 * 0.02 + 0.02 * 0.03) * 0.02, "L of two boxes");
 }
 
 TEST(HalfspaceModelerTest, BoxVolumeAdjacencyAndQueries) {

@@ -95,4 +95,59 @@ inline std::vector<Plane> Experiment1Block() {
   return planes;
 }
 
+// A prism over a convex counter-clockwise polygon in the table plane, from z0 to z1.
+inline std::vector<Plane> Prism(const std::vector<geometry::Vec2>& polygon, double z0, double z1) {
+  std::vector<Plane> planes = {P({0, 0, -1}, -z0), P({0, 0, 1}, z1)};
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const geometry::Vec2 a = polygon[i], b = polygon[(i + 1) % polygon.size()];
+    const Vec3 out = Vec3(b.y() - a.y(), a.x() - b.x(), 0).normalized();
+    planes.push_back(Through(Vec3(a.x(), a.y(), 0), out));
+  }
+  return planes;
+}
+
+// A right-angled wedge on a wider block (Figure 3.5's Wedge ∪ Block): the block is
+// 80 x 40 x 20 mm; the wedge stands on its middle, 40 mm long, with a vertical face 30 mm high
+// at x = 20 mm sloping down to the block's top at x = 60 mm. 8 surfaces (the block's top is one
+// plane in two loops), 14 vertices, 21 edges, 5 parallel pairs.
+inline std::vector<std::vector<Plane>> WedgeOnBlock() {
+  std::vector<Plane> block = Box({0, 0, 0}, {0.08, 0.04, 0.02});
+  std::vector<Plane> wedge = {P({-1, 0, 0}, -0.02), P({0, -1, 0}, 0.0), P({0, 1, 0}, 0.04),
+                              P({0, 0, -1}, -0.02),
+                              Through({0.02, 0, 0.05}, Vec3(0.03, 0, 0.04).normalized())};
+  return {block, wedge};
+}
+
+// The outline of experiment 3's concave object: a heptagon with one reflex corner (a step cut
+// into one side), 80 mm across; a prism over it 30 mm high has 9 surfaces, 14 vertices and 4
+// parallel pairs (the top and bottom, and three of the sides).
+inline std::vector<geometry::Vec2> Experiment3Outline() {
+  const double deg = M_PI / 180.0;
+  const double lengths[5] = {0.08, 0.05, 0.045, 0.015, 0.02};
+  const double headings[7] = {0, 100, 180, 250, 180, 240, 300};
+  std::vector<geometry::Vec2> p = {{0, 0}};
+  for (int i = 0; i < 5; ++i) {
+    p.push_back(p.back() + lengths[i] * geometry::Vec2(std::cos(headings[i] * deg),
+                                                       std::sin(headings[i] * deg)));
+  }
+  // The last two sides close the outline: solve for their lengths.
+  const geometry::Vec2 d6(std::cos(headings[5] * deg), std::sin(headings[5] * deg));
+  const geometry::Vec2 d7(std::cos(headings[6] * deg), std::sin(headings[6] * deg));
+  const geometry::Vec2 gap = -p.back();
+  const double det = d6.x() * d7.y() - d6.y() * d7.x();
+  const double l6 = (gap.x() * d7.y() - gap.y() * d7.x()) / det;
+  p.push_back(p.back() + l6 * d6);
+  return p;
+}
+
+// Experiment 3's object as two convex prisms: the outline cut along the step's floor line.
+inline std::vector<std::vector<Plane>> Experiment3Cells() {
+  const auto o = Experiment3Outline();  // o[0..6], reflex corner at o[4]
+  // Where the line through o[4] and o[5] meets the side o[1] -> o[2].
+  const geometry::Vec2 d = o[2] - o[1];
+  const double t = (o[4].y() - o[1].y()) / d.y();
+  const geometry::Vec2 q = o[1] + t * d;
+  return {Prism({o[0], o[1], q, o[5], o[6]}, 0.0, 0.03), Prism({o[4], q, o[2], o[3]}, 0.0, 0.03)};
+}
+
 }  // namespace aex::modeler::testing

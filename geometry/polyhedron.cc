@@ -1,10 +1,10 @@
-#include "modeler/polyhedron.h"
+#include "geometry/polyhedron.h"
 
 #include <algorithm>
 #include <map>
 #include <set>
 
-namespace aex::modeler {
+namespace aex::geometry {
 
 std::vector<int> Polyhedron::SurfacePlanes() const {
   std::set<int> s;
@@ -95,12 +95,12 @@ double Polyhedron::Volume() const {
   return six_v / 6.0;
 }
 
-geometry::Box3 Polyhedron::Bounds() const {
-  geometry::Box3 b;
+Box3 Polyhedron::Bounds() const {
+  Box3 b;
   for (const PolyFace& f : faces) {
     for (int v : f.loop) b.Extend(vertices[v]);
   }
   return b;
 }
 
-}  // namespace aex::modeler
+}  // namespace aex::geometry
