@@ -43,6 +43,7 @@ add_subdirectory(geometry)
 add_subdirectory(modeler)
 add_subdirectory(schema)
 add_subdirectory(blackboard)
+add_subdirectory(knowledge_sources)
 add_subdirectory(scheduler)
 add_subdirectory(daemon)
 

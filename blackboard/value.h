@@ -55,8 +55,10 @@ std::string ToJson(const Value& value);
 // Parses the stored form of a value of `type`. Errors name what was expected.
 Result<Value> FromJson(ValueType type, std::string_view json);
 
-// Uncertainty of a value: a confidence in [0, 1], a row-major covariance matrix over the
-// value's numbers (3 x 3 for a point, 4 x 4 for a plane's normal and offset, ...), or both.
+// Uncertainty of a value: a confidence in [0, 1], a row-major covariance matrix, or both. The
+// covariance is over the value's numbers (3 x 3 for a point, ...), except for a plane, whose
+// 2 x 2 covariance is diag(sigma_normal^2 [rad^2], sigma_offset^2 [m^2]): how far its normal
+// may tilt and its offset shift.
 struct Uncertainty {
   std::optional<double> confidence;
   std::vector<double> covariance;

@@ -1,0 +1,4 @@
+add_library(aex_ks_integration integration/integrate.cc)
+target_link_libraries(aex_ks_integration
+  PUBLIC aex_blackboard aex_modeler
+  PRIVATE nlohmann_json::nlohmann_json)

@@ -1,0 +1,234 @@
+#include "knowledge_sources/integration/integrate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "modeler/features.h"
+
+namespace aex::knowledge_sources::integration {
+
+namespace {
+
+using namespace aex::blackboard;
+using geometry::Vec3;
+using nlohmann::json;
+
+struct Estimate {
+  EntityId surface = 0;
+  const Descriptor* plane = nullptr;
+  modeler::SensedPlane sensed;
+};
+
+modeler::SensedPlane ToSensed(const Descriptor& d, const Options& o) {
+  const auto& p = std::get<geometry::Plane>(d.value);
+  modeler::SensedPlane s{p.normal(), p.offset(), o.default_sigma_normal_rad, o.default_sigma_offset_m};
+  const auto& c = d.uncertainty.covariance;
+  if (c.size() == 4 && c[0] >= 0 && c[3] >= 0) {
+    s.sigma_normal_rad = std::sqrt(c[0]);
+    s.sigma_offset_m = std::sqrt(c[3]);
+  }
+  return s;
+}
+
+PostOptions Posted(DescriptorStatus status, const Descriptor* old) {
+  PostOptions o = PostOptions::WithStatus(status);
+  if (old != nullptr) o.supersedes = old->id;
+  return o;
+}
+
+json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+std::string Category(const State& s, EntityId object, const Options& o, const modeler::Model* model,
+                     const std::vector<Vec3>& rejected) {
+  if (const Descriptor* c = s.Current(object, "object.compliance")) {
+    if (std::get<double>(c->value) < o.compliant_below_n_per_m) return "compliant";
+  }
+  if (const Descriptor* b = s.Current(object, "object.bbox")) {
+    const auto& box = std::get<geometry::Box3>(b->value);
+    if (box.Size().z() > 0 && box.Size().z() < o.thin_height_m) return "thin";
+  }
+  if (model == nullptr || !model->ok()) return "unknown";
+  for (const Vec3& v : model->polyhedron.vertices) {
+    for (const Vec3& r : rejected) {
+      if ((v - r).norm() <= o.vertex_match_m) return "concave";
+    }
+  }
+  return "convex";
+}
+
+}  // namespace
+
+Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId object,
+                                const Options& options) {
+  const Snapshot s = bb.snapshot();
+  const Entity* obj = s->entity(object);
+  if (obj == nullptr || obj->kind != EntityKind::kObject) {
+    return NotFound("integration: entity " + std::to_string(object) + " is not an object on the "
+                    "blackboard");
+  }
+  Result<ActionId> action = bb.BeginAction({session, kName, "none", object});
+  if (!action.ok()) return action.status();
+  Outcome out;
+  out.action = *action;
+  ActionBatch batch;
+
+  // 1. Fuse the live plane estimates, verified ones first so that they survive merges.
+  std::vector<Estimate> estimates;
+  std::vector<Vec3> confirmed, rejected;
+  std::vector<const Descriptor*> pending_vertices;
+  for (EntityId surface : s->Children(object, EntityKind::kSurface)) {
+    if (const Descriptor* d = s->Current(surface, "surface.plane")) {
+      estimates.push_back({surface, d, ToSensed(*d, options)});
+    }
+    for (EntityId v : s->Children(surface, EntityKind::kVertex)) {
+      for (const Descriptor* d : s->History(v, "vertex.location")) {
+        const Vec3& x = std::get<Vec3>(d->value);
+        if (d->status == DescriptorStatus::kVerified) confirmed.push_back(x);
+        if (d->status == DescriptorStatus::kRejected) rejected.push_back(x);
+        if (d->status == DescriptorStatus::kHypothesized) pending_vertices.push_back(d);
+      }
+    }
+  }
+  std::stable_sort(estimates.begin(), estimates.end(), [](const Estimate& a, const Estimate& b) {
+    return (a.plane->status == DescriptorStatus::kVerified) > (b.plane->status == DescriptorStatus::kVerified);
+  });
+  out.estimates = static_cast<int>(estimates.size());
+  modeler::FusionOptions fusion = options.fusion;
+  if (const Descriptor* p = s->Current(object, "object.position")) {
+    fusion.reference_point = std::get<Vec3>(p->value);
+  } else if (const Descriptor* b = s->Current(object, "object.bbox")) {
+    fusion.reference_point = std::get<geometry::Box3>(b->value).Center();
+  }
+  std::vector<modeler::SensedPlane> sensed;
+  for (const Estimate& e : estimates) sensed.push_back(e.sensed);
+  const std::vector<modeler::FusedPlane> groups = modeler::FusePlanes(sensed, fusion);
+  out.surfaces = static_cast<int>(groups.size());
+
+  std::vector<EntityId> survivor(groups.size());
+  std::vector<DescriptorStatus> status(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const Estimate& first = estimates[groups[g].members.front()];
+    survivor[g] = first.surface;
+    bool verified = false;
+    for (int m : groups[g].members) verified |= estimates[m].plane->status == DescriptorStatus::kVerified;
+    status[g] = verified ? DescriptorStatus::kVerified : DescriptorStatus::kHypothesized;
+    if (groups[g].members.size() < 2) continue;
+    const modeler::SensedPlane& f = groups[g].plane;
+    PostOptions post = Posted(status[g], first.plane);
+    post.uncertainty.covariance = {f.sigma_normal_rad * f.sigma_normal_rad, 0, 0,
+                                   f.sigma_offset_m * f.sigma_offset_m};
+    batch.PostDescriptor(first.surface, "surface.plane", *geometry::Plane::Create(f.normal, f.offset), post);
+    for (size_t k = 1; k < groups[g].members.size(); ++k) {
+      const Estimate& e = estimates[groups[g].members[k]];
+      batch.ChangeStatus(e.plane->id, DescriptorStatus::kSuperseded,
+                         "fused into surface " + std::to_string(first.surface));
+      ++out.merged;
+    }
+  }
+
+  // 2. The model of the fused planes, inside the sensed bounding box when it has a height.
+  std::vector<modeler::SensedPlane> planes;
+  for (const auto& g : groups) planes.push_back(g.plane);
+  modeler::ModelOptions model_options = options.model;
+  if (const Descriptor* b = s->Current(object, "object.bbox")) {
+    const auto& box = std::get<geometry::Box3>(b->value);
+    if (box.Size().minCoeff() > 0 && !model_options.bounds) {
+      model_options.bounds = box;
+      model_options.bounds_margin_m = std::max(model_options.bounds_margin_m, 0.003);
+    }
+  }
+  std::optional<modeler::Model> model;
+  if (!planes.empty()) model = modeler::BuildByClipping(planes, model_options);
+  out.model_status = model ? model->status : modeler::ModelStatus::kInsufficient;
+  out.model_message = model ? model->message : "no surface of the object has been sensed yet";
+  if (model && model->ok()) {
+    const auto& poly = model->polyhedron;
+    const modeler::Features features = modeler::ComputeFeatures(poly);
+    json j;
+    j["planes"] = json::array();
+    bool all_verified = model->box_faces.empty();
+    for (size_t q = 0; q < poly.planes.size(); ++q) {
+      const bool sensed_plane = q < groups.size();
+      json pj = {{"normal", Vec(poly.planes[q].normal())}, {"offset", poly.planes[q].offset()}};
+      pj["status"] = sensed_plane ? Name(status[q]) : "bounding_box";
+      if (sensed_plane) pj["surface"] = survivor[q];
+      if (sensed_plane && status[q] != DescriptorStatus::kVerified) all_verified = false;
+      j["planes"].push_back(pj);
+    }
+    j["vertices"] = json::array();
+    for (const Vec3& v : poly.vertices) j["vertices"].push_back(Vec(v));
+    j["faces"] = json::array();
+    for (const auto& f : poly.faces) j["faces"].push_back({{"plane", f.plane}, {"loop", f.loop}});
+    j["features"] = {{"surfaces", features.surfaces}, {"vertices", features.vertices},
+                     {"edges", features.edges}, {"parallel_pairs", features.parallel_pairs},
+                     {"volume_m3", features.volume_m3}};
+    j["complete"] = model->box_faces.empty() && poly.SurfacesWithFewerThanTwoNeighbours().empty();
+    const std::string text = j.dump();
+    const Descriptor* old = s->Current(object, "object.model");
+    if (old == nullptr || std::get<JsonText>(old->value).text != text || out.merged > 0) {
+      batch.PostDescriptor(object, "object.model", JsonText{text},
+                           Posted(all_verified ? DescriptorStatus::kVerified
+                                               : DescriptorStatus::kHypothesized, old));
+      out.model_posted = true;
+    }
+    out.vertices = features.vertices;
+
+    // 4. Verification requests: model vertices that no sensing has confirmed.
+    json requests = json::array();
+    for (size_t v = 0; v < poly.vertices.size(); ++v) {
+      const Vec3& x = poly.vertices[v];
+      auto near = [&](const Vec3& y) { return (x - y).norm() <= options.vertex_match_m; };
+      if (std::any_of(confirmed.begin(), confirmed.end(), near)) continue;
+      if (std::any_of(rejected.begin(), rejected.end(), near)) continue;
+      ++out.unconfirmed;
+      const auto pending = std::find_if(pending_vertices.begin(), pending_vertices.end(),
+                                        [&](const Descriptor* d) { return near(std::get<Vec3>(d->value)); });
+      if (pending != pending_vertices.end()) {
+        requests.push_back({{"location", Vec(x)}});
+        continue;
+      }
+      // A vertex of the model hangs under the surface of the first face through it.
+      EntityId surface = 0;
+      for (const auto& f : poly.faces) {
+        if (f.plane < static_cast<int>(groups.size()) &&
+            std::find(f.loop.begin(), f.loop.end(), static_cast<int>(v)) != f.loop.end()) {
+          surface = survivor[f.plane];
+          break;
+        }
+      }
+      if (surface == 0) continue;
+      EntityRef vertex = batch.NewEntity(EntityKind::kVertex, surface, "v" + std::to_string(v));
+      PostOptions hypo = PostOptions::WithStatus(DescriptorStatus::kHypothesized);
+      hypo.uncertainty.confidence = 0.5;
+      batch.PostDescriptor(vertex, "vertex.location", x, hypo);
+      requests.push_back({{"location", Vec(x)}});
+      ++out.requests_posted;
+    }
+    json surfaces = json::array();
+    for (size_t g = 0; g < groups.size(); ++g) {
+      if (status[g] == DescriptorStatus::kHypothesized) surfaces.push_back(survivor[g]);
+    }
+    const std::string pending_text = json{{"vertices", requests}, {"surfaces", surfaces}}.dump();
+    const Descriptor* old_pending = s->Current(object, "object.verification");
+    if (old_pending == nullptr || std::get<JsonText>(old_pending->value).text != pending_text ||
+        out.requests_posted > 0) {
+      batch.PostDescriptor(object, "object.verification", JsonText{pending_text},
+                           Posted(DescriptorStatus::kHypothesized, old_pending));
+    }
+  }
+
+  // 3. The category.
+  out.category = Category(*s, object, options, model ? &*model : nullptr, rejected);
+  const Descriptor* old_category = s->Current(object, "object.category");
+  if (old_category == nullptr || std::get<std::string>(old_category->value) != out.category) {
+    batch.PostDescriptor(object, "object.category", out.category,
+                         Posted(DescriptorStatus::kHypothesized, old_category));
+  }
+
+  Result<CommitReceipt> receipt = bb.Commit(*action, std::move(batch));
+  if (!receipt.ok()) return receipt.status();
+  return out;
+}
+
+}  // namespace aex::knowledge_sources::integration

@@ -1,0 +1,63 @@
+// The data integration of reference section 3.4, run for one object as one action
+// ("integration.fuse", sensor "none") on the blackboard:
+//  1. fuse the object's surface estimates: estimates of the same plane (within their
+//     uncertainty) become one surface with a weighted estimate that supersedes the old ones;
+//     a surface with a verified estimate survives a merge, and only then is the result
+//     verified — hypotheses stay hypotheses until something verifies them;
+//  2. re-run the half-space modeler on the fused planes, inside the object's bounding box,
+//     and post the model (object.model) when it changed;
+//  3. set the object's category (object.category): compliant from the force mechanism's
+//     stiffness, thin when the object is too low for a solid model, concave when the model
+//     has a vertex that sensing rejected, convex otherwise (unknown without a model);
+//  4. post what should be verified next: a hypothesized vertex.location for each model vertex
+//     that no sensing has confirmed, and the list of pending checks (object.verification).
+// Each change is an event, so a client watching the blackboard sees the model improve.
+//
+// It reads the blackboard only (no sensor); thread-compatible (run it from the exploration
+// thread).
+#pragma once
+
+#include <string>
+
+#include "base/status.h"
+#include "blackboard/blackboard.h"
+#include "modeler/fusion.h"
+#include "modeler/halfspace_modeler.h"
+
+namespace aex::knowledge_sources::integration {
+
+inline constexpr const char* kName = "integration.fuse";
+
+struct Options {
+  modeler::FusionOptions fusion;
+  modeler::ModelOptions model;
+  // Used for a plane posted without a covariance.
+  double default_sigma_normal_rad = 1.0 * 3.14159265358979 / 180.0;
+  double default_sigma_offset_m = 0.001;
+  // Lower than this, a solid model cannot be resolved (a key, a wrench): thin.
+  double thin_height_m = 0.006;
+  // Softer than this (N/m) is compliant.
+  double compliant_below_n_per_m = 20000.0;
+  // A sensed vertex within this distance of a model vertex confirms (or rejects) it.
+  double vertex_match_m = 0.004;
+};
+
+struct Outcome {
+  blackboard::ActionId action = 0;
+  int estimates = 0;        // live plane estimates before
+  int surfaces = 0;         // distinct surfaces after fusion
+  int merged = 0;           // estimates folded into another surface
+  modeler::ModelStatus model_status = modeler::ModelStatus::kInsufficient;
+  std::string model_message;
+  bool model_posted = false;
+  std::string category;     // "convex", "concave", "thin", "compliant", "unknown"
+  int vertices = 0;         // of the model
+  int unconfirmed = 0;      // model vertices awaiting verification
+  int requests_posted = 0;  // new vertex hypotheses this run
+};
+
+// Errors: `object` is not an object on the blackboard; the blackboard refuses the commit.
+Result<Outcome> IntegrateObject(blackboard::Blackboard& bb, blackboard::SessionId session,
+                                blackboard::EntityId object, const Options& options = {});
+
+}  // namespace aex::knowledge_sources::integration

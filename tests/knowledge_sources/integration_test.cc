@@ -1,0 +1,239 @@
+#include "knowledge_sources/integration/integrate.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "../modeler/shapes.h"
+#include "modeler/features.h"
+#include "scheduler/rulebook.h"
+
+namespace aex::knowledge_sources::integration {
+namespace {
+
+using namespace aex::blackboard;
+using geometry::Vec3;
+
+std::unique_ptr<Blackboard> OpenWithRules() {
+  BlackboardOptions options;
+  auto rules = scheduler::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
+  EXPECT_TRUE(rules.ok()) << rules.status().ToString();
+  EXPECT_TRUE(rules->RegisterDescriptors(&options.registry).ok());
+  return Blackboard::OpenInMemory(std::move(options));
+}
+
+struct Cell {
+  SessionId session = 0;
+  EntityId workspace = 0, object = 0;
+};
+
+Cell MakeObject(Blackboard& bb, const Vec3& position, const geometry::Box3& box) {
+  Cell c;
+  c.session = *bb.StartSession("integration");
+  ActionId a = *bb.BeginAction({c.session, "vision.localize_objects", "vision", 0});
+  ActionBatch b;
+  EntityRef ws = b.NewEntity(EntityKind::kWorkspace, {}, "cell");
+  EntityRef obj = b.NewEntity(EntityKind::kObject, ws, "o1");
+  b.PostDescriptor(obj, "object.position", position);
+  b.PostDescriptor(obj, "object.bbox", box);
+  CommitReceipt r = *bb.Commit(a, std::move(b));
+  c.workspace = r.entities[0];
+  c.object = r.entities[1];
+  return c;
+}
+
+// One sensing action that posts a new surface with a noisy estimate of `truth`, measured
+// about `centre` with the given 1-sigma tilt and shift.
+void Sense(Blackboard& bb, const Cell& c, const char* ks, const char* sensor,
+           const geometry::Plane& truth, const Vec3& centre, double tilt, double shift,
+           std::mt19937& rng, DescriptorStatus status = DescriptorStatus::kHypothesized) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Vec3 d(g(rng), g(rng), g(rng));
+  d -= d.dot(truth.normal()) * truth.normal();
+  const Vec3 n = (truth.normal() + tilt * d).normalized();
+  ActionId a = *bb.BeginAction({c.session, ks, sensor, c.object});
+  ActionBatch b;
+  EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+  PostOptions o = PostOptions::WithStatus(status);
+  o.uncertainty.covariance = {tilt * tilt, 0, 0, shift * shift};
+  b.PostDescriptor(surface, "surface.plane",
+                   *geometry::Plane::FromPointNormal(centre + shift * g(rng) * truth.normal(), n), o);
+  ASSERT_TRUE(bb.Commit(a, std::move(b)).ok());
+}
+
+// The centres of the faces of the exact model of `planes`.
+std::vector<Vec3> FaceCentres(const std::vector<geometry::Plane>& planes) {
+  modeler::Model m = modeler::BuildByClipping(modeler::ExactPlanes(planes));
+  std::vector<Vec3> centre(planes.size(), Vec3::Zero());
+  for (const auto& f : m.polyhedron.faces) {
+    for (int v : f.loop) centre[f.plane] += m.polyhedron.vertices[v] / f.loop.size();
+  }
+  return centre;
+}
+
+TEST(IntegrationTest, TwoSensorsEstimatesOfTheExperiment1BlockFuseIntoTheTrueModel) {
+  auto bb = OpenWithRules();
+  const auto truth = modeler::testing::Experiment1Block();
+  const auto centres = FaceCentres(truth);
+  modeler::Model exact = modeler::BuildByClipping(modeler::ExactPlanes(truth));
+  const geometry::Box3 box = exact.polyhedron.Bounds();
+  Cell c = MakeObject(*bb, box.Center(), box);
+  // Range measures every face three times (0.5 deg, 0.3 mm); force twice (2 deg, 1 mm).
+  std::mt19937 rng(1);
+  const double deg = M_PI / 180;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    for (int k = 0; k < 3; ++k) Sense(*bb, c, "range.surface_normal", "range", truth[i], centres[i], 0.5 * deg, 0.0003, rng);
+    for (int k = 0; k < 2; ++k) Sense(*bb, c, "force.surface_normal", "force", truth[i], centres[i], 2 * deg, 0.001, rng);
+  }
+  ASSERT_EQ(bb->snapshot()->Children(c.object, EntityKind::kSurface).size(), truth.size() * 5);
+
+  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->estimates, 40);
+  EXPECT_EQ(r->surfaces, 8);
+  EXPECT_EQ(r->merged, 32);
+  EXPECT_EQ(r->model_status, modeler::ModelStatus::kOk) << r->model_message;
+  EXPECT_EQ(r->category, "convex");
+  EXPECT_EQ(r->vertices, 10);
+  EXPECT_EQ(r->unconfirmed, 10);
+  EXPECT_EQ(r->requests_posted, 10);
+
+  // On the blackboard: eight live surfaces, the model with the truth's report features.
+  Snapshot s = bb->snapshot();
+  int live = 0;
+  for (EntityId surface : s->Children(c.object, EntityKind::kSurface)) live += s->Current(surface, "surface.plane") != nullptr;
+  EXPECT_EQ(live, 8);
+  const Descriptor* model = s->Current(c.object, "object.model");
+  ASSERT_NE(model, nullptr);
+  const auto j = nlohmann::json::parse(std::get<JsonText>(model->value).text);
+  EXPECT_EQ(j["features"]["surfaces"], 8);
+  EXPECT_EQ(j["features"]["vertices"], 10);
+  EXPECT_EQ(j["features"]["edges"], 16);
+  EXPECT_EQ(j["features"]["parallel_pairs"], 0);
+  EXPECT_TRUE(j["complete"].get<bool>());
+  EXPECT_EQ(model->provenance.knowledge_source, "integration.fuse");
+  EXPECT_EQ(model->status, DescriptorStatus::kHypothesized);
+  EXPECT_EQ(std::get<std::string>(s->Current(c.object, "object.category")->value), "convex");
+  // Its vertices are within a millimetre of the truth.
+  for (const auto& v : j["vertices"]) {
+    const Vec3 x(v[0], v[1], v[2]);
+    double nearest = 1;
+    for (const Vec3& t : exact.polyhedron.vertices) nearest = std::min(nearest, (x - t).norm());
+    EXPECT_LT(nearest, 0.001);
+  }
+  // Each step is an event: the fused planes, the superseded estimates, the model.
+  int posted = 0, changed = 0;
+  for (const Event& e : s->EventsSince(0)) {
+    if (e.action != r->action) continue;
+    posted += e.kind == EventKind::kDescriptorPosted;
+    changed += e.kind == EventKind::kStatusChanged;
+  }
+  EXPECT_EQ(changed, 8 + 32);  // each fused surface's old estimate, and the merged ones
+  EXPECT_EQ(posted, 8 + 1 + 10 + 1 + 1);  // planes, model, vertex requests, verification, category
+
+  // Integrating again with nothing new changes nothing.
+  const Seq before = bb->snapshot()->last_seq();
+  Result<Outcome> again = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->merged, 0);
+  EXPECT_FALSE(again->model_posted);
+  EXPECT_EQ(again->requests_posted, 0);
+  EXPECT_EQ(bb->snapshot()->last_seq(), before + 2);  // the action's start and finish only
+}
+
+TEST(IntegrationTest, VerifiedKnowledgeSurvivesAndHypothesesStayApart) {
+  auto bb = OpenWithRules();
+  const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
+  const auto centres = FaceCentres(truth);
+  Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02), geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
+  std::mt19937 rng(3);
+  const double deg = M_PI / 180;
+  // The top: a hypothesis first, then a verified measurement of the same face.
+  Sense(*bb, c, "tactile.adjacent_surface", "tactile", truth[5], centres[5], 1 * deg, 0.001, rng);
+  Sense(*bb, c, "range.verify_surface", "range", truth[5], centres[5], 0.5 * deg, 0.0003, rng,
+        DescriptorStatus::kVerified);
+  // A side, hypothesized only.
+  Sense(*bb, c, "tactile.adjacent_surface", "tactile", truth[1], centres[1], 1 * deg, 0.001, rng);
+  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->surfaces, 2);
+  EXPECT_EQ(r->merged, 1);
+  Snapshot s = bb->snapshot();
+  const auto surfaces = s->Children(c.object, EntityKind::kSurface);
+  // The verified surface (the second) carries the fused, verified estimate.
+  const Descriptor* top = s->Current(surfaces[1], "surface.plane");
+  ASSERT_NE(top, nullptr);
+  EXPECT_EQ(top->status, DescriptorStatus::kVerified);
+  EXPECT_EQ(top->provenance.knowledge_source, "integration.fuse");
+  EXPECT_EQ(s->Current(surfaces[0], "surface.plane"), nullptr);  // folded into it
+  EXPECT_EQ(s->Current(surfaces[2], "surface.plane")->status, DescriptorStatus::kHypothesized);
+  // Two planes cannot bound a solid inside the box yet: no model, category unknown.
+  EXPECT_EQ(r->category, "unknown");
+  EXPECT_EQ(r->model_status, modeler::ModelStatus::kInsufficient);
+  EXPECT_EQ(s->Current(c.object, "object.model"), nullptr);
+}
+
+TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
+  const double deg = M_PI / 180;
+  {
+    // A foam block: soft under the force sensor.
+    auto bb = OpenWithRules();
+    Cell c = MakeObject(*bb, Vec3(0.05, 0.05, 0.02), geometry::Box3(Vec3(0.03, 0.03, 0), Vec3(0.07, 0.07, 0.04)));
+    ActionId a = *bb->BeginAction({c.session, "force.compliance", "force", c.object});
+    ActionBatch b;
+    b.PostDescriptor(c.object, "object.compliance", 800.0);
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+    EXPECT_EQ(IntegrateObject(*bb, c.session, c.object)->category, "compliant");
+  }
+  {
+    // A key: 3 mm high.
+    auto bb = OpenWithRules();
+    Cell c = MakeObject(*bb, Vec3(0.05, 0.05, 0.0015), geometry::Box3(Vec3(0.03, 0.04, 0), Vec3(0.09, 0.06, 0.003)));
+    EXPECT_EQ(IntegrateObject(*bb, c.session, c.object)->category, "thin");
+  }
+  {
+    // A box whose sensed corner turns out empty: the model implies a vertex that is not there.
+    auto bb = OpenWithRules();
+    const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
+    const auto centres = FaceCentres(truth);
+    Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02), geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
+    std::mt19937 rng(9);
+    for (size_t i = 0; i < truth.size(); ++i) Sense(*bb, c, "range.surface_normal", "range", truth[i], centres[i], 0.2 * deg, 0.0002, rng);
+    Result<Outcome> first = IntegrateObject(*bb, c.session, c.object);
+    ASSERT_TRUE(first.ok());
+    EXPECT_EQ(first->category, "convex");
+    EXPECT_EQ(first->requests_posted, 8);
+    // Touch finds the corner (0.04, 0.04, 0.04) missing: reject that hypothesis.
+    Snapshot s = bb->snapshot();
+    DescriptorId corner = 0;
+    for (EntityId surface : s->Children(c.object, EntityKind::kSurface)) {
+      for (EntityId v : s->Children(surface, EntityKind::kVertex)) {
+        const Descriptor* d = s->Current(v, "vertex.location");
+        if (d && (std::get<Vec3>(d->value) - Vec3(0.04, 0.04, 0.04)).norm() < 0.002) corner = d->id;
+      }
+    }
+    ASSERT_NE(corner, 0);
+    ActionId a = *bb->BeginAction({c.session, "tactile.vertex", "tactile", c.object});
+    ActionBatch b;
+    b.ChangeStatus(corner, DescriptorStatus::kRejected, "no material at the corner");
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+    Result<Outcome> second = IntegrateObject(*bb, c.session, c.object);
+    EXPECT_EQ(second->category, "concave");
+    EXPECT_EQ(second->unconfirmed, 7);
+    EXPECT_EQ(std::get<std::string>(bb->snapshot()->Current(c.object, "object.category")->value), "concave");
+  }
+}
+
+TEST(IntegrationTest, NotAnObjectIsAnErrorAndStartsNoAction) {
+  auto bb = OpenWithRules();
+  Cell c = MakeObject(*bb, Vec3(0, 0, 0), geometry::Box3(Vec3(0, 0, 0), Vec3(1, 1, 1)));
+  const size_t actions = bb->snapshot()->action_count();
+  EXPECT_EQ(IntegrateObject(*bb, c.session, c.workspace).status().message(),
+            "integration: entity 1 is not an object on the blackboard");
+  EXPECT_EQ(IntegrateObject(*bb, c.session, 99).status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(bb->snapshot()->action_count(), actions);
+}
+
+}  // namespace
+}  // namespace aex::knowledge_sources::integration
