@@ -21,7 +21,7 @@ target_link_libraries(aex_test_qhull PUBLIC aex_geometry Qhull::qhull_r)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 aex_test(modeler_tests
   SOURCES modeler/halfspace_modeler_test.cc modeler/qhull_oracle_test.cc modeler/export_test.cc
-          modeler/fusion_test.cc
+          modeler/fusion_test.cc modeler/evidence_model_test.cc
   LIBS aex_modeler aex_test_qhull ${OpenCV_LIBS})
 aex_test(blackboard_tests
   SOURCES blackboard/value_test.cc blackboard/blackboard_test.cc blackboard/sqlite_store_test.cc

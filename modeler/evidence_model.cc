@@ -1,0 +1,114 @@
+#include "modeler/evidence_model.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/polytope.h"
+#include "geometry/union_boundary.h"
+
+namespace aex::modeler {
+
+namespace {
+
+using geometry::ConvexPolytope;
+using geometry::Plane;
+
+struct Cell {
+  ConvexPolytope solid;
+  std::vector<signed char> side;  // per plane: -1 inside, +1 beyond
+};
+
+}  // namespace
+
+EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence& evidence,
+                                const EvidenceOptions& options) {
+  EvidenceModel out;
+  if (!options.model.bounds) {
+    out.model.status = ModelStatus::kInsufficient;
+    out.model.message = "a model from evidence needs the object's bounding box";
+    return out;
+  }
+  // Check the planes the usual way (count, finiteness, unit normals).
+  Model check = BuildByClipping(in, options.model);
+  if (check.status == ModelStatus::kInsufficient || check.status == ModelStatus::kInvalid) {
+    out.model = check;
+    return out;
+  }
+  std::vector<Plane> planes;
+  for (const SensedPlane& p : in) planes.push_back(*Plane::Create(p.normal, p.offset));
+  const double eps = 1e-9;
+
+  // The arrangement's cells inside the bounds.
+  std::vector<Cell> cells;
+  cells.push_back({ConvexPolytope::FromBox(options.model.bounds->Inflated(options.model.bounds_margin_m)), {}});
+  for (size_t i = 0; i < planes.size(); ++i) {
+    std::vector<Cell> next;
+    for (Cell& c : cells) {
+      double lo = 0, hi = 0;
+      for (const auto& f : c.solid.faces()) {
+        for (int v : f.loop) {
+          const double s = planes[i].SignedDistance(c.solid.vertices()[v]);
+          lo = std::min(lo, s);
+          hi = std::max(hi, s);
+        }
+      }
+      if (hi <= eps || lo >= -eps) {
+        c.side.push_back(hi <= eps ? -1 : 1);
+        next.push_back(std::move(c));
+        continue;
+      }
+      Cell inside = c, beyond = std::move(c);
+      inside.solid.Clip(planes[i], static_cast<int>(i), eps);
+      beyond.solid.Clip(planes[i].Flipped(), static_cast<int>(i), eps);
+      inside.side.push_back(-1);
+      beyond.side.push_back(1);
+      for (Cell* part : {&inside, &beyond}) {
+        part->solid.Compact();
+        if (!part->solid.empty() && part->solid.Volume() > 1e-15) next.push_back(std::move(*part));
+      }
+    }
+    cells = std::move(next);
+  }
+  out.cells = static_cast<int>(cells.size());
+
+  // Which cells are material.
+  std::vector<Vec3> seeds;
+  for (size_t i = 0; i < planes.size() && i < evidence.patches.size(); ++i) {
+    for (const Vec3& q : evidence.patches[i]) seeds.push_back(q - options.patch_depth_m * planes[i].normal());
+  }
+  std::vector<ConvexPolytope> material;
+  for (const Cell& c : cells) {
+    auto contains = [&](const Vec3& x, double tolerance) {
+      for (const auto& f : c.solid.faces()) {
+        if (f.plane.SignedDistance(x) > tolerance) return false;
+      }
+      return true;
+    };
+    bool is_material = std::all_of(c.side.begin(), c.side.end(), [](signed char s) { return s < 0; });
+    for (const Vec3& seed : seeds) is_material |= contains(seed, 0.0);
+    for (const Vec3& r : evidence.rejected_vertices) is_material &= !contains(r, options.vertex_match_m);
+    if (is_material) material.push_back(c.solid);
+  }
+  out.material_cells = static_cast<int>(material.size());
+  if (material.empty()) {
+    out.model.status = ModelStatus::kEmpty;
+    out.model.message = "sensing leaves no cell of the planes' arrangement with material in it";
+    return out;
+  }
+  Result<geometry::Polyhedron> boundary = geometry::UnionBoundary(material, 1e-9);
+  if (!boundary.ok()) {
+    out.model.status = ModelStatus::kInvalid;
+    out.model.message = boundary.status().message();
+    return out;
+  }
+  out.model.polyhedron = std::move(boundary).value();
+  for (size_t v = 0; v < out.model.polyhedron.vertices.size(); ++v) {
+    const Vec3& x = out.model.polyhedron.vertices[v];
+    const bool seen = std::any_of(evidence.confirmed_vertices.begin(), evidence.confirmed_vertices.end(),
+                                  [&](const Vec3& c) { return (c - x).norm() <= options.vertex_match_m; });
+    if (!seen) out.unconfirmed.push_back(static_cast<int>(v));
+  }
+  return out;
+}
+
+}  // namespace aex::modeler

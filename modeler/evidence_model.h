@@ -1,0 +1,47 @@
+// A model that may be concave, from the planes plus what sensing found (reference section
+// 3.5: "for concave objects ... it is necessary to rely on sensed information to verify the
+// existence of each of the computed vertices").
+//
+// The planes cut the bounding box into the cells of their arrangement. A cell is material when
+// it lies inside every half-space (the convex model), or when sensing touched material in it:
+// a point measured on a face, taken a little inside that face, lies in a material cell. A cell
+// around a vertex that sensing looked for and found absent is empty, whatever else holds. The
+// model is the boundary of the material cells, with the vertices that no sensing has
+// confirmed listed for verification. For a convex object this is the convex model; for a
+// concave one, the faces' measured points bring back the parts that the inner faces' planes
+// cut away.
+//
+// Pure function; thread-safe.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "modeler/halfspace_modeler.h"
+
+namespace aex::modeler {
+
+struct Evidence {
+  // For each plane (same index as the planes), the points sensing measured on it.
+  std::vector<std::vector<Vec3>> patches;
+  std::vector<Vec3> confirmed_vertices;  // located by touch
+  std::vector<Vec3> rejected_vertices;   // looked for and found absent
+};
+
+struct EvidenceOptions {
+  ModelOptions model;           // `bounds` is required
+  double patch_depth_m = 0.001;   // how far inside its face a measured point is material
+  double vertex_match_m = 0.004;  // a sensed vertex this close to a model vertex is that vertex
+};
+
+struct EvidenceModel {
+  Model model;                    // planes of the boundary, as BuildUnion returns them
+  int cells = 0;                  // arrangement cells inside the bounds
+  int material_cells = 0;
+  std::vector<int> unconfirmed;   // model vertices no sensing has confirmed
+};
+
+EvidenceModel BuildFromEvidence(std::span<const SensedPlane> planes, const Evidence& evidence,
+                                const EvidenceOptions& options);
+
+}  // namespace aex::modeler

@@ -1,0 +1,117 @@
+#include "modeler/evidence_model.h"
+
+#include <gtest/gtest.h>
+
+#include "geometry/polygon.h"
+#include "modeler/features.h"
+#include "modeler/mesh_export.h"
+#include "shapes.h"
+
+namespace aex::modeler {
+namespace {
+
+using namespace aex::modeler::testing;
+
+// The distinct planes of a union and, per plane, three points measured about the middle of
+// each of its faces (as the laser's normal mechanism takes them, a few millimetres apart).
+struct Sensed {
+  std::vector<SensedPlane> planes;
+  Evidence evidence;
+  geometry::Box3 bounds;
+};
+
+Sensed SenseUnion(const std::vector<std::vector<geometry::Plane>>& cells) {
+  std::vector<std::vector<SensedPlane>> in;
+  for (const auto& c : cells) in.push_back(ExactPlanes(c));
+  Model truth = BuildUnion(in);
+  EXPECT_TRUE(truth.ok());
+  Sensed s;
+  s.bounds = truth.polyhedron.Bounds();
+  for (const auto& p : truth.polyhedron.planes) s.planes.push_back({p.normal(), p.offset(), 0, 0});
+  s.evidence.patches.resize(s.planes.size());
+  // Three points about the middle of the largest triangle of each face, all on the face.
+  std::vector<double> best_area(s.planes.size(), 0.0);
+  std::vector<Vec3> best_centre(s.planes.size(), Vec3::Zero());
+  std::vector<const Triangle*> best(s.planes.size(), nullptr);
+  const std::vector<Triangle> triangles = Triangulate(truth.polyhedron);
+  for (const Triangle& t : triangles) {
+    const Vec3& a = truth.polyhedron.vertices[t.vertices[0]];
+    const Vec3& b = truth.polyhedron.vertices[t.vertices[1]];
+    const Vec3& c = truth.polyhedron.vertices[t.vertices[2]];
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    if (area > best_area[t.plane]) best_area[t.plane] = area, best[t.plane] = &t;
+  }
+  for (size_t q = 0; q < s.planes.size(); ++q) {
+    if (best[q] == nullptr) continue;
+    const Vec3& a = truth.polyhedron.vertices[best[q]->vertices[0]];
+    const Vec3& b = truth.polyhedron.vertices[best[q]->vertices[1]];
+    const Vec3& c = truth.polyhedron.vertices[best[q]->vertices[2]];
+    const Vec3 centre = (a + b + c) / 3.0;
+    // Points a third of the way from the centre toward each corner: inside the triangle.
+    for (const Vec3* corner : {&a, &b, &c}) s.evidence.patches[q].push_back(centre + (*corner - centre) / 3.0);
+  }
+  return s;
+}
+
+TEST(EvidenceModelTest, MeasuredFacesBringBackWhatTheInnerFacesCutAway) {
+  // An L of two boxes: the convex model of its planes is the corner alone.
+  const std::vector<std::vector<geometry::Plane>> ell = {Box({0, 0, 0}, {0.04, 0.02, 0.02}),
+                                                         Box({0, 0, 0}, {0.02, 0.05, 0.02})};
+  Sensed s = SenseUnion(ell);
+  EvidenceOptions options;
+  options.model.bounds = s.bounds;
+  Evidence none;
+  EvidenceModel convex = BuildFromEvidence(s.planes, none, options);
+  ASSERT_TRUE(convex.model.ok()) << convex.model.message;
+  EXPECT_EQ(ComputeFeatures(convex.model.polyhedron).vertices, 8);
+  EXPECT_NEAR(convex.model.polyhedron.Volume(), 0.02 * 0.02 * 0.02, 1e-12);
+
+  EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, options);
+  ASSERT_TRUE(m.model.ok()) << m.model.message;
+  const Features f = ComputeFeatures(m.model.polyhedron);
+  EXPECT_EQ(f.surfaces, 8);
+  EXPECT_EQ(f.vertices, 12);
+  EXPECT_EQ(f.edges, 18);
+  EXPECT_NEAR(f.volume_m3, (0.04 * 0.02 + 0.02 * 0.03) * 0.02, 1e-12);
+  EXPECT_EQ(m.unconfirmed.size(), 12u);  // nothing touched a vertex yet
+}
+
+TEST(EvidenceModelTest, Experiment3ObjectFromItsPlanesAndMeasuredFaces) {
+  Sensed s = SenseUnion(Experiment3Cells());
+  EvidenceOptions options;
+  options.model.bounds = s.bounds;
+  EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, options);
+  ASSERT_TRUE(m.model.ok()) << m.model.message;
+  const Features f = ComputeFeatures(m.model.polyhedron);
+  EXPECT_EQ(f.surfaces, 9);
+  EXPECT_EQ(f.vertices, 14);
+  EXPECT_EQ(f.parallel_pairs, 4);
+  EXPECT_NEAR(f.volume_m3, geometry::Polygon2(Experiment3Outline()).Area() * 0.03, 1e-12);
+}
+
+TEST(EvidenceModelTest, ConfirmedVerticesAreNotAskedForAndRejectedOnesAreRemoved) {
+  const std::vector<std::vector<geometry::Plane>> ell = {Box({0, 0, 0}, {0.04, 0.02, 0.02}),
+                                                         Box({0, 0, 0}, {0.02, 0.05, 0.02})};
+  Sensed s = SenseUnion(ell);
+  EvidenceOptions options;
+  options.model.bounds = s.bounds;
+  s.evidence.confirmed_vertices = {Vec3(0, 0, 0), Vec3(0.0005, 0.05, 0.02)};
+  EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, options);
+  EXPECT_EQ(m.unconfirmed.size(), 10u);
+  // Touch finds nothing at the end of the short arm: that arm goes.
+  s.evidence.rejected_vertices = {Vec3(0.04, 0.0, 0.02)};
+  EvidenceModel cut = BuildFromEvidence(s.planes, s.evidence, options);
+  ASSERT_TRUE(cut.model.ok());
+  for (const Vec3& v : cut.model.polyhedron.vertices) EXPECT_GT((v - Vec3(0.04, 0, 0.02)).norm(), 0.01);
+  EXPECT_EQ(ComputeFeatures(cut.model.polyhedron).vertices, 8);
+  EXPECT_NEAR(cut.model.polyhedron.Volume(), 0.02 * 0.05 * 0.02, 1e-12);
+}
+
+TEST(EvidenceModelTest, NeedsBounds) {
+  EvidenceModel m = BuildFromEvidence(ExactPlanes(Box({0, 0, 0}, {1, 1, 1})), {}, {});
+  EXPECT_EQ(m.model.status, ModelStatus::kInsufficient);
+  EXPECT_EQ(m.model.message, "a model from evidence needs the object's bounding box");
+}
+
+}  // namespace
+}  // namespace aex::modeler
