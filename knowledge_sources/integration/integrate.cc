@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "modeler/evidence_model.h"
 #include "modeler/features.h"
 
 namespace aex::knowledge_sources::integration {
@@ -40,7 +41,7 @@ PostOptions Posted(DescriptorStatus status, const Descriptor* old) {
 json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 std::string Category(const State& s, EntityId object, const Options& o, const modeler::Model* model,
-                     const std::vector<Vec3>& rejected) {
+                     bool concave_evidence) {
   if (const Descriptor* c = s.Current(object, "object.compliance")) {
     if (std::get<double>(c->value) < o.compliant_below_n_per_m) return "compliant";
   }
@@ -49,12 +50,7 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
     if (box.Size().z() > 0 && box.Size().z() < o.thin_height_m) return "thin";
   }
   if (model == nullptr || !model->ok()) return "unknown";
-  for (const Vec3& v : model->polyhedron.vertices) {
-    for (const Vec3& r : rejected) {
-      if ((v - r).norm() <= o.vertex_match_m) return "concave";
-    }
-  }
-  return "convex";
+  return concave_evidence ? "concave" : "convex";
 }
 
 }  // namespace
@@ -140,20 +136,73 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
   }
   std::optional<modeler::Model> model;
   if (!planes.empty()) model = modeler::BuildByClipping(planes, model_options);
+  // The points sensing touched on each fused surface.
+  modeler::Evidence evidence;
+  evidence.patches.resize(groups.size());
+  bool touched_outside = false;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (int m : groups[g].members) {
+      if (const Descriptor* p = s->Current(estimates[m].surface, "surface.points")) {
+        const auto& pts = std::get<std::vector<Vec3>>(p->value);
+        evidence.patches[g].insert(evidence.patches[g].end(), pts.begin(), pts.end());
+      }
+    }
+    for (const Vec3& x : evidence.patches[g]) {
+      for (const auto& q : planes) {
+        touched_outside |= q.normal.dot(x) - q.offset > options.vertex_match_m;
+      }
+    }
+  }
+  // Sensing touched material outside the convex model of the planes, or found one of its
+  // vertices absent: the object is concave. Rebuild it from the planes' arrangement with what
+  // sensing touched on each surface.
+  out.concave_evidence = touched_outside || !rejected.empty();
+  if (out.concave_evidence && model_options.bounds && planes.size() >= 4) {
+    evidence.confirmed_vertices = confirmed;
+    evidence.rejected_vertices = rejected;
+    modeler::EvidenceOptions evidence_options;
+    evidence_options.model = model_options;
+    evidence_options.vertex_match_m = options.vertex_match_m;
+    modeler::EvidenceModel concave = modeler::BuildFromEvidence(planes, evidence, evidence_options);
+    if (concave.model.ok()) {
+      model = std::move(concave.model);
+      out.concave_model = true;
+    } else {
+      out.model_message = "the planes cannot explain a rejected vertex: " + concave.model.message;
+    }
+  }
   out.model_status = model ? model->status : modeler::ModelStatus::kInsufficient;
-  out.model_message = model ? model->message : "no surface of the object has been sensed yet";
+  if (out.model_message.empty()) {
+    out.model_message = model ? model->message : "no surface of the object has been sensed yet";
+  }
   if (model && model->ok()) {
     const auto& poly = model->polyhedron;
     const modeler::Features features = modeler::ComputeFeatures(poly);
     json j;
     j["planes"] = json::array();
     bool all_verified = model->box_faces.empty();
+    // The model's planes are the fused ones in order, except for a model rebuilt from
+    // evidence, whose planes are matched back to the fused surfaces.
+    std::vector<int> group_of(poly.planes.size(), -1);
     for (size_t q = 0; q < poly.planes.size(); ++q) {
-      const bool sensed_plane = q < groups.size();
+      if (!out.concave_model) {
+        group_of[q] = q < groups.size() ? static_cast<int>(q) : -1;
+        continue;
+      }
+      for (size_t g = 0; g < groups.size(); ++g) {
+        if (poly.planes[q].normal().dot(groups[g].plane.normal) > 1 - 1e-9 &&
+            std::abs(poly.planes[q].offset() - groups[g].plane.offset) < 1e-9) {
+          group_of[q] = static_cast<int>(g);
+        }
+      }
+    }
+    for (size_t q = 0; q < poly.planes.size(); ++q) {
+      const int g = group_of[q];
+      const bool sensed_plane = g >= 0;
       json pj = {{"normal", Vec(poly.planes[q].normal())}, {"offset", poly.planes[q].offset()}};
-      pj["status"] = sensed_plane ? Name(status[q]) : "bounding_box";
-      if (sensed_plane) pj["surface"] = survivor[q];
-      if (sensed_plane && status[q] != DescriptorStatus::kVerified) all_verified = false;
+      pj["status"] = sensed_plane ? Name(status[g]) : "bounding_box";
+      if (sensed_plane) pj["surface"] = survivor[g];
+      if (!sensed_plane || status[g] != DescriptorStatus::kVerified) all_verified = false;
       j["planes"].push_back(pj);
     }
     j["vertices"] = json::array();
@@ -191,9 +240,9 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
       // A vertex of the model hangs under the surface of the first face through it.
       EntityId surface = 0;
       for (const auto& f : poly.faces) {
-        if (f.plane < static_cast<int>(groups.size()) &&
+        if (group_of[f.plane] >= 0 &&
             std::find(f.loop.begin(), f.loop.end(), static_cast<int>(v)) != f.loop.end()) {
-          surface = survivor[f.plane];
+          surface = survivor[group_of[f.plane]];
           break;
         }
       }
@@ -219,7 +268,7 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
   }
 
   // 3. The category.
-  out.category = Category(*s, object, options, model ? &*model : nullptr, rejected);
+  out.category = Category(*s, object, options, model ? &*model : nullptr, out.concave_evidence);
   const Descriptor* old_category = s->Current(object, "object.category");
   if (old_category == nullptr || std::get<std::string>(old_category->value) != out.category) {
     batch.PostDescriptor(object, "object.category", out.category,

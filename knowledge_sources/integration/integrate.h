@@ -6,9 +6,12 @@
 //     verified — hypotheses stay hypotheses until something verifies them;
 //  2. re-run the half-space modeler on the fused planes, inside the object's bounding box,
 //     and post the model (object.model) when it changed;
+//     When sensing touched material outside that model, or rejected one of its vertices, the
+//     object is concave: the model is rebuilt from the planes' arrangement with the points measured on each surface
+//     (surface.points) as evidence (modeler/evidence_model.h);
 //  3. set the object's category (object.category): compliant from the force mechanism's
-//     stiffness, thin when the object is too low for a solid model, concave when the model
-//     has a vertex that sensing rejected, convex otherwise (unknown without a model);
+//     stiffness, thin when the object is too low for a solid model, concave when sensing
+//     contradicts the convex model, convex otherwise (unknown without a model);
 //  4. post what should be verified next: a hypothesized vertex.location for each model vertex
 //     that no sensing has confirmed, and the list of pending checks (object.verification).
 // Each change is an event, so a client watching the blackboard sees the model improve.
@@ -50,6 +53,8 @@ struct Outcome {
   modeler::ModelStatus model_status = modeler::ModelStatus::kInsufficient;
   std::string model_message;
   bool model_posted = false;
+  bool concave_evidence = false;  // sensing contradicts the convex model of the planes
+  bool concave_model = false;     // so the model was rebuilt from evidence
   std::string category;     // "convex", "concave", "thin", "compliant", "unknown"
   int vertices = 0;         // of the model
   int unconfirmed = 0;      // model vertices awaiting verification

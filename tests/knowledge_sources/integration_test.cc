@@ -7,6 +7,7 @@
 
 #include "../modeler/shapes.h"
 #include "modeler/features.h"
+#include "modeler/mesh_export.h"
 #include "scheduler/rulebook.h"
 
 namespace aex::knowledge_sources::integration {
@@ -223,6 +224,52 @@ TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
     EXPECT_EQ(second->unconfirmed, 7);
     EXPECT_EQ(std::get<std::string>(bb->snapshot()->Current(c.object, "object.category")->value), "concave");
   }
+}
+
+TEST(IntegrationTest, PointsTouchedOutsideTheConvexModelMakeAConcaveModel) {
+  // Experiment 3's object: each face measured by the laser at three points about its middle.
+  auto bb = OpenWithRules();
+  std::vector<std::vector<modeler::SensedPlane>> cells;
+  for (const auto& c : modeler::testing::Experiment3Cells()) cells.push_back(modeler::ExactPlanes(c));
+  const modeler::Model truth = modeler::BuildUnion(cells);
+  ASSERT_TRUE(truth.ok());
+  const geometry::Box3 box = truth.polyhedron.Bounds();
+  Cell c = MakeObject(*bb, box.Center(), box);
+  std::vector<const modeler::Triangle*> largest(truth.polyhedron.planes.size(), nullptr);
+  const auto triangles = modeler::Triangulate(truth.polyhedron);
+  auto area = [&](const modeler::Triangle& t) {
+    const auto& v = truth.polyhedron.vertices;
+    return (v[t.vertices[1]] - v[t.vertices[0]]).cross(v[t.vertices[2]] - v[t.vertices[0]]).norm();
+  };
+  for (const auto& t : triangles) {
+    if (!largest[t.plane] || area(t) > area(*largest[t.plane])) largest[t.plane] = &t;
+  }
+  for (size_t q = 0; q < truth.polyhedron.planes.size(); ++q) {
+    const auto& v = truth.polyhedron.vertices;
+    const auto& t = *largest[q];
+    const Vec3 centre = (v[t.vertices[0]] + v[t.vertices[1]] + v[t.vertices[2]]) / 3.0;
+    std::vector<Vec3> points;
+    for (int k : t.vertices) points.push_back(centre + (v[k] - centre) / 3.0);
+    ActionId a = *bb->BeginAction({c.session, "range.surface_normal", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    PostOptions o;
+    o.uncertainty.covariance = {1e-6, 0, 0, 1e-8};
+    b.PostDescriptor(surface, "surface.plane", truth.polyhedron.planes[q], o);
+    b.PostDescriptor(surface, "surface.points", points);
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  }
+  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->concave_evidence);
+  EXPECT_TRUE(r->concave_model);
+  EXPECT_EQ(r->category, "concave");
+  EXPECT_EQ(r->vertices, 14);
+  const auto j = nlohmann::json::parse(
+      std::get<JsonText>(bb->snapshot()->Current(c.object, "object.model")->value).text);
+  EXPECT_EQ(j["features"]["surfaces"], 9);
+  EXPECT_EQ(j["features"]["vertices"], 14);
+  EXPECT_EQ(j["features"]["parallel_pairs"], 4);
 }
 
 TEST(IntegrationTest, NotAnObjectIsAnErrorAndStartsNoAction) {
