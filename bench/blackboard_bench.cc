@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "blackboard/blackboard.h"
+#include "recording_reporter.h"
 
 namespace {
 
@@ -142,42 +143,24 @@ BENCHMARK(BM_PlainSqliteInsert)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardCommit)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardCommitWhileReading)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 
-// Remembers descriptors per second of each run, to print the ratios after the table.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) {
-      auto it = r.counters.find("items_per_second");
-      if (it != r.counters.end()) rate_[r.benchmark_name()] = it->second.value;
-    }
+void PrintRatios(const aex::bench::RecordingReporter& r) {
+  std::printf("\ndescriptors per action | plain inserts/s | blackboard/s | ratio | with a reader/s | ratio\n");
+  for (const char* n : {"1", "10", "1000"}) {
+    const double plain = r.Rate("BM_PlainSqliteInsert/" + std::string(n) + "/real_time");
+    const double store = r.Rate("BM_BlackboardCommit/" + std::string(n) + "/real_time");
+    const double read = r.Rate("BM_BlackboardCommitWhileReading/" + std::string(n) + "/real_time");
+    std::printf("%22s | %15.0f | %12.0f | %5.2f | %15.0f | %5.2f\n", n, plain, store,
+                plain > 0 ? store / plain : 0.0, read, store > 0 ? read / store : 0.0);
   }
-  void PrintRatios() const {
-    std::printf("\ndescriptors per action | plain inserts/s | blackboard/s | ratio | with a reader/s | ratio\n");
-    for (const char* n : {"1", "10", "1000"}) {
-      const double plain = Rate("BM_PlainSqliteInsert/" + std::string(n) + "/real_time");
-      const double store = Rate("BM_BlackboardCommit/" + std::string(n) + "/real_time");
-      const double read = Rate("BM_BlackboardCommitWhileReading/" + std::string(n) + "/real_time");
-      std::printf("%22s | %15.0f | %12.0f | %5.2f | %16.0f | %5.2f\n", n, plain, store,
-                  plain > 0 ? store / plain : 0.0, read, store > 0 ? read / store : 0.0);
-    }
-  }
-
- private:
-  double Rate(const std::string& name) const {
-    auto it = rate_.find(name);
-    return it == rate_.end() ? 0.0 : it->second;
-  }
-  std::map<std::string, double> rate_;
-};
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
+  aex::bench::RecordingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.PrintRatios();
+  PrintRatios(reporter);
   benchmark::Shutdown();
   return 0;
 }

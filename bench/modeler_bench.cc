@@ -5,12 +5,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <random>
 #include <string>
 
 #include "../tests/support/qhull_halfspaces.h"
 #include "modeler/halfspace_modeler.h"
+#include "recording_reporter.h"
 
 namespace {
 
@@ -64,38 +64,24 @@ BENCHMARK(BM_Qhull)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::k
 BENCHMARK(BM_Clipping)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TripleIntersection)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMicrosecond);
 
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) time_us_[r.benchmark_name()] = r.GetAdjustedRealTime();
+void PrintRatios(const aex::bench::RecordingReporter& r) {
+  std::printf("\n    N |   qhull us | clipping us | clipping/qhull | triple us | triple/qhull\n");
+  for (const char* n : {"10", "100", "1000", "10000"}) {
+    const double q = r.Time("BM_Qhull/" + std::string(n));
+    const double c = r.Time("BM_Clipping/" + std::string(n));
+    const double t = r.Time("BM_TripleIntersection/" + std::string(n));
+    std::printf("%5s | %10.2f | %11.2f | %14.2f |", n, q, c, q > 0 ? c / q : 0.0);
+    if (t > 0) std::printf(" %9.1f | %12.1f\n", t, t / q); else std::printf("         - |            -\n");
   }
-  void PrintRatios() const {
-    std::printf("\n    N |   qhull us | clipping us | clipping/qhull | triple us | triple/qhull\n");
-    for (const char* n : {"10", "100", "1000", "10000"}) {
-      const double q = Get("BM_Qhull/" + std::string(n));
-      const double c = Get("BM_Clipping/" + std::string(n));
-      const double t = Get("BM_TripleIntersection/" + std::string(n));
-      std::printf("%5s | %10.2f | %11.2f | %14.2f |", n, q, c, q > 0 ? c / q : 0.0);
-      if (t > 0) std::printf(" %9.1f | %12.1f\n", t, t / q); else std::printf("         - |            -\n");
-    }
-  }
-
- private:
-  double Get(const std::string& name) const {
-    auto it = time_us_.find(name);
-    return it == time_us_.end() ? 0.0 : it->second;
-  }
-  std::map<std::string, double> time_us_;
-};
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
+  aex::bench::RecordingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.PrintRatios();
+  PrintRatios(reporter);
   benchmark::Shutdown();
   return 0;
 }

@@ -84,14 +84,19 @@ int Polyhedron::EulerPoincare() const {
   return EulerCharacteristic() - holes;
 }
 
+double SixfoldConeVolume(const std::vector<Vec3>& vertices, const std::vector<int>& loop) {
+  double six_v = 0.0;
+  if (loop.empty()) return six_v;
+  const Vec3& a = vertices[loop[0]];
+  for (size_t i = 1; i + 1 < loop.size(); ++i) {
+    six_v += a.dot(vertices[loop[i]].cross(vertices[loop[i + 1]]));
+  }
+  return six_v;
+}
+
 double Polyhedron::Volume() const {
   double six_v = 0.0;
-  for (const PolyFace& f : faces) {
-    const Vec3& a = vertices[f.loop[0]];
-    for (size_t i = 1; i + 1 < f.loop.size(); ++i) {
-      six_v += a.dot(vertices[f.loop[i]].cross(vertices[f.loop[i + 1]]));
-    }
-  }
+  for (const PolyFace& f : faces) six_v += SixfoldConeVolume(vertices, f.loop);
   return six_v / 6.0;
 }
 

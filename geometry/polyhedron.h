@@ -17,6 +17,10 @@
 
 namespace aex::geometry {
 
+// Six times the signed volume of the cone from the origin over one face loop: summed over
+// a closed, outward-oriented boundary it is six times the enclosed volume.
+double SixfoldConeVolume(const std::vector<Vec3>& vertices, const std::vector<int>& loop);
+
 struct PolyFace {
   int plane = -1;          // index of the input plane the face lies on
   std::vector<int> loop;   // vertex indices

@@ -1,5 +1,7 @@
 #include "geometry/polytope.h"
 
+#include "geometry/polyhedron.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -351,13 +353,7 @@ void ConvexPolytope::CollapseEdges(const std::function<bool(int, int)>& collapse
 
 double ConvexPolytope::Volume() const {
   double six_v = 0.0;
-  for (const Face& f : faces_) {
-    if (f.loop.empty()) continue;
-    const Vec3& a = vertices_[f.loop[0]];
-    for (size_t i = 1; i + 1 < f.loop.size(); ++i) {
-      six_v += a.dot(vertices_[f.loop[i]].cross(vertices_[f.loop[i + 1]]));
-    }
-  }
+  for (const Face& f : faces_) six_v += SixfoldConeVolume(vertices_, f.loop);
   return six_v / 6.0;
 }
 

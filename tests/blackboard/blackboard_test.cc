@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 #include "blackboard/memory_store.h"
@@ -155,7 +156,13 @@ TEST(BlackboardTest, ReadersSeeOnlyWholeActionsWhileAWriterWorks) {
       ++looks;
     }
   });
+  // Let the reader look between writes even on a loaded machine (bounded waits only).
+  auto let_reader_look = [&](int at_least) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (looks.load() < at_least && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+  };
   for (int i = 0; i < 200; ++i) {
+    if (i % 20 == 0) let_reader_look(looks.load() + 1);
     ActionBatch b;
     EntityRef obj = b.NewEntity(EntityKind::kObject, cell.workspace, "o");
     for (int k = 0; k <= i % 5; ++k) {
@@ -165,7 +172,7 @@ TEST(BlackboardTest, ReadersSeeOnlyWholeActionsWhileAWriterWorks) {
   }
   done = true;
   reader.join();
-  EXPECT_GT(looks.load(), 0);
+  EXPECT_GE(looks.load(), 10);
   EXPECT_EQ(inconsistent.load(), 0);
   EXPECT_EQ(bb->snapshot()->action_count(), 201u);
 }

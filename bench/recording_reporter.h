@@ -1,0 +1,36 @@
+// A console reporter that also remembers each run's results by benchmark name, so that a
+// benchmark program can print its comparison table (and ratios) after the usual output.
+#pragma once
+
+#include <benchmark/benchmark.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace aex::bench {
+
+class RecordingReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      time_[r.benchmark_name()] = r.GetAdjustedRealTime();
+      auto it = r.counters.find("items_per_second");
+      if (it != r.counters.end()) rate_[r.benchmark_name()] = it->second.value;
+    }
+  }
+  // Real time per iteration in the benchmark's unit, or items per second; 0 when not run.
+  double Time(const std::string& name) const { return Find(time_, name); }
+  double Rate(const std::string& name) const { return Find(rate_, name); }
+
+ private:
+  static double Find(const std::map<std::string, double>& m, const std::string& name) {
+    auto it = m.find(name);
+    return it == m.end() ? 0.0 : it->second;
+  }
+  std::map<std::string, double> time_;
+  std::map<std::string, double> rate_;
+};
+
+}  // namespace aex::bench
