@@ -122,7 +122,19 @@ bool ConvexPolytope::Clip(const Plane& plane, int id, double eps) {
   if (hint_ < 0 || static_cast<size_t>(hint_) >= vertices_.size() || !alive_[hint_]) {
     hint_ = static_cast<int>(std::find(alive_.begin(), alive_.end(), 1) - alive_.begin());
   }
-  const int top = Farthest(plane, hint_);
+  // Start the walk from the best of a few vertices spread over the list: the walk is then
+  // short, whichever way the plane faces.
+  int start = hint_;
+  {
+    const size_t stride = std::max<size_t>(1, vertices_.size() / 24);
+    double best = Distance(plane, start);
+    for (size_t v = 0; v < vertices_.size(); v += stride) {
+      if (!alive_[v]) continue;
+      const double d = Distance(plane, static_cast<int>(v));
+      if (d > best) best = d, start = static_cast<int>(v);
+    }
+  }
+  const int top = Farthest(plane, start);
   auto side = [&](int v) {
     const double s = Distance(plane, v);
     return s > eps ? 1 : (s < -eps ? -1 : 0);

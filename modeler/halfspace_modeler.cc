@@ -80,7 +80,8 @@ class Resolution {
   Resolution(std::span<const SensedPlane> in, std::vector<Vec3> centres, const ModelOptions& o)
       : in_(in), centres_(std::move(centres)), options_(o) {}
 
-  Eigen::Matrix3d Covariance(const Vec3& x, const std::vector<int>& planes) const {
+  template <typename Planes>
+  Eigen::Matrix3d Covariance(const Vec3& x, const Planes& planes) const {
     Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
     for (int i : planes) {
       if (i < 0 || static_cast<size_t>(i) >= in_.size()) continue;  // a box face: exact
@@ -216,7 +217,7 @@ Model BuildByClipping(std::span<const SensedPlane> in, const ModelOptions& optio
   }
   // Merge the vertices that the planes' uncertainty cannot tell apart.
   std::vector<Vec3> centres(planes.size(), Vec3::Zero());
-  std::vector<std::vector<int>> incident(solid.vertices().size());
+  std::vector<geometry::SmallIntList> incident(solid.vertices().size());
   for (const auto& f : solid.faces()) {
     for (int v : f.loop) incident[v].push_back(f.id);
     if (f.id < 0) continue;
@@ -337,7 +338,7 @@ Model BuildByTripleIntersection(std::span<const SensedPlane> in, const ModelOpti
   Resolution resolution(in, centres, options);
   std::vector<Eigen::Matrix3d> covariance;
   for (const Candidate& c : found) {
-    covariance.push_back(resolution.Covariance(c.x, {c.planes.begin(), c.planes.end()}));
+    covariance.push_back(resolution.Covariance(c.x, c.planes));
   }
   std::vector<int> root(found.size());
   std::iota(root.begin(), root.end(), 0);
