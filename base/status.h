@@ -26,6 +26,7 @@ enum class StatusCode {
   kResourceExhausted,   // disk or database full
   kIoError,
   kIncompatible,  // a file or plugin of a version this build does not support
+  kDeadlineExceeded,  // a device did not answer in time
   kInternal,
 };
 
@@ -63,6 +64,9 @@ inline Status Unavailable(std::string m) { return {StatusCode::kUnavailable, std
 inline Status Incompatible(std::string m) { return {StatusCode::kIncompatible, std::move(m)}; }
 inline Status IoError(std::string m) { return {StatusCode::kIoError, std::move(m)}; }
 inline Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+inline Status DeadlineExceeded(std::string m) {
+  return {StatusCode::kDeadlineExceeded, std::move(m)};
+}
 
 // Either a value or a non-ok Status. Accessing value() of an error is a bug (asserted).
 template <typename T>

@@ -139,6 +139,38 @@ bool Polygon2::IsConvex() const {
   return sign != 0;
 }
 
+std::vector<std::array<int, 3>> Polygon2::Triangulate() const {
+  std::vector<std::array<int, 3>> out;
+  if (!IsSimple() || !IsCounterClockwise()) return out;
+  std::vector<int> poly(vertices_.size());
+  for (size_t i = 0; i < poly.size(); ++i) poly[i] = static_cast<int>(i);
+  while (poly.size() > 3) {
+    const size_t n = poly.size();
+    bool clipped = false;
+    for (size_t i = 0; i < n && !clipped; ++i) {
+      const int a = poly[(i + n - 1) % n], b = poly[i], c = poly[(i + 1) % n];
+      const Vec2 &pa = vertices_[a], &pb = vertices_[b], &pc = vertices_[c];
+      if (Cross(pa, pb, pc) <= 0) continue;
+      bool empty = true;
+      for (int q : poly) {
+        if (q == a || q == b || q == c) continue;
+        const Vec2& p = vertices_[q];
+        if (Cross(pa, pb, p) >= 0 && Cross(pb, pc, p) >= 0 && Cross(pc, pa, p) >= 0) {
+          empty = false;
+          break;
+        }
+      }
+      if (!empty) continue;
+      out.push_back({a, b, c});
+      poly.erase(poly.begin() + static_cast<long>(i));
+      clipped = true;
+    }
+    if (!clipped) return {};  // numerically degenerate
+  }
+  out.push_back({poly[0], poly[1], poly[2]});
+  return out;
+}
+
 Polygon2 Polygon2::Reversed() const {
   std::vector<Vec2> v(vertices_.rbegin(), vertices_.rend());
   return Polygon2(std::move(v));

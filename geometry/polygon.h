@@ -2,6 +2,7 @@
 // order without repeating the first. Value type; thread-compatible.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "geometry/box.h"
@@ -34,6 +35,10 @@ class Polygon2 {
   bool Contains(const Vec2& p) const;
   // True when every turn has the same sign (collinear vertices allowed).
   bool IsConvex() const;
+
+  // Triangles (vertex indices, counter-clockwise) covering a simple counter-clockwise
+  // polygon, by ear clipping; empty for a polygon that is not simple.
+  std::vector<std::array<int, 3>> Triangulate() const;
 
   // The same polygon with its order reversed.
   Polygon2 Reversed() const;

@@ -1,6 +1,7 @@
 #include "geometry/polyhedron.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -82,6 +83,24 @@ int Polyhedron::EulerPoincare() const {
   int holes = 0;
   for (const PolyFace& f : faces) holes += f.is_hole ? 1 : 0;
   return EulerCharacteristic() - holes;
+}
+
+int Polyhedron::ParallelPairs(double tolerance_deg) const {
+  const std::vector<int> surfaces = SurfacePlanes();
+  const double limit = std::cos(tolerance_deg * M_PI / 180.0);
+  int pairs = 0;
+  for (size_t i = 0; i < surfaces.size(); ++i) {
+    for (size_t j = i + 1; j < surfaces.size(); ++j) {
+      pairs += std::abs(planes[surfaces[i]].normal().dot(planes[surfaces[j]].normal())) >= limit;
+    }
+  }
+  return pairs;
+}
+
+int Polyhedron::UsedVertexCount() const {
+  std::set<int> used;
+  for (const PolyFace& f : faces) used.insert(f.loop.begin(), f.loop.end());
+  return static_cast<int>(used.size());
 }
 
 double SixfoldConeVolume(const std::vector<Vec3>& vertices, const std::vector<int>& loop) {

@@ -55,6 +55,12 @@ struct Polyhedron {
   int EulerCharacteristic() const;
   int EulerPoincare() const;
 
+  // Unordered pairs of surface planes whose normals are parallel or opposite within
+  // `tolerance_deg` (the report's parallel_pairs).
+  int ParallelPairs(double tolerance_deg = 2.0) const;
+  // Vertices used by some face.
+  int UsedVertexCount() const;
+
   double Volume() const;
   Box3 Bounds() const;
 };

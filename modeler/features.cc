@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 
 namespace aex::modeler {
 
@@ -16,18 +15,10 @@ bool Parallel(const Vec3& a, const Vec3& b, double tolerance_deg) {
 
 Features ComputeFeatures(const Polyhedron& p, double parallel_tolerance_deg) {
   Features f;
-  const std::vector<int> surfaces = p.SurfacePlanes();
-  f.surfaces = static_cast<int>(surfaces.size());
-  std::set<int> used;
-  for (const PolyFace& face : p.faces) used.insert(face.loop.begin(), face.loop.end());
-  f.vertices = static_cast<int>(used.size());
+  f.surfaces = static_cast<int>(p.SurfacePlanes().size());
+  f.vertices = p.UsedVertexCount();
   f.edges = static_cast<int>(p.Edges().size());
-  for (size_t i = 0; i < surfaces.size(); ++i) {
-    for (size_t j = i + 1; j < surfaces.size(); ++j) {
-      f.parallel_pairs += Parallel(p.planes[surfaces[i]].normal(), p.planes[surfaces[j]].normal(),
-                                   parallel_tolerance_deg);
-    }
-  }
+  f.parallel_pairs = p.ParallelPairs(parallel_tolerance_deg);
   f.volume_m3 = p.Volume();
   return f;
 }

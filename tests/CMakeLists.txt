@@ -30,6 +30,9 @@ aex_test(blackboard_tests
 aex_test(schema_tests
   SOURCES schema/migrations_test.cc
   LIBS aex_schema aex_blackboard SQLite::SQLite3)
+aex_test(drivers_tests
+  SOURCES drivers/sim/scene_test.cc
+  LIBS aex_sim nlohmann_json::nlohmann_json)
 aex_test(knowledge_sources_tests
   SOURCES knowledge_sources/integration_test.cc
   LIBS aex_ks_integration aex_scheduler nlohmann_json::nlohmann_json)

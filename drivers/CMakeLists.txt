@@ -1,0 +1,6 @@
+# drivers/: the device interfaces (header-only) and sim/, the simulated workcell.
+add_library(aex_drivers devices.cc)
+target_link_libraries(aex_drivers PUBLIC aex_geometry)
+
+add_library(aex_sim sim/scene.cc)
+target_link_libraries(aex_sim PUBLIC aex_drivers PRIVATE nlohmann_json::nlohmann_json)
