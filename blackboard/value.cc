@@ -1,6 +1,8 @@
 #include "blackboard/value.h"
 
+#include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -131,7 +133,66 @@ Status Validate(const Value& value) {
   return Status::Ok();
 }
 
-std::string ToJson(const Value& value) { return std::visit(ToJsonVisitor{}, value).dump(); }
+namespace {
+
+// Shortest text that reads back to the same double, with ".0" on whole numbers (as
+// nlohmann::json writes them). Values are finite here (Validate checks before storing).
+void AppendNumber(std::string* out, double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  (void)ec;
+  out->append(buf, end);
+  if (std::find_if(buf, end, [](char c) { return c == '.' || c == 'e' || c == 'n' || c == 'i'; }) == end) {
+    out->append(".0");
+  }
+}
+
+void AppendVec(std::string* out, const Vec3& v) {
+  out->push_back('[');
+  AppendNumber(out, v.x());
+  out->push_back(',');
+  AppendNumber(out, v.y());
+  out->push_back(',');
+  AppendNumber(out, v.z());
+  out->push_back(']');
+}
+
+}  // namespace
+
+std::string ToJson(const Value& value) {
+  // The forms written most (points, planes, boxes, numbers) without building a JSON tree.
+  std::string out;
+  switch (TypeOf(value)) {
+    case ValueType::kScalar:
+      AppendNumber(&out, std::get<double>(value));
+      return out;
+    case ValueType::kCount:
+      return std::to_string(std::get<int64_t>(value));
+    case ValueType::kPoint:
+      AppendVec(&out, std::get<Vec3>(value));
+      return out;
+    case ValueType::kPlane: {
+      const auto& p = std::get<geometry::Plane>(value);
+      out = "{\"normal\":";
+      AppendVec(&out, p.normal());
+      out += ",\"offset\":";
+      AppendNumber(&out, p.offset());
+      out.push_back('}');
+      return out;
+    }
+    case ValueType::kBox: {
+      const auto& b = std::get<geometry::Box3>(value);
+      out = "{\"max\":";
+      AppendVec(&out, b.max());
+      out += ",\"min\":";
+      AppendVec(&out, b.min());
+      out.push_back('}');
+      return out;
+    }
+    default:
+      return std::visit(ToJsonVisitor{}, value).dump();
+  }
+}
 
 Result<Value> FromJson(ValueType type, std::string_view text) {
   const json j = json::parse(text, nullptr, false);
