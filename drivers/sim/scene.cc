@@ -321,6 +321,20 @@ Result<TruthObject> GroundTruth(const SceneObject& object) {
   return Truth(object, "object " + object.id, &cells);
 }
 
+Result<std::vector<std::vector<geometry::Plane>>> ConvexCells(const SceneObject& object) {
+  std::vector<ConvexPolytope> cells;
+  AEX_RETURN_IF_ERROR(Cells(object.shape, object.pose, "object " + object.id + ".shape", &cells));
+  std::vector<std::vector<geometry::Plane>> out;
+  for (const auto& c : cells) {
+    std::vector<geometry::Plane> planes;
+    for (const auto& f : c.faces()) {
+      if (!f.loop.empty()) planes.push_back(f.plane);
+    }
+    out.push_back(std::move(planes));
+  }
+  return out;
+}
+
 Result<ProfileKeys> LoadProfileKeys(const std::string& path) {
   std::ifstream in(path);
   if (!in) return NotFound(path + ": cannot read the sensor profiles");

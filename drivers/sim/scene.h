@@ -98,4 +98,8 @@ struct TruthObject {
 // Errors name the object ("objects[2] (wrench): ...").
 Result<TruthObject> GroundTruth(const SceneObject& object);
 
+// The object as convex cells in the robot frame, each a list of outward planes (n·x <= d
+// inside): what the devices cast rays against.
+Result<std::vector<std::vector<geometry::Plane>>> ConvexCells(const SceneObject& object);
+
 }  // namespace aex::drivers::sim

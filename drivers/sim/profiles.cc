@@ -1,0 +1,47 @@
+#include "drivers/sim/profiles.h"
+
+#include <cassert>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace aex::drivers::sim {
+
+Result<Profiles> Profiles::Load(const std::string& path, const Scene& scene) {
+  std::ifstream in(path);
+  if (!in) return NotFound(path + ": cannot read the sensor profiles");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("robot") || !j.contains("sensors")) {
+    return InvalidArgument(path + ": expected a JSON object with 'robot' and 'sensors'");
+  }
+  Profiles p;
+  for (auto it = j["robot"].begin(); it != j["robot"].end(); ++it) {
+    if (it->is_number()) p.robot_[it.key()] = it->get<double>();
+  }
+  for (auto s = j["sensors"].begin(); s != j["sensors"].end(); ++s) {
+    for (auto it = s->begin(); it != s->end(); ++it) {
+      if (it->is_number()) p.sensors_[s.key()][it.key()] = it->get<double>();
+    }
+  }
+  for (const auto& [k, v] : scene.robot) p.robot_[k] = v;
+  for (const auto& [s, keys] : scene.sensors) {
+    for (const auto& [k, v] : keys) p.sensors_[s][k] = v;
+  }
+  return p;
+}
+
+double Profiles::robot(const std::string& key) const {
+  auto it = robot_.find(key);
+  assert(it != robot_.end() && "unknown robot profile key");
+  return it == robot_.end() ? 0.0 : it->second;
+}
+
+double Profiles::sensor(const std::string& sensor, const std::string& key) const {
+  auto s = sensors_.find(sensor);
+  assert(s != sensors_.end() && "unknown sensor profile");
+  if (s == sensors_.end()) return 0.0;
+  auto it = s->second.find(key);
+  assert(it != s->second.end() && "unknown sensor profile key");
+  return it == s->second.end() ? 0.0 : it->second;
+}
+
+}  // namespace aex::drivers::sim
