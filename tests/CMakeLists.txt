@@ -31,7 +31,7 @@ aex_test(schema_tests
   SOURCES schema/migrations_test.cc
   LIBS aex_schema aex_blackboard SQLite::SQLite3)
 aex_test(drivers_tests
-  SOURCES drivers/sim/scene_test.cc drivers/sim/devices_test.cc
+  SOURCES drivers/sim/scene_test.cc drivers/sim/devices_test.cc drivers/sim/touch_test.cc
   LIBS aex_sim nlohmann_json::nlohmann_json)
 aex_test(knowledge_sources_tests
   SOURCES knowledge_sources/integration_test.cc
