@@ -1,5 +1,5 @@
-add_library(aex_daemon print.cc demo.cc)
-target_link_libraries(aex_daemon PUBLIC aex_blackboard aex_scheduler)
+add_library(aex_daemon print.cc demo.cc sim_render.cc)
+target_link_libraries(aex_daemon PUBLIC aex_blackboard aex_scheduler aex_sim aex_modeler)
 
 add_executable(aexd main.cc)
 target_link_libraries(aexd PRIVATE aex_daemon CLI11::CLI11)

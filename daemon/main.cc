@@ -9,6 +9,7 @@
 #include "blackboard/blackboard.h"
 #include "daemon/demo.h"
 #include "daemon/print.h"
+#include "daemon/sim_render.h"
 #include "scheduler/cost.h"
 #include "scheduler/rulebook.h"
 
@@ -69,9 +70,24 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("rules", "check the rules and print the cost of each descriptor with its "
                               "dependencies, per sensor");
+
+  auto* sim = app.add_subcommand("sim", "the simulated workcell");
+  sim->require_subcommand(1);
+  std::string scene_path, out_dir;
+  int grid = 100;
+  auto* render = sim->add_subcommand("render", "write what each sensor sees of a scene as PNG files");
+  render->add_option("--scene", scene_path, "scene file (spec/scene.md)")->required();
+  render->add_option("--out", out_dir, "directory for camera.png, range.png, tactile.png")->required();
+  render->add_option("--grid", grid, "range grid size (grid x grid readings)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (app.got_subcommand("rules")) return PrintRules(rules_dir);
+  if (app.got_subcommand("sim")) {
+    Result<daemon::RenderSummary> r = daemon::RenderScene(scene_path, out_dir, rules_dir, grid);
+    if (!r.ok()) return Fail(r.status());
+    std::cout << r->text;
+    return 0;
+  }
 
   if (app.got_subcommand("demo")) {
     if (replace) {

@@ -92,6 +92,38 @@ TEST(DemoTest, WritesPrintsAndEveryViewHasRows) {
   EXPECT_NE(shown.find("5 actions"), std::string::npos) << shown;
 }
 
+// Width and height from a PNG file's IHDR chunk; {0, 0} when it is not a PNG.
+std::pair<int, int> PngSize(const std::string& path) {
+  FILE* f = fopen(path.c_str(), "rb");
+  if (!f) return {0, 0};
+  unsigned char head[24] = {};
+  const size_t n = fread(head, 1, sizeof head, f);
+  fclose(f);
+  if (n < 24 || head[0] != 0x89 || head[1] != 'P' || head[2] != 'N' || head[3] != 'G') return {0, 0};
+  auto be32 = [&](int at) { return (head[at] << 24) | (head[at + 1] << 16) | (head[at + 2] << 8) | head[at + 3]; };
+  return {be32(16), be32(20)};
+}
+
+TEST(SimRenderTest, WritesWhatEachSensorSeesOfScene6) {
+  aex::testing::TempDir dir;
+  const std::string out = dir.File("render");
+  int rc = -1;
+  const std::string text = RunCommand(kAexd + " sim render --scene " + std::string(AEX_SOURCE_DIR) +
+                                          "/scenes/experiment-6.json --out " + out + " --grid 60",
+                                      &rc);
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("scene experiment-6: 4 objects"), std::string::npos) << text;
+  EXPECT_EQ(PngSize(out + "/camera.png"), std::make_pair(512, 480));
+  EXPECT_EQ(PngSize(out + "/range.png"), std::make_pair(60, 60));
+  EXPECT_EQ(PngSize(out + "/tactile.png"), std::make_pair(16 * 16, 10 * 16));
+  // A scene file with a mistake: the error names it.
+  const std::string bad = dir.File("bad.json");
+  { FILE* f = fopen(bad.c_str(), "w"); fputs("{\"format\": \"aex-scene/1\"}", f); fclose(f); }
+  const std::string err = RunCommand(kAexd + " sim render --scene " + bad + " --out " + out, &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(err.find(bad + ": missing required key 'name'"), std::string::npos) << err;
+}
+
 TEST(DemoTest, BadDatabaseFileIsAClearError) {
   aex::testing::TempDir dir;
   const std::string db = dir.File("notes.txt");
