@@ -80,19 +80,20 @@ TEST(SimTactileTest, AnEdgeUnderThePadShowsAsAStep) {
   ASSERT_TRUE(t.ok());
   EXPECT_GT(MeanColumns(*t, 9, 15), 0.2);    // over the box
   EXPECT_LT(MeanColumns(*t, 0, 6), 0.001);   // over nothing
-  // A corner: only one quadrant. Pad rows run along -y (tool down), so the box (y >= 0.13)
-  // is under the rows of low index.
+  // A corner: only one quadrant. Pad rows run along -y (tool down): taxel (r, c) sits at
+  // x = 0.12 + (c - 7.5) pitch, y = 0.13 - (r - 4.5) pitch, so rows 0-4 and columns 8-15 are
+  // over the box.
   Result<TactileImprint> k = c.pad->Press(c.PadAt(0.12, 0.13, 0.03), 10.0);
   ASSERT_TRUE(k.ok());
   double on = 0, off = 0;
   for (int r = 0; r < 10; ++r) {
     for (int col = 0; col < 16; ++col) {
       const double p = k->pressure[r * 16 + col];
-      (r <= 3 && col >= 9 ? on : off) += p;
+      (r <= 4 && col >= 8 ? on : off) += p;
     }
   }
-  EXPECT_GT(on / 28, 0.2);
-  EXPECT_LT(off / (160 - 28), 0.05);
+  EXPECT_GT(on / 40, 0.2);
+  EXPECT_LT(off / 120, 0.05);
 }
 
 TEST(SimTactileTest, ATiltedPadTouchesAlongOneSide) {
