@@ -5,3 +5,7 @@ target_link_libraries(blackboard_bench PRIVATE aex_blackboard SQLite::SQLite3 be
 find_package(Qhull REQUIRED)
 add_executable(modeler_bench modeler_bench.cc ../tests/support/qhull_halfspaces.cc)
 target_link_libraries(modeler_bench PRIVATE aex_modeler Qhull::qhull_r benchmark::benchmark)
+
+add_executable(sim_bench sim_bench.cc)
+target_link_libraries(sim_bench PRIVATE aex_sim benchmark::benchmark)
+target_compile_definitions(sim_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -45,15 +45,56 @@ Result<CameraFrame> SimCamera::Capture() {
   img.width = intrinsics_.width;
   img.height = intrinsics_.height;
   img.pixels.assign(static_cast<size_t>(img.width) * img.height, 0);
-  std::normal_distribution<double> noise(0.0, noise_);
   const Vec3 origin = true_pose_.translation();
+  // Which objects each pixel can see: the image rectangles of their bounding boxes.
+  struct Rect {
+    int x0, y0, x1, y1;
+  };
+  std::vector<Rect> rects;
+  const Pose camera_T_base = true_pose_.Inverse();
+  for (size_t k = 0; k < world_->object_count(); ++k) {
+    const geometry::Box3 b = world_->ObjectBounds(static_cast<int>(k));
+    Rect r{img.width, img.height, -1, -1};
+    for (int corner = 0; corner < 8; ++corner) {
+      const Vec3 x(corner & 1 ? b.max().x() : b.min().x(), corner & 2 ? b.max().y() : b.min().y(),
+                   corner & 4 ? b.max().z() : b.min().z());
+      const Vec3 p = camera_T_base * x;
+      if (p.z() <= 1e-6) {  // behind the camera: give up culling this object
+        r = Rect{0, 0, img.width - 1, img.height - 1};
+        break;
+      }
+      const double u = intrinsics_.fx * p.x() / p.z() + intrinsics_.cx;
+      const double v = intrinsics_.fy * p.y() / p.z() + intrinsics_.cy;
+      r.x0 = std::min(r.x0, static_cast<int>(std::floor(u)) - 1);
+      r.y0 = std::min(r.y0, static_cast<int>(std::floor(v)) - 1);
+      r.x1 = std::max(r.x1, static_cast<int>(std::ceil(u)) + 1);
+      r.y1 = std::max(r.y1, static_cast<int>(std::ceil(v)) + 1);
+    }
+    rects.push_back(r);
+  }
+  // Grey-level noise from a table of normal quantiles indexed by a fast generator: the same
+  // for the same seed, and cheap enough for 250,000 pixels.
+  static const std::vector<double> quantiles = [] {
+    std::vector<double> q(4096);
+    std::mt19937_64 g(12345);
+    std::normal_distribution<double> n(0.0, 1.0);
+    for (double& v : q) v = n(g);
+    return q;
+  }();
+  uint64_t state = rng_() | 1;
+  std::vector<int> candidates;
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
+      candidates.clear();
+      for (size_t k = 0; k < rects.size(); ++k) {
+        const Rect& r = rects[k];
+        if (x >= r.x0 && x <= r.x1 && y >= r.y0 && y <= r.y1) candidates.push_back(static_cast<int>(k));
+      }
       const Vec3 dir_cam((x + 0.5 - intrinsics_.cx) / intrinsics_.fx,
                          (y + 0.5 - intrinsics_.cy) / intrinsics_.fy, 1.0);
       const geometry::Ray ray(origin, true_pose_.Rotate(dir_cam));
       double grey = 0;
-      if (auto hit = world_->Cast(ray, 10.0)) {
+      if (auto hit = world_->Cast(ray, 10.0, &candidates)) {
         const double albedo = hit->object >= 0 ? world_->scene().objects[hit->object].albedo : kTableAlbedo;
         double light = std::max(0.0, hit->normal.dot(light_));
         if (shadows_ && light > 0) {
@@ -62,7 +103,10 @@ Result<CameraFrame> SimCamera::Capture() {
         }
         grey = 255.0 * albedo * lighting_ * (kAmbient + (1 - kAmbient) * light);
       }
-      grey += noise(rng_);
+      state ^= state << 13;
+      state ^= state >> 7;
+      state ^= state << 17;
+      grey += noise_ * quantiles[state & 4095];
       img.pixels[static_cast<size_t>(y) * img.width + x] =
           static_cast<uint8_t>(std::clamp(std::lround(grey), 0l, 255l));
     }

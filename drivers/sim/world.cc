@@ -87,11 +87,17 @@ bool World::CastCell(const Cell& cell, const Vec3& shift, const geometry::Ray& r
   return true;
 }
 
-std::optional<Hit> World::Cast(const geometry::Ray& ray, double max_t) const {
+geometry::Box3 World::ObjectBounds(int k) const {
+  return geometry::Box3(objects_[k].bounds.min() + offsets_[k], objects_[k].bounds.max() + offsets_[k]);
+}
+
+std::optional<Hit> World::Cast(const geometry::Ray& ray, double max_t, const std::vector<int>* only) const {
   Hit best;
   best.t = max_t;
   bool found = false;
-  for (size_t k = 0; k < objects_.size(); ++k) {
+  const size_t count = only ? only->size() : objects_.size();
+  for (size_t n = 0; n < count; ++n) {
+    const size_t k = only ? static_cast<size_t>((*only)[n]) : n;
     const geometry::Box3 b(objects_[k].bounds.min() + offsets_[k], objects_[k].bounds.max() + offsets_[k]);
     if (!RayBox(ray, b, best.t)) continue;
     for (const Cell& c : objects_[k].cells) {

@@ -32,8 +32,14 @@ class World {
   const Scene& scene() const { return scene_; }
   double table_z() const { return scene_.workspace.min().z(); }
 
-  // The nearest surface the ray meets within max_t, objects and table alike.
-  std::optional<Hit> Cast(const geometry::Ray& ray, double max_t) const;
+  // The nearest surface the ray meets within max_t, objects and table alike. With `only`,
+  // just those objects (and the table) are tried: a caller that knows which objects a ray
+  // can meet (the camera, from their image footprints) saves the others.
+  std::optional<Hit> Cast(const geometry::Ray& ray, double max_t,
+                          const std::vector<int>* only = nullptr) const;
+  size_t object_count() const { return objects_.size(); }
+  // The object's bounding box where it is now.
+  geometry::Box3 ObjectBounds(int object) const;
   // True when `x` is inside some object (within `margin` of it counts).
   bool InsideObject(const Vec3& x, double margin, int* object = nullptr) const;
   // Signed distance below the top of the material along -z at (x, y): how deep a point at

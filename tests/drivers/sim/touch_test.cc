@@ -96,6 +96,32 @@ TEST(SimTactileTest, AnEdgeUnderThePadShowsAsAStep) {
   EXPECT_LT(off / 120, 0.05);
 }
 
+TEST(SimTactileTest, DeadTaxelsStayAtZero) {
+  Cell c;
+  nlohmann::json j = nlohmann::json::parse(R"({
+      "format": "aex-scene/1", "name": "dead",
+      "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+      "objects": [{"id": "box", "shape": {"type": "box", "size": [0.06, 0.04, 0.03]},
+                   "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}],
+      "faults": [{"sensor": "tactile", "mode": "dead_taxels", "fraction": 0.25}]})");
+  const ProfileKeys keys = *LoadProfileKeys(kSource + "/rules/sensor_profiles.json");
+  Scene scene = *ParseScene(j.dump(), "dead.json", keys);
+  World world = *World::Create(scene);
+  Profiles profiles = *Profiles::Load(kSource + "/rules/sensor_profiles.json", scene);
+  SimArm arm(&world, profiles);
+  SimTactilePad pad(&world, &arm, profiles);
+  Result<TactileImprint> t = pad.Press(c.PadAt(0.15, 0.15, 0.03), 20.0);
+  ASSERT_TRUE(t.ok());
+  int dead = 0;
+  for (float p : t->pressure) dead += p == 0.0f;
+  // About a quarter of 160, the same ones every press.
+  EXPECT_GT(dead, 20);
+  EXPECT_LT(dead, 60);
+  Result<TactileImprint> again = pad.Press(c.PadAt(0.15, 0.15, 0.03), 20.0);
+  for (size_t i = 0; i < t->pressure.size(); ++i) EXPECT_EQ(t->pressure[i] == 0.0f, again->pressure[i] == 0.0f);
+  EXPECT_EQ(pad.health().state, HealthState::kDegraded);
+}
+
 TEST(SimTactileTest, ATiltedPadTouchesAlongOneSide) {
   Cell c;
   Result<TactileImprint> t = c.pad->Press(c.PadAt(0.15, 0.15, 0.03, 3.0), 5.0);
