@@ -32,11 +32,12 @@ SimArm::SimArm(World* world, const Profiles& p)
       tool_radius_(p.robot("tool_radius_m")),
       rng_(world->Stream("arm")),
       dislodged_(world->scene().objects.size(), 0) {
-  // Mounts as built: the laser beside the tool, the pad at its end, the wrist sensor at the
-  // flange; all looking along the flange's +z.
+  // Mounts as built: the laser beside the tool, the pad at its end, the wrist sensor 30 mm
+  // behind the flange (the tool tip, where contacts happen, is the flange point); all looking
+  // along the flange's +z.
   true_mounts_["range"] = Pose::Translation(Vec3(0.03, 0, 0.02));
   true_mounts_["tactile"] = Pose::Translation(Vec3(0, 0, 0.05));
-  true_mounts_["force"] = Pose::Identity();
+  true_mounts_["force"] = Pose::Translation(Vec3(0, 0, -0.03));  // in the wrist, above the flange
   for (const char* s : {"range", "tactile", "force"}) {
     const Pose error = CalibrationError(rng_, p.sensor(s, "calibration_m"), p.sensor(s, "calibration_deg"));
     reported_mounts_[s] = true_mounts_[s] * error;

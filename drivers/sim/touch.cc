@@ -139,10 +139,12 @@ Result<Wrench> SimForceTorque::Read() {
   const Vec3 f_world = TrueForce();
   const Vec3 f_local = sensor.rotation().conjugate() * f_world;
   std::normal_distribution<double> n(0.0, noise_n_), t(0.0, noise_nm_);
+  // The contact is at the tool tip (the flange point): its lever arm about the sensor.
+  const Vec3 lever = flange.translation() - sensor.translation();
+  const Vec3 tau_local = sensor.rotation().conjugate() * lever.cross(f_world);
   Wrench w;
   w.force_n = scale_.cwiseProduct(f_local) + Vec3(n(rng_), n(rng_), n(rng_));
-  // The contact is at the flange point: no lever arm in the sensor frame.
-  w.torque_nm = Vec3(t(rng_), t(rng_), t(rng_));
+  w.torque_nm = tau_local + Vec3(t(rng_), t(rng_), t(rng_));
   return w;
 }
 

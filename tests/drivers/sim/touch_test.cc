@@ -156,6 +156,11 @@ TEST(SimForceTorqueTest, FrictionTiltsTheForceOnASlopeByAtanMu) {
   const Vec3 normal(0.9659258, 0, 0.2588190);
   const double tilt = std::acos(f.normalized().dot(normal.normalized()));
   EXPECT_NEAR(tilt, std::atan(0.3), 0.01);
+  // The sideways part of the force turns the wrist sensor, 30 mm behind the tool tip.
+  Result<Wrench> w = c.wrist->Read();
+  ASSERT_TRUE(w.ok());
+  const double sideways = std::hypot(f.x(), f.y());
+  EXPECT_NEAR(w->torque_nm.norm(), 0.03 * sideways, 0.01);
 }
 
 }  // namespace
