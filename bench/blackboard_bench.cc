@@ -156,11 +156,4 @@ void PrintRatios(const aex::bench::RecordingReporter& r) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  aex::bench::RecordingReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  PrintRatios(reporter);
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return aex::bench::RunAndSummarize(argc, argv, PrintRatios); }

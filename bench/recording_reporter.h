@@ -33,4 +33,16 @@ class RecordingReporter : public benchmark::ConsoleReporter {
   std::map<std::string, double> rate_;
 };
 
+// Runs the benchmarks named on the command line with a RecordingReporter, then `summary` with
+// it (to print the comparison). Returns main's exit code.
+template <typename Summary>
+int RunAndSummarize(int argc, char** argv, Summary summary) {
+  benchmark::Initialize(&argc, argv);
+  RecordingReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  summary(reporter);
+  benchmark::Shutdown();
+  return 0;
+}
+
 }  // namespace aex::bench

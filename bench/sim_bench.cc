@@ -75,14 +75,11 @@ BENCHMARK(BM_TactilePress)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  aex::bench::RecordingReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  std::printf("\ncamera frame %.2f ms (aim < 20 ms; the camera takes 100 ms of robot time)\n",
-              reporter.Time("BM_CameraFrame"));
-  std::printf("1,000-point line scan %.2f ms (20 s of robot time)\n", reporter.Time("BM_LineScan1000"));
-  std::printf("100 x 100 range grid %.2f ms (200 s of robot time)\n", reporter.Time("BM_RangeGrid100"));
-  std::printf("tactile press %.3f ms (1.5 s of robot time)\n", reporter.Time("BM_TactilePress"));
-  benchmark::Shutdown();
-  return 0;
+  return aex::bench::RunAndSummarize(argc, argv, [](const aex::bench::RecordingReporter& r) {
+    std::printf("\ncamera frame %.2f ms (aim < 20 ms; the camera takes 100 ms of robot time)\n",
+                r.Time("BM_CameraFrame"));
+    std::printf("1,000-point line scan %.2f ms (20 s of robot time)\n", r.Time("BM_LineScan1000"));
+    std::printf("100 x 100 range grid %.2f ms (200 s of robot time)\n", r.Time("BM_RangeGrid100"));
+    std::printf("tactile press %.3f ms (1.5 s of robot time)\n", r.Time("BM_TactilePress"));
+  });
 }
