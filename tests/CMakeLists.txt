@@ -34,8 +34,8 @@ aex_test(drivers_tests
   SOURCES drivers/sim/scene_test.cc drivers/sim/devices_test.cc drivers/sim/touch_test.cc
   LIBS aex_sim nlohmann_json::nlohmann_json)
 aex_test(knowledge_sources_tests
-  SOURCES knowledge_sources/integration_test.cc
-  LIBS aex_ks_integration aex_scheduler nlohmann_json::nlohmann_json)
+  SOURCES knowledge_sources/integration_test.cc knowledge_sources/dynamic_threshold_test.cc
+  LIBS aex_ks_integration aex_ks_vision aex_sim aex_scheduler nlohmann_json::nlohmann_json)
 aex_test(scheduler_tests
   SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc
   LIBS aex_scheduler)
