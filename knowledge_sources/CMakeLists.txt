@@ -3,5 +3,7 @@ target_link_libraries(aex_ks_integration
   PUBLIC aex_blackboard aex_modeler
   PRIVATE nlohmann_json::nlohmann_json)
 
-add_library(aex_ks_vision vision/dynamic_threshold.cc)
-target_link_libraries(aex_ks_vision PUBLIC aex_base)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+add_library(aex_ks_vision vision/dynamic_threshold.cc vision/localize.cc)
+target_link_libraries(aex_ks_vision PUBLIC aex_drivers PRIVATE ${OpenCV_LIBS})
+target_include_directories(aex_ks_vision PRIVATE ${OpenCV_INCLUDE_DIRS})

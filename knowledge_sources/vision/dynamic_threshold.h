@@ -24,7 +24,7 @@ using Histogram = std::array<double, 256>;
 struct ThresholdOptions {
   int min_peak_separation = 20;  // grey levels between the two peaks around a valley
   double min_depth = 0.2;        // the valley's depth below each peak, over the lower peak
-  double min_peak_fraction = 0.02;  // of the highest peak, for a peak to count in step 4
+  double min_peak_fraction = 0.005;  // of the highest peak, for a peak to count in step 4
 };
 
 struct HistogramFeatures {

@@ -1,0 +1,86 @@
+#include "knowledge_sources/vision/localize.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "geometry/ray.h"
+
+namespace aex::knowledge_sources::vision {
+
+namespace {
+
+using geometry::Vec3;
+
+// Where the line of sight through pixel (u, v) meets the plane z = table_z.
+std::optional<Vec3> OnTable(const drivers::CameraFrame& f, double u, double v, double table_z) {
+  const Vec3 dir_cam((u - f.intrinsics.cx) / f.intrinsics.fx, (v - f.intrinsics.cy) / f.intrinsics.fy, 1.0);
+  const geometry::Ray ray(f.base_T_camera.translation(), f.base_T_camera.Rotate(dir_cam));
+  auto t = ray.Intersect(*geometry::Plane::Create(Vec3::UnitZ(), table_z));
+  if (!t) return std::nullopt;
+  return ray.At(*t);
+}
+
+}  // namespace
+
+Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double table_z,
+                                     const LocalizeOptions& options) {
+  const auto& img = frame.image;
+  if (img.width <= 0 || img.height <= 0 || img.pixels.size() != static_cast<size_t>(img.width) * img.height) {
+    return InvalidArgument("the camera image is empty or malformed");
+  }
+  Localization out;
+  out.histogram = DynamicThresholds(HistogramOf(img.pixels), options.thresholds);
+  const auto& thresholds = out.histogram.thresholds;
+  if (thresholds.empty()) {
+    return FailedPrecondition("the image has a single grey-level mode (too dark, saturated, or "
+                              "nothing on the table): no threshold separates objects");
+  }
+  auto class_of = [&](int grey) {
+    return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), grey - 1) - thresholds.begin());
+  };
+  // The table: the class of the highest histogram peak.
+  int top = 0;
+  for (int p : out.histogram.peaks) {
+    if (out.histogram.smoothed[p] > out.histogram.smoothed[top]) top = p;
+  }
+  out.table_class = class_of(top);
+  cv::Mat mask(img.height, img.width, CV_8UC1);
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      mask.at<uint8_t>(y, x) = class_of(img.at(x, y)) != out.table_class ? 255 : 0;
+    }
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  out.thresholded.width = img.width;
+  out.thresholded.height = img.height;
+  out.thresholded.pixels.assign(img.pixels.size(), 0);
+  std::vector<int> keep(n, 0);
+  for (int k = 1; k < n; ++k) {
+    const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+    const bool border = x == 0 || y == 0 || x + w == img.width || y + h == img.height;
+    if (area < options.min_region_px || border) continue;
+    Region r;
+    r.pixels = area;
+    r.centroid_px = geometry::Vec2(centroids.at<double>(k, 0) + 0.5, centroids.at<double>(k, 1) + 0.5);
+    auto c = OnTable(frame, r.centroid_px.x(), r.centroid_px.y(), table_z);
+    if (!c) continue;
+    r.position = *c;
+    for (auto [u, v] : {std::pair{x, y}, std::pair{x + w, y}, std::pair{x, y + h}, std::pair{x + w, y + h}}) {
+      if (auto q = OnTable(frame, u, v, table_z)) r.bbox.Extend(*q);
+    }
+    keep[k] = 1;
+    out.regions.push_back(r);
+  }
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      if (keep[labels.at<int>(y, x)]) out.thresholded.pixels[static_cast<size_t>(y) * img.width + x] = 255;
+    }
+  }
+  std::sort(out.regions.begin(), out.regions.end(), [](const Region& a, const Region& b) { return a.pixels > b.pixels; });
+  return out;
+}
+
+}  // namespace aex::knowledge_sources::vision

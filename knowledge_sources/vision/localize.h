@@ -1,0 +1,44 @@
+// Object localisation in a camera image (reference section 4.1): the image is split at the
+// dynamic thresholds, the pixels whose class differs from the table's are grouped into
+// connected regions (OpenCV), small regions and regions touching the image border are dropped,
+// and each region's centroid and 2-D bounding box are taken to the robot frame where the
+// pixel's line of sight meets the table plane. Produces what d1-d4 need: the object count,
+// their positions, their 2-D boxes (and relative positions follow from the positions).
+//
+// Pure function of the frame; thread-safe.
+#pragma once
+
+#include <vector>
+
+#include "base/status.h"
+#include "drivers/devices.h"
+#include "geometry/box.h"
+#include "knowledge_sources/vision/dynamic_threshold.h"
+
+namespace aex::knowledge_sources::vision {
+
+struct Region {
+  int pixels = 0;
+  geometry::Vec2 centroid_px = geometry::Vec2::Zero();
+  geometry::Vec3 position = geometry::Vec3::Zero();  // robot frame, on the table plane
+  geometry::Box3 bbox;                               // 2-D box on the table plane (flat in z)
+};
+
+struct Localization {
+  HistogramFeatures histogram;
+  int table_class = 0;
+  std::vector<Region> regions;     // largest first
+  drivers::GreyImage thresholded;  // 255 where an object is, 0 elsewhere: kept as an observation
+};
+
+struct LocalizeOptions {
+  ThresholdOptions thresholds;
+  int min_region_px = 40;
+};
+
+// Errors (a failed outcome with a reason): an empty image; an image with no threshold (one
+// grey level: dark, saturated or empty scene).
+Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double table_z,
+                                     const LocalizeOptions& options = {});
+
+}  // namespace aex::knowledge_sources::vision
