@@ -8,5 +8,5 @@ add_library(aex_ks_vision vision/dynamic_threshold.cc vision/localize.cc)
 target_link_libraries(aex_ks_vision PUBLIC aex_drivers PRIVATE ${OpenCV_LIBS})
 target_include_directories(aex_ks_vision PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-add_library(aex_ks_range range/line_fit.cc)
+add_library(aex_ks_range range/line_fit.cc range/surface_normal.cc)
 target_link_libraries(aex_ks_range PUBLIC aex_geometry)

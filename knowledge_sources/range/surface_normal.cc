@@ -1,0 +1,30 @@
+#include "knowledge_sources/range/surface_normal.h"
+
+#include <cmath>
+
+namespace aex::knowledge_sources::range {
+
+Result<geometry::Plane> NormalFromPoints(std::span<const geometry::Vec3> points,
+                                         const geometry::Vec3& sensor) {
+  Result<geometry::Plane> p = geometry::Plane::FromPoints(points);
+  if (!p.ok()) return p.status().WithContext("surface normal");
+  if (p->SignedDistance(sensor) < 0) return p->Flipped();
+  return p;
+}
+
+AlignmentAngles Alignment(const geometry::Vec3& n) {
+  constexpr double kDeg = 180.0 / M_PI;
+  const double nxy = std::hypot(n.x(), n.y());
+  AlignmentAngles a;
+  a.d_deg = nxy > 1e-12 ? 90.0 + std::atan(n.z() / nxy) * kDeg : 180.0;
+  if (std::abs(n.x()) > 1e-12) {
+    a.e_deg = std::atan(n.y() / n.x()) * kDeg;
+  } else if (std::abs(n.y()) > 1e-12) {
+    a.e_deg = n.y() > 0 ? -90.0 : 90.0;
+  } else {
+    a.e_deg = 0.0;
+  }
+  return a;
+}
+
+}  // namespace aex::knowledge_sources::range
