@@ -27,6 +27,9 @@ if(AEX_WERROR)
 endif()
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# Knowledge-source plugins are shared libraries that link the project's static libraries.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(AEX_PLUGIN_DIR ${CMAKE_BINARY_DIR}/plugins)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)

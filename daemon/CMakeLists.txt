@@ -2,5 +2,7 @@ add_library(aex_daemon print.cc demo.cc sim_render.cc)
 target_link_libraries(aex_daemon PUBLIC aex_blackboard aex_scheduler aex_sim aex_modeler)
 
 add_executable(aexd main.cc)
-target_link_libraries(aexd PRIVATE aex_daemon CLI11::CLI11)
-target_compile_definitions(aexd PRIVATE AEX_DEFAULT_RULES_DIR="${CMAKE_SOURCE_DIR}/rules")
+target_link_libraries(aexd PRIVATE aex_daemon aex_ks_registry CLI11::CLI11)
+target_compile_definitions(aexd PRIVATE AEX_DEFAULT_RULES_DIR="${CMAKE_SOURCE_DIR}/rules"
+                           AEX_DEFAULT_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
+add_dependencies(aexd aex_vision_plugin)

@@ -10,6 +10,7 @@
 #include "daemon/demo.h"
 #include "daemon/print.h"
 #include "daemon/sim_render.h"
+#include "knowledge_sources/plugin_loader.h"
 #include "scheduler/cost.h"
 #include "scheduler/rulebook.h"
 
@@ -71,6 +72,10 @@ int main(int argc, char** argv) {
   app.add_subcommand("rules", "check the rules and print the cost of each descriptor with its "
                               "dependencies, per sensor");
 
+  std::string plugin_dir = AEX_DEFAULT_PLUGIN_DIR;
+  auto* plugins = app.add_subcommand("plugins", "load the knowledge-source plugins and list them");
+  plugins->add_option("--plugins", plugin_dir, "plugin directory")->capture_default_str();
+
   auto* sim = app.add_subcommand("sim", "the simulated workcell");
   sim->require_subcommand(1);
   std::string scene_path, out_dir;
@@ -82,6 +87,26 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   if (app.got_subcommand("rules")) return PrintRules(rules_dir);
+  if (app.got_subcommand("plugins")) {
+    Result<scheduler::Rulebook> rules = scheduler::Rulebook::LoadDirectory(rules_dir);
+    if (!rules.ok()) return Fail(rules.status());
+    knowledge_sources::PluginRegistry registry;
+    for (const std::string& refusal : registry.LoadDirectory(plugin_dir, *rules)) {
+      std::cerr << "aexd: " << refusal << "\n";
+    }
+    for (const auto& ks : registry.knowledge_sources()) {
+      const auto& spec = ks->spec();
+      std::cout << spec.name << " (" << spec.sensor << "): needs";
+      for (const auto& d : spec.needs) std::cout << " " << d;
+      if (spec.needs.empty()) std::cout << " nothing";
+      std::cout << "; produces";
+      for (const auto& d : spec.produces) std::cout << " " << d;
+      std::cout << "\n";
+    }
+    std::cout << registry.plugins().size() << " plugins, " << registry.knowledge_sources().size()
+              << " knowledge sources loaded from " << plugin_dir << "\n";
+    return 0;
+  }
   if (app.got_subcommand("sim")) {
     Result<daemon::RenderSummary> r = daemon::RenderScene(scene_path, out_dir, rules_dir, grid);
     if (!r.ok()) return Fail(r.status());

@@ -10,3 +10,13 @@ target_include_directories(aex_ks_vision PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_library(aex_ks_range range/line_fit.cc range/surface_normal.cc)
 target_link_libraries(aex_ks_range PUBLIC aex_geometry)
+
+# The knowledge-source interface and the plugin registry.
+add_library(aex_ks_registry plugin_loader.cc)
+target_link_libraries(aex_ks_registry PUBLIC aex_blackboard aex_drivers aex_scheduler PRIVATE ${CMAKE_DL_LIBS})
+
+# Plugins: one shared library per modality, loaded by aexd from the plugin directory.
+add_library(aex_vision_plugin MODULE vision/plugin.cc)
+target_link_libraries(aex_vision_plugin PRIVATE aex_ks_vision aex_blackboard nlohmann_json::nlohmann_json)
+set_target_properties(aex_vision_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
+                      OUTPUT_NAME aex_vision PREFIX lib)

@@ -39,10 +39,23 @@ aex_test(knowledge_sources_tests
           knowledge_sources/surface_normal_test.cc
   LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_sim aex_scheduler
        nlohmann_json::nlohmann_json)
+# Plugins that must be refused, built into a directory of their own.
+foreach(bad old_version bad_spec)
+  add_library(aex_test_plugin_${bad} MODULE knowledge_sources/plugins/${bad}.cc)
+  target_link_libraries(aex_test_plugin_${bad} PRIVATE aex_blackboard)
+  set_target_properties(aex_test_plugin_${bad} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test_plugins OUTPUT_NAME ${bad} PREFIX lib)
+endforeach()
+aex_test(plugin_tests
+  SOURCES knowledge_sources/plugin_loader_test.cc
+  LIBS aex_ks_registry aex_sim)
+target_compile_definitions(plugin_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}"
+                           AEX_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins")
+add_dependencies(plugin_tests aex_vision_plugin aex_test_plugin_old_version aex_test_plugin_bad_spec)
 aex_test(scheduler_tests
   SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc
   LIBS aex_scheduler)
 aex_test(daemon_tests
   SOURCES daemon/demo_test.cc
   LIBS aex_daemon SQLite::SQLite3)
-add_dependencies(daemon_tests aexd)
+add_dependencies(daemon_tests aexd aex_test_plugin_old_version aex_test_plugin_bad_spec)

@@ -124,6 +124,18 @@ TEST(SimRenderTest, WritesWhatEachSensorSeesOfScene6) {
   EXPECT_NE(err.find(bad + ": missing required key 'name'"), std::string::npos) << err;
 }
 
+TEST(PluginsCommandTest, ListsWhatIsLoadedAndWhatIsRefused) {
+  int rc = -1;
+  const std::string out = RunCommand(kAexd + " plugins", &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_NE(out.find("vision.localize_objects (vision): needs nothing; produces workspace.object_count"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("1 plugins, 1 knowledge sources loaded"), std::string::npos) << out;
+  const std::string bad = RunCommand(kAexd + " plugins --plugins " + std::string(AEX_BINARY_DIR) + "/test_plugins", &rc);
+  EXPECT_EQ(rc, 0);  // a refused plugin is reported; the rest go on
+  EXPECT_NE(bad.find("libold_version.so: refused: built for plugin API version 0"), std::string::npos) << bad;
+}
+
 TEST(DemoTest, BadDatabaseFileIsAClearError) {
   aex::testing::TempDir dir;
   const std::string db = dir.File("notes.txt");

@@ -1,0 +1,83 @@
+// The vision plugin: vision.localize_objects, the reference's first look at the cell
+// (section 4.1) — the object count, positions, 2-D boxes and relative positions (d1-d4).
+#include <nlohmann/json.hpp>
+
+#include "knowledge_sources/knowledge_source.h"
+#include "knowledge_sources/vision/localize.h"
+
+namespace aex::knowledge_sources::vision {
+
+namespace {
+
+using namespace aex::blackboard;
+
+blackboard::Observation GreyObservation(const drivers::GreyImage& img, const char* kind,
+                                        const geometry::Pose& pose) {
+  blackboard::Observation o;
+  o.info.kind = kind;
+  o.info.sensor = "vision";
+  o.info.encoding = "pgm";
+  o.info.sensor_pose = pose;
+  o.info.meta_json = nlohmann::json{{"width", img.width}, {"height", img.height}}.dump();
+  const std::string header = "P5 " + std::to_string(img.width) + " " + std::to_string(img.height) + " 255\n";
+  o.data.assign(header.begin(), header.end());
+  o.data.insert(o.data.end(), img.pixels.begin(), img.pixels.end());
+  return o;
+}
+
+class LocalizeObjectsSource final : public KnowledgeSource {
+ public:
+  LocalizeObjectsSource()
+      : spec_{"vision.localize_objects", "vision", {},
+              {"workspace.object_count", "workspace.relative_positions", "object.position", "object.bbox"}} {}
+
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    return state.EntitiesOfKind(EntityKind::kWorkspace);
+  }
+
+  void Run(EntityId workspace, const State& state, const Devices& devices, ActionBatch* batch) override {
+    if (devices.camera == nullptr) return batch->Fail("sensor failed: no camera in this cell");
+    double table_z = 0.0;
+    if (const Descriptor* b = state.Current(workspace, "workspace.bounds")) {
+      table_z = std::get<geometry::Box3>(b->value).min().z();
+    }
+    Result<drivers::CameraFrame> frame = devices.camera->Capture();
+    if (!frame.ok()) return batch->Fail("sensor failed: " + frame.status().message());
+    batch->set_robot_time_s(0.1);
+    batch->AddObservation(GreyObservation(frame->image, "image", frame->base_T_camera));
+    Result<Localization> found = LocalizeObjects(*frame, table_z);
+    if (!found.ok()) return batch->Fail(found.status().message());
+    batch->AddObservation(GreyObservation(found->thresholded, "thresholded_image", frame->base_T_camera));
+    PostOptions count;
+    count.uncertainty.confidence = 0.9;
+    batch->PostDescriptor(workspace, "workspace.object_count", static_cast<int64_t>(found->regions.size()), count);
+    nlohmann::json relative = nlohmann::json::array();
+    for (size_t i = 0; i < found->regions.size(); ++i) {
+      const Region& r = found->regions[i];
+      EntityRef object = batch->NewEntity(EntityKind::kObject, workspace, "o" + std::to_string(i + 1));
+      PostOptions position;
+      // Seen from above: a few millimetres in x and y; the height is not known yet.
+      position.uncertainty.covariance = {2.5e-5, 0, 0, 0, 2.5e-5, 0, 0, 0, 1e-2};
+      batch->PostDescriptor(object, "object.position", r.position, position);
+      batch->PostDescriptor(object, "object.bbox", r.bbox);
+      for (size_t j = i + 1; j < found->regions.size(); ++j) {
+        const geometry::Vec3 d = found->regions[j].position - r.position;
+        relative.push_back({{"from", i + 1}, {"to", j + 1}, {"offset", {d.x(), d.y(), d.z()}}});
+      }
+    }
+    batch->PostDescriptor(workspace, "workspace.relative_positions", JsonText{relative.dump()});
+  }
+
+ private:
+  Spec spec_;
+};
+
+void Fill(KnowledgeSourceList* list) { list->push_back(std::make_unique<LocalizeObjectsSource>()); }
+
+}  // namespace
+
+}  // namespace aex::knowledge_sources::vision
+
+AEX_DEFINE_PLUGIN(aex::knowledge_sources::vision::Fill)

@@ -1,0 +1,116 @@
+#include "knowledge_sources/plugin_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "../blackboard/temp_dir.h"
+#include "blackboard/blackboard.h"
+#include "drivers/sim/camera.h"
+
+namespace aex::knowledge_sources {
+namespace {
+
+scheduler::Rulebook Rules() {
+  return *scheduler::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
+}
+
+TEST(PluginRegistryTest, LoadsTheVisionPlugin) {
+  PluginRegistry registry;
+  const std::vector<std::string> refused = registry.LoadDirectory(AEX_PLUGIN_DIR, Rules());
+  EXPECT_TRUE(refused.empty()) << refused.front();
+  ASSERT_EQ(registry.plugins().size(), 1u);
+  EXPECT_EQ(registry.plugins()[0].knowledge_sources, std::vector<std::string>{"vision.localize_objects"});
+  const Spec& spec = registry.knowledge_sources()[0]->spec();
+  EXPECT_EQ(spec.sensor, "vision");
+  EXPECT_EQ(spec.produces.size(), 4u);
+}
+
+TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
+  aex::testing::TempDir dir;
+  namespace fs = std::filesystem;
+  const std::string d = dir.File("plugins");
+  fs::create_directories(d);
+  fs::copy_file(std::string(AEX_PLUGIN_DIR) + "/libaex_vision.so", d + "/libaex_vision.so");
+  fs::copy_file(std::string(AEX_TEST_PLUGIN_DIR) + "/libold_version.so", d + "/libold_version.so");
+  fs::copy_file(std::string(AEX_TEST_PLUGIN_DIR) + "/libbad_spec.so", d + "/libbad_spec.so");
+  { std::ofstream(d + "/libjunk.so") << "not a library"; }
+  PluginRegistry registry;
+  const std::vector<std::string> refused = registry.LoadDirectory(d, Rules());
+  ASSERT_EQ(refused.size(), 3u);
+  EXPECT_NE(refused[0].find("libbad_spec.so: refused: knowledge source 'vision.colour' names unknown "
+                            "descriptor 'surface.colour'; add it to rules/descriptors.json"),
+            std::string::npos) << refused[0];
+  EXPECT_NE(refused[1].find("libjunk.so: refused: cannot load it"), std::string::npos) << refused[1];
+  EXPECT_NE(refused[2].find("libold_version.so: refused: built for plugin API version 0, this aexd "
+                            "speaks version 1; rebuild it"),
+            std::string::npos) << refused[2];
+  ASSERT_EQ(registry.knowledge_sources().size(), 1u);
+  EXPECT_EQ(registry.knowledge_sources()[0]->spec().name, "vision.localize_objects");
+}
+
+TEST(PluginRegistryTest, ASpecMustAgreeWithTheRules) {
+  const scheduler::Rulebook rules = Rules();
+  EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {"object.position"}, {"surface.plane"}}, rules), "");
+  EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {}, {"surface.plane"}}, rules),
+            "knowledge source 'range.surface_normal' produces 'surface.plane', which depends on "
+            "'object.position' (rules/descriptors.json), but does not declare that it needs it");
+  EXPECT_EQ(PluginRegistry::Check({"x.y", "sonar", {}, {}}, rules),
+            "knowledge source 'x.y' uses unknown sensor 'sonar'; expected one of rules/sensors.json");
+}
+
+TEST(VisionPluginTest, LocalizesScene1ThroughTheBlackboard) {
+  using namespace aex::drivers::sim;
+  using namespace aex::blackboard;
+  PluginRegistry registry;
+  ASSERT_TRUE(registry.LoadDirectory(AEX_PLUGIN_DIR, Rules()).empty());
+  KnowledgeSource& vision = *registry.knowledge_sources()[0];
+
+  const std::string profiles_path = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";
+  const Scene scene = *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/experiment-1.json",
+                                     *LoadProfileKeys(profiles_path));
+  const World world = *World::Create(scene);
+  const Profiles profiles = *Profiles::Load(profiles_path, scene);
+  SimCamera camera(&world, profiles, nullptr);
+  Devices devices;
+  devices.camera = &camera;
+
+  BlackboardOptions options;
+  ASSERT_TRUE(Rules().RegisterDescriptors(&options.registry).ok());
+  auto bb = Blackboard::OpenInMemory(std::move(options));
+  const SessionId session = *bb->StartSession("scene 1");
+  ActionId setup = *bb->BeginAction({session, "operator.workspace", "none", 0});
+  ActionBatch ws;
+  EntityRef cell = ws.NewEntity(EntityKind::kWorkspace, {}, "cell");
+  ws.PostDescriptor(cell, "workspace.bounds", scene.workspace);
+  const EntityId workspace = bb->Commit(setup, std::move(ws))->entities[0];
+
+  const std::vector<EntityId> targets = vision.Targets(*bb->snapshot());
+  ASSERT_EQ(targets, std::vector<EntityId>{workspace});
+  ActionId a = *bb->BeginAction({session, vision.spec().name, vision.spec().sensor, workspace});
+  ActionBatch batch;
+  vision.Run(workspace, *bb->snapshot(), devices, &batch);
+  ASSERT_FALSE(batch.failed()) << batch.reason();
+  ASSERT_TRUE(bb->Commit(a, std::move(batch)).ok());
+
+  Snapshot s = bb->snapshot();
+  EXPECT_EQ(std::get<int64_t>(s->Current(workspace, "workspace.object_count")->value), 1);
+  const auto objects = s->Children(workspace, EntityKind::kObject);
+  ASSERT_EQ(objects.size(), 1u);
+  const Vec3 seen = std::get<Vec3>(s->Current(objects[0], "object.position")->value);
+  const Vec3 truth = GroundTruth(scene.objects[0])->centroid;
+  EXPECT_LT((seen - truth).head<2>().norm(), 0.002);
+  EXPECT_EQ(s->ObservationsOf(a).size(), 2u);  // the image and the thresholded image
+
+  // With the camera gone, the run fails with a reason and posts nothing.
+  ActionId b = *bb->BeginAction({session, vision.spec().name, vision.spec().sensor, workspace});
+  ActionBatch none;
+  vision.Run(workspace, *bb->snapshot(), Devices{}, &none);
+  EXPECT_TRUE(none.failed());
+  EXPECT_EQ(none.reason(), "sensor failed: no camera in this cell");
+  EXPECT_TRUE(bb->Commit(b, std::move(none)).ok());
+}
+
+}  // namespace
+}  // namespace aex::knowledge_sources
