@@ -9,3 +9,9 @@ target_link_libraries(modeler_bench PRIVATE aex_modeler Qhull::qhull_r benchmark
 add_executable(sim_bench sim_bench.cc)
 target_link_libraries(sim_bench PRIVATE aex_sim benchmark::benchmark)
 target_compile_definitions(sim_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+add_executable(knowledge_sources_bench knowledge_sources_bench.cc)
+target_link_libraries(knowledge_sources_bench PRIVATE aex_ks_vision aex_ks_range aex_sim
+                      ${OpenCV_LIBS} benchmark::benchmark)
+target_compile_definitions(knowledge_sources_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
