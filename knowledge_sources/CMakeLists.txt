@@ -20,3 +20,7 @@ add_library(aex_vision_plugin MODULE vision/plugin.cc)
 target_link_libraries(aex_vision_plugin PRIVATE aex_ks_vision aex_blackboard nlohmann_json::nlohmann_json)
 set_target_properties(aex_vision_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_vision PREFIX lib)
+add_library(aex_range_plugin MODULE range/plugin.cc)
+target_link_libraries(aex_range_plugin PRIVATE aex_ks_range aex_blackboard aex_drivers)
+set_target_properties(aex_range_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
+                      OUTPUT_NAME aex_range PREFIX lib)

@@ -51,7 +51,7 @@ aex_test(plugin_tests
   LIBS aex_ks_registry aex_sim)
 target_compile_definitions(plugin_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}"
                            AEX_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins")
-add_dependencies(plugin_tests aex_vision_plugin aex_test_plugin_old_version aex_test_plugin_bad_spec)
+add_dependencies(plugin_tests aex_vision_plugin aex_range_plugin aex_test_plugin_old_version aex_test_plugin_bad_spec)
 aex_test(scheduler_tests
   SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc
   LIBS aex_scheduler)

@@ -7,7 +7,9 @@
 
 #include "../blackboard/temp_dir.h"
 #include "blackboard/blackboard.h"
+#include "drivers/sim/arm.h"
 #include "drivers/sim/camera.h"
+#include "drivers/sim/range.h"
 
 namespace aex::knowledge_sources {
 namespace {
@@ -16,13 +18,22 @@ scheduler::Rulebook Rules() {
   return *scheduler::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
 }
 
-TEST(PluginRegistryTest, LoadsTheVisionPlugin) {
+// The knowledge source of that name among the loaded ones.
+KnowledgeSource* Find(const PluginRegistry& registry, const std::string& name) {
+  for (const auto& ks : registry.knowledge_sources()) {
+    if (ks->spec().name == name) return ks.get();
+  }
+  return nullptr;
+}
+
+TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
   PluginRegistry registry;
   const std::vector<std::string> refused = registry.LoadDirectory(AEX_PLUGIN_DIR, Rules());
   EXPECT_TRUE(refused.empty()) << refused.front();
-  ASSERT_EQ(registry.plugins().size(), 1u);
-  EXPECT_EQ(registry.plugins()[0].knowledge_sources, std::vector<std::string>{"vision.localize_objects"});
-  const Spec& spec = registry.knowledge_sources()[0]->spec();
+  ASSERT_EQ(registry.plugins().size(), 2u);
+  EXPECT_EQ(registry.plugins()[0].knowledge_sources, std::vector<std::string>{"range.centroid_height"});
+  EXPECT_EQ(registry.plugins()[1].knowledge_sources, std::vector<std::string>{"vision.localize_objects"});
+  const Spec& spec = Find(registry, "vision.localize_objects")->spec();
   EXPECT_EQ(spec.sensor, "vision");
   EXPECT_EQ(spec.produces.size(), 4u);
 }
@@ -65,16 +76,21 @@ TEST(VisionPluginTest, LocalizesScene1ThroughTheBlackboard) {
   using namespace aex::blackboard;
   PluginRegistry registry;
   ASSERT_TRUE(registry.LoadDirectory(AEX_PLUGIN_DIR, Rules()).empty());
-  KnowledgeSource& vision = *registry.knowledge_sources()[0];
+  KnowledgeSource& vision = *Find(registry, "vision.localize_objects");
+  KnowledgeSource& height = *Find(registry, "range.centroid_height");
 
   const std::string profiles_path = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";
   const Scene scene = *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/experiment-1.json",
                                      *LoadProfileKeys(profiles_path));
-  const World world = *World::Create(scene);
+  World world = *World::Create(scene);
   const Profiles profiles = *Profiles::Load(profiles_path, scene);
   SimCamera camera(&world, profiles, nullptr);
+  SimArm arm(&world, profiles);
+  SimRange laser(&world, &arm, profiles);
   Devices devices;
   devices.camera = &camera;
+  devices.arm = &arm;
+  devices.range = &laser;
 
   BlackboardOptions options;
   ASSERT_TRUE(Rules().RegisterDescriptors(&options.registry).ok());
@@ -102,6 +118,25 @@ TEST(VisionPluginTest, LocalizesScene1ThroughTheBlackboard) {
   const Vec3 truth = GroundTruth(scene.objects[0])->centroid;
   EXPECT_LT((seen - truth).head<2>().norm(), 0.002);
   EXPECT_EQ(s->ObservationsOf(a).size(), 2u);  // the image and the thresholded image
+
+  // Then the laser at that centroid: the position becomes 3-D, superseding vision's.
+  ASSERT_EQ(height.Targets(*s), std::vector<EntityId>{objects[0]});
+  ActionId h = *bb->BeginAction({session, height.spec().name, height.spec().sensor, objects[0]});
+  ActionBatch measure;
+  height.Run(objects[0], *s, devices, &measure);
+  ASSERT_FALSE(measure.failed()) << measure.reason();
+  EXPECT_GT(measure.robot_time_s(), 0.0);
+  ASSERT_TRUE(bb->Commit(h, std::move(measure)).ok());
+  s = bb->snapshot();
+  const Descriptor* p3 = s->Current(objects[0], "object.position");
+  EXPECT_EQ(p3->provenance.sensor, "range");
+  const Vec3 top = std::get<Vec3>(p3->value);
+  // The truth: the block's top straight above that point (about 48 mm).
+  auto truth_top = world.Cast(geometry::Ray(Vec3(top.x(), top.y(), 1.0), -Vec3::UnitZ()), 2.0);
+  ASSERT_TRUE(truth_top.has_value());
+  EXPECT_NEAR(top.z(), truth_top->point.z(), 0.001);
+  EXPECT_GT(top.z(), 0.04);
+  EXPECT_TRUE(height.Targets(*s).empty());  // done for this object
 
   // With the camera gone, the run fails with a reason and posts nothing.
   ActionId b = *bb->BeginAction({session, vision.spec().name, vision.spec().sensor, workspace});
