@@ -53,13 +53,15 @@ Sensed SenseUnion(const std::vector<std::vector<geometry::Plane>>& cells) {
   return s;
 }
 
-TEST(EvidenceModelTest, MeasuredFacesBringBackWhatTheInnerFacesCutAway) {
-  // An L of two boxes: the convex model of its planes is the corner alone.
-  const std::vector<std::vector<geometry::Plane>> ell = {Box({0, 0, 0}, {0.04, 0.02, 0.02}),
-                                                         Box({0, 0, 0}, {0.02, 0.05, 0.02})};
-  Sensed s = SenseUnion(ell);
+EvidenceOptions OptionsFor(const Sensed& s) {
   EvidenceOptions options;
   options.model.bounds = s.bounds;
+  return options;
+}
+
+TEST(EvidenceModelTest, MeasuredFacesBringBackWhatTheInnerFacesCutAway) {
+  Sensed s = SenseUnion(EllOfTwoBoxes());
+  EvidenceOptions options = OptionsFor(s);
   Evidence none;
   EvidenceModel convex = BuildFromEvidence(s.planes, none, options);
   ASSERT_TRUE(convex.model.ok()) << convex.model.message;
@@ -78,8 +80,7 @@ TEST(EvidenceModelTest, MeasuredFacesBringBackWhatTheInnerFacesCutAway) {
 
 TEST(EvidenceModelTest, Experiment3ObjectFromItsPlanesAndMeasuredFaces) {
   Sensed s = SenseUnion(Experiment3Cells());
-  EvidenceOptions options;
-  options.model.bounds = s.bounds;
+  EvidenceOptions options = OptionsFor(s);
   EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, options);
   ASSERT_TRUE(m.model.ok()) << m.model.message;
   const Features f = ComputeFeatures(m.model.polyhedron);
@@ -90,11 +91,8 @@ TEST(EvidenceModelTest, Experiment3ObjectFromItsPlanesAndMeasuredFaces) {
 }
 
 TEST(EvidenceModelTest, ConfirmedVerticesAreNotAskedForAndRejectedOnesAreRemoved) {
-  const std::vector<std::vector<geometry::Plane>> ell = {Box({0, 0, 0}, {0.04, 0.02, 0.02}),
-                                                         Box({0, 0, 0}, {0.02, 0.05, 0.02})};
-  Sensed s = SenseUnion(ell);
-  EvidenceOptions options;
-  options.model.bounds = s.bounds;
+  Sensed s = SenseUnion(EllOfTwoBoxes());
+  EvidenceOptions options = OptionsFor(s);
   s.evidence.confirmed_vertices = {Vec3(0, 0, 0), Vec3(0.0005, 0.05, 0.02)};
   EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, options);
   EXPECT_EQ(m.unconfirmed.size(), 10u);

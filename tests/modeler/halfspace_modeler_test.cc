@@ -80,7 +80,7 @@ TEST(HalfspaceModelerTest, ConcaveObjectsAsUnionsOfConvexCells) {
   ExpectUnion({Box({0, 0, 0}, {0.02, 0.02, 0.02}), Box({0.02, 0, 0}, {0.05, 0.02, 0.02})},
               {6, 8, 12, 3}, 0.05 * 0.02 * 0.02, "flush boxes");
   // Overlapping boxes in an L: 8 surfaces (an L prism), 12 vertices, 18 edges.
-  ExpectUnion({Box({0, 0, 0}, {0.04, 0.02, 0.02}), Box({0, 0, 0}, {0.02, 0.05, 0.02})},
+  ExpectUnion(EllOfTwoBoxes(),
               {8, 12, 18, 7}, (0.04 * 0.02 + 0.02 * 0.03) * 0.02, "L of two boxes");
 }
 

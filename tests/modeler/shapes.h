@@ -106,6 +106,12 @@ inline std::vector<Plane> Prism(const std::vector<geometry::Vec2>& polygon, doub
   return planes;
 }
 
+// An L of two overlapping boxes: arms 40 and 50 mm long, 20 mm wide, 20 mm high. The convex
+// model of its planes is the 20 mm corner cube alone.
+inline std::vector<std::vector<Plane>> EllOfTwoBoxes() {
+  return {Box({0, 0, 0}, {0.04, 0.02, 0.02}), Box({0, 0, 0}, {0.02, 0.05, 0.02})};
+}
+
 // A right-angled wedge on a wider block (Figure 3.5's Wedge ∪ Block): the block is
 // 80 x 40 x 20 mm; the wedge stands on its middle, 40 mm long, with a vertical face 30 mm high
 // at x = 20 mm sloping down to the block's top at x = 60 mm. 8 surfaces (the block's top is one
