@@ -1,6 +1,8 @@
 // Vision and range mechanisms on their own data: dynamic thresholding and labelling of a
 // 512 x 480 frame (scene 6, simulated) next to OpenCV's Otsu threshold plus labelling on the
-// same frame, with the ratio; and line fitting of a 1,000-point profile.
+// same frame, with the ratio; line fitting of a 1,000-point profile; and segmentation of a
+// 200 x 200 range image next to its filtering alone (median + two Sobel passes, OpenCV), which
+// shows what the region growing adds.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -10,6 +12,7 @@
 
 #include "drivers/sim/camera.h"
 #include "knowledge_sources/range/line_fit.h"
+#include "knowledge_sources/range/segmentation.h"
 #include "knowledge_sources/vision/localize.h"
 #include "recording_reporter.h"
 
@@ -58,9 +61,51 @@ void BM_LineFit1000(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(aex::knowledge_sources::range::FitProfile(p).data());
 }
 
+// 200 x 200 readings 1 mm apart: a wedge (two faces at 30 deg), a box and a ramp on the table.
+aex::knowledge_sources::range::RangeImage RangeImage200() {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.00005);
+  aex::knowledge_sources::range::RangeImage img;
+  img.rows = img.cols = 200;
+  const double slope = std::tan(30 * M_PI / 180);
+  for (int r = 0; r < 200; ++r) {
+    for (int c = 0; c < 200; ++c) {
+      const double x = 0.001 * c, y = 0.001 * r;
+      double z = 0;
+      if (x > 0.02 && x < 0.09 && y > 0.02 && y < 0.08) z = slope * (0.03 - std::abs(y - 0.05));
+      if (x > 0.12 && x < 0.18 && y > 0.03 && y < 0.07) z = 0.03;
+      if (x > 0.03 && x < 0.17 && y > 0.12 && y < 0.18) z = 0.2 * (x - 0.03);
+      img.z.push_back(static_cast<float>(z + noise(rng)));
+    }
+  }
+  return img;
+}
+
+void BM_Segment200(benchmark::State& state) {
+  const auto img = RangeImage200();
+  for (auto _ : state) {
+    auto seg = aex::knowledge_sources::range::SegmentRangeImage(img, 0.0);
+    benchmark::DoNotOptimize(seg.regions.data());
+  }
+}
+
+void BM_FilterOnly200(benchmark::State& state) {
+  const auto img = RangeImage200();
+  const cv::Mat z(200, 200, CV_32F, const_cast<float*>(img.z.data()));
+  cv::Mat smooth, dx, dy;
+  for (auto _ : state) {
+    cv::medianBlur(z, smooth, 3);
+    cv::Sobel(smooth, dx, CV_32F, 1, 0, 3);
+    cv::Sobel(smooth, dy, CV_32F, 0, 1, 3);
+    benchmark::DoNotOptimize(dy.data);
+  }
+}
+
 BENCHMARK(BM_DynamicThresholdAndLabel)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OtsuAndLabel)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LineFit1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Segment200)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FilterOnly200)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
@@ -70,5 +115,8 @@ int main(int argc, char** argv) {
     std::printf("\ndynamic thresholds + labelling %.3f ms, Otsu + labelling %.3f ms, ratio %.2f\n",
                 ours, otsu, otsu > 0 ? ours / otsu : 0.0);
     std::printf("line fitting of a 1,000-point profile %.3f ms\n", r.Time("BM_LineFit1000"));
+    const double seg = r.Time("BM_Segment200"), filter = r.Time("BM_FilterOnly200");
+    std::printf("segmentation of a 200 x 200 range image %.3f ms, its filtering alone %.3f ms, ratio %.2f\n",
+                seg, filter, filter > 0 ? seg / filter : 0.0);
   });
 }

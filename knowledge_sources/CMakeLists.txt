@@ -3,13 +3,22 @@ target_link_libraries(aex_ks_integration
   PUBLIC aex_blackboard aex_modeler
   PRIVATE nlohmann_json::nlohmann_json)
 
+# What several modalities' knowledge sources share.
+add_library(aex_ks_common common/post_objects.cc)
+target_link_libraries(aex_ks_common PUBLIC aex_blackboard PRIVATE nlohmann_json::nlohmann_json)
+
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_library(aex_ks_vision vision/dynamic_threshold.cc vision/localize.cc)
 target_link_libraries(aex_ks_vision PUBLIC aex_drivers PRIVATE ${OpenCV_LIBS})
 target_include_directories(aex_ks_vision PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-add_library(aex_ks_range range/line_fit.cc range/surface_normal.cc)
-target_link_libraries(aex_ks_range PUBLIC aex_geometry)
+add_library(aex_ks_range
+  range/line_fit.cc range/surface_normal.cc range/surface_count.cc range/segmentation.cc
+  range/workspace_scan.cc range/scan.cc range/sources.cc)
+target_link_libraries(aex_ks_range
+  PUBLIC aex_geometry aex_blackboard aex_drivers
+  PRIVATE aex_ks_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+target_include_directories(aex_ks_range PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The knowledge-source interface and the plugin registry.
 add_library(aex_ks_registry plugin_loader.cc)
@@ -17,10 +26,10 @@ target_link_libraries(aex_ks_registry PUBLIC aex_blackboard aex_drivers aex_sche
 
 # Plugins: one shared library per modality, loaded by aexd from the plugin directory.
 add_library(aex_vision_plugin MODULE vision/plugin.cc)
-target_link_libraries(aex_vision_plugin PRIVATE aex_ks_vision aex_blackboard nlohmann_json::nlohmann_json)
+target_link_libraries(aex_vision_plugin PRIVATE aex_ks_vision aex_ks_common aex_blackboard nlohmann_json::nlohmann_json)
 set_target_properties(aex_vision_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_vision PREFIX lib)
 add_library(aex_range_plugin MODULE range/plugin.cc)
-target_link_libraries(aex_range_plugin PRIVATE aex_ks_range aex_blackboard aex_drivers)
+target_link_libraries(aex_range_plugin PRIVATE aex_ks_range)
 set_target_properties(aex_range_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_range PREFIX lib)

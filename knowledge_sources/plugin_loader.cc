@@ -26,6 +26,15 @@ std::string PluginRegistry::Check(const Spec& spec, const scheduler::Rulebook& r
       }
     }
   }
+  // Its sensor must be one the rules let extract each product (Table 3.5).
+  if (spec.sensor != "none") {
+    for (const std::string& d : spec.produces) {
+      if (rules.extraction(d, spec.sensor) == nullptr) {
+        return who + " produces '" + d + "' with sensor '" + spec.sensor +
+               "', which rules/costs.json does not list as able to extract it";
+      }
+    }
+  }
   // What it needs must be what the rules say its products depend on (Table 3.4).
   std::set<std::string> needs(spec.needs.begin(), spec.needs.end());
   for (const std::string& d : spec.produces) {

@@ -2,6 +2,7 @@
 // (section 4.1) — the object count, positions, 2-D boxes and relative positions (d1-d4).
 #include <nlohmann/json.hpp>
 
+#include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/knowledge_source.h"
 #include "knowledge_sources/vision/localize.h"
 
@@ -50,24 +51,10 @@ class LocalizeObjectsSource final : public KnowledgeSource {
     Result<Localization> found = LocalizeObjects(*frame, table_z);
     if (!found.ok()) return batch->Fail(found.status().message());
     batch->AddObservation(GreyObservation(found->thresholded, "thresholded_image", frame->base_T_camera));
-    PostOptions count;
-    count.uncertainty.confidence = 0.9;
-    batch->PostDescriptor(workspace, "workspace.object_count", static_cast<int64_t>(found->regions.size()), count);
-    nlohmann::json relative = nlohmann::json::array();
-    for (size_t i = 0; i < found->regions.size(); ++i) {
-      const Region& r = found->regions[i];
-      EntityRef object = batch->NewEntity(EntityKind::kObject, workspace, "o" + std::to_string(i + 1));
-      PostOptions position;
-      // Seen from above: a few millimetres in x and y; the height is not known yet.
-      position.uncertainty.covariance = {2.5e-5, 0, 0, 0, 2.5e-5, 0, 0, 0, 1e-2};
-      batch->PostDescriptor(object, "object.position", r.position, position);
-      batch->PostDescriptor(object, "object.bbox", r.bbox);
-      for (size_t j = i + 1; j < found->regions.size(); ++j) {
-        const geometry::Vec3 d = found->regions[j].position - r.position;
-        relative.push_back({{"from", i + 1}, {"to", j + 1}, {"offset", {d.x(), d.y(), d.z()}}});
-      }
-    }
-    batch->PostDescriptor(workspace, "workspace.relative_positions", JsonText{relative.dump()});
+    std::vector<FoundEntity> found_objects;
+    for (const Region& r : found->regions) found_objects.push_back({r.position, r.bbox});
+    // Seen from above: a few millimetres in x and y; the height is not known yet.
+    PostFoundObjects(workspace, found_objects, {2.5e-5, 0, 0, 0, 2.5e-5, 0, 0, 0, 1e-2}, 0.9, batch);
   }
 
  private:

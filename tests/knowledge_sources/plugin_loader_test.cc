@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "../blackboard/temp_dir.h"
 #include "blackboard/blackboard.h"
@@ -31,7 +32,10 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
   const std::vector<std::string> refused = registry.LoadDirectory(AEX_PLUGIN_DIR, Rules());
   EXPECT_TRUE(refused.empty()) << refused.front();
   ASSERT_EQ(registry.plugins().size(), 2u);
-  EXPECT_EQ(registry.plugins()[0].knowledge_sources, std::vector<std::string>{"range.centroid_height"});
+  EXPECT_EQ(registry.plugins()[0].knowledge_sources,
+            (std::vector<std::string>{"range.centroid_height", "range.scan_workspace", "range.segment_image",
+                                      "range.surface_count", "range.surface_normal", "range.surface_type",
+                                      "range.verify_surface"}));
   EXPECT_EQ(registry.plugins()[1].knowledge_sources, std::vector<std::string>{"vision.localize_objects"});
   const Spec& spec = Find(registry, "vision.localize_objects")->spec();
   EXPECT_EQ(spec.sensor, "vision");
@@ -61,12 +65,45 @@ TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
   EXPECT_EQ(registry.knowledge_sources()[0]->spec().name, "vision.localize_objects");
 }
 
+// Every mechanism the plugins bring agrees with the rules' dependency matrix: it needs each
+// dependency of what it produces (Table 3.4) unless it produces that too, and its sensor can
+// extract each product (Table 3.5); and every sensor-extractable descriptor of the non-contact
+// sensors has a mechanism.
+TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
+  const scheduler::Rulebook rules = Rules();
+  PluginRegistry registry;
+  ASSERT_TRUE(registry.LoadDirectory(AEX_PLUGIN_DIR, rules).empty());
+  std::set<std::pair<std::string, std::string>> covered;
+  for (const auto& ks : registry.knowledge_sources()) {
+    const Spec& spec = ks->spec();
+    EXPECT_EQ(PluginRegistry::Check(spec, rules), "") << spec.name;
+    for (const std::string& d : spec.produces) {
+      const scheduler::DescriptorRule* rule = rules.descriptor(d);
+      ASSERT_NE(rule, nullptr) << d;
+      for (const std::string& dep : rule->depends_on) {
+        const bool needed = std::find(spec.needs.begin(), spec.needs.end(), dep) != spec.needs.end();
+        const bool made = std::find(spec.produces.begin(), spec.produces.end(), dep) != spec.produces.end();
+        EXPECT_TRUE(needed || made) << spec.name << " produces " << d << " without needing " << dep;
+      }
+      EXPECT_NE(rules.extraction(d, spec.sensor), nullptr) << spec.name << ": " << spec.sensor << " cannot extract " << d;
+      covered.insert({d, spec.sensor});
+    }
+  }
+  for (const scheduler::Extraction& e : rules.extractions()) {
+    if (e.sensor != "vision" && e.sensor != "range") continue;  // the contact sensors' plugins come later
+    EXPECT_TRUE(covered.count({e.descriptor, e.sensor})) << "no mechanism extracts " << e.descriptor << " with " << e.sensor;
+  }
+}
+
 TEST(PluginRegistryTest, ASpecMustAgreeWithTheRules) {
   const scheduler::Rulebook rules = Rules();
   EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {"object.position"}, {"surface.plane"}}, rules), "");
   EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {}, {"surface.plane"}}, rules),
             "knowledge source 'range.surface_normal' produces 'surface.plane', which depends on "
             "'object.position' (rules/descriptors.json), but does not declare that it needs it");
+  EXPECT_EQ(PluginRegistry::Check({"vision.normals", "vision", {"object.position"}, {"surface.plane"}}, rules),
+            "knowledge source 'vision.normals' produces 'surface.plane' with sensor 'vision', which "
+            "rules/costs.json does not list as able to extract it");
   EXPECT_EQ(PluginRegistry::Check({"x.y", "sonar", {}, {}}, rules),
             "knowledge source 'x.y' uses unknown sensor 'sonar'; expected one of rules/sensors.json");
 }

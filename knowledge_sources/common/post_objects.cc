@@ -1,0 +1,30 @@
+#include "knowledge_sources/common/post_objects.h"
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace aex::knowledge_sources {
+
+void PostFoundObjects(blackboard::EntityId workspace, const std::vector<FoundEntity>& found,
+                      const std::vector<double>& position_covariance, double count_confidence,
+                      blackboard::ActionBatch* batch) {
+  using namespace aex::blackboard;
+  PostOptions count;
+  count.uncertainty.confidence = count_confidence;
+  batch->PostDescriptor(workspace, "workspace.object_count", static_cast<int64_t>(found.size()), count);
+  nlohmann::json relative = nlohmann::json::array();
+  for (size_t i = 0; i < found.size(); ++i) {
+    EntityRef object = batch->NewEntity(EntityKind::kObject, workspace, "o" + std::to_string(i + 1));
+    PostOptions position;
+    position.uncertainty.covariance = position_covariance;
+    batch->PostDescriptor(object, "object.position", found[i].position, position);
+    batch->PostDescriptor(object, "object.bbox", found[i].bbox);
+    for (size_t j = i + 1; j < found.size(); ++j) {
+      const geometry::Vec3 d = found[j].position - found[i].position;
+      relative.push_back({{"from", i + 1}, {"to", j + 1}, {"offset", {d.x(), d.y(), d.z()}}});
+    }
+  }
+  batch->PostDescriptor(workspace, "workspace.relative_positions", JsonText{relative.dump()});
+}
+
+}  // namespace aex::knowledge_sources

@@ -1,0 +1,108 @@
+#include "knowledge_sources/range/scan.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+
+namespace aex::knowledge_sources::range {
+
+using geometry::Pose;
+using geometry::Vec2;
+using geometry::Vec3;
+
+Pose FlangeFor(const Pose& flange_T_sensor, const Vec3& window, const Vec3& beam) {
+  // The base rotation turns the sensor's +z onto the beam; straight down is the rpy (pi, 0, 0)
+  // pose, and any other beam is that pose tilted the shortest way.
+  const Pose down = Pose::FromRpy(Vec3::Zero(), M_PI, 0, 0);
+  const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(-Vec3::UnitZ(), beam.normalized());
+  const Eigen::Matrix3d base_R_sensor = tilt.toRotationMatrix() * down.rotation_matrix();
+  const Eigen::Matrix3d base_R_flange = base_R_sensor * flange_T_sensor.rotation_matrix().transpose();
+  return Pose(base_R_flange, window - base_R_flange * flange_T_sensor.translation());
+}
+
+std::string FailureReason(const Status& status) {
+  switch (status.code()) {
+    case StatusCode::kFailedPrecondition: return "unreachable: " + status.message();
+    case StatusCode::kDeadlineExceeded: return "sensor failed: timed out: " + status.message();
+    default: return "sensor failed: " + status.message();
+  }
+}
+
+double TableZ(const blackboard::State& state, blackboard::EntityId entity) {
+  const blackboard::Entity* e = state.entity(entity);
+  const blackboard::Entity* ws = e != nullptr && e->kind == blackboard::EntityKind::kWorkspace
+                                     ? e
+                                     : state.AncestorOfKind(entity, blackboard::EntityKind::kWorkspace);
+  if (ws == nullptr) return 0.0;
+  const blackboard::Descriptor* b = state.Current(ws->id, "workspace.bounds");
+  return b != nullptr ? std::get<geometry::Box3>(b->value).min().z() : 0.0;
+}
+
+blackboard::Observation ScanObservation(const std::vector<drivers::RangeReading>& readings,
+                                        const std::string& kind, const std::string& meta_json) {
+  std::string body = "[";
+  char buf[96];
+  for (size_t i = 0; i < readings.size(); ++i) {
+    if (i > 0) body += ",";
+    const drivers::RangeReading& r = readings[i];
+    if (!r.valid) {
+      body += "null";
+      continue;
+    }
+    std::snprintf(buf, sizeof buf, "[%.6f,%.6f,%.6f]", r.point.x(), r.point.y(), r.point.z());
+    body += buf;
+  }
+  body += "]";
+  blackboard::Observation o;
+  o.info.kind = kind;
+  o.info.sensor = "range";
+  o.info.encoding = "json";
+  if (!readings.empty()) o.info.sensor_pose = readings.front().base_T_sensor;
+  o.info.meta_json = meta_json;
+  o.data.assign(body.begin(), body.end());
+  return o;
+}
+
+std::vector<Vec2> Profile::Heights() const {
+  std::vector<Vec2> out;
+  const size_t n = readings.size();
+  for (size_t i = 0; i < n; ++i) {
+    if (!readings[i].valid) continue;
+    const double s = n > 1 ? length_m * static_cast<double>(i) / static_cast<double>(n - 1) : 0.0;
+    out.emplace_back(s, readings[i].point.z());
+  }
+  return out;
+}
+
+std::vector<Vec3> Profile::Points() const {
+  std::vector<Vec3> out;
+  for (const drivers::RangeReading& r : readings) {
+    if (r.valid) out.push_back(r.point);
+  }
+  return out;
+}
+
+int Profile::invalid() const {
+  return static_cast<int>(std::count_if(readings.begin(), readings.end(),
+                                        [](const drivers::RangeReading& r) { return !r.valid; }));
+}
+
+Result<Profile> ScanDown(drivers::RangeSensor& laser, const Pose& flange_T_sensor, const Vec2& a,
+                         const Vec2& b, double window_z, int samples) {
+  const Vec3 down = -Vec3::UnitZ();
+  Result<std::vector<drivers::RangeReading>> r =
+      laser.Line(FlangeFor(flange_T_sensor, Vec3(a.x(), a.y(), window_z), down),
+                 FlangeFor(flange_T_sensor, Vec3(b.x(), b.y(), window_z), down), samples);
+  if (!r.ok()) return r.status();
+  Profile p;
+  p.readings = std::move(*r);
+  p.length_m = (b - a).norm();
+  return p;
+}
+
+double WindowHeight(double table_z, double top_z) {
+  // 130 mm over the table sees it and anything up to 70 mm tall; a taller object puts the
+  // window 65 mm over its top (the table is then out of range).
+  return std::max(table_z + 0.13, top_z + 0.065);
+}
+
+}  // namespace aex::knowledge_sources::range

@@ -1,0 +1,598 @@
+#include "knowledge_sources/range/sources.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "knowledge_sources/common/post_objects.h"
+#include "knowledge_sources/range/scan.h"
+#include "knowledge_sources/range/segmentation.h"
+#include "knowledge_sources/range/surface_count.h"
+#include "knowledge_sources/range/surface_normal.h"
+#include "knowledge_sources/range/workspace_scan.h"
+
+namespace aex::knowledge_sources::range {
+
+namespace {
+
+using namespace aex::blackboard;
+using geometry::Box3;
+using geometry::Plane;
+using geometry::Pose;
+using geometry::Vec2;
+using geometry::Vec3;
+
+constexpr double kInch = 0.0254;
+
+// The laser and the arm, with the calibrated mount; fails the batch when any is missing.
+struct Laser {
+  drivers::RangeSensor* sensor = nullptr;
+  drivers::Arm* arm = nullptr;
+  Pose mount;
+  double start_time = 0;
+};
+
+bool OpenLaser(const Devices& devices, ActionBatch* batch, Laser* laser) {
+  if (devices.range == nullptr || devices.arm == nullptr) {
+    batch->Fail("sensor failed: no laser in this cell");
+    return false;
+  }
+  Result<Pose> mount = devices.arm->Mount("range");
+  if (!mount.ok()) {
+    batch->Fail("sensor failed: " + mount.status().message());
+    return false;
+  }
+  *laser = Laser{devices.range, devices.arm, *mount, devices.arm->RobotTimeS()};
+  return true;
+}
+
+void SetTime(const Laser& laser, ActionBatch* batch) {
+  batch->set_robot_time_s(laser.arm->RobotTimeS() - laser.start_time);
+}
+
+// Objects that have `needed` and not yet `missing`.
+std::vector<EntityId> ObjectsWithout(const State& state, const std::vector<std::string>& needed,
+                                     const std::string& missing) {
+  std::vector<EntityId> out;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    bool ok = state.Current(o, missing) == nullptr;
+    for (const std::string& n : needed) ok = ok && state.Current(o, n) != nullptr;
+    if (ok) out.push_back(o);
+  }
+  return out;
+}
+
+// The object's box and the height to look down from; false (batch failed) when it is gone.
+bool ObjectBox(const State& state, EntityId object, ActionBatch* batch, Box3* box, double* table_z) {
+  const Descriptor* b = state.Current(object, "object.bbox");
+  if (b == nullptr) {
+    batch->Fail("target vanished: the object has no box any more");
+    return false;
+  }
+  *box = std::get<Box3>(b->value);
+  *table_z = TableZ(state, object);
+  return true;
+}
+
+// Points measured on a known surface of `object` near these (within 1.5 mm of its plane or
+// its points): the find is not new.
+bool KnownSurface(const State& state, EntityId object, const std::vector<Vec3>& points) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& p : points) c += p;
+  c /= static_cast<double>(points.size());
+  for (EntityId s : state.Children(object, EntityKind::kSurface)) {
+    if (const Descriptor* plane = state.Current(s, "surface.plane")) {
+      const Plane& pl = std::get<Plane>(plane->value);
+      int on = 0;
+      for (const Vec3& p : points) on += std::abs(pl.SignedDistance(p)) < 0.0015 ? 1 : 0;
+      if (on * 10 >= static_cast<int>(points.size()) * 8) return true;
+    }
+    if (const Descriptor* pts = state.Current(s, "surface.points")) {
+      for (const Vec3& q : std::get<std::vector<Vec3>>(pts->value)) {
+        if ((q - c).norm() < 0.002) return true;
+      }
+    }
+  }
+  return false;
+}
+
+// At most `n` of the points, evenly through the list.
+std::vector<Vec3> Subsample(const std::vector<Vec3>& points, size_t n) {
+  if (points.size() <= n) return points;
+  std::vector<Vec3> out;
+  for (size_t i = 0; i < n; ++i) out.push_back(points[i * points.size() / n]);
+  return out;
+}
+
+PostOptions PlaneOptions(double baseline_m, DescriptorStatus status = DescriptorStatus::kHypothesized) {
+  PostOptions p = PostOptions::WithStatus(status);
+  // Tilt from three points a baseline apart with ~0.1 mm of noise, calibration and bias each.
+  const double sigma_n = std::max(0.002, 1.5e-4 / baseline_m);
+  p.uncertainty.covariance = {sigma_n * sigma_n, 0, 0, 0.0004 * 0.0004};
+  return p;
+}
+
+// The reference's three-point measurement (section 4.2.3), made checkable: four readings along
+// `beam` at aim +- r t1, aim +- r t2 (windows 90 mm back along the beam), the plane through them
+// by Newell's method, and a fifth at the aim that, like the four, must lie within 0.25 mm of
+// it. A reading with no return, or one off the plane (the patch reached a neighbouring face),
+// halves r, down to three times.
+struct Patch {
+  Plane plane;
+  std::vector<drivers::RangeReading> readings;
+  double baseline_m = 0;
+};
+Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam, const Vec3& t1, const Vec3& t2,
+                           double r) {
+  std::string why = "no return";
+  Patch out;
+  for (int attempt = 0; attempt < 4; ++attempt, r *= 0.5) {
+    std::vector<Vec3> points;
+    for (const Vec3& offset : {Vec3(r * t1), Vec3(r * t2), Vec3(-r * t1), Vec3(-r * t2), Vec3(Vec3::Zero())}) {
+      Result<drivers::RangeReading> reading =
+          laser.sensor->Point(FlangeFor(laser.mount, aim + offset - 0.09 * beam, beam));
+      if (!reading.ok()) return reading.status();
+      out.readings.push_back(*reading);
+      if (!reading->valid) {
+        why = "no return (" + reading->invalid_reason + ")";
+        break;
+      }
+      points.push_back(reading->point);
+    }
+    if (points.size() < 5) continue;
+    Result<Plane> plane = NormalFromPoints(std::span<const Vec3>(points.data(), 4), aim - 0.09 * beam);
+    if (!plane.ok()) {
+      why = plane.status().message();
+      continue;
+    }
+    double worst = 0;
+    for (const Vec3& p : points) worst = std::max(worst, std::abs(plane->SignedDistance(p)));
+    if (worst > 0.00025) {
+      why = "the points are not on one plane (" + std::to_string(worst * 1000) + " mm off)";
+      continue;
+    }
+    out.plane = *plane;
+    out.baseline_m = 2 * r;
+    return out;
+  }
+  return NotFound("no plane: " + why + " down to " + std::to_string(r * 2000) + " mm around the aim point");
+}
+
+// A range image of `region` (x, y) with the beam down, `step_m` apart.
+Result<RangeImage> GridDown(const Laser& laser, const geometry::Box2& region, double step_m, double window_z,
+                            std::vector<drivers::RangeReading>* raw) {
+  const Vec2 size = region.Size();
+  const int cols = std::max(2, static_cast<int>(std::ceil(size.x() / step_m)) + 1);
+  const int rows = std::max(2, static_cast<int>(std::ceil(size.y() / step_m)) + 1);
+  RangeImage image;
+  image.rows = rows;
+  image.cols = cols;
+  image.step_x_m = size.x() / (cols - 1);
+  image.step_y_m = size.y() / (rows - 1);
+  image.origin = region.min();
+  const Pose corner = FlangeFor(laser.mount, Vec3(region.min().x(), region.min().y(), window_z), -Vec3::UnitZ());
+  Result<std::vector<drivers::RangeReading>> r =
+      laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols);
+  if (!r.ok()) return r.status();
+  image.z.reserve(r->size());
+  for (const drivers::RangeReading& reading : *r) {
+    image.z.push_back(reading.valid ? static_cast<float>(reading.point.z()) : std::numeric_limits<float>::quiet_NaN());
+  }
+  *raw = std::move(*r);
+  return image;
+}
+
+// --- range.centroid_height -----------------------------------------------------------------
+
+class CentroidHeightSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  // Objects whose position has no measured height yet (it came from a sensor without one).
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+      const Descriptor* p = state.Current(o, "object.position");
+      if (p != nullptr && p->provenance.sensor == "vision") out.push_back(o);
+    }
+    return out;
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    if (!OpenLaser(devices, batch, &laser)) return;
+    const Descriptor* seen = state.Current(object, "object.position");
+    if (seen == nullptr) return batch->Fail("target vanished: the object has no position any more");
+    const Vec3 at = std::get<Vec3>(seen->value);
+    const double table = TableZ(state, object);
+    Result<drivers::RangeReading> r =
+        laser.sensor->Point(FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
+    SetTime(laser, batch);
+    if (!r.ok()) return batch->Fail(FailureReason(r.status()));
+    batch->AddObservation(ScanObservation({*r}, "range_point", "{}"));
+    if (!r->valid) return batch->Fail("no return: " + r->invalid_reason);
+    PostOptions p = PostOptions::Superseding(seen->id);
+    // x and y as vision saw them; z the top measured at that point.
+    p.uncertainty.covariance = {2.5e-5, 0, 0, 0, 2.5e-5, 0, 0, 0, 1e-7};
+    batch->PostDescriptor(object, "object.position", Vec3(at.x(), at.y(), r->point.z()), p);
+  }
+
+ private:
+  Spec spec_{"range.centroid_height", "range", {"object.position"}, {"object.position"}};
+};
+
+// --- range.surface_type --------------------------------------------------------------------
+
+class SurfaceTypeSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    return ObjectsWithout(state, {"object.position", "object.bbox"}, "object.surface_type");
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    Box3 box;
+    double table = 0;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
+    // One profile through the box's centre along its longer side, 8 mm beyond it each way,
+    // a reading every millimetre.
+    const Vec3 c = box.Center(), size = box.Size();
+    const Vec2 axis = size.x() >= size.y() ? Vec2::UnitX() : Vec2::UnitY();
+    const double half = 0.5 * std::max(size.x(), size.y()) + 0.008;
+    const Vec2 a = c.head<2>() - half * axis, b = c.head<2>() + half * axis;
+    const int samples = static_cast<int>(std::round(2 * half / 0.001)) + 1;
+    Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, WindowHeight(table, box.max().z()), samples);
+    SetTime(laser, batch);
+    if (!profile.ok()) return batch->Fail(FailureReason(profile.status()));
+    batch->AddObservation(ScanObservation(profile->readings, "range_profile", "{}"));
+    if (profile->Heights().size() < 4) return batch->Fail("no return: every reading of the profile was missing");
+    const LineCount count = CountLineSurfaces(profile->Heights(), profile->Points(), 0.001, table);
+    if (count.pieces.empty() && count.steps == 0) {
+      return batch->Fail("target vanished: the profile found nothing above the table");
+    }
+    bool planar = false, curved = false;
+    for (const ScanPiece& p : count.pieces) (p.surface.type == "curved" ? curved : planar) = true;
+    // Steps are faces too steep for the beam to tell; with nothing else seen, planar is the
+    // hypothesis (polyhedral objects).
+    planar = planar || (!curved && count.steps > 0);
+    const std::string type = curved ? (planar ? "planar and curved" : "curved") : "planar";
+    PostOptions p;
+    p.uncertainty.confidence = 0.85;
+    batch->PostDescriptor(object, "object.surface_type", type, p);
+  }
+
+ private:
+  Spec spec_{"range.surface_type", "range", {"object.position", "object.bbox"}, {"object.surface_type"}};
+};
+
+// --- range.surface_count -------------------------------------------------------------------
+
+class SurfaceCountSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    return ObjectsWithout(state, {"object.position", "object.bbox"}, "object.surface_count");
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    Box3 box;
+    double table = 0;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
+    const double margin = 0.006, spacing = 0.25 * kInch, step = 0.001;
+    const double window = WindowHeight(table, box.max().z());
+    std::vector<int> counts[2];
+    std::vector<ScanPiece> pieces;
+    Box3 seen;
+    for (int axis = 0; axis < 2; ++axis) {
+      const int other = 1 - axis;
+      const double lo = box.min()(other) - margin, hi = box.max()(other) + margin;
+      const double from = box.min()(axis) - margin, to = box.max()(axis) + margin;
+      const int samples = static_cast<int>(std::round((to - from) / step)) + 1;
+      std::vector<drivers::RangeReading> all;
+      std::vector<double> positions;
+      for (double at = lo; at <= hi + 1e-9; at += spacing) {
+        positions.push_back(at);
+        Vec2 a, b;
+        a(axis) = from;
+        b(axis) = to;
+        a(other) = b(other) = at;
+        Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, window, samples);
+        if (!profile.ok()) {
+          SetTime(laser, batch);
+          return batch->Fail(FailureReason(profile.status()));
+        }
+        const LineCount line = CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
+        counts[axis].push_back(line.surfaces);
+        for (const ScanPiece& p : line.pieces) {
+          for (const Vec3& q : p.points) seen.Extend(q);
+        }
+        pieces.insert(pieces.end(), line.pieces.begin(), line.pieces.end());
+        all.insert(all.end(), profile->readings.begin(), profile->readings.end());
+      }
+      nlohmann::json meta{{"direction", axis == 0 ? "x" : "y"}, {"lines", counts[axis].size()},
+                          {"samples_per_line", samples}, {"at_m", positions},
+                          {"surfaces_per_line", counts[axis]}};
+      batch->AddObservation(ScanObservation(all, "range_scans", meta.dump()));
+    }
+    SetTime(laser, batch);
+    const double estimate = EstimateSurfaceCount(counts[0], counts[1]);
+    if (estimate == 0 || seen.empty()) {
+      return batch->Fail("target vanished: no scan line found anything above the table in the object's box");
+    }
+    PostOptions count;
+    count.uncertainty.confidence = 0.6;  // an approximation, to be verified (section 4.2.2)
+    batch->PostDescriptor(object, "object.surface_count", estimate, count);
+
+    // The 3-D box: the camera's outline (which sees steep sides the beam cannot) and what the
+    // scans measured, from the table up to the highest reading.
+    Box3 bbox(Vec3(box.min().x(), box.min().y(), table), Vec3(box.max().x(), box.max().y(), seen.max().z()));
+    bbox.Extend(Vec3(seen.min().x(), seen.min().y(), table));
+    bbox.Extend(Vec3(seen.max().x(), seen.max().y(), seen.max().z()));
+    PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
+    batch->PostDescriptor(object, "object.bbox", bbox, b);
+
+    int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
+    // A piece's end readings may lie on the next face (where the fit gave way): trimmed.
+    for (ScanPiece& p : pieces) {
+      if (p.points.size() >= 6) p.points = std::vector<Vec3>(p.points.begin() + 1, p.points.end() - 1);
+    }
+    for (const PieceGroup& g : GroupPieces(pieces)) {
+      // A face crossed by one line only is too narrow to aim three points at.
+      if (g.pieces < 2 || g.points.size() < 8 || KnownSurface(state, object, g.points)) continue;
+      EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
+      batch->PostDescriptor(s, "surface.points", Subsample(g.points, 40));
+    }
+  }
+
+ private:
+  Spec spec_{"range.surface_count", "range", {"object.position", "object.bbox"},
+             {"object.surface_count", "object.bbox", "surface.points"}};
+};
+
+// --- range.surface_normal ------------------------------------------------------------------
+
+class SurfaceNormalSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
+      if (state.Current(s, "surface.points") != nullptr && state.Current(s, "surface.plane") == nullptr) {
+        out.push_back(s);
+      }
+    }
+    return out;
+  }
+
+  void Run(EntityId surface, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    if (!OpenLaser(devices, batch, &laser)) return;
+    const Descriptor* pts = state.Current(surface, "surface.points");
+    if (pts == nullptr) return batch->Fail("target vanished: the surface has no measured points any more");
+    const std::vector<Vec3>& points = std::get<std::vector<Vec3>>(pts->value);
+    if (points.empty()) return batch->Fail("target vanished: the surface has no measured points");
+    // The aim: the measured point nearest their centre; the other two along the points'
+    // principal directions, at most 0.5 in away and inside their spread.
+    Vec2 mean = Vec2::Zero();
+    for (const Vec3& p : points) mean += p.head<2>();
+    mean /= static_cast<double>(points.size());
+    Vec3 aim = points.front();
+    for (const Vec3& p : points) {
+      if ((p.head<2>() - mean).norm() < (aim.head<2>() - mean).norm()) aim = p;
+    }
+    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+    for (const Vec3& p : points) scatter += (p.head<2>() - mean) * (p.head<2>() - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter / static_cast<double>(points.size()));
+    const Vec2 u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
+    const Vec3 t1(u.x(), u.y(), 0), t2(v.x(), v.y(), 0);
+    Result<Patch> patch = MeasurePatch(laser, aim, -Vec3::UnitZ(), t1, t2, 0.5 * kInch);
+    SetTime(laser, batch);
+    if (!patch.ok()) {
+      return batch->Fail(patch.status().code() == StatusCode::kNotFound ? patch.status().message()
+                                                                        : FailureReason(patch.status()));
+    }
+    const AlignmentAngles angles = Alignment(patch->plane.normal());
+    batch->AddObservation(ScanObservation(
+        patch->readings, "range_points",
+        nlohmann::json{{"baseline_m", patch->baseline_m}, {"d_deg", angles.d_deg}, {"e_deg", angles.e_deg}}.dump()));
+    batch->PostDescriptor(surface, "surface.plane", patch->plane, PlaneOptions(patch->baseline_m));
+  }
+
+ private:
+  Spec spec_{"range.surface_normal", "range", {"object.position", "surface.points"}, {"surface.plane"}};
+};
+
+// --- range.verify_surface ------------------------------------------------------------------
+
+class VerifySurfaceSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  // Surfaces whose plane is a hypothesis from something other than the laser.
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
+      const Descriptor* p = state.Current(s, "surface.plane");
+      if (p != nullptr && p->status == DescriptorStatus::kHypothesized && p->provenance.sensor != "range") {
+        out.push_back(s);
+      }
+    }
+    return out;
+  }
+
+  void Run(EntityId surface, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    if (!OpenLaser(devices, batch, &laser)) return;
+    const Descriptor* hyp = state.Current(surface, "surface.plane");
+    if (hyp == nullptr) return batch->Fail("target vanished: the surface has no plane any more");
+    const Plane h = std::get<Plane>(hyp->value);
+    const Entity* object = state.AncestorOfKind(surface, EntityKind::kObject);
+    // The aim: the surface's measured points' centre, else the object's centre on the plane.
+    Vec3 aim = Vec3::Zero();
+    if (const Descriptor* pts = state.Current(surface, "surface.points")) {
+      const auto& points = std::get<std::vector<Vec3>>(pts->value);
+      for (const Vec3& p : points) aim += p;
+      if (!points.empty()) aim /= static_cast<double>(points.size());
+    } else if (object != nullptr && state.Current(object->id, "object.bbox") != nullptr) {
+      aim = h.Project(std::get<Box3>(state.Current(object->id, "object.bbox")->value).Center());
+    } else {
+      return batch->Fail("target vanished: the surface's object has no box");
+    }
+    aim = h.Project(aim);
+    // The beam into the surface along its normal, tilted at most 55 deg from straight down
+    // (the wrist's limit is 60).
+    Vec3 beam = -h.normal();
+    const double max_tilt = 55.0 * M_PI / 180.0;
+    const double tilt = std::acos(std::clamp(-beam.z(), -1.0, 1.0));
+    if (tilt > max_tilt) {
+      Vec3 horizontal(beam.x(), beam.y(), 0);
+      horizontal = horizontal.norm() > 1e-9 ? Vec3(horizontal.normalized()) : Vec3(Vec3::UnitX());
+      beam = std::sin(max_tilt) * horizontal - std::cos(max_tilt) * Vec3::UnitZ();
+    }
+    Vec3 t1 = h.normal().cross(Vec3::UnitZ());
+    if (t1.norm() < 1e-6) t1 = Vec3::UnitX();
+    t1.normalize();
+    const Vec3 t2 = h.normal().cross(t1).normalized();
+    Result<Patch> patch = MeasurePatch(laser, aim, beam, t1, t2, 0.5 * kInch);
+    SetTime(laser, batch);
+    if (!patch.ok()) {
+      return batch->Fail(patch.status().code() == StatusCode::kNotFound ? patch.status().message()
+                                                                        : FailureReason(patch.status()));
+    }
+    batch->AddObservation(
+        ScanObservation(patch->readings, "range_points", nlohmann::json{{"baseline_m", patch->baseline_m}}.dump()));
+    const Plane* measured = &patch->plane;
+    const double angle_deg = measured->AngleTo(h) * 180.0 / M_PI;
+    const double offset_m = std::abs(h.SignedDistance(measured->Project(aim)));
+    const bool agrees = angle_deg < 3.0 && offset_m < 0.002;
+    batch->AddObservation(ScanObservation({}, "verification",
+                                          nlohmann::json{{"verdict", agrees ? "verified" : "corrected"},
+                                                         {"angle_deg", angle_deg},
+                                                         {"offset_m", offset_m}}.dump()));
+    PostOptions p = PlaneOptions(patch->baseline_m, DescriptorStatus::kVerified);
+    p.supersedes = hyp->id;
+    batch->PostDescriptor(surface, "surface.plane", *measured, p);
+    const Descriptor* adjacent = state.Current(surface, "surface.adjacent");
+    if (agrees && adjacent != nullptr && adjacent->status == DescriptorStatus::kHypothesized) {
+      PostOptions a = PostOptions::WithStatus(DescriptorStatus::kVerified);
+      a.supersedes = adjacent->id;
+      batch->PostDescriptor(surface, "surface.adjacent", adjacent->value, a);
+    }
+  }
+
+ private:
+  Spec spec_{"range.verify_surface", "range", {"object.position", "object.bbox", "surface.plane"},
+             {"surface.plane", "surface.adjacent"}};
+};
+
+// --- range.segment_image -------------------------------------------------------------------
+
+class SegmentImageSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  // Objects with a box and no surfaces found yet.
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId o : ObjectsWithout(state, {"object.position", "object.bbox"}, "object.model")) {
+      if (state.Children(o, EntityKind::kSurface).empty()) out.push_back(o);
+    }
+    return out;
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    Box3 box;
+    double table = 0;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
+    const geometry::Box2 region = geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.004);
+    std::vector<drivers::RangeReading> raw;
+    Result<RangeImage> image = GridDown(laser, region, 0.002, WindowHeight(table, box.max().z()), &raw);
+    SetTime(laser, batch);
+    if (!image.ok()) return batch->Fail(FailureReason(image.status()));
+    batch->AddObservation(ScanObservation(
+        raw, "range_image", nlohmann::json{{"rows", image->rows}, {"cols", image->cols}}.dump()));
+    if (std::none_of(image->z.begin(), image->z.end(), [](float z) { return std::isfinite(z); })) {
+      return batch->Fail("no return: every reading of the range image was missing");
+    }
+    const Segmentation seg = SegmentRangeImage(*image, table);
+    int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
+    int found = 0;
+    for (const SurfaceRegion& r : seg.regions) {
+      if (r.background || KnownSurface(state, object, r.points)) continue;
+      ++found;
+      EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
+      batch->PostDescriptor(s, "surface.points", Subsample(r.points, 40));
+    }
+    if (found == 0) return batch->Fail("target vanished: the range image shows no surface above the table");
+  }
+
+ private:
+  Spec spec_{"range.segment_image", "range", {"object.position", "object.bbox"}, {"surface.points"}};
+};
+
+// --- range.scan_workspace ------------------------------------------------------------------
+
+class ScanWorkspaceSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId w : state.EntitiesOfKind(EntityKind::kWorkspace)) {
+      if (state.Current(w, "workspace.bounds") != nullptr && state.Current(w, "workspace.object_count") == nullptr) {
+        out.push_back(w);
+      }
+    }
+    return out;
+  }
+
+  void Run(EntityId workspace, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    if (!OpenLaser(devices, batch, &laser)) return;
+    const Descriptor* bounds = state.Current(workspace, "workspace.bounds");
+    if (bounds == nullptr) return batch->Fail("target vanished: the workspace has no bounds");
+    const Box3 cell = std::get<Box3>(bounds->value);
+    const double table = cell.min().z();
+    // A reading every 5 mm over the table, 5 mm in from its edges.
+    const geometry::Box2 region = geometry::Box2(cell.min().head<2>(), cell.max().head<2>()).Inflated(-0.005);
+    std::vector<drivers::RangeReading> raw;
+    Result<RangeImage> image = GridDown(laser, region, 0.005, WindowHeight(table, table), &raw);
+    SetTime(laser, batch);
+    if (!image.ok()) return batch->Fail(FailureReason(image.status()));
+    batch->AddObservation(ScanObservation(
+        raw, "range_image", nlohmann::json{{"rows", image->rows}, {"cols", image->cols}}.dump()));
+    if (std::none_of(image->z.begin(), image->z.end(), [](float z) { return std::isfinite(z); })) {
+      return batch->Fail("no return: every reading of the workspace scan was missing");
+    }
+    std::vector<FoundEntity> found;
+    for (const FoundObject& f : FindObjects(*image, table)) found.push_back({f.position, f.bbox});
+    // A 5 mm grid: the centroid to about 1.5 mm, the height to the laser's accuracy.
+    PostFoundObjects(workspace, found, {2.5e-6, 0, 0, 0, 2.5e-6, 0, 0, 0, 1e-7}, 0.8, batch);
+  }
+
+ private:
+  Spec spec_{"range.scan_workspace", "range", {},
+             {"workspace.object_count", "workspace.relative_positions", "object.position", "object.bbox"}};
+};
+
+}  // namespace
+
+void AddRangeSources(KnowledgeSourceList* list) {
+  list->push_back(std::make_unique<CentroidHeightSource>());
+  list->push_back(std::make_unique<ScanWorkspaceSource>());
+  list->push_back(std::make_unique<SegmentImageSource>());
+  list->push_back(std::make_unique<SurfaceCountSource>());
+  list->push_back(std::make_unique<SurfaceNormalSource>());
+  list->push_back(std::make_unique<SurfaceTypeSource>());
+  list->push_back(std::make_unique<VerifySurfaceSource>());
+}
+
+}  // namespace aex::knowledge_sources::range

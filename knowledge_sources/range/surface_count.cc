@@ -1,0 +1,141 @@
+#include "knowledge_sources/range/surface_count.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace aex::knowledge_sources::range {
+
+using geometry::Vec2;
+using geometry::Vec3;
+
+LineCount CountLineSurfaces(const std::vector<Vec2>& heights, const std::vector<Vec3>& points,
+                            double spacing_m, double table_z, const SurfaceCountOptions& options) {
+  struct Piece {
+    bool table = false;
+    double z_first = 0, z_last = 0;
+    int first = 0, last = 0;
+    ProfileSurface surface;
+  };
+  std::vector<Piece> pieces;
+  // Runs of readings without a wide gap, each fitted on its own.
+  size_t start = 0;
+  for (size_t i = 1; i <= heights.size(); ++i) {
+    // A gap splits only where the height also jumps: readings missing on a smooth surface
+    // (dropouts at facet edges) are not a new surface.
+    const bool split = i == heights.size() ||
+                       (heights[i].x() - heights[i - 1].x() > options.gap_samples * spacing_m &&
+                        std::abs(heights[i].y() - heights[i - 1].y()) > options.step_m);
+    if (!split) continue;
+    const std::vector<Vec2> run(heights.begin() + static_cast<long>(start), heights.begin() + static_cast<long>(i));
+    for (ProfileSurface s : FitProfile(run, options.fit)) {
+      s.first += static_cast<int>(start);
+      s.last += static_cast<int>(start);
+      Piece p;
+      p.first = s.first;
+      p.last = s.last;
+      p.z_first = heights[s.first].y();
+      p.z_last = heights[s.last].y();
+      double mean = 0;
+      for (int k = s.first; k <= s.last; ++k) mean += heights[k].y();
+      mean /= (s.last - s.first + 1);
+      p.table = std::abs(mean - table_z) < options.table_band_m && s.type == "planar" &&
+                std::abs(std::sin(s.angle_rad)) < 0.05;
+      p.surface = s;
+      pieces.push_back(p);
+    }
+    start = i;
+  }
+  LineCount out;
+  for (size_t k = 0; k < pieces.size(); ++k) {
+    if (!pieces[k].table) {
+      ++out.surfaces;
+      ScanPiece sp;
+      sp.surface = pieces[k].surface;
+      sp.points.assign(points.begin() + pieces[k].first, points.begin() + pieces[k].last + 1);
+      out.pieces.push_back(std::move(sp));
+    }
+    if (k > 0 && std::abs(pieces[k].z_first - pieces[k - 1].z_last) > options.step_m) {
+      ++out.surfaces;
+      ++out.steps;
+    }
+  }
+  return out;
+}
+
+int ModeOfCounts(const std::vector<int>& counts) {
+  std::map<int, int> histogram;
+  for (int c : counts) {
+    if (c > 0) ++histogram[c];
+  }
+  int best = 0, times = 0;
+  for (const auto& [count, n] : histogram) {  // ascending: a tie keeps the smaller
+    if (n > times) {
+      best = count;
+      times = n;
+    }
+  }
+  return best;
+}
+
+double EstimateSurfaceCount(const std::vector<int>& along_x, const std::vector<int>& along_y) {
+  const int x = ModeOfCounts(along_x), y = ModeOfCounts(along_y);
+  if (x == 0) return y;
+  if (y == 0) return x;
+  return 0.5 * (x + y);
+}
+
+Result<PlaneFit> FitPlane(const std::vector<Vec3>& points) {
+  if (points.size() < 3) return InvalidArgument("a plane fit needs three or more points");
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Vec3& p : points) scatter += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);  // ascending eigenvalues
+  Vec3 n = eig.eigenvectors().col(0);
+  if (n.z() < 0) n = -n;  // looking down: the normal toward the sensor
+  Result<geometry::Plane> plane = geometry::Plane::FromPointNormal(mean, n);
+  if (!plane.ok()) return plane.status();
+  PlaneFit fit;
+  fit.plane = *plane;
+  double sum = 0;
+  for (const Vec3& p : points) {
+    const double d = std::abs(plane->SignedDistance(p));
+    sum += d * d;
+    fit.worst_m = std::max(fit.worst_m, d);
+  }
+  fit.rms_m = std::sqrt(sum / static_cast<double>(points.size()));
+  fit.spread_m = std::sqrt(std::max(0.0, eig.eigenvalues()(1)) / static_cast<double>(points.size()));
+  return fit;
+}
+
+std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces, double rms_limit_m,
+                                    double worst_limit_m) {
+  std::vector<PieceGroup> groups;
+  for (const ScanPiece& piece : pieces) {
+    if (piece.surface.type != "planar" || piece.points.size() < 3) continue;
+    int best = -1;
+    double best_rms = rms_limit_m;
+    for (size_t g = 0; g < groups.size(); ++g) {
+      std::vector<Vec3> joined = groups[g].points;
+      joined.insert(joined.end(), piece.points.begin(), piece.points.end());
+      Result<PlaneFit> fit = FitPlane(joined);
+      // Collinear points fit any plane through their line: only a spread-out fit counts.
+      if (fit.ok() && fit->spread_m >= 0.0015 && fit->rms_m <= best_rms && fit->worst_m <= worst_limit_m) {
+        best = static_cast<int>(g);
+        best_rms = fit->rms_m;
+      }
+    }
+    if (best < 0) {
+      groups.push_back(PieceGroup{piece.points, 1});
+    } else {
+      groups[best].points.insert(groups[best].points.end(), piece.points.begin(), piece.points.end());
+      ++groups[best].pieces;
+    }
+  }
+  return groups;
+}
+
+}  // namespace aex::knowledge_sources::range

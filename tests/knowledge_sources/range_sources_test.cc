@@ -1,0 +1,359 @@
+// The range knowledge sources on the simulated cell, through the blackboard, against the
+// scenes' ground truth.
+#include "knowledge_sources/range/sources.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <set>
+
+#include "drivers/sim/scene.h"
+#include "knowledge_sources/range/surface_count.h"
+#include "sim_cell.h"
+
+namespace aex::knowledge_sources::range {
+namespace {
+
+using namespace aex::blackboard;
+using aex::testing::SimCell;
+using geometry::Box3;
+using geometry::Plane;
+using geometry::Vec3;
+
+struct Sources {
+  Sources() { AddRangeSources(&list); }
+  KnowledgeSource& operator[](const std::string& name) {
+    for (auto& ks : list) {
+      if (ks->spec().name == name) return *ks;
+    }
+    ADD_FAILURE() << "no knowledge source " << name;
+    return *list.front();
+  }
+  KnowledgeSourceList list;
+};
+
+// Posts object `i` of the scene by hand as vision would have found it: its 2-D box on the
+// table and the box's centre.
+EntityId PostSeenObject(SimCell& cell, int i) {
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
+  const Box3 b = truth.polyhedron.Bounds();
+  const double table = cell.scene.workspace.min().z();
+  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
+  ActionBatch batch;
+  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, truth.id);
+  batch.PostDescriptor(o, "object.position", Vec3(b.Center().x(), b.Center().y(), table));
+  batch.PostDescriptor(o, "object.bbox", Box3(Vec3(b.min().x(), b.min().y(), table), Vec3(b.max().x(), b.max().y(), table)));
+  return cell.bb->Commit(a, std::move(batch))->entities[0];
+}
+
+// What a line scan looking down along `axis` at `at` can tell apart, from the true shape:
+// the faces the beam can measure (tilted less than its 70 deg grazing limit), and every run of
+// faces it cannot (too steep, vertical, overhanging: a gap or a jump in height) as one. Rays
+// 0.2 mm apart straight down give the true profile.
+int TrueLineCount(const drivers::sim::World& world, int axis, double at, double from, double to) {
+  const double table = world.table_z();
+  std::vector<std::string> tokens;
+  double last_z = table;
+  for (double x = from; x <= to; x += 0.0002) {
+    Vec3 origin(0, 0, 1.0);
+    origin(axis) = x;
+    origin(1 - axis) = at;
+    const auto hit = world.Cast(geometry::Ray(origin, -Vec3::UnitZ()), 2.0);
+    std::string token = "table";
+    if (hit && hit->object >= 0) {
+      if (hit->normal.z() > std::cos(70 * M_PI / 180)) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f", hit->normal.x(), hit->normal.y(), hit->normal.z());
+        token = buf;
+      } else {
+        token = "steep";
+      }
+    }
+    const double z = hit ? hit->point.z() : table;
+    if (std::abs(z - last_z) > 0.002 && token != "steep" && (tokens.empty() || tokens.back() != "steep")) {
+      tokens.push_back("steep");  // a wall the rays cannot meet
+    }
+    last_z = z;
+    if (tokens.empty() || tokens.back() != token) tokens.push_back(token);
+  }
+  return static_cast<int>(std::count_if(tokens.begin(), tokens.end(), [](const std::string& t) { return t != "table"; }));
+}
+
+// The true face plane nearest in angle to `p`.
+double AngleToNearestFaceDeg(const geometry::Polyhedron& truth, const Plane& p) {
+  double best = 180;
+  for (const geometry::PolyFace& f : truth.faces) best = std::min(best, p.AngleTo(truth.planes[f.plane]) * 180 / M_PI);
+  return best;
+}
+
+class SurfaceCountOnScenes : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SurfaceCountOnScenes, CountsPerLineAndTheEstimateMatchTheTruth) {
+  auto cell = SimCell::FromSceneFile(GetParam());
+  Sources ks;
+  const EntityId o = PostSeenObject(*cell, 0);
+  const SimCell::Outcome run = cell->RunOn(ks["range.surface_count"], o);
+  ASSERT_FALSE(run.failed) << run.reason;
+  EXPECT_GT(run.robot_time_s, 5.0);
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[0]);
+  Snapshot s = cell->snapshot();
+  std::vector<int> truth_counts[2];
+  int agree = 0, lines = 0;
+  for (ObservationId id : s->ObservationsOf(run.action)) {
+    const nlohmann::json meta = nlohmann::json::parse(s->observation(id)->meta_json);
+    const int axis = meta["direction"] == "x" ? 0 : 1;
+    for (size_t i = 0; i < meta["at_m"].size(); ++i) {
+      const double margin = 0.006;
+      const Box3 b = truth.polyhedron.Bounds();
+      const int t = TrueLineCount(*cell->world, axis, meta["at_m"][i].get<double>(), b.min()(axis) - margin,
+                                  b.max()(axis) + margin);
+      truth_counts[axis].push_back(t);
+      const int measured = meta["surfaces_per_line"][i].get<int>();
+      // Lines over the object's fringe see too little to count (a sliver of top, fewer than
+      // four readings, is no line) and do not vote; the rest must agree.
+      if (measured == 0) continue;
+      ++lines;
+      agree += measured == t ? 1 : 0;
+    }
+  }
+  ASSERT_GT(lines, 10);
+  EXPECT_GE(agree * 10, lines * 9) << agree << " of " << lines << " lines agree with the truth";
+  const double estimate = std::get<double>(s->Current(o, "object.surface_count")->value);
+  EXPECT_EQ(estimate, EstimateSurfaceCount(truth_counts[0], truth_counts[1]));
+  std::cout << GetParam() << ": surface count estimate " << estimate << " (true surfaces " << truth.surfaces
+            << "); " << agree << " of " << lines << " lines right\n";
+
+  // The 3-D box: from the table to the object's top, around the true extent.
+  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  const Box3 t = truth.polyhedron.Bounds();
+  EXPECT_NEAR(box.max().z(), t.max().z(), 0.001);
+  EXPECT_NEAR(box.min().z(), 0.0, 1e-9);
+  EXPECT_LE(box.min().x(), t.min().x() + 0.001);
+  EXPECT_GE(box.max().x(), t.max().x() - 0.001);
+
+  // Surfaces found, each with points on one true face; then each surface's normal from three
+  // points, within 0.5 deg of that face.
+  const std::vector<EntityId> surfaces = s->Children(o, EntityKind::kSurface);
+  ASSERT_GE(surfaces.size(), 1u);
+  EXPECT_EQ(ks["range.surface_normal"].Targets(*s), surfaces);
+  for (EntityId surface : surfaces) {
+    const SimCell::Outcome n = cell->RunOn(ks["range.surface_normal"], surface);
+    ASSERT_FALSE(n.failed) << n.reason;
+    const Plane p = std::get<Plane>(cell->snapshot()->Current(surface, "surface.plane")->value);
+    const double err = AngleToNearestFaceDeg(truth.polyhedron, p);
+    EXPECT_LT(err, 0.5) << "surface " << surface;
+    std::cout << "  surface " << surface << ": normal within " << err << " deg of the true face\n";
+  }
+  EXPECT_TRUE(ks["range.surface_normal"].Targets(*cell->snapshot()).empty());
+  // Run again: what is already known is not found a second time.
+  ActionId again = *cell->bb->BeginAction({cell->session, "range.surface_count", "range", o});
+  ActionBatch batch;
+  ks["range.surface_count"].Run(o, *cell->snapshot(), cell->devices, &batch);
+  for (const auto& e : batch.entities()) EXPECT_NE(e.kind, EntityKind::kSurface);
+  ASSERT_TRUE(cell->bb->Commit(again, std::move(batch)).ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, SurfaceCountOnScenes,
+                         ::testing::Values("experiment-1.json", "experiment-2.json"));
+
+TEST(SurfaceTypeTest, APlanarBlockAndACurvedHalfCylinder) {
+  // Scene 1's block is planar; a half-cylinder of twelve facets lying on the table is curved.
+  auto cell = SimCell::FromSceneFile("experiment-1.json");
+  Sources ks;
+  const EntityId block = PostSeenObject(*cell, 0);
+  const SimCell::Outcome r = cell->RunOn(ks["range.surface_type"], block);
+  ASSERT_FALSE(r.failed) << r.reason;
+  EXPECT_EQ(std::get<std::string>(cell->snapshot()->Current(block, "object.surface_type")->value), "planar");
+
+  nlohmann::json vertices = nlohmann::json::array();
+  for (int i = 0; i <= 12; ++i) {
+    const double a = M_PI * i / 12;
+    for (double y : {0.0, 0.04}) vertices.push_back({0.025 * std::cos(a), y, 0.025 * std::sin(a)});
+  }
+  const nlohmann::json scene = {
+      {"format", "aex-scene/1"}, {"name", "arch"},
+      {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
+      {"objects", {{{"id", "arch"}, {"shape", {{"type", "convex"}, {"vertices", vertices}}},
+                    {"pose", {{"position", {0.15, 0.13, 0}}, {"rpy_deg", {0, 0, 0}}}}}}}};
+  SimCell arch(scene.dump(), "arch");
+  const EntityId half_cylinder = PostSeenObject(arch, 0);
+  const SimCell::Outcome c = arch.RunOn(ks["range.surface_type"], half_cylinder);
+  ASSERT_FALSE(c.failed) << c.reason;
+  EXPECT_EQ(std::get<std::string>(arch.snapshot()->Current(half_cylinder, "object.surface_type")->value), "curved");
+}
+
+TEST(VerifySurfaceTest, AHypothesisCloseToTheFaceIsVerifiedAWrongOneCorrected) {
+  auto cell = SimCell::FromSceneFile("experiment-1.json");
+  Sources ks;
+  const EntityId o = PostSeenObject(*cell, 0);
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[0]);
+  // The block's top (the face with the most upward normal), as touch might hypothesise it:
+  // tilted by 1.5 deg, then by 10 deg.
+  const Plane* top = &truth.polyhedron.planes[0];
+  for (const Plane& p : truth.polyhedron.planes) {
+    if (p.normal().z() > top->normal().z()) top = &p;
+  }
+  for (double tilt_deg : {1.5, 10.0}) {
+    const Eigen::AngleAxisd turn(tilt_deg * M_PI / 180, Vec3::UnitX());
+    const Vec3 through = top->Project(truth.centroid);
+    const Plane hyp = *Plane::FromPointNormal(through, turn * top->normal());
+    ActionId a = *cell->bb->BeginAction({cell->session, "tactile.trace_edges", "tactile", o});
+    ActionBatch batch;
+    EntityRef s = batch.NewEntity(EntityKind::kSurface, o, "hyp");
+    batch.PostDescriptor(s, "surface.plane", hyp);
+    batch.PostDescriptor(s, "surface.adjacent", std::vector<EntityId>{});
+    const EntityId surface = cell->bb->Commit(a, std::move(batch))->entities[0];
+    ASSERT_EQ(ks["range.verify_surface"].Targets(*cell->snapshot()), std::vector<EntityId>{surface});
+
+    const SimCell::Outcome v = cell->RunOn(ks["range.verify_surface"], surface);
+    ASSERT_FALSE(v.failed) << v.reason;
+    Snapshot snap = cell->snapshot();
+    const Descriptor* plane = snap->Current(surface, "surface.plane");
+    EXPECT_EQ(plane->status, DescriptorStatus::kVerified);
+      // Five points on a patch 6-13 mm across: within 1 deg (the normal knowledge source, with
+    // its larger patches, is held to 0.5 deg above).
+    EXPECT_LT(std::get<Plane>(plane->value).AngleTo(*top) * 180 / M_PI, 1.0);
+    std::string verdict;
+    for (ObservationId id : snap->ObservationsOf(v.action)) {
+      if (snap->observation(id)->kind == "verification") {
+        verdict = nlohmann::json::parse(snap->observation(id)->meta_json)["verdict"];
+      }
+    }
+    EXPECT_EQ(verdict, tilt_deg < 3 ? "verified" : "corrected");
+    // The adjacency is verified with a plane that was right, left as it was with one that was not.
+    EXPECT_EQ(snap->Current(surface, "surface.adjacent")->status,
+              tilt_deg < 3 ? DescriptorStatus::kVerified : DescriptorStatus::kHypothesized);
+    EXPECT_TRUE(ks["range.verify_surface"].Targets(*snap).empty());
+  }
+}
+
+TEST(SegmentImageTest, TheHousesRoofIsTwoSurfacesOnItsTwoSlopes) {
+  auto cell = SimCell::FromSceneFile("experiment-2.json");
+  Sources ks;
+  const EntityId o = PostSeenObject(*cell, 0);
+  ASSERT_EQ(ks["range.segment_image"].Targets(*cell->snapshot()), std::vector<EntityId>{o});
+  const SimCell::Outcome r = cell->RunOn(ks["range.segment_image"], o);
+  ASSERT_FALSE(r.failed) << r.reason;
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[0]);
+  Snapshot s = cell->snapshot();
+  const std::vector<EntityId> surfaces = s->Children(o, EntityKind::kSurface);
+  ASSERT_EQ(surfaces.size(), 2u);
+  std::set<int> faces;
+  for (EntityId surface : surfaces) {
+    const auto& points = std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value);
+    ASSERT_GE(points.size(), 20u);
+    // Every point on one roof face (within 1 mm).
+    int face = -1;
+    for (size_t p = 0; p < truth.polyhedron.planes.size(); ++p) {
+      int on = 0;
+      for (const Vec3& q : points) on += std::abs(truth.polyhedron.planes[p].SignedDistance(q)) < 0.001 ? 1 : 0;
+      if (on == static_cast<int>(points.size())) face = static_cast<int>(p);
+    }
+    EXPECT_GE(face, 0);
+    EXPECT_GT(truth.polyhedron.planes[face].normal().z(), 0.5);
+    EXPECT_LT(truth.polyhedron.planes[face].normal().z(), 0.99);
+    faces.insert(face);
+  }
+  EXPECT_EQ(faces.size(), 2u);
+  EXPECT_TRUE(ks["range.segment_image"].Targets(*s).empty());
+}
+
+TEST(ScanWorkspaceTest, FindsTheThreeLargerObjectsOfScene8WithoutTheCamera) {
+  auto cell = SimCell::FromSceneFile("experiment-8.json");
+  Sources ks;
+  ASSERT_EQ(ks["range.scan_workspace"].Targets(*cell->snapshot()), std::vector<EntityId>{cell->workspace});
+  const SimCell::Outcome r = cell->RunOn(ks["range.scan_workspace"], cell->workspace);
+  ASSERT_FALSE(r.failed) << r.reason;
+  EXPECT_GT(r.robot_time_s, 60.0);  // far slower than a look with the camera
+  Snapshot s = cell->snapshot();
+  const std::vector<EntityId> objects = s->Children(cell->workspace, EntityKind::kObject);
+  EXPECT_EQ(std::get<int64_t>(s->Current(cell->workspace, "workspace.object_count")->value),
+            static_cast<int64_t>(objects.size()));
+  int larger_found = 0;
+  for (const drivers::sim::SceneObject& obj : cell->scene.objects) {
+    const drivers::sim::TruthObject t = *drivers::sim::GroundTruth(obj);
+    double best = 1e9;
+    for (EntityId o : objects) {
+      best = std::min(best, (std::get<Vec3>(s->Current(o, "object.position")->value) - t.centroid).head<2>().norm());
+    }
+    const bool thin = t.polyhedron.Bounds().Size().z() < 0.005;
+    std::cout << obj.id << ": nearest found centroid " << best * 1000 << " mm away\n";
+    if (!thin) {
+      EXPECT_LT(best, 0.004) << obj.id;
+      larger_found += best < 0.004 ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(larger_found, 3);
+  EXPECT_LE(objects.size(), 4u);
+  EXPECT_TRUE(ks["range.scan_workspace"].Targets(*s).empty());
+}
+
+TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) {
+  auto cell = SimCell::FromSceneFile("experiment-1.json");
+  Sources ks;
+  const EntityId o = PostSeenObject(*cell, 0);
+  // No laser.
+  cell->devices.range = nullptr;
+  for (auto& k : ks.list) {
+    const SimCell::Outcome r = cell->RunOn(*k, k->spec().name == "range.scan_workspace" ? cell->workspace : o);
+    EXPECT_TRUE(r.failed) << k->spec().name;
+    EXPECT_EQ(r.reason, "sensor failed: no laser in this cell") << k->spec().name;
+    EXPECT_EQ(r.descriptors, 0u);
+  }
+  cell->devices.range = cell->laser.get();
+  // A target that has vanished: an entity with no box.
+  ActionId a = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
+  ActionBatch batch;
+  batch.NewEntity(EntityKind::kObject, cell->workspace, "ghost");
+  const EntityId ghost = cell->bb->Commit(a, std::move(batch))->entities[0];
+  const SimCell::Outcome gone = cell->RunOn(ks["range.surface_count"], ghost);
+  EXPECT_TRUE(gone.failed);
+  EXPECT_EQ(gone.reason, "target vanished: the object has no box any more");
+  // An object seen where nothing is: the scans find nothing above the table.
+  ActionId b = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
+  ActionBatch empty;
+  EntityRef nothing = empty.NewEntity(EntityKind::kObject, cell->workspace, "nothing");
+  empty.PostDescriptor(nothing, "object.position", Vec3(0.25, 0.25, 0));
+  empty.PostDescriptor(nothing, "object.bbox", Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
+  const EntityId none = cell->bb->Commit(b, std::move(empty))->entities[0];
+  const SimCell::Outcome nothing_there = cell->RunOn(ks["range.surface_count"], none);
+  EXPECT_TRUE(nothing_there.failed);
+  EXPECT_NE(nothing_there.reason.find("target vanished: no scan line found anything"), std::string::npos)
+      << nothing_there.reason;
+  // An object out of the arm's reach.
+  ActionId c = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
+  ActionBatch far;
+  EntityRef away = far.NewEntity(EntityKind::kObject, cell->workspace, "away");
+  far.PostDescriptor(away, "object.position", Vec3(1.5, 0.1, 0));
+  far.PostDescriptor(away, "object.bbox", Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0)));
+  const EntityId out_of_reach = cell->bb->Commit(c, std::move(far))->entities[0];
+  for (const char* name : {"range.centroid_height", "range.surface_type", "range.surface_count", "range.segment_image"}) {
+    const SimCell::Outcome r = cell->RunOn(ks[name], out_of_reach);
+    EXPECT_TRUE(r.failed) << name;
+    EXPECT_EQ(r.reason.rfind("unreachable: ", 0), 0u) << name << ": " << r.reason;
+    EXPECT_EQ(r.descriptors, 0u);
+  }
+}
+
+TEST(RangeFailuresTest, AScanWithEveryReadingMissingFails) {
+  std::ifstream in(aex::testing::kSourceDir + "/scenes/experiment-1.json");
+  nlohmann::json scene = nlohmann::json::parse(in);
+  scene["faults"] = {{{"sensor", "range"}, {"mode", "dropout"}, {"probability", 1.0}}};
+  SimCell cell(scene.dump(), "all dropouts");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  const SimCell::Outcome ws = cell.RunOn(ks["range.scan_workspace"], cell.workspace);
+  EXPECT_TRUE(ws.failed);
+  EXPECT_EQ(ws.reason, "no return: every reading of the workspace scan was missing");
+  const SimCell::Outcome img = cell.RunOn(ks["range.segment_image"], o);
+  EXPECT_EQ(img.reason, "no return: every reading of the range image was missing");
+  const SimCell::Outcome type = cell.RunOn(ks["range.surface_type"], o);
+  EXPECT_EQ(type.reason, "no return: every reading of the profile was missing");
+  const SimCell::Outcome height = cell.RunOn(ks["range.centroid_height"], o);
+  EXPECT_TRUE(height.failed);  // the position was posted by hand, not by vision: still a reading
+  EXPECT_EQ(cell.snapshot()->Current(o, "object.surface_type"), nullptr);
+}
+
+}  // namespace
+}  // namespace aex::knowledge_sources::range

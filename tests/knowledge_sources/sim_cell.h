@@ -1,0 +1,98 @@
+// A simulated cell for knowledge-source tests: a scene from scenes/ (or JSON), its devices,
+// and an in-memory blackboard with the rules' descriptors and the workspace posted, on which a
+// knowledge source runs as the scheduler would run it (one action per run).
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "blackboard/blackboard.h"
+#include "drivers/sim/arm.h"
+#include "drivers/sim/camera.h"
+#include "drivers/sim/range.h"
+#include "drivers/sim/touch.h"
+#include "knowledge_sources/knowledge_source.h"
+#include "scheduler/rulebook.h"
+
+namespace aex::testing {
+
+inline const std::string kSourceDir = AEX_SOURCE_DIR;
+
+inline scheduler::Rulebook ProjectRules() { return *scheduler::Rulebook::LoadDirectory(kSourceDir + "/rules"); }
+
+struct SimCell {
+  // `scene_text` is a scene's JSON; `name` names it in messages.
+  SimCell(const std::string& scene_text, const std::string& name) {
+    const std::string profiles_path = kSourceDir + "/rules/sensor_profiles.json";
+    Result<drivers::sim::Scene> s = drivers::sim::ParseScene(scene_text, name, *drivers::sim::LoadProfileKeys(profiles_path));
+    EXPECT_TRUE(s.ok()) << s.status().ToString();
+    scene = *s;
+    world = std::make_unique<drivers::sim::World>(*drivers::sim::World::Create(scene));
+    profiles = *drivers::sim::Profiles::Load(profiles_path, scene);
+    arm = std::make_unique<drivers::sim::SimArm>(world.get(), profiles);
+    camera = std::make_unique<drivers::sim::SimCamera>(world.get(), profiles, nullptr);
+    laser = std::make_unique<drivers::sim::SimRange>(world.get(), arm.get(), profiles);
+    devices.arm = arm.get();
+    devices.camera = camera.get();
+    devices.range = laser.get();
+
+    blackboard::BlackboardOptions options;
+    EXPECT_TRUE(ProjectRules().RegisterDescriptors(&options.registry).ok());
+    bb = blackboard::Blackboard::OpenInMemory(std::move(options));
+    session = *bb->StartSession(name);
+    blackboard::ActionId setup = *bb->BeginAction({session, "operator.workspace", "none", 0});
+    blackboard::ActionBatch ws;
+    blackboard::EntityRef cell = ws.NewEntity(blackboard::EntityKind::kWorkspace, {}, "cell");
+    ws.PostDescriptor(cell, "workspace.bounds", scene.workspace);
+    workspace = bb->Commit(setup, std::move(ws))->entities[0];
+  }
+
+  // scenes/<file>.
+  static std::unique_ptr<SimCell> FromSceneFile(const std::string& file) {
+    std::ifstream in(kSourceDir + "/scenes/" + file);
+    std::stringstream text;
+    text << in.rdbuf();
+    return std::make_unique<SimCell>(text.str(), file);
+  }
+
+  struct Outcome {
+    bool failed = false;
+    std::string reason;
+    blackboard::ActionId action = 0;
+    size_t descriptors = 0;
+    double robot_time_s = 0;
+  };
+  // Runs `ks` on `target` and commits the result as one action.
+  Outcome RunOn(knowledge_sources::KnowledgeSource& ks, blackboard::EntityId target) {
+    Outcome out;
+    out.action = *bb->BeginAction({session, ks.spec().name, ks.spec().sensor, target});
+    blackboard::ActionBatch batch;
+    ks.Run(target, *bb->snapshot(), devices, &batch);
+    out.failed = batch.failed();
+    out.reason = batch.reason();
+    out.descriptors = batch.posts().size();
+    out.robot_time_s = batch.robot_time_s();
+    Result<blackboard::CommitReceipt> c = bb->Commit(out.action, std::move(batch));
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    return out;
+  }
+
+  blackboard::Snapshot snapshot() const { return bb->snapshot(); }
+
+  drivers::sim::Scene scene;
+  std::unique_ptr<drivers::sim::World> world;
+  drivers::sim::Profiles profiles;
+  std::unique_ptr<drivers::sim::SimArm> arm;
+  std::unique_ptr<drivers::sim::SimCamera> camera;
+  std::unique_ptr<drivers::sim::SimRange> laser;
+  knowledge_sources::Devices devices;
+  std::unique_ptr<blackboard::Blackboard> bb;
+  blackboard::SessionId session = 0;
+  blackboard::EntityId workspace = 0;
+};
+
+}  // namespace aex::testing

@@ -1,0 +1,99 @@
+#include "knowledge_sources/range/surface_count.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace aex::knowledge_sources::range {
+namespace {
+
+using geometry::Vec2;
+using geometry::Vec3;
+
+// A profile along x at y = 0 from heights h(x), a reading every millimetre, with noise; NaN
+// heights are readings with no return.
+struct Line {
+  std::vector<Vec2> heights;
+  std::vector<Vec3> points;
+};
+template <typename F>
+Line MakeLine(F h, double from, double to, double noise, uint64_t seed = 1) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0.0, noise);
+  Line line;
+  for (double x = from; x <= to + 1e-9; x += 0.001) {
+    const double z = h(x);
+    if (std::isnan(z)) continue;
+    const double zn = z + n(rng);
+    line.heights.emplace_back(x - from, zn);
+    line.points.emplace_back(x, 0.0, zn);
+  }
+  return line;
+}
+
+TEST(SurfaceCountTest, ABoxCrossedByALineHasItsTopAndTwoSteepSides) {
+  // Table at 0, a box 30 mm tall from x = 20 to 60 mm; the vertical sides give no return.
+  const Line line = MakeLine([](double x) { return x > 0.0195 && x < 0.0205 ? NAN : (x > 0.02 && x < 0.06 ? 0.03 : 0.0); },
+                             0.0, 0.08, 0.00005);
+  const LineCount c = CountLineSurfaces(line.heights, line.points, 0.001, 0.0);
+  EXPECT_EQ(c.surfaces, 3);
+  EXPECT_EQ(c.steps, 2);
+  ASSERT_EQ(c.pieces.size(), 1u);
+  EXPECT_NEAR(c.pieces[0].points.front().z(), 0.03, 0.0005);
+}
+
+TEST(SurfaceCountTest, AGableRoofHasTwoSlopesAndTwoWalls) {
+  // Walls 30 mm tall at x = 10 and 60 mm, the ridge 20 mm higher at 35 mm.
+  const Line line = MakeLine([](double x) {
+    if (x < 0.01 || x > 0.06) return 0.0;
+    return 0.03 + 0.02 * (1.0 - std::abs(x - 0.035) / 0.025);
+  }, 0.0, 0.07, 0.00005);
+  const LineCount c = CountLineSurfaces(line.heights, line.points, 0.001, 0.0);
+  EXPECT_EQ(c.surfaces, 4);
+  EXPECT_EQ(c.steps, 2);
+  EXPECT_EQ(c.pieces.size(), 2u);
+}
+
+TEST(SurfaceCountTest, AnEmptyLineOrOneOnTheTableCountsNothing) {
+  EXPECT_EQ(CountLineSurfaces({}, {}, 0.001, 0.0).surfaces, 0);
+  const Line table = MakeLine([](double) { return 0.0; }, 0.0, 0.05, 0.00005);
+  EXPECT_EQ(CountLineSurfaces(table.heights, table.points, 0.001, 0.0).surfaces, 0);
+}
+
+TEST(SurfaceCountTest, TheModeIgnoresMissesAndTakesTheSmallerOnATie) {
+  EXPECT_EQ(ModeOfCounts({0, 3, 3, 4, 4, 0}), 3);
+  EXPECT_EQ(ModeOfCounts({2, 5, 5, 5, 2}), 5);
+  EXPECT_EQ(ModeOfCounts({0, 0}), 0);
+  EXPECT_EQ(EstimateSurfaceCount({3, 3, 4}, {4, 4, 5}), 3.5);
+  EXPECT_EQ(EstimateSurfaceCount({}, {4, 4, 5}), 4.0);
+}
+
+TEST(SurfaceCountTest, PiecesOfOnePlaneFromCrossingLinesFormOneGroup) {
+  // Two planes: z = 0.03 + 0.1 x (tilted) and z = 0.05; three lines along x and two along y on each.
+  std::vector<ScanPiece> pieces;
+  for (int plane = 0; plane < 2; ++plane) {
+    for (int k = 0; k < 5; ++k) {
+      ScanPiece p;
+      p.surface.type = "planar";
+      for (int i = 0; i < 20; ++i) {
+        const double a = 0.001 * i, b = 0.005 * (k % 3);
+        const double x = plane * 0.1 + (k < 3 ? a : b), y = k < 3 ? b : a;
+        const double z = plane == 0 ? 0.03 + 0.1 * (x - plane * 0.1) : 0.05;
+        p.points.emplace_back(x, y, z);
+      }
+      pieces.push_back(p);
+    }
+  }
+  const std::vector<PieceGroup> groups = GroupPieces(pieces);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].pieces, 5);
+  EXPECT_EQ(groups[1].pieces, 5);
+  Result<PlaneFit> fit = FitPlane(groups[0].points);
+  ASSERT_TRUE(fit.ok());
+  EXPECT_NEAR(fit->plane.AngleTo(*geometry::Plane::Create(Vec3(-0.1, 0, 1).normalized(), 0)) * 180 / M_PI, 0.0, 1e-6);
+  EXPECT_LT(fit->rms_m, 1e-9);
+  EXPECT_FALSE(FitPlane({Vec3::Zero(), Vec3::UnitX()}).ok());
+}
+
+}  // namespace
+}  // namespace aex::knowledge_sources::range
