@@ -4,10 +4,12 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "blackboard/blackboard.h"
 #include "daemon/demo.h"
+#include "daemon/explore.h"
 #include "daemon/print.h"
 #include "daemon/sim_render.h"
 #include "knowledge_sources/plugin_loader.h"
@@ -84,7 +86,37 @@ int main(int argc, char** argv) {
   render->add_option("--scene", scene_path, "scene file (spec/scene.md)")->required();
   render->add_option("--out", out_dir, "directory for camera.png, range.png, tactile.png")->required();
   render->add_option("--grid", grid, "range grid size (grid x grid readings)")->capture_default_str();
+
+  daemon::ExploreOptions explore_options;
+  std::string report_path;
+  auto* explore = app.add_subcommand("explore", "explore a simulated scene to the end in one process and write "
+                                                "the report (spec/report.md)");
+  explore->add_option("--scene", explore_options.scene_path, "scene file (spec/scene.md)")->required();
+  explore->add_option("--report", report_path, "report file, or - for standard output")->required();
+  explore->add_option("--mode", explore_options.mode, "auto (or operator/step, with --order)")->capture_default_str();
+  explore->add_option("--order", explore_options.order_path,
+                      "a fixed sequence of steps to replay (aex-order/1: knowledge source and targets each/first)");
+  explore->add_option("--disable", explore_options.disabled, "sensors not to use (vision, range, force, tactile)");
+  explore->add_option("--db", explore_options.db_path, "keep the blackboard in this database (default: in memory)");
+  explore->add_option("--plugins", plugin_dir, "plugin directory")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+
+  if (app.got_subcommand("explore")) {
+    explore_options.rules_dir = rules_dir;
+    explore_options.plugin_dir = plugin_dir;
+    Result<daemon::ExploreResult> r = daemon::Explore(explore_options);
+    if (!r.ok()) return Fail(r.status());
+    std::cerr << r->summary;
+    if (report_path == "-") {
+      std::cout << r->report_json << "\n";
+    } else {
+      std::ofstream out(report_path);
+      out << r->report_json << "\n";
+      if (!out) return Fail(Unavailable(report_path + ": cannot write the report"));
+      std::cerr << "report written to " << report_path << "\n";
+    }
+    return 0;
+  }
 
   if (app.got_subcommand("rules")) return PrintRules(rules_dir);
   if (app.got_subcommand("plugins")) {

@@ -1,5 +1,7 @@
 #include "scheduler/rulebook.h"
 
+#include "scheduler/rules_json.h"
+
 #include <algorithm>
 #include <fstream>
 #include <functional>
@@ -9,121 +11,8 @@
 
 namespace aex::scheduler {
 
-namespace {
-
 using nlohmann::json;
-
-// Where in which file: "rules/costs.json: sensors[1] (range): extracts[3]".
-class Where {
- public:
-  explicit Where(std::string file) : text_(std::move(file)) {}
-  Where At(const std::string& part) const { return Where(text_ + ": " + part); }
-  Status Error(const std::string& what) const { return InvalidArgument(text_ + ": " + what); }
-  const std::string& text() const { return text_; }
-
- private:
-  std::string text_;
-};
-
-std::string Quoted(const std::string& s) { return "'" + s + "'"; }
-
-std::string TypeName(const json& j) { return j.type_name(); }
-
-size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// "expected one of a, b, c" with the closest name first when it is close.
-std::string ExpectedOneOf(const std::string& got, const std::vector<std::string>& names) {
-  std::string best;
-  size_t best_d = SIZE_MAX;
-  for (const auto& n : names) {
-    const size_t d = EditDistance(got, n);
-    if (d < best_d) best_d = d, best = n;
-  }
-  std::string out;
-  if (!best.empty() && best_d <= std::max<size_t>(2, best.size() / 4)) {
-    out = "did you mean " + Quoted(best) + "? ";
-  }
-  out += "expected one of ";
-  for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
-  return out;
-}
-
-Result<json> ParseJson(const RulesText& file) {
-  try {
-    return json::parse(file.text);
-  } catch (const json::parse_error& e) {
-    // Turn the byte offset into line:column.
-    size_t line = 1, column = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < file.text.size(); ++i) {
-      if (file.text[i] == '\n') ++line, column = 1; else ++column;
-    }
-    std::string what = e.what();
-    const auto pos = what.find("syntax error");
-    if (pos != std::string::npos) what = what.substr(pos);
-    return InvalidArgument(file.name + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                           ": malformed JSON (" + what + "); expected a JSON object");
-  }
-}
-
-// Checks that `j` is an object with only the allowed keys and all the required ones.
-Status CheckKeys(const Where& where, const json& j, const std::vector<std::string>& required,
-                 const std::vector<std::string>& optional) {
-  if (!j.is_object()) return where.Error("expected an object, got " + TypeName(j));
-  for (const auto& key : required) {
-    if (!j.contains(key)) return where.Error("missing key " + Quoted(key));
-  }
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const bool known = std::find(required.begin(), required.end(), it.key()) != required.end() ||
-                       std::find(optional.begin(), optional.end(), it.key()) != optional.end();
-    if (!known) {
-      std::vector<std::string> all = required;
-      all.insert(all.end(), optional.begin(), optional.end());
-      return where.Error("unknown key " + Quoted(it.key()) + "; " + ExpectedOneOf(it.key(), all));
-    }
-  }
-  return Status::Ok();
-}
-
-Result<std::string> GetString(const Where& where, const json& j, const char* key,
-                              bool allow_empty = false) {
-  if (!j.contains(key)) return std::string();
-  const json& v = j[key];
-  if (!v.is_string()) {
-    return where.Error(Quoted(key) + " must be a string, got " + TypeName(v));
-  }
-  std::string s = v.get<std::string>();
-  if (s.empty() && !allow_empty) return where.Error(Quoted(key) + " must not be empty");
-  return s;
-}
-
-Result<double> GetNumber(const Where& where, const json& j, const char* key) {
-  const json& v = j[key];
-  if (!v.is_number()) return where.Error(Quoted(key) + " must be a number, got " + TypeName(v));
-  return v.get<double>();
-}
-
-Status CheckFormat(const Where& where, const json& root, const std::string& format) {
-  if (!root.is_object()) return where.Error("expected a JSON object at the top");
-  if (!root.contains("format") || root["format"] != format) {
-    return where.Error("'format' must be " + Quoted(format));
-  }
-  return Status::Ok();
-}
-
-}  // namespace
+using namespace rules_json;
 
 Result<Rulebook> Rulebook::LoadDirectory(const std::string& directory) {
   auto read = [&](const char* file) -> Result<RulesText> {

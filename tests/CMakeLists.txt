@@ -54,8 +54,8 @@ target_compile_definitions(plugin_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR
                            AEX_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins")
 add_dependencies(plugin_tests aex_vision_plugin aex_range_plugin aex_test_plugin_old_version aex_test_plugin_bad_spec)
 aex_test(scheduler_tests
-  SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc
-  LIBS aex_scheduler)
+  SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc scheduler/agenda_test.cc
+  LIBS aex_scheduler nlohmann_json::nlohmann_json)
 aex_test(daemon_tests
   SOURCES daemon/demo_test.cc
   LIBS aex_daemon SQLite::SQLite3)

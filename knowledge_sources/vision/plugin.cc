@@ -34,8 +34,13 @@ class LocalizeObjectsSource final : public KnowledgeSource {
 
   const Spec& spec() const override { return spec_; }
 
+  // Workspaces not yet looked at.
   std::vector<EntityId> Targets(const State& state) const override {
-    return state.EntitiesOfKind(EntityKind::kWorkspace);
+    std::vector<EntityId> out;
+    for (EntityId w : state.EntitiesOfKind(EntityKind::kWorkspace)) {
+      if (state.Current(w, "workspace.object_count") == nullptr) out.push_back(w);
+    }
+    return out;
   }
 
   void Run(EntityId workspace, const State& state, const Devices& devices, ActionBatch* batch) override {

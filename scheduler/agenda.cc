@@ -1,0 +1,301 @@
+#include "scheduler/agenda.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "scheduler/cost.h"
+#include "scheduler/rules_json.h"
+
+namespace aex::scheduler {
+
+using namespace rules_json;
+using blackboard::Descriptor;
+using blackboard::EntityId;
+using blackboard::State;
+
+namespace {
+
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+bool NameMatches(const std::string& pattern, const std::string& name) {
+  if (pattern.empty()) return true;
+  if (pattern.back() == '*') return name.rfind(pattern.substr(0, pattern.size() - 1), 0) == 0;
+  return pattern == name;
+}
+
+// The descriptor on the target, or on its nearest ancestor that has it.
+const Descriptor* Lookup(const State& state, EntityId target, const std::string& name) {
+  for (const blackboard::Entity* e = state.entity(target); e != nullptr; e = state.entity(e->parent)) {
+    if (const Descriptor* d = state.Current(e->id, name)) return d;
+    if (e->parent == 0) break;
+  }
+  return nullptr;
+}
+
+std::string TextOf(const Descriptor& d) {
+  if (const auto* s = std::get_if<std::string>(&d.value)) return *s;
+  return "";
+}
+
+bool RuleHolds(const SchedulingRule& rule, const State& state, const Candidate& c) {
+  if (!NameMatches(rule.knowledge_source, c.knowledge_source)) return false;
+  if (!rule.sensor.empty() && rule.sensor != c.sensor) return false;
+  const blackboard::Entity* target = state.entity(c.target);
+  if (!rule.target_kind.empty() && (target == nullptr || blackboard::Name(target->kind) != rule.target_kind)) {
+    return false;
+  }
+  for (const auto& [name, value] : rule.descriptors) {
+    if (!name.empty() && name[0] == '!') {
+      if (Lookup(state, c.target, name.substr(1)) != nullptr) return false;
+      continue;
+    }
+    const Descriptor* d = Lookup(state, c.target, name);
+    if (d == nullptr || (!value.empty() && TextOf(*d) != value)) return false;
+  }
+  if (rule.hypothesis_pending) {
+    bool pending = false;
+    for (const std::string& p : c.produces) {
+      const Descriptor* d = state.Current(c.target, p);
+      pending = pending || (d != nullptr && d->status == blackboard::DescriptorStatus::kHypothesized);
+    }
+    if (!pending) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::set<std::string> KnownFor(const State& state, EntityId target) {
+  std::set<std::string> known;
+  for (const blackboard::Entity* e = state.entity(target); e != nullptr; e = state.entity(e->parent)) {
+    for (const Descriptor* d : state.Descriptors(e->id)) known.insert(d->name);
+    if (e->parent == 0) break;
+  }
+  return known;
+}
+
+Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, const Control& control,
+                      const std::set<std::string>& usable, const State& state,
+                      const std::vector<Candidate>& candidates) {
+  Agenda agenda;
+  for (const Candidate& c : candidates) {
+    auto exclude = [&](std::string why) { agenda.excluded.push_back({c, std::move(why)}); };
+    if (control.disabled_sources.count(c.knowledge_source)) {
+      exclude("the operator disabled " + c.knowledge_source);
+      continue;
+    }
+    if (c.sensor != "none" && control.banned_sensors.count(c.sensor)) {
+      exclude("the operator banned sensor " + c.sensor);
+      continue;
+    }
+    if (c.sensor != "none" && !usable.count(c.sensor)) {
+      exclude("sensor " + c.sensor + " is not usable");
+      continue;
+    }
+    const blackboard::Entity* target = state.entity(c.target);
+    if (c.target != 0 && target == nullptr) {
+      exclude("the target is gone");
+      continue;
+    }
+    // The cheapest product still missing (or only hypothesized) on the target, with what it
+    // still depends on; a product for new entities below the target always counts.
+    const std::set<std::string> known = KnownFor(state, c.target);
+    CostQuery query;
+    query.known = known;
+    query.usable = usable;
+    query.usable.insert(c.sensor);
+    std::optional<CostPlan> best;
+    std::string best_descriptor;
+    for (const std::string& p : c.produces) {
+      const DescriptorRule* rule = rules.descriptor(p);
+      if (rule == nullptr) continue;
+      const bool own_level = target != nullptr && rule->level == target->kind;
+      const Descriptor* have = own_level ? state.Current(c.target, p) : nullptr;
+      if (have != nullptr && have->status != blackboard::DescriptorStatus::kHypothesized) continue;
+      if (have != nullptr && c.sensor == have->provenance.sensor) continue;  // it made that one
+      CostQuery q = query;
+      q.known.erase(p);
+      std::optional<CostPlan> plan;
+      if (c.sensor == "none") {
+        plan = CostPlan{0.5, {{p, "none", 0.5}}};  // reasoning on what is known: cheap
+      } else {
+        plan = CostWithDependencies(rules, p, c.sensor, q);
+      }
+      if (plan && (!best || plan->total < best->total)) {
+        best = plan;
+        best_descriptor = p;
+      }
+    }
+    if (!best) {
+      exclude("nothing it produces is missing on the target");
+      continue;
+    }
+    Activation a;
+    a.knowledge_source = c.knowledge_source;
+    a.sensor = c.sensor;
+    a.target = c.target;
+    a.descriptor = best_descriptor;
+    double rating = best->total;
+    std::string plan_text;
+    for (const PlanStep& s : best->steps) plan_text += (plan_text.empty() ? "" : ", ") + s.descriptor + "/" + s.sensor;
+    a.contributions.push_back({"cost", "C(" + best_descriptor + ", " + c.sensor + ") with missing dependencies: " + plan_text,
+                               best->total});
+    if (const Extraction* e = rules.extraction(best_descriptor, c.sensor)) {
+      a.contributions.push_back({"reliability", "divided by the chance one attempt succeeds", 1.0 / e->reliability});
+      rating /= e->reliability;
+      const double t = policy.complexity_weight_per_s * e->complexity_s;
+      a.contributions.push_back({"complexity", Number(e->complexity_s) + " s expected, weighted " +
+                                                   Number(policy.complexity_weight_per_s) + " per s", t});
+      rating += t;
+    }
+    bool excluded = false;
+    for (const SchedulingRule& r : policy.rules) {
+      if (!RuleHolds(r, state, c)) continue;
+      if (r.exclude) {
+        exclude("rule " + r.name + " excludes it: " + r.about);
+        excluded = true;
+        break;
+      }
+      auto w = control.rule_weight.find(r.name);
+      const double factor = w != control.rule_weight.end() ? w->second : r.multiply;
+      rating *= factor;
+      a.contributions.push_back({"rule:" + r.name, r.about, factor});
+    }
+    if (excluded) continue;
+    auto pref = control.sensor_preference.find(c.sensor);
+    if (pref != control.sensor_preference.end()) {
+      rating *= pref->second;
+      a.contributions.push_back({"operator", "preference for sensor " + c.sensor, pref->second});
+    }
+    a.rating = rating;
+    agenda.activations.push_back(std::move(a));
+  }
+  std::stable_sort(agenda.activations.begin(), agenda.activations.end(),
+                   [](const Activation& x, const Activation& y) {
+                     if (x.rating != y.rating) return x.rating < y.rating;
+                     return x.target < y.target;
+                   });
+  return agenda;
+}
+
+Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rulebook& rules) {
+  Result<json> root = ParseJson(file);
+  if (!root.ok()) return root.status();
+  const Where where(file.name);
+  AEX_RETURN_IF_ERROR(CheckFormat(where, *root, "aex-scheduling/1"));
+  AEX_RETURN_IF_ERROR(CheckKeys(where, *root, {"format", "rules"}, {"about", "weights", "stop"}));
+  SchedulingPolicy policy;
+  if (root->contains("weights")) {
+    const Where w = where.At("weights");
+    AEX_RETURN_IF_ERROR(CheckKeys(w, (*root)["weights"], {}, {"complexity_per_s"}));
+    if ((*root)["weights"].contains("complexity_per_s")) {
+      Result<double> v = GetNumber(w, (*root)["weights"], "complexity_per_s");
+      if (!v.ok()) return v.status();
+      if (*v < 0) return w.Error("'complexity_per_s' must be >= 0, got " + Number(*v));
+      policy.complexity_weight_per_s = *v;
+    }
+  }
+  if (root->contains("stop")) {
+    const Where w = where.At("stop");
+    const json& stop = (*root)["stop"];
+    AEX_RETURN_IF_ERROR(CheckKeys(w, stop, {},
+                                  {"progress_window", "failures_to_drop", "sensor_failures_to_disable", "max_actions"}));
+    for (auto [key, field] : std::initializer_list<std::pair<const char*, int*>>{
+             {"progress_window", &policy.progress_window},
+             {"failures_to_drop", &policy.failures_to_drop},
+             {"sensor_failures_to_disable", &policy.sensor_failures_to_disable},
+             {"max_actions", &policy.max_actions}}) {
+      if (!stop.contains(key)) continue;
+      Result<double> v = GetNumber(w, stop, key);
+      if (!v.ok()) return v.status();
+      if (*v < 1 || *v != static_cast<int>(*v)) return w.Error(Quoted(key) + " must be a whole number >= 1, got " + Number(*v));
+      *field = static_cast<int>(*v);
+    }
+  }
+  const json& list = (*root)["rules"];
+  if (!list.is_array()) return where.Error("'rules' must be an array, got " + TypeName(list));
+  std::set<std::string> names;
+  std::vector<std::string> kinds = {"workspace", "object", "surface", "edge", "vertex"};
+  for (size_t i = 0; i < list.size(); ++i) {
+    Where w = where.At("rules[" + std::to_string(i) + "]");
+    const json& r = list[i];
+    AEX_RETURN_IF_ERROR(CheckKeys(w, r, {"name", "about"}, {"when", "multiply", "exclude"}));
+    SchedulingRule rule;
+    Result<std::string> name = GetString(w, r, "name");
+    if (!name.ok()) return name.status();
+    rule.name = *name;
+    w = where.At("rules[" + std::to_string(i) + "] (" + rule.name + ")");
+    if (!names.insert(rule.name).second) return w.Error("a second rule named " + Quoted(rule.name));
+    Result<std::string> about = GetString(w, r, "about");
+    if (!about.ok()) return about.status();
+    rule.about = *about;
+    if (r.contains("multiply") == r.contains("exclude")) {
+      return w.Error("expected exactly one of 'multiply' (a factor) or 'exclude' (true)");
+    }
+    if (r.contains("multiply")) {
+      Result<double> m = GetNumber(w, r, "multiply");
+      if (!m.ok()) return m.status();
+      if (*m <= 0) return w.Error("'multiply' must be > 0, got " + Number(*m));
+      rule.multiply = *m;
+    } else {
+      if (!r["exclude"].is_boolean() || !r["exclude"].get<bool>()) return w.Error("'exclude' must be true");
+      rule.exclude = true;
+    }
+    if (r.contains("when")) {
+      const Where c = w.At("when");
+      const json& when = r["when"];
+      AEX_RETURN_IF_ERROR(CheckKeys(c, when, {}, {"knowledge_source", "sensor", "target_kind", "descriptors",
+                                                   "hypothesis_pending"}));
+      for (auto [key, field] : std::initializer_list<std::pair<const char*, std::string*>>{
+               {"knowledge_source", &rule.knowledge_source}, {"sensor", &rule.sensor}, {"target_kind", &rule.target_kind}}) {
+        Result<std::string> v = GetString(c, when, key);
+        if (!v.ok()) return v.status();
+        *field = *v;
+      }
+      if (!rule.sensor.empty() && rule.sensor != "none" && rules.sensor(rule.sensor) == nullptr) {
+        std::vector<std::string> all;
+        for (const auto& s : rules.sensors()) all.push_back(s.name);
+        return c.Error("unknown sensor " + Quoted(rule.sensor) + "; " + ExpectedOneOf(rule.sensor, all));
+      }
+      if (!rule.target_kind.empty() && std::find(kinds.begin(), kinds.end(), rule.target_kind) == kinds.end()) {
+        return c.Error("unknown target_kind " + Quoted(rule.target_kind) + "; " + ExpectedOneOf(rule.target_kind, kinds));
+      }
+      if (when.contains("descriptors")) {
+        const json& d = when["descriptors"];
+        if (!d.is_object()) return c.Error("'descriptors' must be an object of name: value, got " + TypeName(d));
+        for (auto it = d.begin(); it != d.end(); ++it) {
+          const std::string n = it.key()[0] == '!' ? it.key().substr(1) : it.key();
+          if (rules.descriptor(n) == nullptr) {
+            std::vector<std::string> all;
+            for (const auto& x : rules.descriptors()) all.push_back(x.name);
+            return c.Error("unknown descriptor " + Quoted(n) + "; " + ExpectedOneOf(n, all));
+          }
+          if (!it->is_string()) return c.Error("descriptor " + Quoted(it.key()) + " must name a text value (\"\" for any)");
+          rule.descriptors[it.key()] = it->get<std::string>();
+        }
+      }
+      if (when.contains("hypothesis_pending")) {
+        if (!when["hypothesis_pending"].is_boolean()) return c.Error("'hypothesis_pending' must be true or false");
+        rule.hypothesis_pending = when["hypothesis_pending"].get<bool>();
+      }
+    }
+    policy.rules.push_back(std::move(rule));
+  }
+  return policy;
+}
+
+Result<SchedulingPolicy> LoadSchedulingPolicy(const std::string& path, const Rulebook& rules) {
+  std::ifstream in(path);
+  if (!in) return NotFound(path + ": cannot read the scheduling rules");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseSchedulingPolicy(RulesText{path, text.str()}, rules);
+}
+
+}  // namespace aex::scheduler

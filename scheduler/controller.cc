@@ -1,0 +1,293 @@
+#include "scheduler/controller.h"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+namespace aex::scheduler {
+
+using blackboard::EntityId;
+using blackboard::State;
+using nlohmann::json;
+
+const char* Name(Mode mode) {
+  switch (mode) {
+    case Mode::kAuto: return "auto";
+    case Mode::kOperator: return "operator";
+    case Mode::kStep: return "step";
+  }
+  return "?";
+}
+
+std::optional<Mode> ParseMode(const std::string& name) {
+  if (name == "auto") return Mode::kAuto;
+  if (name == "operator") return Mode::kOperator;
+  if (name == "step") return Mode::kStep;
+  return std::nullopt;
+}
+
+namespace {
+
+double WallNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+json ActivationJson(const Activation& a) {
+  json c = json::array();
+  for (const Contribution& x : a.contributions) c.push_back({{"source", x.source}, {"detail", x.detail}, {"value", x.value}});
+  return {{"knowledge_source", a.knowledge_source}, {"sensor", a.sensor}, {"target", a.target},
+          {"descriptor", a.descriptor}, {"rating", a.rating}, {"contributions", c}};
+}
+
+// The object an entity belongs to (itself when it is one); 0 for the workspace.
+EntityId ObjectOf(const State& state, EntityId id) {
+  const blackboard::Entity* e = state.entity(id);
+  if (e == nullptr) return 0;
+  if (e->kind == blackboard::EntityKind::kObject) return id;
+  const blackboard::Entity* o = state.AncestorOfKind(id, blackboard::EntityKind::kObject);
+  return o != nullptr ? o->id : 0;
+}
+
+}  // namespace
+
+Controller::Controller(const Rulebook* rules, SchedulingPolicy policy, Mode mode, Goal goal)
+    : rules_(rules), policy_(std::move(policy)), mode_(mode), goal_(std::move(goal)) {
+  for (const SensorRule& s : rules_->sensors()) sensors_[s.name] = SensorState{};
+}
+
+std::set<std::string> Controller::Usable() const {
+  std::set<std::string> out;
+  for (const auto& [name, s] : sensors_) {
+    if (s.usable) out.insert(name);
+  }
+  return out;
+}
+
+void Controller::Log(const std::string& who, const std::string& why, const std::string& what) {
+  overrides_.push_back({who, why, what, WallNow()});
+}
+
+std::vector<Candidate> Controller::Filter(const State& state, const std::vector<Candidate>& candidates,
+                                          std::vector<Excluded>* dropped) const {
+  std::vector<Candidate> out;
+  for (const Candidate& c : candidates) {
+    auto f = failures_.find({c.knowledge_source, c.target});
+    if (f != failures_.end() && f->second >= policy_.failures_to_drop) {
+      dropped->push_back({c, "failed " + std::to_string(f->second) + " times on this target"});
+      continue;
+    }
+    auto done = finished_.find(ObjectOf(state, c.target));
+    if (done != finished_.end()) {
+      dropped->push_back({c, "the object is finished: " + done->second});
+      continue;
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+Agenda Controller::Rate(const State& state, const std::vector<Candidate>& candidates) const {
+  std::vector<Excluded> dropped;
+  const std::vector<Candidate> live = Filter(state, candidates, &dropped);
+  Agenda agenda = RateCandidates(*rules_, policy_, control_, Usable(), state, live);
+  agenda.excluded.insert(agenda.excluded.end(), dropped.begin(), dropped.end());
+  return agenda;
+}
+
+bool Controller::GoalReached(const State& state, std::string* why) const {
+  if (goal_.kind == Goal::Kind::kFull) return false;  // full exploration ends when nothing is left
+  const std::vector<EntityId> objects = state.EntitiesOfKind(blackboard::EntityKind::kObject);
+  if (objects.empty()) return false;
+  for (EntityId o : objects) {
+    if (goal_.kind == Goal::Kind::kRecognition) {
+      // Down to surfaces: every object's surfaces have planes, and it has some.
+      const auto surfaces = state.Children(o, blackboard::EntityKind::kSurface);
+      if (surfaces.empty()) return false;
+      for (EntityId s : surfaces) {
+        if (state.Current(s, "surface.plane") == nullptr) return false;
+      }
+    } else {
+      for (const std::string& d : goal_.descriptors) {
+        if (state.Current(o, d) == nullptr) return false;
+      }
+    }
+  }
+  *why = goal_.kind == Goal::Kind::kRecognition ? "goal reached: every object is explored down to its surfaces"
+                                                : "goal reached: every object has the requested descriptors";
+  return true;
+}
+
+Choice Controller::Decide(const State& state, const std::vector<Candidate>& candidates) {
+  Choice choice;
+  const Agenda agenda = Rate(state, candidates);
+  json explanation;
+  explanation["mode"] = Name(mode_);
+  json list = json::array();
+  for (const Activation& a : agenda.activations) list.push_back(ActivationJson(a));
+  explanation["candidates"] = list;
+  json excluded = json::array();
+  for (const Excluded& e : agenda.excluded) {
+    excluded.push_back({{"knowledge_source", e.candidate.knowledge_source}, {"target", e.candidate.target},
+                        {"reason", e.reason}});
+  }
+  explanation["excluded"] = excluded;
+
+  std::string why;
+  if (!aborted_.empty()) {
+    choice.stop_reason = "aborted by the operator: " + aborted_;
+  } else if (GoalReached(state, &why)) {
+    choice.stop_reason = why;
+  } else if (actions_ >= policy_.max_actions) {
+    choice.stop_reason = "action limit reached: " + std::to_string(actions_) + " actions (rules/scheduling.json)";
+  } else if (agenda.activations.empty() && !chosen_) {
+    choice.stop_reason = "nothing applicable is left";
+  }
+  if (!choice.stop_reason.empty()) {
+    explanation["stop"] = choice.stop_reason;
+    choice.explanation_json = explanation.dump();
+    return choice;
+  }
+  if (chosen_) {
+    const auto [ks, target] = *chosen_;
+    chosen_.reset();
+    for (const Activation& a : agenda.activations) {
+      if (a.knowledge_source == ks && a.target == target) choice.run = a;
+    }
+    if (!choice.run) {
+      explanation["refused"] = "the operator's choice " + ks + " on " + std::to_string(target) +
+                               " no longer holds (not on the agenda)";
+      choice.waiting = true;
+      choice.chooser = "operator";
+      choice.explanation_json = explanation.dump();
+      return choice;
+    }
+    choice.chooser = "operator";
+    explanation["operator"] = chosen_by_;
+  } else if (paused_ || mode_ == Mode::kOperator) {
+    choice.waiting = true;
+    explanation["waiting"] = paused_ ? "paused" : "for the operator's choice";
+    choice.explanation_json = explanation.dump();
+    return choice;
+  } else {
+    choice.run = agenda.activations.front();
+    choice.chooser = "rules";
+  }
+  explanation["winner"] = ActivationJson(*choice.run);
+  explanation["chooser"] = choice.chooser;
+  choice.explanation_json = explanation.dump();
+  if (mode_ == Mode::kStep) paused_ = true;
+  return choice;
+}
+
+void Controller::Record(const Activation& ran, const Outcome& outcome, const State& after) {
+  ++actions_;
+  if (ran.sensor != "none") {
+    SensorState& s = sensors_[ran.sensor];
+    ++s.runs;
+    // Failures that are the sensor's (not the target's or the arm's reach) count against it.
+    const bool sensor_fault = outcome.failed && outcome.reason.rfind("sensor failed", 0) == 0;
+    if (sensor_fault) {
+      ++s.failures;
+      if (++s.consecutive_failures >= policy_.sensor_failures_to_disable && s.usable) {
+        s.usable = false;
+        s.reason = "failed " + std::to_string(s.consecutive_failures) + " times in a row; last: " + outcome.reason;
+        degraded_[ran.sensor] = s.reason;
+      }
+    } else if (!outcome.failed) {
+      s.consecutive_failures = 0;
+    }
+  }
+  if (outcome.failed) ++failures_[{ran.knowledge_source, ran.target}];
+  const EntityId object = ObjectOf(after, ran.target);
+  if (object != 0) {
+    std::vector<bool>& p = progress_[object];
+    p.push_back(!outcome.failed && outcome.descriptors > 0);
+    const int w = policy_.progress_window;
+    if (static_cast<int>(p.size()) >= w &&
+        std::none_of(p.end() - w, p.end(), [](bool changed) { return changed; })) {
+      finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
+    }
+  }
+}
+
+Status Controller::Choose(const std::string& ks, EntityId target, const std::string& who, const std::string& why) {
+  if (ks.empty()) return InvalidArgument("choose: name a knowledge source");
+  chosen_ = std::make_pair(ks, target);
+  chosen_by_ = who + ": " + why;
+  Log(who, why, "run " + ks + " on " + std::to_string(target));
+  return Status::Ok();
+}
+
+Status Controller::BanSensor(const std::string& sensor, bool banned, const std::string& who, const std::string& why) {
+  if (rules_->sensor(sensor) == nullptr) return InvalidArgument("ban: unknown sensor '" + sensor + "'; expected one of rules/sensors.json");
+  if (banned) {
+    control_.banned_sensors.insert(sensor);
+  } else {
+    control_.banned_sensors.erase(sensor);
+  }
+  Log(who, why, (banned ? "ban sensor " : "allow sensor ") + sensor);
+  return Status::Ok();
+}
+
+Status Controller::PreferSensor(const std::string& sensor, double factor, const std::string& who, const std::string& why) {
+  if (rules_->sensor(sensor) == nullptr) return InvalidArgument("prefer: unknown sensor '" + sensor + "'; expected one of rules/sensors.json");
+  if (!(factor > 0)) return InvalidArgument("prefer: the factor must be > 0 (below 1 prefers, above 1 avoids)");
+  control_.sensor_preference[sensor] = factor;
+  Log(who, why, "prefer sensor " + sensor + " by factor " + std::to_string(factor));
+  return Status::Ok();
+}
+
+Status Controller::DisableSource(const std::string& ks, bool disabled, const std::string& who, const std::string& why) {
+  if (ks.empty()) return InvalidArgument("disable: name a knowledge source");
+  if (disabled) {
+    control_.disabled_sources.insert(ks);
+  } else {
+    control_.disabled_sources.erase(ks);
+  }
+  Log(who, why, (disabled ? "disable " : "enable ") + ks);
+  return Status::Ok();
+}
+
+Status Controller::SetRuleWeight(const std::string& rule, double factor, const std::string& who, const std::string& why) {
+  const bool known = std::any_of(policy_.rules.begin(), policy_.rules.end(),
+                                 [&](const SchedulingRule& r) { return r.name == rule; });
+  if (!known) return InvalidArgument("weight: no scheduling rule named '" + rule + "' in rules/scheduling.json");
+  if (!(factor > 0)) return InvalidArgument("weight: the factor must be > 0");
+  control_.rule_weight[rule] = factor;
+  Log(who, why, "rule " + rule + " weight " + std::to_string(factor));
+  return Status::Ok();
+}
+
+void Controller::SetMode(Mode mode, const std::string& who, const std::string& why) {
+  mode_ = mode;
+  if (mode != Mode::kStep) paused_ = false;
+  Log(who, why, std::string("mode ") + Name(mode));
+}
+
+void Controller::Pause(const std::string& who, const std::string& why) {
+  paused_ = true;
+  Log(who, why, "pause");
+}
+
+void Controller::Resume(const std::string& who, const std::string& why) {
+  paused_ = false;
+  Log(who, why, "resume");
+}
+
+void Controller::Abort(const std::string& who, const std::string& why) {
+  aborted_ = who + ": " + why;
+  Log(who, why, "abort");
+}
+
+void Controller::Reload(SchedulingPolicy policy, const std::string& who) {
+  policy_ = std::move(policy);
+  Log(who, "rules reloaded", "reload rules");
+}
+
+void Controller::SetSensorUsable(const std::string& sensor, bool usable, const std::string& reason) {
+  SensorState& s = sensors_[sensor];
+  s.usable = usable;
+  s.reason = usable ? "" : reason;
+  if (!usable) degraded_[sensor] = reason;
+}
+
+}  // namespace aex::scheduler

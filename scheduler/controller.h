@@ -1,0 +1,131 @@
+// The control loop's decisions: which activation runs next, in which mode, under which
+// operator overrides, and when exploration stops — each decision with its explanation (the
+// candidates, their ratings and the contributions behind them, the winner, and who chose).
+//
+// The controller does not run knowledge sources: the daemon offers it the candidates, runs
+// what it chooses, and reports the outcome back (Record), from which the controller keeps
+// each sensor's health (graceful degradation), each activation's failures and each object's
+// progress.
+//
+// Modes: kAuto runs the best activation; kOperator waits until the operator chooses one (as
+// the reference did, showing the agenda with costs); kStep runs the best one and then pauses.
+//
+// Thread-compatible: the exploration thread calls it; a server thread passing overrides in
+// must hold the daemon's lock.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "scheduler/agenda.h"
+
+namespace aex::scheduler {
+
+enum class Mode { kAuto, kOperator, kStep };
+const char* Name(Mode mode);
+std::optional<Mode> ParseMode(const std::string& name);
+
+// The application goal (section 1.3): what counts as done.
+struct Goal {
+  enum class Kind { kFull, kRecognition, kDescriptors } kind = Kind::kFull;
+  std::vector<std::string> descriptors;  // kDescriptors: every object must have these
+};
+
+struct Override {
+  std::string who, why, what;
+  double at = 0;  // wall clock, Unix seconds
+};
+
+struct SensorState {
+  bool usable = true;
+  std::string reason;  // why not
+  int consecutive_failures = 0;
+  int runs = 0, failures = 0;
+};
+
+struct Outcome {
+  bool failed = false;
+  std::string reason;
+  size_t descriptors = 0;  // posted
+  double robot_time_s = 0;
+};
+
+struct Choice {
+  std::optional<Activation> run;  // what to run now
+  bool waiting = false;           // for the operator (operator mode, or paused)
+  std::string stop_reason;        // non-empty: exploration is over
+  std::string chooser;            // "rules" or "operator"
+  std::string explanation_json;   // the decision, as stored with it
+};
+
+class Controller {
+ public:
+  Controller(const Rulebook* rules, SchedulingPolicy policy, Mode mode = Mode::kAuto, Goal goal = {});
+
+  // Chooses the next step from the candidates on this state.
+  Choice Decide(const blackboard::State& state, const std::vector<Candidate>& candidates);
+  // What the chosen activation did.
+  void Record(const Activation& ran, const Outcome& outcome, const blackboard::State& after);
+
+  // The agenda as it would be rated now (for an operator's view).
+  Agenda Rate(const blackboard::State& state, const std::vector<Candidate>& candidates) const;
+
+  // --- Overrides: each is recorded with who, why and when; errors name what is wrong. ---
+  // Run this activation next (it must still be on the agenda when the next decision is made,
+  // or that decision reports that it no longer holds).
+  Status Choose(const std::string& knowledge_source, blackboard::EntityId target, const std::string& who,
+                const std::string& why);
+  Status BanSensor(const std::string& sensor, bool banned, const std::string& who, const std::string& why);
+  Status PreferSensor(const std::string& sensor, double factor, const std::string& who, const std::string& why);
+  Status DisableSource(const std::string& knowledge_source, bool disabled, const std::string& who, const std::string& why);
+  Status SetRuleWeight(const std::string& rule, double factor, const std::string& who, const std::string& why);
+  void SetMode(Mode mode, const std::string& who, const std::string& why);
+  void Pause(const std::string& who, const std::string& why);
+  void Resume(const std::string& who, const std::string& why);
+  void Abort(const std::string& who, const std::string& why);
+  // Replaces the rules (a reload); the agenda is rebuilt from the blackboard at the next
+  // decision, so nothing of it is lost.
+  void Reload(SchedulingPolicy policy, const std::string& who);
+
+  // A sensor's state as the device reports it (unavailable from the start, for example).
+  void SetSensorUsable(const std::string& sensor, bool usable, const std::string& reason);
+  const std::map<std::string, SensorState>& sensors() const { return sensors_; }
+  // Sensors that were unusable at some point, with why.
+  const std::map<std::string, std::string>& degraded() const { return degraded_; }
+  const std::vector<Override>& overrides() const { return overrides_; }
+  // Objects whose exploration ended, with why ("no progress over the last 4 actions").
+  const std::map<blackboard::EntityId, std::string>& finished_objects() const { return finished_; }
+  Mode mode() const { return mode_; }
+  bool paused() const { return paused_; }
+  int actions() const { return actions_; }
+
+ private:
+  std::set<std::string> Usable() const;
+  void Log(const std::string& who, const std::string& why, const std::string& what);
+  bool GoalReached(const blackboard::State& state, std::string* why) const;
+  std::vector<Candidate> Filter(const blackboard::State& state, const std::vector<Candidate>& candidates,
+                                std::vector<Excluded>* dropped) const;
+
+  const Rulebook* rules_;
+  SchedulingPolicy policy_;
+  Mode mode_;
+  Goal goal_;
+  Control control_;
+  bool paused_ = false;
+  std::string aborted_;
+  std::optional<std::pair<std::string, blackboard::EntityId>> chosen_;
+  std::string chosen_by_;
+  std::map<std::string, SensorState> sensors_;
+  std::map<std::string, std::string> degraded_;
+  std::map<std::pair<std::string, blackboard::EntityId>, int> failures_;
+  // Per object: whether each of its recent actions changed anything.
+  std::map<blackboard::EntityId, std::vector<bool>> progress_;
+  std::map<blackboard::EntityId, std::string> finished_;
+  std::vector<Override> overrides_;
+  int actions_ = 0;
+};
+
+}  // namespace aex::scheduler

@@ -1,0 +1,276 @@
+#include "scheduler/agenda.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "blackboard/blackboard.h"
+#include "rules_fixture.h"
+#include "scheduler/controller.h"
+
+namespace aex::scheduler {
+namespace {
+
+using namespace aex::blackboard;
+using testing::Edit;
+using testing::ReadRules;
+
+Rulebook Rules() { return *Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules"); }
+SchedulingPolicy Policy(const Rulebook& rules) {
+  return *ParseSchedulingPolicy(ReadRules("scheduling.json"), rules);
+}
+
+// A blackboard with a workspace (counted) and one object whose position only is known.
+struct Board {
+  Board() {
+    BlackboardOptions options;
+    EXPECT_TRUE(rules.RegisterDescriptors(&options.registry).ok());
+    bb = Blackboard::OpenInMemory(std::move(options));
+    session = *bb->StartSession("agenda");
+    ActionId a = *bb->BeginAction({session, "vision.localize_objects", "vision", 0});
+    ActionBatch batch;
+    EntityRef w = batch.NewEntity(EntityKind::kWorkspace, {}, "cell");
+    batch.PostDescriptor(w, "workspace.object_count", int64_t{1});
+    EntityRef o = batch.NewEntity(EntityKind::kObject, w, "o1");
+    batch.PostDescriptor(o, "object.position", geometry::Vec3(0.1, 0.1, 0));
+    auto r = bb->Commit(a, std::move(batch));
+    workspace = r->entities[0];
+    object = r->entities[1];
+  }
+  void Post(EntityId e, const std::string& name, Value v, const std::string& sensor = "none") {
+    ActionId a = *bb->BeginAction({session, "test", sensor, e});
+    ActionBatch batch;
+    batch.PostDescriptor(e, name, std::move(v));
+    ASSERT_TRUE(bb->Commit(a, std::move(batch)).ok());
+  }
+  Rulebook rules = Rules();
+  std::unique_ptr<Blackboard> bb;
+  SessionId session = 0;
+  EntityId workspace = 0, object = 0;
+};
+
+const std::set<std::string> kAll = {"vision", "range", "force", "tactile"};
+
+TEST(AgendaTest, RatingsFollowTables34And35WorkedByHand) {
+  Board b;
+  const SchedulingPolicy policy = Policy(b.rules);
+  // Surface type (d5) needs position (known) and bbox (d4, missing).
+  //  range:   C(d5, range) 5 + bbox by its cheapest sensor (range, 2) = 7; / 0.9; + 0.01 x 15 s
+  //  tactile: C(d5, tactile) 4 + bbox by range 2 = 6; / 0.85; + 0.01 x 20 s
+  const std::vector<Candidate> candidates = {
+      {"range.surface_type", "range", b.object, {"object.surface_type"}},
+      {"tactile.surface_type", "tactile", b.object, {"object.surface_type"}}};
+  Agenda agenda = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), candidates);
+  ASSERT_EQ(agenda.activations.size(), 2u);
+  EXPECT_EQ(agenda.activations[0].knowledge_source, "tactile.surface_type");
+  EXPECT_NEAR(agenda.activations[0].rating, 6 / 0.85 + 0.2, 1e-9);
+  EXPECT_NEAR(agenda.activations[1].rating, 7 / 0.9 + 0.15, 1e-9);
+  EXPECT_EQ(agenda.activations[0].contributions[0].source, "cost");
+  EXPECT_EQ(agenda.activations[0].contributions[0].value, 6);
+  // Without the laser, tactile's bbox must come from vision (6): (4 + 6) / 0.85 + 0.2; the range
+  // activation leaves the agenda with the reason.
+  agenda = RateCandidates(b.rules, policy, {}, {"vision", "force", "tactile"}, *b.bb->snapshot(), candidates);
+  ASSERT_EQ(agenda.activations.size(), 1u);
+  EXPECT_NEAR(agenda.activations[0].rating, 10 / 0.85 + 0.2, 1e-9);
+  ASSERT_EQ(agenda.excluded.size(), 1u);
+  EXPECT_EQ(agenda.excluded[0].reason, "sensor range is not usable");
+  // Once the bbox is known, only C(d5, s) is left.
+  b.Post(b.object, "object.bbox", geometry::Box3(geometry::Vec3(0, 0, 0), geometry::Vec3(0.1, 0.1, 0.05)));
+  agenda = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), candidates);
+  EXPECT_NEAR(agenda.activations[0].rating, 4 / 0.85 + 0.2, 1e-9);
+  // And when the surface type is known (not a hypothesis another sensor could check), nothing
+  // is left to do.
+  b.Post(b.object, "object.surface_type", std::string("planar"), "range");
+  agenda = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), {candidates[0]});
+  EXPECT_TRUE(agenda.activations.empty());
+  EXPECT_EQ(agenda.excluded[0].reason, "nothing it produces is missing on the target");
+}
+
+TEST(AgendaTest, RulesMultiplyOrExcludeAndTheOperatorCanReweight) {
+  Board b;
+  const SchedulingPolicy policy = Policy(b.rules);
+  b.Post(b.object, "object.category", std::string("compliant"));
+  const std::vector<Candidate> candidates = {
+      {"tactile.trace_edges", "tactile", b.object, {"edge.pose"}},
+      {"range.centroid_height", "range", b.object, {"object.position"}},
+      {"range.scan_workspace", "range", b.workspace, {"workspace.relative_positions"}}};
+  Control control;
+  Agenda agenda = RateCandidates(b.rules, policy, control, kAll, *b.bb->snapshot(), candidates);
+  ASSERT_EQ(agenda.excluded.size(), 1u);
+  EXPECT_EQ(agenda.excluded[0].candidate.knowledge_source, "tactile.trace_edges");
+  EXPECT_EQ(agenda.excluded[0].reason, "rule no-tracing-on-foam excludes it: a compliant object gets no contour tracing");
+  ASSERT_EQ(agenda.activations.size(), 2u);
+  const Activation* height = agenda.activations[0].knowledge_source == "range.centroid_height" ? &agenda.activations[0]
+                                                                                               : &agenda.activations[1];
+  EXPECT_EQ(height->contributions.back().source, "rule:height-before-scans");
+  EXPECT_EQ(height->contributions.back().value, 0.8);
+  const double before = height->rating;
+  control.rule_weight["height-before-scans"] = 0.4;
+  control.sensor_preference["range"] = 0.5;
+  agenda = RateCandidates(b.rules, policy, control, kAll, *b.bb->snapshot(), candidates);
+  for (const Activation& a : agenda.activations) {
+    if (a.knowledge_source == "range.centroid_height") EXPECT_NEAR(a.rating, before * 0.5 * 0.5, 1e-9);
+  }
+  control.disabled_sources.insert("range.scan_workspace");
+  control.banned_sensors.insert("range");
+  agenda = RateCandidates(b.rules, policy, control, kAll, *b.bb->snapshot(), candidates);
+  EXPECT_TRUE(agenda.activations.empty());
+  EXPECT_EQ(agenda.excluded.size(), 3u);
+}
+
+TEST(SchedulingPolicyTest, EachKindOfMistakeIsNamedWithItsFileAndRule) {
+  const Rulebook rules = Rules();
+  const RulesText good = ReadRules("scheduling.json");
+  ASSERT_TRUE(ParseSchedulingPolicy(good, rules).ok());
+  struct Case {
+    std::string from, to, expect;
+  };
+  const std::vector<Case> cases = {
+      {"\"sensor\": \"", "\"sensor\": \"vison", ""},
+      {"\"target_kind\": \"workspace\"", "\"target_kind\": \"worksapce\"",
+       "rules/scheduling.json: rules[0] (top-down): when: unknown target_kind 'worksapce'; did you mean 'workspace'?"},
+      {"\"object.category\": \"thin\"", "\"object.categry\": \"thin\"",
+       "rules/scheduling.json: rules[3] (thin-prefers-imprint): when: unknown descriptor 'object.categry'; did you mean "
+       "'object.category'?"},
+      {"\"multiply\": 0.5 }", "\"multiply\": -1 }", "rules/scheduling.json: rules[0] (top-down): 'multiply' must be > 0, got -1"},
+      {"\"name\": \"verify-first\"", "\"name\": \"top-down\"", "rules/scheduling.json: rules[1] (top-down): a second rule named 'top-down'"},
+      {"\"exclude\": true", "\"exclude\": true, \"multiply\": 2",
+       "rules/scheduling.json: rules[4] (no-tracing-on-foam): expected exactly one of 'multiply' (a factor) or 'exclude' (true)"},
+      {"\"max_actions\": 400", "\"max_actions\": 0.5", "rules/scheduling.json: stop: 'max_actions' must be a whole number >= 1, got 0.5"},
+      {"\"rules\": [", "\"rulez\": [", "rules/scheduling.json: missing key 'rules'"},
+      {"\"format\": \"aex-scheduling/1\",", "\"format\": \"aex-scheduling/1\"", "rules/scheduling.json:3:"},
+  };
+  for (const Case& c : cases) {
+    if (c.expect.empty()) continue;
+    Result<SchedulingPolicy> p = ParseSchedulingPolicy(Edit(good, c.from, c.to), rules);
+    ASSERT_FALSE(p.ok()) << c.to;
+    EXPECT_EQ(p.status().message().rfind(c.expect, 0), 0u) << p.status().message();
+  }
+  Result<SchedulingPolicy> sensor = ParseSchedulingPolicy(
+      Edit(good, "{ \"hypothesis_pending\": true }", "{ \"sensor\": \"rnage\" }"), rules);
+  ASSERT_FALSE(sensor.ok());
+  EXPECT_NE(sensor.status().message().find("unknown sensor 'rnage'; did you mean 'range'?"), std::string::npos)
+      << sensor.status().message();
+}
+
+// --- The controller ---------------------------------------------------------------------------
+
+std::vector<Candidate> TwoCandidates(const Board& b) {
+  return {{"range.surface_type", "range", b.object, {"object.surface_type"}},
+          {"tactile.surface_type", "tactile", b.object, {"object.surface_type"}}};
+}
+
+TEST(ControllerTest, AutoRunsTheBestAndExplainsWhy) {
+  Board b;
+  Controller c(&b.rules, Policy(b.rules));
+  const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  ASSERT_TRUE(choice.run.has_value());
+  EXPECT_EQ(choice.run->knowledge_source, "tactile.surface_type");
+  EXPECT_EQ(choice.chooser, "rules");
+  const auto e = nlohmann::json::parse(choice.explanation_json);
+  EXPECT_EQ(e["candidates"].size(), 2u);
+  EXPECT_EQ(e["winner"]["knowledge_source"], "tactile.surface_type");
+  EXPECT_EQ(e["candidates"][1]["contributions"][0]["source"], "cost");
+  // Stored with the decision and retrievable.
+  Decision d;
+  d.session = b.session;
+  d.chooser = choice.chooser;
+  d.knowledge_source = choice.run->knowledge_source;
+  d.explanation_json = choice.explanation_json;
+  const DecisionId id = *b.bb->RecordDecision(d);
+  EXPECT_EQ(b.bb->snapshot()->decision(id)->explanation_json, choice.explanation_json);
+}
+
+TEST(ControllerTest, OperatorModeWaitsForAChoiceAndRefusesOneThatNoLongerHolds) {
+  Board b;
+  Controller c(&b.rules, Policy(b.rules), Mode::kOperator);
+  Choice w = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_TRUE(w.waiting);
+  EXPECT_FALSE(w.run.has_value());
+  ASSERT_TRUE(c.Choose("range.surface_type", b.object, "ana", "the pad is being cleaned").ok());
+  Choice r = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  ASSERT_TRUE(r.run.has_value());
+  EXPECT_EQ(r.run->knowledge_source, "range.surface_type");
+  EXPECT_EQ(r.chooser, "operator");
+  ASSERT_TRUE(c.Choose("range.surface_type", 999, "ana", "a typo").ok());
+  Choice gone = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_TRUE(gone.waiting);
+  EXPECT_NE(gone.explanation_json.find("no longer holds"), std::string::npos);
+  ASSERT_EQ(c.overrides().size(), 2u);
+  EXPECT_EQ(c.overrides()[0].who, "ana");
+  EXPECT_EQ(c.overrides()[0].why, "the pad is being cleaned");
+  EXPECT_GT(c.overrides()[0].at, 1.7e9);
+  EXPECT_FALSE(c.BanSensor("sonar", true, "ana", "").ok());
+  EXPECT_FALSE(c.SetRuleWeight("no-such-rule", 2, "ana", "").ok());
+  EXPECT_FALSE(c.PreferSensor("range", 0, "ana", "").ok());
+}
+
+TEST(ControllerTest, StepModePausesAfterEachRunAndAbortStops) {
+  Board b;
+  Controller c(&b.rules, Policy(b.rules), Mode::kStep);
+  EXPECT_TRUE(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).run.has_value());
+  EXPECT_TRUE(c.paused());
+  EXPECT_TRUE(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).waiting);
+  c.Resume("ana", "next");
+  EXPECT_TRUE(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).run.has_value());
+  c.Abort("ana", "the part must go");
+  EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason, "aborted by the operator: ana: the part must go");
+}
+
+TEST(ControllerTest, ASensorThatKeepsFailingLeavesTheAgendaAndTheAlternateRises) {
+  Board b;
+  SchedulingPolicy policy = Policy(b.rules);
+  policy.failures_to_drop = 5;  // keep offering the same activation: only the sensor's health counts here
+  Controller c(&b.rules, policy);
+  for (int i = 0; i < 3; ++i) {
+    const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+    ASSERT_EQ(choice.run->sensor, "tactile");
+    // A target-specific failure does not count against the sensor; the sensor's own does.
+    c.Record(*choice.run, {true, "sensor failed: timed out: no imprint", 0, 1.0}, *b.bb->snapshot());
+  }
+  EXPECT_FALSE(c.sensors().at("tactile").usable);
+  EXPECT_NE(c.degraded().at("tactile").find("failed 3 times in a row"), std::string::npos);
+  const Choice after = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  ASSERT_TRUE(after.run.has_value());
+  EXPECT_EQ(after.run->sensor, "range");
+}
+
+TEST(ControllerTest, EveryStopReason) {
+  Board b;
+  SchedulingPolicy policy = Policy(b.rules);
+  {
+    Controller c(&b.rules, policy);
+    EXPECT_EQ(c.Decide(*b.bb->snapshot(), {}).stop_reason, "nothing applicable is left");
+  }
+  {
+    policy.max_actions = 1;
+    Controller c(&b.rules, policy);
+    const Choice first = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+    c.Record(*first.run, {false, "", 1, 1.0}, *b.bb->snapshot());
+    EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
+              "action limit reached: 1 actions (rules/scheduling.json)");
+    policy.max_actions = 400;
+  }
+  {
+    Goal goal;
+    goal.kind = Goal::Kind::kDescriptors;
+    goal.descriptors = {"object.position"};
+    Controller c(&b.rules, policy, Mode::kAuto, goal);
+    EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
+              "goal reached: every object has the requested descriptors");
+  }
+  {
+    policy.progress_window = 2;
+    Controller c(&b.rules, policy);
+    for (int i = 0; i < 2; ++i) {
+      const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+      ASSERT_TRUE(choice.run.has_value());
+      c.Record(*choice.run, {false, "", 0, 1.0}, *b.bb->snapshot());  // succeeded, changed nothing
+    }
+    EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+    EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason, "nothing applicable is left");
+  }
+}
+
+}  // namespace
+}  // namespace aex::scheduler
