@@ -109,7 +109,9 @@ TEST(AgendaTest, RulesMultiplyOrExcludeAndTheOperatorCanReweight) {
   control.sensor_preference["range"] = 0.5;
   agenda = RateCandidates(b.rules, policy, control, kAll, *b.bb->snapshot(), candidates);
   for (const Activation& a : agenda.activations) {
-    if (a.knowledge_source == "range.centroid_height") EXPECT_NEAR(a.rating, before * 0.5 * 0.5, 1e-9);
+    if (a.knowledge_source == "range.centroid_height") {
+      EXPECT_NEAR(a.rating, before * 0.5 * 0.5, 1e-9);
+    }
   }
   control.disabled_sources.insert("range.scan_workspace");
   control.banned_sensors.insert("range");
