@@ -15,3 +15,7 @@ add_executable(knowledge_sources_bench knowledge_sources_bench.cc)
 target_link_libraries(knowledge_sources_bench PRIVATE aex_ks_vision aex_ks_range aex_sim
                       ${OpenCV_LIBS} benchmark::benchmark)
 target_compile_definitions(knowledge_sources_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(scheduler_bench scheduler_bench.cc)
+target_link_libraries(scheduler_bench PRIVATE aex_scheduler benchmark::benchmark)
+target_compile_definitions(scheduler_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
