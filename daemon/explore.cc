@@ -9,10 +9,7 @@
 #include <sstream>
 
 #include "blackboard/blackboard.h"
-#include "drivers/sim/arm.h"
-#include "drivers/sim/camera.h"
-#include "drivers/sim/range.h"
-#include "drivers/sim/touch.h"
+#include "drivers/sim/workcell.h"
 #include "knowledge_sources/integration/integrate.h"
 #include "knowledge_sources/plugin_loader.h"
 #include "scheduler/controller.h"
@@ -61,49 +58,6 @@ Result<std::vector<OrderStep>> LoadOrder(const std::string& path) {
     steps.push_back(step);
   }
   return steps;
-}
-
-// The simulated cell's devices.
-struct Cell {
-  drivers::sim::Scene scene;
-  std::unique_ptr<drivers::sim::World> world;
-  drivers::sim::Profiles profiles;
-  std::unique_ptr<drivers::sim::SimArm> arm;
-  std::unique_ptr<drivers::sim::SimCamera> camera;
-  std::unique_ptr<drivers::sim::SimRange> laser;
-  std::unique_ptr<drivers::sim::SimTactilePad> pad;
-  std::unique_ptr<drivers::sim::SimForceTorque> wrist;
-  knowledge_sources::Devices devices;
-};
-
-Result<std::unique_ptr<Cell>> OpenCell(const std::string& scene_path, const std::string& rules_dir) {
-  const std::string profiles_path = rules_dir + "/sensor_profiles.json";
-  Result<drivers::sim::ProfileKeys> keys = drivers::sim::LoadProfileKeys(profiles_path);
-  if (!keys.ok()) return keys.status();
-  Result<drivers::sim::Scene> scene = drivers::sim::LoadSceneFile(scene_path, *keys);
-  if (!scene.ok()) return scene.status();
-  auto cell = std::make_unique<Cell>();
-  cell->scene = *scene;
-  Result<drivers::sim::World> world = drivers::sim::World::Create(cell->scene);
-  if (!world.ok()) return world.status();
-  cell->world = std::make_unique<drivers::sim::World>(std::move(*world));
-  Result<drivers::sim::Profiles> profiles = drivers::sim::Profiles::Load(profiles_path, cell->scene);
-  if (!profiles.ok()) return profiles.status();
-  cell->profiles = *profiles;
-  cell->arm = std::make_unique<drivers::sim::SimArm>(cell->world.get(), cell->profiles);
-  cell->camera = std::make_unique<drivers::sim::SimCamera>(cell->world.get(), cell->profiles, nullptr);
-  cell->laser = std::make_unique<drivers::sim::SimRange>(cell->world.get(), cell->arm.get(), cell->profiles);
-  cell->pad = std::make_unique<drivers::sim::SimTactilePad>(cell->world.get(), cell->arm.get(), cell->profiles);
-  cell->wrist = std::make_unique<drivers::sim::SimForceTorque>(cell->world.get(), cell->arm.get(), cell->profiles);
-  cell->devices = {cell->arm.get(), cell->camera.get(), cell->laser.get(), cell->pad.get(), cell->wrist.get()};
-  return cell;
-}
-
-drivers::Health HealthOf(const Cell& cell, const std::string& sensor) {
-  if (sensor == "vision") return cell.camera->health();
-  if (sensor == "range") return cell.laser->health();
-  if (sensor == "tactile") return cell.pad->health();
-  return cell.wrist->health();
 }
 
 // Model-to-truth comparison for the report.
@@ -177,9 +131,16 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
     return InvalidArgument("mode '" + options.mode + "' waits for an operator; a one-shot exploration needs --order "
                            "(or use mode auto)");
   }
-  Result<std::unique_ptr<Cell>> cell_or = OpenCell(options.scene_path, options.rules_dir);
+  const std::string profiles_path = options.rules_dir + "/sensor_profiles.json";
+  Result<drivers::sim::ProfileKeys> keys = drivers::sim::LoadProfileKeys(profiles_path);
+  if (!keys.ok()) return keys.status();
+  Result<drivers::sim::Scene> scene = drivers::sim::LoadSceneFile(options.scene_path, *keys);
+  if (!scene.ok()) return scene.status();
+  Result<std::unique_ptr<drivers::sim::Workcell>> cell_or = drivers::sim::Workcell::Open(*scene, profiles_path);
   if (!cell_or.ok()) return cell_or.status();
-  Cell& cell = **cell_or;
+  drivers::sim::Workcell& cell = **cell_or;
+  const knowledge_sources::Devices devices{cell.arm.get(), cell.camera.get(), cell.laser.get(), cell.pad.get(),
+                                           cell.wrist.get()};
 
   knowledge_sources::PluginRegistry registry;
   std::ostringstream summary;
@@ -214,7 +175,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
 
   scheduler::Controller controller(&*rules, *policy, order.empty() ? scheduler::Mode::kAuto : scheduler::Mode::kOperator);
   for (const scheduler::SensorRule& s : rules->sensors()) {
-    const drivers::Health h = HealthOf(cell, s.name);
+    const drivers::Health h = cell.SensorHealth(s.name);
     if (h.state == drivers::HealthState::kUnavailable || h.state == drivers::HealthState::kFailed) {
       controller.SetSensorUsable(s.name, false, "the device reports " + std::string(drivers::Name(h.state)) +
                                                     (h.reason.empty() ? "" : ": " + h.reason));
@@ -291,7 +252,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
     d.explanation_json = choice.explanation_json;
     if (Result<DecisionId> rec = bb.RecordDecision(d); !rec.ok()) return rec.status();
     ActionBatch batch;
-    ks->Run(a.target, *state, cell.devices, &batch);
+    ks->Run(a.target, *state, devices, &batch);
     scheduler::Outcome outcome{batch.failed(), batch.reason(), batch.posts().size(), batch.robot_time_s()};
     Result<CommitReceipt> committed = bb.Commit(*action, std::move(batch));
     if (!committed.ok()) {

@@ -23,6 +23,7 @@ std::string FailureReason(const Status& status) {
   switch (status.code()) {
     case StatusCode::kFailedPrecondition: return "unreachable: " + status.message();
     case StatusCode::kDeadlineExceeded: return "sensor failed: timed out: " + status.message();
+    case StatusCode::kNotFound: return status.message();  // already a reason ("no return: ...")
     default: return "sensor failed: " + status.message();
   }
 }
@@ -79,11 +80,6 @@ std::vector<Vec3> Profile::Points() const {
     if (r.valid) out.push_back(r.point);
   }
   return out;
-}
-
-int Profile::invalid() const {
-  return static_cast<int>(std::count_if(readings.begin(), readings.end(),
-                                        [](const drivers::RangeReading& r) { return !r.valid; }));
 }
 
 Result<Profile> ScanDown(drivers::RangeSensor& laser, const Pose& flange_T_sensor, const Vec2& a,

@@ -20,7 +20,8 @@ namespace aex::knowledge_sources::range {
 geometry::Pose FlangeFor(const geometry::Pose& flange_T_sensor, const geometry::Vec3& window,
                          const geometry::Vec3& beam);
 
-// "unreachable: ..." for a pose the arm cannot take, "sensor failed: ..." otherwise.
+// "unreachable: ..." for a pose the arm cannot take, the message itself for a NotFound (a
+// measurement's own "no return: ..."), "sensor failed: ..." otherwise.
 std::string FailureReason(const Status& status);
 
 // The table height under `entity` (from its workspace's bounds; 0 when none is known).
@@ -39,7 +40,6 @@ struct Profile {
   std::vector<geometry::Vec2> Heights() const;
   // The valid readings' points, in the same order.
   std::vector<geometry::Vec3> Points() const;
-  int invalid() const;
 };
 Result<Profile> ScanDown(drivers::RangeSensor& laser, const geometry::Pose& flange_T_sensor,
                          const geometry::Vec2& a, const geometry::Vec2& b, double window_z,

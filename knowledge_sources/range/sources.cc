@@ -108,7 +108,7 @@ std::vector<Vec3> Subsample(const std::vector<Vec3>& points, size_t n) {
 
 PostOptions PlaneOptions(double baseline_m, DescriptorStatus status = DescriptorStatus::kHypothesized) {
   PostOptions p = PostOptions::WithStatus(status);
-  // Tilt from three points a baseline apart with ~0.1 mm of noise, calibration and bias each.
+  // Tilt from a patch `baseline_m` across with ~0.1 mm of noise, calibration and bias each.
   const double sigma_n = std::max(0.002, 1.5e-4 / baseline_m);
   p.uncertainty.covariance = {sigma_n * sigma_n, 0, 0, 0.0004 * 0.0004};
   return p;
@@ -160,9 +160,10 @@ Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam
   return NotFound("no plane: " + why + " down to " + std::to_string(r * 2000) + " mm around the aim point");
 }
 
-// A range image of `region` (x, y) with the beam down, `step_m` apart.
-Result<RangeImage> GridDown(const Laser& laser, const geometry::Box2& region, double step_m, double window_z,
-                            std::vector<drivers::RangeReading>* raw) {
+// A range image of `region` (x, y) with the beam down, `step_m` apart, kept as an observation;
+// nullopt (the batch failed) when the scan fails or every reading of the `what` is missing.
+std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& region, double step_m, double window_z,
+                                    const std::string& what, ActionBatch* batch) {
   const Vec2 size = region.Size();
   const int cols = std::max(2, static_cast<int>(std::ceil(size.x() / step_m)) + 1);
   const int rows = std::max(2, static_cast<int>(std::ceil(size.y() / step_m)) + 1);
@@ -175,12 +176,22 @@ Result<RangeImage> GridDown(const Laser& laser, const geometry::Box2& region, do
   const Pose corner = FlangeFor(laser.mount, Vec3(region.min().x(), region.min().y(), window_z), -Vec3::UnitZ());
   Result<std::vector<drivers::RangeReading>> r =
       laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols);
-  if (!r.ok()) return r.status();
+  SetTime(laser, batch);
+  if (!r.ok()) {
+    batch->Fail(FailureReason(r.status()));
+    return std::nullopt;
+  }
+  batch->AddObservation(ScanObservation(*r, "range_image", nlohmann::json{{"rows", rows}, {"cols", cols}}.dump()));
   image.z.reserve(r->size());
+  bool any = false;
   for (const drivers::RangeReading& reading : *r) {
     image.z.push_back(reading.valid ? static_cast<float>(reading.point.z()) : std::numeric_limits<float>::quiet_NaN());
+    any = any || reading.valid;
   }
-  *raw = std::move(*r);
+  if (!any) {
+    batch->Fail("no return: every reading of the " + what + " was missing");
+    return std::nullopt;
+  }
   return image;
 }
 
@@ -394,10 +405,7 @@ class SurfaceNormalSource final : public KnowledgeSource {
     const Vec3 t1(u.x(), u.y(), 0), t2(v.x(), v.y(), 0);
     Result<Patch> patch = MeasurePatch(laser, aim, -Vec3::UnitZ(), t1, t2, 0.5 * kInch);
     SetTime(laser, batch);
-    if (!patch.ok()) {
-      return batch->Fail(patch.status().code() == StatusCode::kNotFound ? patch.status().message()
-                                                                        : FailureReason(patch.status()));
-    }
+    if (!patch.ok()) return batch->Fail(FailureReason(patch.status()));
     const AlignmentAngles angles = Alignment(patch->plane.normal());
     batch->AddObservation(ScanObservation(
         patch->readings, "range_points",
@@ -462,10 +470,7 @@ class VerifySurfaceSource final : public KnowledgeSource {
     const Vec3 t2 = h.normal().cross(t1).normalized();
     Result<Patch> patch = MeasurePatch(laser, aim, beam, t1, t2, 0.5 * kInch);
     SetTime(laser, batch);
-    if (!patch.ok()) {
-      return batch->Fail(patch.status().code() == StatusCode::kNotFound ? patch.status().message()
-                                                                        : FailureReason(patch.status()));
-    }
+    if (!patch.ok()) return batch->Fail(FailureReason(patch.status()));
     batch->AddObservation(
         ScanObservation(patch->readings, "range_points", nlohmann::json{{"baseline_m", patch->baseline_m}}.dump()));
     const Plane* measured = &patch->plane;
@@ -513,15 +518,9 @@ class SegmentImageSource final : public KnowledgeSource {
     double table = 0;
     if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
     const geometry::Box2 region = geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.004);
-    std::vector<drivers::RangeReading> raw;
-    Result<RangeImage> image = GridDown(laser, region, 0.002, WindowHeight(table, box.max().z()), &raw);
-    SetTime(laser, batch);
-    if (!image.ok()) return batch->Fail(FailureReason(image.status()));
-    batch->AddObservation(ScanObservation(
-        raw, "range_image", nlohmann::json{{"rows", image->rows}, {"cols", image->cols}}.dump()));
-    if (std::none_of(image->z.begin(), image->z.end(), [](float z) { return std::isfinite(z); })) {
-      return batch->Fail("no return: every reading of the range image was missing");
-    }
+    const std::optional<RangeImage> image =
+        ImageDown(laser, region, 0.002, WindowHeight(table, box.max().z()), "range image", batch);
+    if (!image) return;
     const Segmentation seg = SegmentRangeImage(*image, table);
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
     int found = 0;
@@ -563,15 +562,9 @@ class ScanWorkspaceSource final : public KnowledgeSource {
     const double table = cell.min().z();
     // A reading every 5 mm over the table, 5 mm in from its edges.
     const geometry::Box2 region = geometry::Box2(cell.min().head<2>(), cell.max().head<2>()).Inflated(-0.005);
-    std::vector<drivers::RangeReading> raw;
-    Result<RangeImage> image = GridDown(laser, region, 0.005, WindowHeight(table, table), &raw);
-    SetTime(laser, batch);
-    if (!image.ok()) return batch->Fail(FailureReason(image.status()));
-    batch->AddObservation(ScanObservation(
-        raw, "range_image", nlohmann::json{{"rows", image->rows}, {"cols", image->cols}}.dump()));
-    if (std::none_of(image->z.begin(), image->z.end(), [](float z) { return std::isfinite(z); })) {
-      return batch->Fail("no return: every reading of the workspace scan was missing");
-    }
+    const std::optional<RangeImage> image =
+        ImageDown(laser, region, 0.005, WindowHeight(table, table), "workspace scan", batch);
+    if (!image) return;
     std::vector<FoundEntity> found;
     for (const FoundObject& f : FindObjects(*image, table)) found.push_back({f.position, f.bbox});
     // A 5 mm grid: the centroid to about 1.5 mm, the height to the laser's accuracy.

@@ -36,7 +36,6 @@ std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z, co
   }
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(grown, labels, stats, centroids, 8, CV_32S);
-  const double area_px = image.step_x_m * image.step_y_m;
   for (int l = 1; l < n; ++l) {
     const int pixels = stats.at<int>(l, cv::CC_STAT_AREA);
     if (pixels < o.min_pixels) continue;
@@ -51,7 +50,6 @@ std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z, co
     }
     FoundObject f;
     f.pixels = pixels;
-    f.area_m2 = pixels * area_px;
     const double cx = centroids.at<double>(l, 0), cy = centroids.at<double>(l, 1);
     // The height at the centroid: the nearest object reading to it.
     double best = 1e18, z_at = top;

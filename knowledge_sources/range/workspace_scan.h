@@ -4,7 +4,7 @@
 // counts as object too (the steep sides of an object give none); connected regions of at least
 // `min_pixels` are objects. Each gives its centroid (x, y of the region; z its height there),
 // its 3-D box (the region's extent, half a grid step out, from the table to its highest
-// reading) and its area.
+// reading) and its size in readings.
 //
 // Pure function; thread-safe.
 #pragma once
@@ -25,7 +25,6 @@ struct FoundObject {
   geometry::Vec3 position = geometry::Vec3::Zero();
   geometry::Box3 bbox;
   int pixels = 0;
-  double area_m2 = 0;
 };
 
 std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z,

@@ -7,10 +7,7 @@
 #include <set>
 
 #include "../blackboard/temp_dir.h"
-#include "blackboard/blackboard.h"
-#include "drivers/sim/arm.h"
-#include "drivers/sim/camera.h"
-#include "drivers/sim/range.h"
+#include "sim_cell.h"
 
 namespace aex::knowledge_sources {
 namespace {
@@ -116,28 +113,12 @@ TEST(VisionPluginTest, LocalizesScene1ThroughTheBlackboard) {
   KnowledgeSource& vision = *Find(registry, "vision.localize_objects");
   KnowledgeSource& height = *Find(registry, "range.centroid_height");
 
-  const std::string profiles_path = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";
-  const Scene scene = *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/experiment-1.json",
-                                     *LoadProfileKeys(profiles_path));
-  World world = *World::Create(scene);
-  const Profiles profiles = *Profiles::Load(profiles_path, scene);
-  SimCamera camera(&world, profiles, nullptr);
-  SimArm arm(&world, profiles);
-  SimRange laser(&world, &arm, profiles);
-  Devices devices;
-  devices.camera = &camera;
-  devices.arm = &arm;
-  devices.range = &laser;
-
-  BlackboardOptions options;
-  ASSERT_TRUE(Rules().RegisterDescriptors(&options.registry).ok());
-  auto bb = Blackboard::OpenInMemory(std::move(options));
-  const SessionId session = *bb->StartSession("scene 1");
-  ActionId setup = *bb->BeginAction({session, "operator.workspace", "none", 0});
-  ActionBatch ws;
-  EntityRef cell = ws.NewEntity(EntityKind::kWorkspace, {}, "cell");
-  ws.PostDescriptor(cell, "workspace.bounds", scene.workspace);
-  const EntityId workspace = bb->Commit(setup, std::move(ws))->entities[0];
+  auto cell = aex::testing::SimCell::FromSceneFile("experiment-1.json");
+  Blackboard* bb = cell->bb.get();
+  const SessionId session = cell->session;
+  const EntityId workspace = cell->workspace;
+  const Scene& scene = cell->scene;
+  const Devices& devices = cell->devices;
 
   const std::vector<EntityId> targets = vision.Targets(*bb->snapshot());
   ASSERT_EQ(targets, std::vector<EntityId>{workspace});
@@ -169,7 +150,7 @@ TEST(VisionPluginTest, LocalizesScene1ThroughTheBlackboard) {
   EXPECT_EQ(p3->provenance.sensor, "range");
   const Vec3 top = std::get<Vec3>(p3->value);
   // The truth: the block's top straight above that point (about 48 mm).
-  auto truth_top = world.Cast(geometry::Ray(Vec3(top.x(), top.y(), 1.0), -Vec3::UnitZ()), 2.0);
+  auto truth_top = cell->world->Cast(geometry::Ray(Vec3(top.x(), top.y(), 1.0), -Vec3::UnitZ()), 2.0);
   ASSERT_TRUE(truth_top.has_value());
   EXPECT_NEAR(top.z(), truth_top->point.z(), 0.001);
   EXPECT_GT(top.z(), 0.04);

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <set>
 
 #include "drivers/sim/scene.h"
@@ -33,18 +34,26 @@ struct Sources {
   KnowledgeSourceList list;
 };
 
-// Posts object `i` of the scene by hand as vision would have found it: its 2-D box on the
-// table and the box's centre.
+// Posts an object by hand, as a look at the cell would have found it; `position` and `box`
+// may be left out (a target with nothing known).
+EntityId PostObject(SimCell& cell, const std::string& label, std::optional<Vec3> position = {},
+                    std::optional<Box3> box = {}) {
+  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
+  ActionBatch batch;
+  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, label);
+  if (position) batch.PostDescriptor(o, "object.position", *position);
+  if (box) batch.PostDescriptor(o, "object.bbox", *box);
+  return cell.bb->Commit(a, std::move(batch))->entities[0];
+}
+
+// Object `i` of the scene as vision would have found it: its 2-D box on the table and the
+// box's centre.
 EntityId PostSeenObject(SimCell& cell, int i) {
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
   const Box3 b = truth.polyhedron.Bounds();
   const double table = cell.scene.workspace.min().z();
-  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
-  ActionBatch batch;
-  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, truth.id);
-  batch.PostDescriptor(o, "object.position", Vec3(b.Center().x(), b.Center().y(), table));
-  batch.PostDescriptor(o, "object.bbox", Box3(Vec3(b.min().x(), b.min().y(), table), Vec3(b.max().x(), b.max().y(), table)));
-  return cell.bb->Commit(a, std::move(batch))->entities[0];
+  return PostObject(cell, truth.id, Vec3(b.Center().x(), b.Center().y(), table),
+                    Box3(Vec3(b.min().x(), b.min().y(), table), Vec3(b.max().x(), b.max().y(), table)));
 }
 
 // What a line scan looking down along `axis` at `at` can tell apart, from the true shape:
@@ -213,7 +222,9 @@ TEST(VerifySurfaceTest, AHypothesisCloseToTheFaceIsVerifiedAWrongOneCorrected) {
     EXPECT_EQ(plane->status, DescriptorStatus::kVerified);
       // Five points on a patch 6-13 mm across: within 1 deg (the normal knowledge source, with
     // its larger patches, is held to 0.5 deg above).
-    EXPECT_LT(std::get<Plane>(plane->value).AngleTo(*top) * 180 / M_PI, 1.0);
+    const double err = std::get<Plane>(plane->value).AngleTo(*top) * 180 / M_PI;
+    EXPECT_LT(err, 1.0);
+    std::cout << "hypothesis tilted " << tilt_deg << " deg: the checked plane is " << err << " deg from the top\n";
     std::string verdict;
     for (ObservationId id : snap->ObservationsOf(v.action)) {
       if (snap->observation(id)->kind == "verification") {
@@ -301,33 +312,22 @@ TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
     EXPECT_EQ(r.reason, "sensor failed: no laser in this cell") << k->spec().name;
     EXPECT_EQ(r.descriptors, 0u);
   }
-  cell->devices.range = cell->laser.get();
+  cell->devices.range = cell->laser;
   // A target that has vanished: an entity with no box.
-  ActionId a = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
-  ActionBatch batch;
-  batch.NewEntity(EntityKind::kObject, cell->workspace, "ghost");
-  const EntityId ghost = cell->bb->Commit(a, std::move(batch))->entities[0];
+  const EntityId ghost = PostObject(*cell, "ghost");
   const SimCell::Outcome gone = cell->RunOn(ks["range.surface_count"], ghost);
   EXPECT_TRUE(gone.failed);
   EXPECT_EQ(gone.reason, "target vanished: the object has no box any more");
   // An object seen where nothing is: the scans find nothing above the table.
-  ActionId b = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
-  ActionBatch empty;
-  EntityRef nothing = empty.NewEntity(EntityKind::kObject, cell->workspace, "nothing");
-  empty.PostDescriptor(nothing, "object.position", Vec3(0.25, 0.25, 0));
-  empty.PostDescriptor(nothing, "object.bbox", Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
-  const EntityId none = cell->bb->Commit(b, std::move(empty))->entities[0];
+  const EntityId none =
+      PostObject(*cell, "nothing", Vec3(0.25, 0.25, 0), Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
   const SimCell::Outcome nothing_there = cell->RunOn(ks["range.surface_count"], none);
   EXPECT_TRUE(nothing_there.failed);
   EXPECT_NE(nothing_there.reason.find("target vanished: no scan line found anything"), std::string::npos)
       << nothing_there.reason;
   // An object out of the arm's reach.
-  ActionId c = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
-  ActionBatch far;
-  EntityRef away = far.NewEntity(EntityKind::kObject, cell->workspace, "away");
-  far.PostDescriptor(away, "object.position", Vec3(1.5, 0.1, 0));
-  far.PostDescriptor(away, "object.bbox", Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0)));
-  const EntityId out_of_reach = cell->bb->Commit(c, std::move(far))->entities[0];
+  const EntityId out_of_reach =
+      PostObject(*cell, "away", Vec3(1.5, 0.1, 0), Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0)));
   for (const char* name : {"range.centroid_height", "range.surface_type", "range.surface_count", "range.segment_image"}) {
     const SimCell::Outcome r = cell->RunOn(ks[name], out_of_reach);
     EXPECT_TRUE(r.failed) << name;
@@ -351,7 +351,8 @@ TEST(RangeFailuresTest, AScanWithEveryReadingMissingFails) {
   const SimCell::Outcome type = cell.RunOn(ks["range.surface_type"], o);
   EXPECT_EQ(type.reason, "no return: every reading of the profile was missing");
   const SimCell::Outcome height = cell.RunOn(ks["range.centroid_height"], o);
-  EXPECT_TRUE(height.failed);  // the position was posted by hand, not by vision: still a reading
+  EXPECT_EQ(height.reason.rfind("no return: ", 0), 0u) << height.reason;
+  EXPECT_EQ(height.descriptors, 0u);
   EXPECT_EQ(cell.snapshot()->Current(o, "object.surface_type"), nullptr);
 }
 

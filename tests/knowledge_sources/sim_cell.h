@@ -11,10 +11,7 @@
 #include <string>
 
 #include "blackboard/blackboard.h"
-#include "drivers/sim/arm.h"
-#include "drivers/sim/camera.h"
-#include "drivers/sim/range.h"
-#include "drivers/sim/touch.h"
+#include "drivers/sim/workcell.h"
 #include "knowledge_sources/knowledge_source.h"
 #include "scheduler/rulebook.h"
 
@@ -30,15 +27,14 @@ struct SimCell {
     const std::string profiles_path = kSourceDir + "/rules/sensor_profiles.json";
     Result<drivers::sim::Scene> s = drivers::sim::ParseScene(scene_text, name, *drivers::sim::LoadProfileKeys(profiles_path));
     EXPECT_TRUE(s.ok()) << s.status().ToString();
-    scene = *s;
-    world = std::make_unique<drivers::sim::World>(*drivers::sim::World::Create(scene));
-    profiles = *drivers::sim::Profiles::Load(profiles_path, scene);
-    arm = std::make_unique<drivers::sim::SimArm>(world.get(), profiles);
-    camera = std::make_unique<drivers::sim::SimCamera>(world.get(), profiles, nullptr);
-    laser = std::make_unique<drivers::sim::SimRange>(world.get(), arm.get(), profiles);
-    devices.arm = arm.get();
-    devices.camera = camera.get();
-    devices.range = laser.get();
+    cell = std::move(*drivers::sim::Workcell::Open(*s, profiles_path));
+    scene = cell->scene;
+    world = cell->world.get();
+    laser = cell->laser.get();
+    arm = cell->arm.get();
+    devices.arm = cell->arm.get();
+    devices.camera = cell->camera.get();
+    devices.range = cell->laser.get();
 
     blackboard::BlackboardOptions options;
     EXPECT_TRUE(ProjectRules().RegisterDescriptors(&options.registry).ok());
@@ -46,8 +42,8 @@ struct SimCell {
     session = *bb->StartSession(name);
     blackboard::ActionId setup = *bb->BeginAction({session, "operator.workspace", "none", 0});
     blackboard::ActionBatch ws;
-    blackboard::EntityRef cell = ws.NewEntity(blackboard::EntityKind::kWorkspace, {}, "cell");
-    ws.PostDescriptor(cell, "workspace.bounds", scene.workspace);
+    blackboard::EntityRef bounds = ws.NewEntity(blackboard::EntityKind::kWorkspace, {}, "cell");
+    ws.PostDescriptor(bounds, "workspace.bounds", scene.workspace);
     workspace = bb->Commit(setup, std::move(ws))->entities[0];
   }
 
@@ -83,12 +79,12 @@ struct SimCell {
 
   blackboard::Snapshot snapshot() const { return bb->snapshot(); }
 
+  std::unique_ptr<drivers::sim::Workcell> cell;
+  // Shorthands into the cell.
   drivers::sim::Scene scene;
-  std::unique_ptr<drivers::sim::World> world;
-  drivers::sim::Profiles profiles;
-  std::unique_ptr<drivers::sim::SimArm> arm;
-  std::unique_ptr<drivers::sim::SimCamera> camera;
-  std::unique_ptr<drivers::sim::SimRange> laser;
+  drivers::sim::World* world = nullptr;
+  drivers::sim::SimArm* arm = nullptr;
+  drivers::sim::SimRange* laser = nullptr;
   knowledge_sources::Devices devices;
   std::unique_ptr<blackboard::Blackboard> bb;
   blackboard::SessionId session = 0;

@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "drivers/sim/touch.h"
+#include "drivers/sim/workcell.h"
 
 namespace aex::drivers::sim {
 namespace {
@@ -22,13 +22,13 @@ struct Cell {
            [0, 0, -1, 0], [-1, 0, 0, 0], [0, -1, 0, 0], [0, 1, 0, 0.04], [0.9659258, 0, 0.2588190, 0.01]]},
          "pose": {"position": [0.22, 0.03, 0], "rpy_deg": [0, 0, 0]}}],
       "sensors": {"tactile": {"noise": 0.0}, "force": {"noise_n": 0.0}}})");
-    const ProfileKeys keys = *LoadProfileKeys(kSource + "/rules/sensor_profiles.json");
-    scene = *ParseScene(j.dump(), "touch.json", keys);
-    world = std::make_unique<World>(*World::Create(scene));
-    profiles = *Profiles::Load(kSource + "/rules/sensor_profiles.json", scene);
-    arm = std::make_unique<SimArm>(world.get(), profiles);
-    pad = std::make_unique<SimTactilePad>(world.get(), arm.get(), profiles);
-    wrist = std::make_unique<SimForceTorque>(world.get(), arm.get(), profiles);
+    const std::string profiles_path = kSource + "/rules/sensor_profiles.json";
+    cell = std::move(*Workcell::Open(*ParseScene(j.dump(), "touch.json", *LoadProfileKeys(profiles_path)),
+                                     profiles_path));
+    world = cell->world.get();
+    arm = cell->arm.get();
+    pad = cell->pad.get();
+    wrist = cell->wrist.get();
   }
   // The flange pose that holds the pad (tool down, tilted `tilt_deg` about x) with its centre
   // 2 mm above (x, y, z).
@@ -37,12 +37,11 @@ struct Cell {
     const Vec3 offset = down.Rotate(arm->TrueMount("tactile").translation());
     return Pose(down.rotation(), Vec3(x, y, z + 0.002) - offset);
   }
-  Scene scene;
-  std::unique_ptr<World> world;
-  Profiles profiles;
-  std::unique_ptr<SimArm> arm;
-  std::unique_ptr<SimTactilePad> pad;
-  std::unique_ptr<SimForceTorque> wrist;
+  std::unique_ptr<Workcell> cell;
+  World* world = nullptr;
+  SimArm* arm = nullptr;
+  SimTactilePad* pad = nullptr;
+  SimForceTorque* wrist = nullptr;
 };
 
 double MeanColumns(const TactileImprint& t, int c0, int c1) {
