@@ -15,6 +15,7 @@ const char* StatusCodeName(StatusCode code) {
     case StatusCode::kIoError: return "i/o error";
     case StatusCode::kIncompatible: return "incompatible";
     case StatusCode::kDeadlineExceeded: return "deadline exceeded";
+    case StatusCode::kAborted: return "aborted";
     case StatusCode::kInternal: return "internal error";
   }
   return "unknown";

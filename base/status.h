@@ -27,6 +27,7 @@ enum class StatusCode {
   kIoError,
   kIncompatible,  // a file or plugin of a version this build does not support
   kDeadlineExceeded,  // a device did not answer in time
+  kAborted,           // stopped on request (the operator's abort)
   kInternal,
 };
 
@@ -64,6 +65,7 @@ inline Status Unavailable(std::string m) { return {StatusCode::kUnavailable, std
 inline Status Incompatible(std::string m) { return {StatusCode::kIncompatible, std::move(m)}; }
 inline Status IoError(std::string m) { return {StatusCode::kIoError, std::move(m)}; }
 inline Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+inline Status Aborted(std::string m) { return {StatusCode::kAborted, std::move(m)}; }
 inline Status DeadlineExceeded(std::string m) {
   return {StatusCode::kDeadlineExceeded, std::move(m)};
 }

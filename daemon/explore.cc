@@ -195,14 +195,54 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   size_t order_index = 0;
   std::set<EntityId> done_in_step;
   std::string stop;
-  while (true) {
-    Snapshot state = bb.snapshot();
-    std::vector<scheduler::Candidate> candidates;
+  json reloads = json::array();
+  const auto offered = [&registry](const State& at) {
+    std::vector<scheduler::Candidate> out;
     for (const auto& ks : registry.knowledge_sources()) {
-      for (EntityId t : ks->Targets(*state)) {
-        candidates.push_back({ks->spec().name, ks->spec().sensor, t, ks->spec().produces});
+      for (EntityId t : ks->Targets(at)) out.push_back({ks->spec().name, ks->spec().sensor, t, ks->spec().produces});
+    }
+    return out;
+  };
+  // Asks the hook in; a reload it requests is made here (a rules file with a mistake is
+  // refused with why, and the rules in force stay).
+  const auto intervene = [&](const scheduler::Activation* chosen) {
+    if (!options.intervene) return;
+    Intervention in;
+    in.controller = &controller;
+    in.arm = cell.arm.get();
+    in.actions = total;
+    in.chosen = chosen;
+    options.intervene(in);
+    if (!in.reload) return;
+    Result<scheduler::SchedulingPolicy> again =
+        scheduler::LoadSchedulingPolicy(options.rules_dir + "/scheduling.json", *rules);
+    if (again.ok()) {
+      controller.Reload(*again, "operator");
+      reloads.push_back({{"after_actions", total}, {"ok", true}});
+      summary << "   rules reloaded\n";
+    } else {
+      reloads.push_back({{"after_actions", total}, {"ok", false}, {"error", again.status().message()}});
+      summary << "   rules reload refused, the rules in force stay: " << again.status().message() << "\n";
+    }
+  };
+  // The devices' own health after each action: a failed one is unusable at once, a degraded
+  // one (dropouts, timeouts) is reported.
+  const auto poll_health = [&]() {
+    for (const scheduler::SensorRule& sr : rules->sensors()) {
+      const drivers::Health h = cell.SensorHealth(sr.name);
+      const std::string what = "the device reports " + std::string(drivers::Name(h.state)) +
+                               (h.reason.empty() ? "" : ": " + h.reason);
+      if (h.state == drivers::HealthState::kUnavailable || h.state == drivers::HealthState::kFailed) {
+        if (controller.sensors().at(sr.name).usable) controller.SetSensorUsable(sr.name, false, what);
+      } else if (h.state == drivers::HealthState::kDegraded) {
+        controller.NoteSensorDegraded(sr.name, what);
       }
     }
+  };
+  while (true) {
+    intervene(nullptr);
+    Snapshot state = bb.snapshot();
+    std::vector<scheduler::Candidate> candidates = offered(*state);
     if (!order.empty()) {
       // Replay the order: the step's next target not yet run in this step.
       bool chose = false;
@@ -237,6 +277,17 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
       break;
     }
     const scheduler::Activation& a = *choice.run;
+    intervene(&a);
+    // The check once more just before the run, on the blackboard and the overrides as they are now.
+    {
+      Snapshot now = bb.snapshot();
+      std::string why;
+      if (!controller.StillHolds(a, *now, offered(*now), &why)) {
+        summary << "   " << a.knowledge_source << " on " << a.target << " no longer holds (" << why
+                << "); deciding again\n";
+        continue;
+      }
+    }
     knowledge_sources::KnowledgeSource* ks = nullptr;
     for (const auto& k : registry.knowledge_sources()) {
       if (k->spec().name == a.knowledge_source) ks = k.get();
@@ -271,6 +322,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
             << a.rating << "): " << (outcome.failed ? "failed: " + outcome.reason : "ok") << "\n";
     Snapshot after = bb.snapshot();
     controller.Record(a, outcome, *after);
+    poll_health();
     // Data integration for the touched object once it has planes to model.
     const Entity* target = after->entity(a.target);
     const Entity* object = target == nullptr ? nullptr
@@ -369,6 +421,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   for (const auto& [sensor, why] : controller.degraded()) degraded[sensor] = why;
   report["degraded"] = degraded;
   report["decisions"] = s->decision_count();
+  if (!reloads.empty()) report["reloads"] = reloads;
   ExploreResult result;
   result.report_json = report.dump(2);
   result.summary = summary.str();

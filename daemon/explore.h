@@ -5,12 +5,36 @@
 // loop goes on until a stop reason; then the report of spec/report.md is written.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "base/status.h"
 
+namespace aex::drivers {
+class Arm;
+}
+namespace aex::scheduler {
+class Controller;
+struct Activation;
+}  // namespace aex::scheduler
+
 namespace aex::daemon {
+
+// The way in for requests made while an exploration runs — an operator's overrides, a rules
+// reload, an abort. The hook is called before each decision (chosen == nullptr) and again
+// between choosing an activation and running it (chosen set); what it changes there is seen by
+// the check made just before the run, so a choice it invalidates is not run and the
+// controller decides again. To abort the action about to run (or running: Stop is safe from
+// another thread), call controller->Abort and arm->Stop: the knowledge source's next motion is
+// refused, its action fails "aborted: ...", and the exploration stops with the abort's reason.
+struct Intervention {
+  scheduler::Controller* controller = nullptr;
+  drivers::Arm* arm = nullptr;
+  int actions = 0;                                // run so far
+  const scheduler::Activation* chosen = nullptr;  // in the second call
+  bool reload = false;  // set it: rules/scheduling.json is loaded again before deciding
+};
 
 struct ExploreOptions {
   std::string scene_path;
@@ -20,6 +44,7 @@ struct ExploreOptions {
   std::string order_path;               // a fixed sequence of steps (aex-order/1), or empty
   std::vector<std::string> disabled;    // sensors not to use
   std::string db_path;                  // the blackboard's database; empty: in memory
+  std::function<void(Intervention&)> intervene;  // may be empty
 };
 
 struct ExploreResult {

@@ -2,6 +2,8 @@
 // and prints it, `aexd show` prints a blackboard, and `aexd rules` checks the rules and prints
 // Table 3.5 with each descriptor's cost including its dependencies.
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +14,9 @@
 #include "daemon/explore.h"
 #include "daemon/print.h"
 #include "daemon/sim_render.h"
+#include "drivers/devices.h"
 #include "knowledge_sources/plugin_loader.h"
+#include "scheduler/controller.h"
 #include "scheduler/cost.h"
 #include "scheduler/rulebook.h"
 
@@ -52,6 +56,29 @@ int PrintRules(const std::string& rules_dir) {
     std::printf("\n");
   }
   return 0;
+}
+
+// What a signal asked of a running exploration: SIGHUP reloads the scheduling rules, SIGINT
+// and SIGTERM abort it (the arm stops at once; the report of what was done is still written).
+std::atomic<bool> g_reload{false}, g_abort{false};
+std::atomic<drivers::Arm*> g_arm{nullptr};
+
+extern "C" void OnSignal(int signal) {
+  if (signal == SIGHUP) {
+    g_reload.store(true);
+    return;
+  }
+  g_abort.store(true);
+  if (drivers::Arm* arm = g_arm.load()) arm->Stop();
+}
+
+void InterveneFromSignals(daemon::Intervention& in) {
+  g_arm.store(in.arm);
+  if (g_reload.exchange(false)) in.reload = true;
+  if (g_abort.load() && !in.controller->aborted()) {
+    in.controller->Abort("signal", "the process was asked to stop");
+    in.arm->Stop();
+  }
 }
 
 }  // namespace
@@ -104,6 +131,10 @@ int main(int argc, char** argv) {
   if (app.got_subcommand("explore")) {
     explore_options.rules_dir = rules_dir;
     explore_options.plugin_dir = plugin_dir;
+    explore_options.intervene = InterveneFromSignals;
+    std::signal(SIGHUP, OnSignal);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
     Result<daemon::ExploreResult> r = daemon::Explore(explore_options);
     if (!r.ok()) return Fail(r.status());
     std::cerr << r->summary;

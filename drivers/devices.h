@@ -55,6 +55,10 @@ class Arm {
   // `force_limit_n` or `max_distance_m` is covered, whichever comes first.
   virtual Result<GuardedMotion> GuardedMove(const Vec3& direction, double max_distance_m,
                                             double force_limit_n, double speed_m_s) = 0;
+  // The operator's abort of the running action: the arm stops where it is and refuses every
+  // motion (kAborted) until Release(). Safe to call from another thread or a signal handler.
+  virtual void Stop() = 0;
+  virtual void Release() = 0;
   // Whether MoveTo(flange_pose) could succeed; `why` says why not.
   virtual bool Reachable(const Pose& flange_pose, std::string* why) const = 0;
   virtual Pose CurrentPose() const = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace aex::modeler {
 
@@ -19,6 +20,34 @@ Features ComputeFeatures(const Polyhedron& p, double parallel_tolerance_deg) {
   f.vertices = p.UsedVertexCount();
   f.edges = static_cast<int>(p.Edges().size());
   f.parallel_pairs = p.ParallelPairs(parallel_tolerance_deg);
+  f.volume_m3 = p.Volume();
+  return f;
+}
+
+Features SensedFeatures(const Polyhedron& p, const std::vector<bool>& sensed_planes, double parallel_tolerance_deg) {
+  const auto sensed = [&](int plane) {
+    return plane >= 0 && static_cast<size_t>(plane) < sensed_planes.size() && sensed_planes[plane];
+  };
+  Features f;
+  std::vector<int> surfaces;
+  for (int q : p.SurfacePlanes()) {
+    if (sensed(q)) surfaces.push_back(q);
+  }
+  f.surfaces = static_cast<int>(surfaces.size());
+  std::map<int, bool> vertex_sensed;  // every face through it is sensed
+  for (const PolyFace& face : p.faces) {
+    for (int v : face.loop) {
+      auto [it, fresh] = vertex_sensed.emplace(v, true);
+      it->second = it->second && sensed(face.plane);
+    }
+  }
+  for (const auto& [v, all] : vertex_sensed) f.vertices += all ? 1 : 0;
+  for (const Edge& e : p.Edges()) f.edges += sensed(e.planes[0]) && sensed(e.planes[1]) ? 1 : 0;
+  for (size_t i = 0; i < surfaces.size(); ++i) {
+    for (size_t j = i + 1; j < surfaces.size(); ++j) {
+      f.parallel_pairs += Parallel(p.planes[surfaces[i]].normal(), p.planes[surfaces[j]].normal(), parallel_tolerance_deg);
+    }
+  }
   f.volume_m3 = p.Volume();
   return f;
 }

@@ -19,6 +19,12 @@ struct Features {
 
 Features ComputeFeatures(const Polyhedron& p, double parallel_tolerance_deg = 2.0);
 
+// The features of what was sensed, for a model closed by its bounding box: only the planes
+// marked in `sensed` (by plane index) count as surfaces; a vertex counts when every face
+// through it is a sensed one, an edge when both of its faces are. The volume is the whole
+// model's.
+Features SensedFeatures(const Polyhedron& p, const std::vector<bool>& sensed, double parallel_tolerance_deg = 2.0);
+
 // Angle between the outward normals of two planes, degrees in [0, 180].
 double AngleBetweenSurfacesDeg(const Polyhedron& p, int plane_a, int plane_b);
 // The distance between two parallel (or opposite) planes; 0 for planes that meet.

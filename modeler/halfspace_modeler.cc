@@ -35,8 +35,12 @@ Model Fail(ModelStatus status, std::string message, std::vector<int> planes = {}
 }
 
 // Checks the input; on success fills `out` with the planes.
-std::optional<Model> CheckInput(std::span<const SensedPlane> in, std::vector<Plane>* out) {
-  if (in.size() < 4) {
+// Inside a bounding box one plane is enough (the box closes the rest); without, four.
+std::optional<Model> CheckInput(std::span<const SensedPlane> in, bool bounded, std::vector<Plane>* out) {
+  if (bounded && in.empty()) {
+    return Fail(ModelStatus::kInsufficient, "a solid inside a bounding box needs at least one plane, got 0");
+  }
+  if (!bounded && in.size() < 4) {
     return Fail(ModelStatus::kInsufficient,
                 "a solid needs four or more planes, got " + std::to_string(in.size()));
   }
@@ -95,7 +99,9 @@ class Resolution {
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(info, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Vec3 w = svd.singularValues();
     if (w(0) <= 0) return Eigen::Matrix3d::Zero();
-    for (int k = 0; k < 3; ++k) w(k) = w(k) > 1e-12 * w(0) ? 1.0 / w(k) : 0.0;
+    // The pseudo-inverse: directions no sensed plane constrains (a box face's) get no variance.
+    const double largest = w(0);
+    for (int k = 0; k < 3; ++k) w(k) = w(k) > 1e-12 * largest ? 1.0 / w(k) : 0.0;
     return svd.matrixV() * w.asDiagonal() * svd.matrixU().transpose();
   }
 
@@ -191,7 +197,7 @@ std::vector<SensedPlane> ExactPlanes(std::span<const Plane> planes) {
 
 Model BuildByClipping(std::span<const SensedPlane> in, const ModelOptions& options) {
   std::vector<Plane> planes;
-  if (auto bad = CheckInput(in, &planes)) return *bad;
+  if (auto bad = CheckInput(in, options.bounds.has_value(), &planes)) return *bad;
   const double scale = Scale(planes, options);
   const double eps = 1e-10 * scale;
   const Box3 start = options.bounds ? options.bounds->Inflated(options.bounds_margin_m)
@@ -282,7 +288,7 @@ Model BuildUnion(std::span<const std::vector<SensedPlane>> cells, const ModelOpt
 
 Model BuildByTripleIntersection(std::span<const SensedPlane> in, const ModelOptions& options) {
   std::vector<Plane> planes;
-  if (auto bad = CheckInput(in, &planes)) return *bad;
+  if (auto bad = CheckInput(in, options.bounds.has_value(), &planes)) return *bad;
   const int n = static_cast<int>(planes.size());
   const double scale = Scale(planes, options);
   const double eps = 1e-10 * scale;

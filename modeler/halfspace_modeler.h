@@ -34,7 +34,7 @@ struct SensedPlane {
 
 enum class ModelStatus {
   kOk,
-  kInsufficient,  // fewer than four planes: no solid can be bounded
+  kInsufficient,  // fewer than four planes (none inside a bounding box): no solid can be bounded
   kInvalid,       // a plane is not finite or its normal is not unit
   kUnbounded,     // the half-spaces leave a direction open
   kEmpty,         // the half-spaces have no common interior

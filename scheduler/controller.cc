@@ -71,8 +71,10 @@ std::vector<Candidate> Controller::Filter(const State& state, const std::vector<
   std::vector<Candidate> out;
   for (const Candidate& c : candidates) {
     auto f = failures_.find({c.knowledge_source, c.target});
-    if (f != failures_.end() && f->second >= policy_.failures_to_drop) {
-      dropped->push_back({c, "failed " + std::to_string(f->second) + " times on this target"});
+    if (f != failures_.end() && (f->second.final || f->second.count >= policy_.failures_to_drop)) {
+      dropped->push_back({c, f->second.final ? "out of the arm's reach: " + f->second.last
+                                             : "failed " + std::to_string(f->second.count) +
+                                                   " times on this target; last: " + f->second.last});
       continue;
     }
     auto done = finished_.find(ObjectOf(state, c.target));
@@ -91,6 +93,23 @@ Agenda Controller::Rate(const State& state, const std::vector<Candidate>& candid
   Agenda agenda = RateCandidates(*rules_, policy_, control_, Usable(), state, live);
   agenda.excluded.insert(agenda.excluded.end(), dropped.begin(), dropped.end());
   return agenda;
+}
+
+bool Controller::StillHolds(const Activation& chosen, const State& state, const std::vector<Candidate>& candidates,
+                            std::string* why) const {
+  const Agenda agenda = Rate(state, candidates);
+  for (const Activation& a : agenda.activations) {
+    if (a.knowledge_source == chosen.knowledge_source && a.target == chosen.target) return true;
+  }
+  for (const Excluded& e : agenda.excluded) {
+    if (e.candidate.knowledge_source == chosen.knowledge_source && e.candidate.target == chosen.target) {
+      *why = e.reason;
+      return false;
+    }
+  }
+  *why = state.entity(chosen.target) == nullptr ? "its target is gone"
+                                                : "the knowledge source no longer offers it (its inputs changed)";
+  return false;
 }
 
 bool Controller::GoalReached(const State& state, std::string* why) const {
@@ -196,7 +215,12 @@ void Controller::Record(const Activation& ran, const Outcome& outcome, const Sta
       s.consecutive_failures = 0;
     }
   }
-  if (outcome.failed) ++failures_[{ran.knowledge_source, ran.target}];
+  if (outcome.failed) {
+    Failures& f = failures_[{ran.knowledge_source, ran.target}];
+    ++f.count;
+    f.last = outcome.reason;
+    f.final = f.final || outcome.reason.rfind("unreachable", 0) == 0;
+  }
   const EntityId object = ObjectOf(after, ran.target);
   if (object != 0) {
     std::vector<bool>& p = progress_[object];
@@ -288,6 +312,12 @@ void Controller::SetSensorUsable(const std::string& sensor, bool usable, const s
   s.usable = usable;
   s.reason = usable ? "" : reason;
   if (!usable) degraded_[sensor] = reason;
+}
+
+void Controller::NoteSensorDegraded(const std::string& sensor, const std::string& reason) {
+  auto s = sensors_.find(sensor);
+  if (s != sensors_.end() && !s->second.usable) return;  // its unusable reason stands
+  degraded_[sensor] = reason;
 }
 
 }  // namespace aex::scheduler

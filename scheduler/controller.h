@@ -73,6 +73,13 @@ class Controller {
   // The agenda as it would be rated now (for an operator's view).
   Agenda Rate(const blackboard::State& state, const std::vector<Candidate>& candidates) const;
 
+  // The check made once more just before the chosen activation runs, on the blackboard as it
+  // is then and the candidates the knowledge sources offer then: is it still on the agenda
+  // (its target there, its inputs not superseded, its sensor usable, no override against it)?
+  // False with why when it no longer holds; the caller decides again.
+  bool StillHolds(const Activation& chosen, const blackboard::State& state,
+                  const std::vector<Candidate>& candidates, std::string* why) const;
+
   // --- Overrides: each is recorded with who, why and when; errors name what is wrong. ---
   // Run this activation next (it must still be on the agenda when the next decision is made,
   // or that decision reports that it no longer holds).
@@ -92,14 +99,19 @@ class Controller {
 
   // A sensor's state as the device reports it (unavailable from the start, for example).
   void SetSensorUsable(const std::string& sensor, bool usable, const std::string& reason);
+  // A sensor that is still usable but worse than it should be (readings dropping out, replies
+  // timing out): listed among the degraded ones, with why, and kept on the agenda.
+  void NoteSensorDegraded(const std::string& sensor, const std::string& reason);
   const std::map<std::string, SensorState>& sensors() const { return sensors_; }
-  // Sensors that were unusable at some point, with why.
+  // Sensors that were unusable or degraded at some point, with why (the latest reason; an
+  // unusable sensor's reason is not replaced by a mere degradation).
   const std::map<std::string, std::string>& degraded() const { return degraded_; }
   const std::vector<Override>& overrides() const { return overrides_; }
   // Objects whose exploration ended, with why ("no progress over the last 4 actions").
   const std::map<blackboard::EntityId, std::string>& finished_objects() const { return finished_; }
   Mode mode() const { return mode_; }
   bool paused() const { return paused_; }
+  bool aborted() const { return !aborted_.empty(); }
   int actions() const { return actions_; }
 
  private:
@@ -120,7 +132,12 @@ class Controller {
   std::string chosen_by_;
   std::map<std::string, SensorState> sensors_;
   std::map<std::string, std::string> degraded_;
-  std::map<std::pair<std::string, blackboard::EntityId>, int> failures_;
+  struct Failures {
+    int count = 0;
+    bool final = false;  // the arm cannot reach it: trying again would not help
+    std::string last;
+  };
+  std::map<std::pair<std::string, blackboard::EntityId>, Failures> failures_;
   // Per object: whether each of its recent actions changed anything.
   std::map<blackboard::EntityId, std::vector<bool>> progress_;
   std::map<blackboard::EntityId, std::string> finished_;

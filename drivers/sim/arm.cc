@@ -77,6 +77,7 @@ bool SimArm::Reachable(const Pose& target, std::string* why) const {
 }
 
 Result<Motion> SimArm::MoveTo(const Pose& target, double speed) {
+  if (stopped_.load()) return Aborted("the arm is stopped (the operator aborted the action)");
   std::string why;
   if (!Reachable(target, &why)) return FailedPrecondition(why);
   if (speed <= 0) speed = default_speed_;
@@ -129,6 +130,7 @@ Result<GuardedMotion> SimArm::GuardedMove(const Vec3& direction, double max_dist
   const double step = 0.0002;
   const Pose start = pose_;
   for (double s = step; s <= max_distance_m + 1e-12; s += step) {
+    if (stopped_.load()) return Aborted("the arm is stopped (the operator aborted the action)");
     const Pose next(start.rotation(), start.translation() + s * d);
     std::string why;
     if (!Reachable(next, &why)) return FailedPrecondition(why);

@@ -8,6 +8,7 @@
 // The flange frame: +z along the tool, pointing down when the tool is vertical.
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <random>
 
@@ -24,6 +25,8 @@ class SimArm final : public Arm {
   Result<Motion> MoveTo(const Pose& flange_pose, double speed_m_s) override;
   Result<GuardedMotion> GuardedMove(const Vec3& direction, double max_distance_m,
                                     double force_limit_n, double speed_m_s) override;
+  void Stop() override { stopped_.store(true); }
+  void Release() override { stopped_.store(false); }
   bool Reachable(const Pose& flange_pose, std::string* why) const override;
   Pose CurrentPose() const override { return pose_; }
   double RobotTimeS() const override { return time_s_; }
@@ -51,6 +54,7 @@ class SimArm final : public Arm {
   std::map<std::string, Pose> true_mounts_, reported_mounts_;
   std::vector<Pose> path_;
   std::vector<char> dislodged_;
+  std::atomic<bool> stopped_{false};
 };
 
 }  // namespace aex::drivers::sim

@@ -90,6 +90,9 @@ Result<std::vector<RangeReading>> SimRange::Grid(const Pose& corner, const Vec3&
                                                  const Vec3& along_col, int rows, int cols) {
   if (rows < 1 || cols < 1) return InvalidArgument("a grid needs at least one row and column");
   AEX_RETURN_IF_ERROR(faults_.Use(rng_));
+  // The sweep starts at the corner (an aborted arm refuses it).
+  Result<Motion> start = arm_->MoveTo(corner, 0);
+  if (!start.ok()) return start.status();
   std::vector<RangeReading> out;
   out.reserve(static_cast<size_t>(rows) * cols);
   for (int r = 0; r < rows; ++r) {

@@ -177,7 +177,6 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
   }
   if (model && model->ok()) {
     const auto& poly = model->polyhedron;
-    const modeler::Features features = modeler::ComputeFeatures(poly);
     json j;
     j["planes"] = json::array();
     bool all_verified = model->box_faces.empty();
@@ -205,6 +204,16 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
       if (!sensed_plane || status[g] != DescriptorStatus::kVerified) all_verified = false;
       j["planes"].push_back(pj);
     }
+    // The features of what was sensed: a face the bounding box closes is no surface found.
+    std::vector<bool> is_sensed(poly.planes.size());
+    for (size_t q = 0; q < poly.planes.size(); ++q) is_sensed[q] = group_of[q] >= 0;
+    const modeler::Features features = modeler::SensedFeatures(poly, is_sensed);
+    // A vertex on a box face is where the box cuts the model, not a corner of the object.
+    std::vector<bool> on_box(poly.vertices.size(), false);
+    for (const auto& f : poly.faces) {
+      if (is_sensed[f.plane]) continue;
+      for (int v : f.loop) on_box[v] = true;
+    }
     j["vertices"] = json::array();
     for (const Vec3& v : poly.vertices) j["vertices"].push_back(Vec(v));
     j["faces"] = json::array();
@@ -226,6 +235,7 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
     // 4. Verification requests: model vertices that no sensing has confirmed.
     json requests = json::array();
     for (size_t v = 0; v < poly.vertices.size(); ++v) {
+      if (on_box[v]) continue;
       const Vec3& x = poly.vertices[v];
       auto near = [&](const Vec3& y) { return (x - y).norm() <= options.vertex_match_m; };
       if (std::any_of(confirmed.begin(), confirmed.end(), near)) continue;

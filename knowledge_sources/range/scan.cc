@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 
+#include "knowledge_sources/common/retry.h"
+
 namespace aex::knowledge_sources::range {
 
 using geometry::Pose;
@@ -23,6 +25,7 @@ std::string FailureReason(const Status& status) {
   switch (status.code()) {
     case StatusCode::kFailedPrecondition: return "unreachable: " + status.message();
     case StatusCode::kDeadlineExceeded: return "sensor failed: timed out: " + status.message();
+    case StatusCode::kAborted: return "aborted: " + status.message();
     case StatusCode::kNotFound: return status.message();  // already a reason ("no return: ...")
     default: return "sensor failed: " + status.message();
   }
@@ -85,9 +88,10 @@ std::vector<Vec3> Profile::Points() const {
 Result<Profile> ScanDown(drivers::RangeSensor& laser, const Pose& flange_T_sensor, const Vec2& a,
                          const Vec2& b, double window_z, int samples) {
   const Vec3 down = -Vec3::UnitZ();
-  Result<std::vector<drivers::RangeReading>> r =
-      laser.Line(FlangeFor(flange_T_sensor, Vec3(a.x(), a.y(), window_z), down),
-                 FlangeFor(flange_T_sensor, Vec3(b.x(), b.y(), window_z), down), samples);
+  Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout([&] {
+    return laser.Line(FlangeFor(flange_T_sensor, Vec3(a.x(), a.y(), window_z), down),
+                      FlangeFor(flange_T_sensor, Vec3(b.x(), b.y(), window_z), down), samples);
+  });
   if (!r.ok()) return r.status();
   Profile p;
   p.readings = std::move(*r);

@@ -21,7 +21,8 @@ geometry::Pose FlangeFor(const geometry::Pose& flange_T_sensor, const geometry::
                          const geometry::Vec3& beam);
 
 // "unreachable: ..." for a pose the arm cannot take, the message itself for a NotFound (a
-// measurement's own "no return: ..."), "sensor failed: ..." otherwise.
+// measurement's own "no return: ..."), "aborted: ..." for a stopped arm, "sensor failed: ..."
+// otherwise (a timeout as "sensor failed: timed out: ...").
 std::string FailureReason(const Status& status);
 
 // The table height under `entity` (from its workspace's bounds; 0 when none is known).

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "knowledge_sources/common/post_objects.h"
+#include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/range/scan.h"
 #include "knowledge_sources/range/segmentation.h"
 #include "knowledge_sources/range/surface_count.h"
@@ -131,8 +132,8 @@ Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam
   for (int attempt = 0; attempt < 4; ++attempt, r *= 0.5) {
     std::vector<Vec3> points;
     for (const Vec3& offset : {Vec3(r * t1), Vec3(r * t2), Vec3(-r * t1), Vec3(-r * t2), Vec3(Vec3::Zero())}) {
-      Result<drivers::RangeReading> reading =
-          laser.sensor->Point(FlangeFor(laser.mount, aim + offset - 0.09 * beam, beam));
+      Result<drivers::RangeReading> reading = RetryOnTimeout(
+          [&] { return laser.sensor->Point(FlangeFor(laser.mount, aim + offset - 0.09 * beam, beam)); });
       if (!reading.ok()) return reading.status();
       out.readings.push_back(*reading);
       if (!reading->valid) {
@@ -174,8 +175,8 @@ std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& re
   image.step_y_m = size.y() / (rows - 1);
   image.origin = region.min();
   const Pose corner = FlangeFor(laser.mount, Vec3(region.min().x(), region.min().y(), window_z), -Vec3::UnitZ());
-  Result<std::vector<drivers::RangeReading>> r =
-      laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols);
+  Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout(
+      [&] { return laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols); });
   SetTime(laser, batch);
   if (!r.ok()) {
     batch->Fail(FailureReason(r.status()));
@@ -218,8 +219,9 @@ class CentroidHeightSource final : public KnowledgeSource {
     if (seen == nullptr) return batch->Fail("target vanished: the object has no position any more");
     const Vec3 at = std::get<Vec3>(seen->value);
     const double table = TableZ(state, object);
-    Result<drivers::RangeReading> r =
-        laser.sensor->Point(FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
+    Result<drivers::RangeReading> r = RetryOnTimeout([&] {
+      return laser.sensor->Point(FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
+    });
     SetTime(laser, batch);
     if (!r.ok()) return batch->Fail(FailureReason(r.status()));
     batch->AddObservation(ScanObservation({*r}, "range_point", "{}"));

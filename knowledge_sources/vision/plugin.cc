@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "knowledge_sources/common/post_objects.h"
+#include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/knowledge_source.h"
 #include "knowledge_sources/vision/localize.h"
 
@@ -49,7 +50,7 @@ class LocalizeObjectsSource final : public KnowledgeSource {
     if (const Descriptor* b = state.Current(workspace, "workspace.bounds")) {
       table_z = std::get<geometry::Box3>(b->value).min().z();
     }
-    Result<drivers::CameraFrame> frame = devices.camera->Capture();
+    Result<drivers::CameraFrame> frame = RetryOnTimeout([&] { return devices.camera->Capture(); });
     if (!frame.ok()) return batch->Fail("sensor failed: " + frame.status().message());
     batch->set_robot_time_s(0.1);
     batch->AddObservation(GreyObservation(frame->image, "image", frame->base_T_camera));

@@ -169,10 +169,26 @@ TEST(IntegrationTest, VerifiedKnowledgeSurvivesAndHypothesesStayApart) {
   EXPECT_EQ(top->provenance.knowledge_source, "integration.fuse");
   EXPECT_EQ(s->Current(surfaces[0], "surface.plane"), nullptr);  // folded into it
   EXPECT_EQ(s->Current(surfaces[2], "surface.plane")->status, DescriptorStatus::kHypothesized);
-  // Two planes cannot bound a solid inside the box yet: no model, category unknown.
-  EXPECT_EQ(r->category, "unknown");
-  EXPECT_EQ(r->model_status, modeler::ModelStatus::kInsufficient);
-  EXPECT_EQ(s->Current(c.object, "object.model"), nullptr);
+  // Two planes inside the sensed box: a model the box closes, hypothesized and incomplete; its
+  // features count only what was sensed (two surfaces, the edge between them, no vertex: each
+  // corner there is where the box cuts), and no box corner is posted for verification.
+  EXPECT_EQ(r->model_status, modeler::ModelStatus::kOk);
+  EXPECT_EQ(r->category, "convex");
+  const Descriptor* model = s->Current(c.object, "object.model");
+  ASSERT_NE(model, nullptr);
+  EXPECT_EQ(model->status, DescriptorStatus::kHypothesized);
+  const auto j = nlohmann::json::parse(std::get<JsonText>(model->value).text);
+  EXPECT_FALSE(j["complete"].get<bool>());
+  EXPECT_EQ(j["features"]["surfaces"], 2);
+  EXPECT_EQ(j["features"]["edges"], 1);
+  EXPECT_EQ(j["features"]["vertices"], 0);
+  int box_planes = 0;
+  for (const auto& p : j["planes"]) box_planes += p["status"] == "bounding_box";
+  EXPECT_EQ(box_planes, 6);
+  // Between the true cube and the box with its 3-mm margin on every side.
+  EXPECT_GT(j["features"]["volume_m3"].get<double>(), 0.04 * 0.04 * 0.04);
+  EXPECT_LT(j["features"]["volume_m3"].get<double>(), 0.046 * 0.046 * 0.046);
+  EXPECT_EQ(r->requests_posted, 0);
 }
 
 TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {

@@ -294,6 +294,35 @@ TEST(HalfspaceModelerTest, ABoundingBoxClosesAnOpenSideAndSaysSo) {
   EXPECT_NEAR(m.polyhedron.Volume(), 0.04 * 0.04 * 0.045, 1e-12);
 }
 
+TEST(HalfspaceModelerTest, InsideABoundingBoxOneTiltedTopIsEnoughAndOnlyItCountsAsSensed) {
+  // The coarse model of a degraded exploration: the laser saw only a tilted top.
+  ModelOptions options;
+  options.bounds = geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.03));
+  options.bounds_margin_m = 0;
+  const Vec3 n = Vec3(0.1, 0, 1).normalized();
+  const geometry::Plane top = *geometry::Plane::Create(n, n.dot(Vec3(0.02, 0.02, 0.025)));
+  // Exact, and as measured (0.5 deg, 0.3 mm): the directions only the box constrains are exact,
+  // so no corner merges with another (a pseudo-inverse that let them would collapse the top).
+  for (const double sigma_deg : {0.0, 0.5}) {
+    const std::vector<SensedPlane> in = {{top.normal(), top.offset(), sigma_deg * M_PI / 180, sigma_deg > 0 ? 0.0003 : 0.0}};
+    Model m = BuildByClipping(in, options);
+    ASSERT_TRUE(m.ok()) << m.message;
+    EXPECT_EQ(m.box_faces.size(), 5u);  // all but +z
+    EXPECT_EQ(m.polyhedron.UsedVertexCount(), 8) << sigma_deg;
+    EXPECT_NEAR(m.polyhedron.Volume(), 0.04 * 0.04 * 0.025, 1e-9);
+    std::vector<bool> sensed(m.polyhedron.planes.size(), false);
+    sensed[0] = true;
+    const Features f = SensedFeatures(m.polyhedron, sensed);
+    EXPECT_EQ(f.surfaces, 1);
+    EXPECT_EQ(f.vertices, 0);
+    EXPECT_EQ(f.edges, 0);
+    EXPECT_EQ(ComputeFeatures(m.polyhedron).surfaces, 6);
+  }
+  Model none = BuildByClipping({}, options);
+  EXPECT_EQ(none.status, ModelStatus::kInsufficient);
+  EXPECT_EQ(none.message, "a solid inside a bounding box needs at least one plane, got 0");
+}
+
 TEST(HalfspaceModelerTest, RedundantAndRepeatedPlanesAreReported) {
   auto planes = Box({0, 0, 0}, {0.04, 0.04, 0.04});
   planes.push_back(P({0, 0, 1}, 0.09));  // far above the top: bounds nothing
