@@ -210,7 +210,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
     Intervention in;
     in.controller = &controller;
     in.arm = cell.arm.get();
-    in.actions = total;
+    in.actions = controller.actions();
     in.chosen = chosen;
     options.intervene(in);
     if (!in.reload) return;
@@ -321,8 +321,6 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
     summary << total << ". " << a.knowledge_source << " on " << a.target << " (" << choice.chooser << ", rating "
             << a.rating << "): " << (outcome.failed ? "failed: " + outcome.reason : "ok") << "\n";
     Snapshot after = bb.snapshot();
-    controller.Record(a, outcome, *after);
-    poll_health();
     // Data integration for the touched object once it has planes to model.
     const Entity* target = after->entity(a.target);
     const Entity* object = target == nullptr ? nullptr
@@ -342,6 +340,8 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
         }
       }
     }
+    controller.Record(a, outcome, *bb.snapshot());
+    poll_health();
   }
   summary << "stopped: " << stop << "\n";
 

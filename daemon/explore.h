@@ -31,7 +31,7 @@ namespace aex::daemon {
 struct Intervention {
   scheduler::Controller* controller = nullptr;
   drivers::Arm* arm = nullptr;
-  int actions = 0;                                // run so far
+  int actions = 0;                                // knowledge-source actions run so far
   const scheduler::Activation* chosen = nullptr;  // in the second call
   bool reload = false;  // set it: rules/scheduling.json is loaded again before deciding
 };

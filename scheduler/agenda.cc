@@ -205,7 +205,14 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
     const Where w = where.At("stop");
     const json& stop = (*root)["stop"];
     AEX_RETURN_IF_ERROR(CheckKeys(w, stop, {},
-                                  {"progress_window", "failures_to_drop", "sensor_failures_to_disable", "max_actions"}));
+                                  {"progress_window", "failures_to_drop", "sensor_failures_to_disable", "max_actions",
+                                   "min_progress"}));
+    if (stop.contains("min_progress")) {
+      Result<double> v = GetNumber(w, stop, "min_progress");
+      if (!v.ok()) return v.status();
+      if (!(*v >= 0 && *v < 1)) return w.Error("'min_progress' must be a fraction in [0, 1), got " + Number(*v));
+      policy.min_progress = *v;
+    }
     for (auto [key, field] : std::initializer_list<std::pair<const char*, int*>>{
              {"progress_window", &policy.progress_window},
              {"failures_to_drop", &policy.failures_to_drop},

@@ -53,6 +53,9 @@ struct SchedulingPolicy {
   std::vector<SchedulingRule> rules;
   // Stop criteria.
   int progress_window = 4;        // actions on an object that changed nothing before it is done
+  // An action changed an object when it gave it a descriptor (or an entity) it did not hold,
+  // changed its model's feature counts, or moved its model's volume by at least this fraction.
+  double min_progress = 0.01;
   int failures_to_drop = 2;       // failures of one activation before it leaves the agenda
   int sensor_failures_to_disable = 3;  // consecutive failures before a sensor is unusable
   int max_actions = 400;

@@ -49,6 +49,30 @@ EntityId ObjectOf(const State& state, EntityId id) {
 
 }  // namespace
 
+Controller::Held Controller::HeldBy(const State& state, EntityId object) {
+  Held h;
+  std::vector<EntityId> open = {object};
+  while (!open.empty()) {
+    const EntityId e = open.back();
+    open.pop_back();
+    for (const blackboard::Descriptor* d : state.Descriptors(e)) h.descriptors.insert({e, d->name});
+    for (const blackboard::EntityKind kind : {blackboard::EntityKind::kSurface, blackboard::EntityKind::kEdge,
+                                              blackboard::EntityKind::kVertex}) {
+      for (EntityId c : state.Children(e, kind)) open.push_back(c);
+    }
+  }
+  if (const blackboard::Descriptor* m = state.Current(object, "object.model")) {
+    const json model = json::parse(std::get<blackboard::JsonText>(m->value).text, nullptr, false);
+    if (model.is_object() && model.contains("features")) {
+      json counts = model["features"];
+      h.volume_m3 = counts.value("volume_m3", 0.0);
+      counts.erase("volume_m3");
+      h.features = counts.dump();
+    }
+  }
+  return h;
+}
+
 Controller::Controller(const Rulebook* rules, SchedulingPolicy policy, Mode mode, Goal goal)
     : rules_(rules), policy_(std::move(policy)), mode_(mode), goal_(std::move(goal)) {
   for (const SensorRule& s : rules_->sensors()) sensors_[s.name] = SensorState{};
@@ -190,6 +214,11 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
     choice.run = agenda.activations.front();
     choice.chooser = "rules";
   }
+  if (const EntityId object = ObjectOf(state, choice.run->target); object != 0) {
+    held_before_.emplace(object, HeldBy(state, object));
+  } else {
+    held_before_.reset();
+  }
   explanation["winner"] = ActivationJson(*choice.run);
   explanation["chooser"] = choice.chooser;
   choice.explanation_json = explanation.dump();
@@ -223,11 +252,23 @@ void Controller::Record(const Activation& ran, const Outcome& outcome, const Sta
   }
   const EntityId object = ObjectOf(after, ran.target);
   if (object != 0) {
+    const Held now = HeldBy(after, object);
+    bool changed = false;
+    if (!held_before_ || held_before_->first != object) {
+      changed = !outcome.failed && outcome.descriptors > 0;  // not chosen here: what it posted
+    } else if (!outcome.failed) {
+      const Held& before = held_before_->second;
+      for (const auto& d : now.descriptors) changed = changed || !before.descriptors.count(d);
+      changed = changed || now.features != before.features;
+      changed = changed || std::abs(now.volume_m3 - before.volume_m3) >=
+                               policy_.min_progress * std::max(before.volume_m3, 1e-12);
+    }
+    held_before_.reset();
     std::vector<bool>& p = progress_[object];
-    p.push_back(!outcome.failed && outcome.descriptors > 0);
+    p.push_back(changed);
     const int w = policy_.progress_window;
     if (static_cast<int>(p.size()) >= w &&
-        std::none_of(p.end() - w, p.end(), [](bool changed) { return changed; })) {
+        std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
       finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
     }
   }

@@ -67,7 +67,8 @@ class Controller {
 
   // Chooses the next step from the candidates on this state.
   Choice Decide(const blackboard::State& state, const std::vector<Candidate>& candidates);
-  // What the chosen activation did.
+  // What the chosen activation did; `after` is the blackboard after it (and after the data
+  // integration it led to), from which the object's progress is measured.
   void Record(const Activation& ran, const Outcome& outcome, const blackboard::State& after);
 
   // The agenda as it would be rated now (for an operator's view).
@@ -116,6 +117,8 @@ class Controller {
 
  private:
   std::set<std::string> Usable() const;
+  struct Held;
+  static Held HeldBy(const blackboard::State& state, blackboard::EntityId object);
   void Log(const std::string& who, const std::string& why, const std::string& what);
   bool GoalReached(const blackboard::State& state, std::string* why) const;
   std::vector<Candidate> Filter(const blackboard::State& state, const std::vector<Candidate>& candidates,
@@ -138,8 +141,16 @@ class Controller {
     std::string last;
   };
   std::map<std::pair<std::string, blackboard::EntityId>, Failures> failures_;
-  // Per object: whether each of its recent actions changed anything.
+  // Per object: whether each of its recent actions changed anything (the progress measure
+  // compares what it held before and after).
+  struct Held {
+    std::set<std::pair<blackboard::EntityId, std::string>> descriptors;  // current, on it and below
+    std::string features;  // of its model, "" without one
+    double volume_m3 = 0;
+  };
   std::map<blackboard::EntityId, std::vector<bool>> progress_;
+  // What the object of the activation chosen last held when it was chosen.
+  std::optional<std::pair<blackboard::EntityId, Held>> held_before_;
   std::map<blackboard::EntityId, std::string> finished_;
   std::vector<Override> overrides_;
   int actions_ = 0;

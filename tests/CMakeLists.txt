@@ -57,7 +57,7 @@ aex_test(scheduler_tests
   SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc scheduler/agenda_test.cc
   LIBS aex_scheduler nlohmann_json::nlohmann_json)
 aex_test(daemon_tests
-  SOURCES daemon/demo_test.cc daemon/explore_test.cc
+  SOURCES daemon/demo_test.cc daemon/explore_test.cc daemon/explore_control_test.cc
   LIBS aex_daemon SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
 add_dependencies(daemon_tests aex_vision_plugin aex_range_plugin)

@@ -42,9 +42,11 @@ RangeReading SimRange::Read(const Pose& flange_pose) {
           << max_incidence_rad_ * 180 / M_PI << " deg";
     } else if (hit->edge_distance_m < edge_zone_ && u(rng_) < 0.5) {
       why << "dropout at an edge";
+      r.transient = true;
     } else if (u(rng_) < dropout_ / std::max(0.05, std::cos(incidence)) || faults_.Dropout(rng_)) {
       // Dropouts grow as the incidence steepens (less light comes back).
       why << "dropout";
+      r.transient = true;
     } else {
       // Steeper incidence spreads the spot: more noise.
       const double sigma = noise_ / std::max(0.2, std::cos(incidence));

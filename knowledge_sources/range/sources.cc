@@ -49,6 +49,15 @@ bool OpenLaser(const Devices& devices, ActionBatch* batch, Laser* laser) {
   return true;
 }
 
+// One reading with the flange at `flange`, taken again (up to kDeviceAttempts in all) when it
+// timed out or dropped out by chance.
+Result<drivers::RangeReading> ReadPoint(const Laser& laser, const Pose& flange) {
+  const auto read = [&] { return RetryOnTimeout([&] { return laser.sensor->Point(flange); }); };
+  Result<drivers::RangeReading> r = read();
+  for (int i = 1; i < kDeviceAttempts && r.ok() && !r->valid && r->transient; ++i) r = read();
+  return r;
+}
+
 void SetTime(const Laser& laser, ActionBatch* batch) {
   batch->set_robot_time_s(laser.arm->RobotTimeS() - laser.start_time);
 }
@@ -132,8 +141,7 @@ Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam
   for (int attempt = 0; attempt < 4; ++attempt, r *= 0.5) {
     std::vector<Vec3> points;
     for (const Vec3& offset : {Vec3(r * t1), Vec3(r * t2), Vec3(-r * t1), Vec3(-r * t2), Vec3(Vec3::Zero())}) {
-      Result<drivers::RangeReading> reading = RetryOnTimeout(
-          [&] { return laser.sensor->Point(FlangeFor(laser.mount, aim + offset - 0.09 * beam, beam)); });
+      Result<drivers::RangeReading> reading = ReadPoint(laser, FlangeFor(laser.mount, aim + offset - 0.09 * beam, beam));
       if (!reading.ok()) return reading.status();
       out.readings.push_back(*reading);
       if (!reading->valid) {
@@ -219,9 +227,8 @@ class CentroidHeightSource final : public KnowledgeSource {
     if (seen == nullptr) return batch->Fail("target vanished: the object has no position any more");
     const Vec3 at = std::get<Vec3>(seen->value);
     const double table = TableZ(state, object);
-    Result<drivers::RangeReading> r = RetryOnTimeout([&] {
-      return laser.sensor->Point(FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
-    });
+    Result<drivers::RangeReading> r =
+        ReadPoint(laser, FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
     SetTime(laser, batch);
     if (!r.ok()) return batch->Fail(FailureReason(r.status()));
     batch->AddObservation(ScanObservation({*r}, "range_point", "{}"));
@@ -377,7 +384,8 @@ class SurfaceNormalSource final : public KnowledgeSource {
   std::vector<EntityId> Targets(const State& state) const override {
     std::vector<EntityId> out;
     for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
-      if (state.Current(s, "surface.points") != nullptr && state.Current(s, "surface.plane") == nullptr) {
+      // A surface whose plane was folded into another's by the data integration has been measured.
+      if (state.Current(s, "surface.points") != nullptr && state.History(s, "surface.plane").empty()) {
         out.push_back(s);
       }
     }

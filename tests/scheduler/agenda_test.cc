@@ -274,5 +274,46 @@ TEST(ControllerTest, EveryStopReason) {
   }
 }
 
+TEST(ControllerTest, ProgressIsWhatTheObjectGainedNotWhatWasPosted) {
+  Board b;
+  SchedulingPolicy policy = Policy(b.rules);
+  policy.progress_window = 2;
+  Controller c(&b.rules, policy);
+  const auto act = [&](const char* name, Value v) {
+    const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+    ASSERT_TRUE(choice.run.has_value());
+    b.Post(b.object, name, std::move(v), choice.run->sensor);
+    c.Record(*choice.run, {false, "", 1, 1.0}, *b.bb->snapshot());
+  };
+  // A descriptor the object did not hold is progress; the same one estimated again is not,
+  // though each action posted something.
+  act("object.bbox", geometry::Box3(geometry::Vec3(0, 0, 0), geometry::Vec3(0.2, 0.2, 0.05)));
+  EXPECT_TRUE(c.finished_objects().empty());
+  act("object.position", geometry::Vec3(0.1, 0.1, 0.002));
+  EXPECT_TRUE(c.finished_objects().empty());
+  act("object.position", geometry::Vec3(0.1, 0.1, 0.003));
+  EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+}
+
+TEST(ControllerTest, AReloadReplacesTheRulesAndKeepsWhatTheControllerLearned) {
+  Board b;
+  Controller c(&b.rules, Policy(b.rules));
+  ASSERT_TRUE(c.DisableSource("tactile.surface_type", true, "op", "not today").ok());
+  const Choice first = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  ASSERT_TRUE(first.run.has_value());
+  for (int i = 0; i < 3; ++i) c.Record(*first.run, {true, "sensor failed: no answer", 0, 1.0}, *b.bb->snapshot());
+  ASSERT_FALSE(c.sensors().at(first.run->sensor).usable);
+  SchedulingPolicy edited = Policy(b.rules);
+  edited.max_actions = 3;
+  c.Reload(edited, "op");
+  // The sensor health, the operator's overrides and the action count survive the reload; the
+  // new limit applies at once.
+  EXPECT_FALSE(c.sensors().at(first.run->sensor).usable);
+  EXPECT_EQ(c.overrides().back().what, "reload rules");
+  EXPECT_EQ(c.overrides().front().what, "disable tactile.surface_type");
+  EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
+            "action limit reached: 3 actions (rules/scheduling.json)");
+}
+
 }  // namespace
 }  // namespace aex::scheduler
