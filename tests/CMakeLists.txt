@@ -38,6 +38,7 @@ aex_test(knowledge_sources_tests
           knowledge_sources/localize_test.cc knowledge_sources/line_fit_test.cc
           knowledge_sources/surface_normal_test.cc knowledge_sources/surface_count_test.cc
           knowledge_sources/segmentation_test.cc knowledge_sources/range_sources_test.cc
+          knowledge_sources/outline_test.cc
   LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_sim aex_scheduler
        nlohmann_json::nlohmann_json)
 # Plugins that must be refused, built into a directory of their own.

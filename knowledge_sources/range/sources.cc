@@ -8,6 +8,7 @@
 
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
+#include "knowledge_sources/range/outline.h"
 #include "knowledge_sources/range/scan.h"
 #include "knowledge_sources/range/segmentation.h"
 #include "knowledge_sources/range/surface_count.h"
@@ -366,7 +367,7 @@ class SurfaceCountSource final : public KnowledgeSource {
       // A face crossed by one line only is too narrow to aim three points at.
       if (g.pieces < 2 || g.points.size() < 8 || KnownSurface(state, object, g.points)) continue;
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
-      batch->PostDescriptor(s, "surface.points", Subsample(g.points, 40));
+      batch->PostDescriptor(s, "surface.points", Subsample(g.points, 120));
     }
   }
 
@@ -438,7 +439,9 @@ class VerifySurfaceSource final : public KnowledgeSource {
     std::vector<EntityId> out;
     for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
       const Descriptor* p = state.Current(s, "surface.plane");
-      if (p != nullptr && p->status == DescriptorStatus::kHypothesized && p->provenance.sensor != "range") {
+      // The beam cannot look up at a face turned down (a base).
+      if (p != nullptr && p->status == DescriptorStatus::kHypothesized && p->provenance.sensor != "range" &&
+          std::get<Plane>(p->value).normal().z() > -0.5) {
         out.push_back(s);
       }
     }
@@ -505,6 +508,154 @@ class VerifySurfaceSource final : public KnowledgeSource {
  private:
   Spec spec_{"range.verify_surface", "range", {"object.position", "object.bbox", "surface.plane"},
              {"surface.plane", "surface.adjacent"}};
+};
+
+// --- range.side_surfaces -------------------------------------------------------------------
+
+// The faces the downward scans could not see: under each straight side of the outline of what
+// they measured, a face is expected standing on the table; the beam, tilted 55 deg toward it,
+// measures it as range.surface_normal does (MeasurePatch), half-way up. A measured plane that
+// does not face out of that side (more than 40 deg away) or lies more than 8 mm from it hit
+// something else and is left out. The base is the table plane under the object, which the
+// scans measured around it.
+class SideSurfacesSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  // Objects with a box taller than a thin one, a measured plane, and no outline yet.
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId o : ObjectsWithout(state, {"object.position", "object.bbox"}, "object.outline")) {
+      if (std::get<Box3>(state.Current(o, "object.bbox")->value).Size().z() < kMinHeight) continue;
+      bool planes = false;
+      for (EntityId s : state.Children(o, EntityKind::kSurface)) {
+        planes = planes || (state.Current(s, "surface.plane") != nullptr && state.Current(s, "surface.points") != nullptr);
+      }
+      if (planes) out.push_back(o);
+    }
+    return out;
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    Box3 box;
+    double table = 0;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
+    std::vector<Vec3> points;
+    for (EntityId s : state.Children(object, EntityKind::kSurface)) {
+      if (const Descriptor* p = state.Current(s, "surface.points")) {
+        const auto& v = std::get<std::vector<Vec3>>(p->value);
+        points.insert(points.end(), v.begin(), v.end());
+      }
+    }
+    std::vector<Vec2> flat;
+    for (const Vec3& p : points) flat.push_back(p.head<2>());
+    const std::vector<Vec2> hull = ConvexHull(flat);
+    if (hull.size() < 3) return batch->Fail("target vanished: too few points measured on the object for an outline");
+    const double deg = M_PI / 180.0;
+    nlohmann::json sides = nlohmann::json::array();
+    int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
+    int measured = 0;
+    std::vector<Plane> found;  // the faces measured, and those the object already had
+    for (EntityId e : state.Children(object, EntityKind::kSurface)) {
+      if (const Descriptor* p = state.Current(e, "surface.plane")) found.push_back(std::get<Plane>(p->value));
+    }
+    for (const OutlineSide& side : OutlineSides(hull)) {
+      nlohmann::json j{{"from", {side.a.x(), side.a.y()}}, {"to", {side.b.x(), side.b.y()}}};
+      // The top of the face: the highest measured point near this side.
+      double top = table;
+      for (const Vec3& p : points) {
+        const Vec2 q = p.head<2>() - side.a;
+        const double along = q.dot(side.direction), across = q.dot(side.outward);
+        if (along > -0.003 && along < side.length_m + 0.003 && across > -0.006) top = std::max(top, p.z());
+      }
+      const double height = top - table;
+      if (height < kMinHeight) {
+        j["measured"] = false;
+        j["why"] = "too low to aim at";
+        sides.push_back(j);
+        continue;
+      }
+      const Vec3 out(side.outward.x(), side.outward.y(), 0), along(side.direction.x(), side.direction.y(), 0);
+      const Vec2 m = side.Middle() + 0.0015 * side.outward;
+      const Vec3 aim(m.x(), m.y(), table + 0.5 * height);
+      const Vec3 beam = -std::sin(55 * deg) * out - std::cos(55 * deg) * Vec3::UnitZ();
+      const double r = std::min({0.5 * kInch, 0.35 * height, 0.35 * side.length_m});
+      Result<Patch> patch = MeasurePatch(laser, aim, beam, along, Vec3::UnitZ(), r);
+      if (!patch.ok()) {
+        if (patch.status().code() == StatusCode::kAborted || patch.status().code() == StatusCode::kDeadlineExceeded ||
+            patch.status().code() == StatusCode::kUnavailable) {
+          SetTime(laser, batch);
+          return batch->Fail(FailureReason(patch.status()));
+        }
+        j["measured"] = false;
+        j["why"] = FailureReason(patch.status());
+        sides.push_back(j);
+        continue;
+      }
+      const Plane& plane = patch->plane;
+      const double off_deg = std::acos(std::clamp(plane.normal().dot(out), -1.0, 1.0)) / deg;
+      const double off_m = std::abs(plane.SignedDistance(Vec3(m.x(), m.y(), aim.z())));
+      if (off_deg > 40 || off_m > 0.008) {
+        j["measured"] = false;
+        j["why"] = "the beam met something else: a plane " + std::to_string(off_deg) + " deg from facing out, " +
+                   std::to_string(off_m * 1000) + " mm from the side";
+        sides.push_back(j);
+        continue;
+      }
+      // Two sides of the outline can lie on one face (the hull bends along a long edge).
+      const auto same = [&](const Plane& q) { return q.AngleTo(plane) < 3 * deg && std::abs(q.offset() - plane.offset()) < 0.002; };
+      if (std::any_of(found.begin(), found.end(), same)) {
+        j["measured"] = true;
+        j["same_face_as_another_side"] = true;
+        sides.push_back(j);
+        continue;
+      }
+      found.push_back(plane);
+      batch->AddObservation(ScanObservation(patch->readings, "range_points",
+                                            nlohmann::json{{"baseline_m", patch->baseline_m}, {"side", j}}.dump()));
+      std::vector<Vec3> on;
+      for (const drivers::RangeReading& reading : patch->readings) {
+        if (reading.valid && std::abs(plane.SignedDistance(reading.point)) < 0.00025) on.push_back(reading.point);
+      }
+      EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
+      batch->PostDescriptor(s, "surface.plane", plane, PlaneOptions(patch->baseline_m));
+      batch->PostDescriptor(s, "surface.points", on);
+      j["measured"] = true;
+      j["normal"] = {plane.normal().x(), plane.normal().y(), plane.normal().z()};
+      sides.push_back(j);
+      ++measured;
+    }
+    SetTime(laser, batch);
+    // The base, on the table.
+    if (!BaseKnown(state, object, table)) {
+      EntityRef base = batch->NewEntity(EntityKind::kSurface, object, "base");
+      PostOptions p = PostOptions::WithStatus(DescriptorStatus::kHypothesized);
+      p.uncertainty.covariance = {std::pow(0.2 * deg, 2), 0, 0, 0.0003 * 0.0003};
+      batch->PostDescriptor(base, "surface.plane", *Plane::Create(-Vec3::UnitZ(), -table), p);
+    }
+    nlohmann::json outline{{"table_z", table}, {"hull", nlohmann::json::array()}, {"sides", sides},
+                           {"sides_measured", measured}};
+    for (const Vec2& v : hull) outline["hull"].push_back({v.x(), v.y()});
+    batch->PostDescriptor(object, "object.outline", JsonText{outline.dump()});
+  }
+
+ private:
+  static constexpr double kMinHeight = 0.008;
+
+  // Whether a surface of the object already lies on the table plane, facing down.
+  static bool BaseKnown(const State& state, EntityId object, double table) {
+    for (EntityId s : state.Children(object, EntityKind::kSurface)) {
+      const Descriptor* p = state.Current(s, "surface.plane");
+      if (p == nullptr) continue;
+      const Plane& pl = std::get<Plane>(p->value);
+      if (pl.normal().z() < -0.99 && std::abs(pl.offset() + table) < 0.002) return true;
+    }
+    return false;
+  }
+
+  Spec spec_{"range.side_surfaces", "range", {"object.position", "object.bbox", "surface.plane"},
+             {"object.outline", "surface.plane", "surface.points"}};
 };
 
 // --- range.segment_image -------------------------------------------------------------------
@@ -592,6 +743,7 @@ void AddRangeSources(KnowledgeSourceList* list) {
   list->push_back(std::make_unique<CentroidHeightSource>());
   list->push_back(std::make_unique<ScanWorkspaceSource>());
   list->push_back(std::make_unique<SegmentImageSource>());
+  list->push_back(std::make_unique<SideSurfacesSource>());
   list->push_back(std::make_unique<SurfaceCountSource>());
   list->push_back(std::make_unique<SurfaceNormalSource>());
   list->push_back(std::make_unique<SurfaceTypeSource>());

@@ -9,6 +9,8 @@
 //   range.verify_surface   the beam turned onto a hypothesised surface, its plane measured:
 //                          verified, or corrected (5.3.1; d7, d8)
 //   range.segment_image    a range image of the object segmented into surfaces (4.2.4)
+//   range.side_surfaces    the faces under the outline of what the scans measured, each
+//                          measured with the beam tilted toward it, and the base on the table
 //   range.scan_workspace   a coarse range image of the whole cell finds the objects when the
 //                          camera cannot (5.5; d1-d4)
 #pragma once

@@ -119,10 +119,13 @@ TEST(ExploreDegradationTest, DropoutsLeaveTheLaserUsableAndReported) {
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left") << summary;
   EXPECT_EQ(r["degraded"].value("range", ""), "the device reports degraded: readings drop out");
   EXPECT_EQ(Found(r), kAll);
-  // The tops are still measured: every larger object's model plane within 2 degrees.
+  // The faces are still measured, if on smaller patches: every larger object's model planes
+  // within 3 degrees (0.3 to 0.9 without dropouts), its volume still overlapping the truth.
   for (const json& o : r["objects"]) {
-    if (o["truth"]["id"] == "key" || o["model"].is_null()) continue;
-    EXPECT_LT(o["truth"]["errors"]["normal_deg_max"].get<double>(), 2.0) << o["truth"]["id"];
+    if (o["truth"]["id"] == "key") continue;
+    ASSERT_FALSE(o["model"].is_null()) << o["truth"]["id"];
+    EXPECT_LT(o["truth"]["errors"]["normal_deg_max"].get<double>(), 3.0) << o["truth"]["id"];
+    EXPECT_GT(o["truth"]["errors"]["volume_iou"].get<double>(), 0.9) << o["truth"]["id"];
   }
   std::cout << "dropout 0.3: " << r["actions"]["total"] << " actions, " << r["actions"]["failed"] << " failed\n";
 }

@@ -30,7 +30,7 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
   EXPECT_TRUE(refused.empty()) << refused.front();
   ASSERT_EQ(registry.plugins().size(), 2u);
   EXPECT_EQ(registry.plugins()[0].knowledge_sources,
-            (std::vector<std::string>{"range.centroid_height", "range.scan_workspace", "range.segment_image",
+            (std::vector<std::string>{"range.centroid_height", "range.scan_workspace", "range.segment_image", "range.side_surfaces",
                                       "range.surface_count", "range.surface_normal", "range.surface_type",
                                       "range.verify_surface"}));
   EXPECT_EQ(registry.plugins()[1].knowledge_sources, std::vector<std::string>{"vision.localize_objects"});

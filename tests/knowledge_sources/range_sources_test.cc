@@ -192,6 +192,60 @@ TEST(SurfaceTypeTest, APlanarBlockAndACurvedHalfCylinder) {
   EXPECT_EQ(std::get<std::string>(arch.snapshot()->Current(half_cylinder, "object.surface_type")->value), "curved");
 }
 
+// The true face `p` lies on: within 1 deg, and within 1 mm at the face's centre (printed);
+// -1 for none.
+int MatchingFace(const geometry::Polyhedron& truth, const Plane& p) {
+  for (const geometry::PolyFace& f : truth.faces) {
+    const Plane& q = truth.planes[f.plane];
+    Vec3 centre = Vec3::Zero();
+    for (int v : f.loop) centre += truth.vertices[v] / static_cast<double>(f.loop.size());
+    if (p.AngleTo(q) * 180 / M_PI < 1.0 && std::abs(p.SignedDistance(centre)) < 0.001) {
+      std::printf("  face %d: %.2f deg, %.2f mm\n", f.plane, p.AngleTo(q) * 180 / M_PI, p.SignedDistance(centre) * 1000);
+      return f.plane;
+    }
+  }
+  return -1;
+}
+
+TEST(SideSurfacesTest, TheFacesUnderTheOutlineOfScene6sBlocksAreMeasuredAndTheBaseIsTheTable) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  for (int i : {0, 1}) {  // block_a, turned 20 deg, and block_b
+    const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[i]);
+    const EntityId o = PostSeenObject(*cell, i);
+    ASSERT_FALSE(cell->RunOn(ks["range.surface_count"], o).failed);
+    for (EntityId s : ks["range.surface_normal"].Targets(*cell->snapshot())) {
+      ASSERT_FALSE(cell->RunOn(ks["range.surface_normal"], s).failed);
+    }
+    std::vector<EntityId> targets = ks["range.side_surfaces"].Targets(*cell->snapshot());
+    ASSERT_EQ(std::count(targets.begin(), targets.end(), o), 1) << truth.id;
+    const SimCell::Outcome r = cell->RunOn(ks["range.side_surfaces"], o);
+    ASSERT_FALSE(r.failed) << r.reason;
+    Snapshot s = cell->snapshot();
+    const nlohmann::json outline = nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.outline")->value).text);
+    EXPECT_EQ(outline["sides_measured"], 4) << outline.dump();
+    // Every plane on a distinct true face, within 1 deg and 1 mm: the top, the four sides, the base.
+    std::set<int> faces;
+    for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+      const Plane p = std::get<Plane>(s->Current(surface, "surface.plane")->value);
+      const int face = MatchingFace(truth.polyhedron, p);
+      EXPECT_GE(face, 0) << truth.id << " surface " << surface << " (" << s->entity(surface)->label
+                         << ", offset " << p.offset() << "): " << AngleToNearestFaceDeg(truth.polyhedron, p)
+                         << " deg from the nearest face";
+      faces.insert(face);
+    }
+    EXPECT_EQ(faces.size(), 6u) << truth.id;
+    targets = ks["range.side_surfaces"].Targets(*s);
+    EXPECT_EQ(std::count(targets.begin(), targets.end(), o), 0);
+  }
+  // A thin object's sides are too low to aim at: the key is no target.
+  const EntityId key = PostSeenObject(*cell, 3);
+  ASSERT_FALSE(cell->RunOn(ks["range.surface_count"], key).failed);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell->snapshot())) cell->RunOn(ks["range.surface_normal"], s);
+  const std::vector<EntityId> targets = ks["range.side_surfaces"].Targets(*cell->snapshot());
+  EXPECT_EQ(std::count(targets.begin(), targets.end(), key), 0);
+}
+
 TEST(VerifySurfaceTest, AHypothesisCloseToTheFaceIsVerifiedAWrongOneCorrected) {
   auto cell = SimCell::FromSceneFile("experiment-1.json");
   Sources ks;

@@ -1,0 +1,98 @@
+#include "knowledge_sources/range/outline.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace aex::knowledge_sources::range {
+
+using geometry::Vec2;
+
+namespace {
+
+double Cross(const Vec2& o, const Vec2& a, const Vec2& b) {
+  return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+}
+
+}  // namespace
+
+std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
+  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  // Andrew's monotone chain: the lower hull left to right, then the upper one back.
+  std::vector<Vec2> hull(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && Cross(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, lower = k + 1; i > 0; --i) {
+    while (k >= lower && Cross(hull[k - 2], hull[k - 1], p[i - 1]) <= 0) --k;
+    hull[k++] = p[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+std::vector<OutlineSide> OutlineSides(const std::vector<Vec2>& hull, double min_length_m, double max_turn_deg) {
+  std::vector<OutlineSide> out;
+  const size_t n = hull.size();
+  if (n < 3) return out;
+  const auto dir = [&](size_t i) { return Vec2((hull[(i + 1) % n] - hull[i]).normalized()); };
+  const auto turn = [&](size_t i) {  // at vertex i+1, from edge i to edge i+1, degrees
+    const Vec2 u = dir(i), v = dir((i + 1) % n);
+    return std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)) * 180.0 / M_PI;
+  };
+  // Start the runs at the sharpest corner, so that no run wraps around the start.
+  size_t start = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (turn(i) > turn(start)) start = i;
+  }
+  start = (start + 1) % n;
+  // An edge joins the run when it keeps within `max_turn_deg` of the run's direction so far
+  // (its edges summed, so long edges weigh more); an edge shorter than 3 mm has no direction
+  // to speak of and always joins.
+  const double cos_limit = std::cos(max_turn_deg * M_PI / 180.0);
+  std::vector<std::vector<size_t>> runs = {{start}};
+  Vec2 heading = hull[(start + 1) % n] - hull[start];
+  for (size_t k = 1; k < n; ++k) {
+    const size_t i = (start + k) % n;
+    const Vec2 edge = hull[(i + 1) % n] - hull[i];
+    if (edge.norm() < 0.003 || edge.normalized().dot(heading.normalized()) >= cos_limit) {
+      runs.back().push_back(i);
+      heading += edge;
+    } else {
+      runs.push_back({i});
+      heading = edge;
+    }
+  }
+  for (const std::vector<size_t>& run : runs) {
+    // The run's vertices, from its first edge's start to its last edge's end.
+    std::vector<Vec2> v;
+    for (size_t i : run) v.push_back(hull[i]);
+    v.push_back(hull[(run.back() + 1) % n]);
+    double length = 0;
+    for (size_t i = 0; i + 1 < v.size(); ++i) length += (v[i + 1] - v[i]).norm();
+    if (length < min_length_m) continue;
+    // The direction of least squares through the vertices, turned the run's way.
+    Vec2 c = Vec2::Zero();
+    for (const Vec2& x : v) c += x / static_cast<double>(v.size());
+    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+    for (const Vec2& x : v) scatter += (x - c) * (x - c).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+    Vec2 d = eig.eigenvectors().col(1).normalized();
+    if (d.dot(v.back() - v.front()) < 0) d = -d;
+    OutlineSide s;
+    // The ends: the first and last vertices brought onto the fitted line.
+    s.a = c + d * d.dot(v.front() - c);
+    s.b = c + d * d.dot(v.back() - c);
+    s.direction = d;
+    s.outward = Vec2(d.y(), -d.x());  // counter-clockwise outline: the right-hand side is out
+    s.length_m = (s.b - s.a).norm();
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace aex::knowledge_sources::range
