@@ -358,6 +358,42 @@ class SurfaceCountSource final : public KnowledgeSource {
     PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
     batch->PostDescriptor(object, "object.bbox", bbox, b);
 
+    // A position without a height (the camera's) becomes 3-D here, so that no separate
+    // centroid measurement is needed: x and y the centre of the footprint the scans measured
+    // (the area centroid of their outline, which unlike the camera's silhouette has no
+    // perspective in it), z the measured surface there.
+    const Descriptor* position = state.Current(object, "object.position");
+    if (position != nullptr && position->provenance.sensor != "range") {
+      std::vector<Vec2> flat;
+      std::vector<Vec3> measured;
+      for (const ScanPiece& p : pieces) {
+        for (const Vec3& q : p.points) flat.push_back(q.head<2>()), measured.push_back(q);
+      }
+      const std::vector<Vec2> hull = ConvexHull(flat);
+      double area2 = 0;
+      Vec2 c = Vec2::Zero();
+      for (size_t i = 0; i < hull.size(); ++i) {
+        const Vec2& a = hull[i];
+        const Vec2& b2 = hull[(i + 1) % hull.size()];
+        const double w = a.x() * b2.y() - b2.x() * a.y();
+        area2 += w;
+        c += w * (a + b2);
+      }
+      if (hull.size() >= 3 && area2 > 1e-6) {
+        c /= 3 * area2;
+        double best = 0.004, z = 0;
+        for (const Vec3& q : measured) {
+          const double d = (q.head<2>() - c).norm();
+          if (d < best) best = d, z = q.z();
+        }
+        if (best < 0.004) {
+          PostOptions pos = PostOptions::Superseding(position->id);
+          pos.uncertainty.covariance = {1e-6, 0, 0, 0, 1e-6, 0, 0, 0, 1e-7};
+          batch->PostDescriptor(object, "object.position", Vec3(c.x(), c.y(), z), pos);
+        }
+      }
+    }
+
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
     // A piece's end readings may lie on the next face (where the fit gave way): trimmed.
     for (ScanPiece& p : pieces) {
@@ -373,7 +409,7 @@ class SurfaceCountSource final : public KnowledgeSource {
 
  private:
   Spec spec_{"range.surface_count", "range", {"object.position", "object.bbox"},
-             {"object.surface_count", "object.bbox", "surface.points"}};
+             {"object.surface_count", "object.bbox", "object.position", "surface.points"}};
 };
 
 // --- range.surface_normal ------------------------------------------------------------------

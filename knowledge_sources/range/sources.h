@@ -3,8 +3,8 @@
 //   range.centroid_height  a point measurement at the 2-D centroid makes the position 3-D (d3)
 //   range.surface_type     one line profile across the object, line fitting (4.2.1; d5)
 //   range.surface_count    orthogonal coarse scans 0.25 in apart (4.2.2): the number of
-//                          surfaces, the 3-D box (d4), and the scans' planar pieces grouped
-//                          into surfaces with the points measured on them
+//                          surfaces, the 3-D box (d4), a camera's position made 3-D (d3), and
+//                          the scans' planar pieces grouped into surfaces with their points
 //   range.surface_normal   three points within 0.5 in on a surface, Newell's method (4.2.3; d7)
 //   range.verify_surface   the beam turned onto a hypothesised surface, its plane measured:
 //                          verified, or corrected (5.3.1; d7, d8)

@@ -182,18 +182,18 @@ TEST(ExploreInterventionTest, ARulesReloadOnRequestAppliesTheNewRulesAndABadFile
   ExploreOptions o = WithFaults(json::array(), "reload");
   o.rules_dir = rules.string();
   const json baseline = Explored(o);
-  ASSERT_EQ(Count(baseline, "range.centroid_height"), 4);
   ASSERT_EQ(Count(baseline, "range.surface_type"), 4);
+  ASSERT_EQ(Count(baseline, "range.surface_normal"), 4);
 
   std::ifstream in(rules / "scheduling.json");
   json policy = json::parse(in);
   in.close();
   o.intervene = [&](Intervention& i) {
     if (i.chosen != nullptr) return;
-    if (i.actions == 1) {  // after the camera: no height measurements from now on
+    if (i.actions == 1) {  // after the camera: no surface types from now on
       json edited = policy;
-      edited["rules"].push_back({{"name", "no-heights"}, {"about", "the operator wants no heights"}, {"when", {{"knowledge_source", "range.centroid_height"}}},
-                                 {"exclude", true}});
+      edited["rules"].push_back({{"name", "no-types"}, {"about", "the operator wants no surface types"},
+                                 {"when", {{"knowledge_source", "range.surface_type"}}}, {"exclude", true}});
       std::ofstream(rules / "scheduling.json") << edited.dump(2);
       i.reload = true;
     } else if (i.actions == 3) {  // a file with a mistake: refused, the rules in force stay
@@ -206,8 +206,8 @@ TEST(ExploreInterventionTest, ARulesReloadOnRequestAppliesTheNewRulesAndABadFile
   EXPECT_EQ(r["reloads"][0]["ok"], true) << r["reloads"].dump();
   EXPECT_EQ(r["reloads"][1]["ok"], false);
   EXPECT_NE(r["reloads"][1]["error"].get<std::string>().find("scheduling.json"), std::string::npos);
-  EXPECT_EQ(Count(r, "range.centroid_height"), 0);
-  EXPECT_EQ(Count(r, "range.surface_type"), 4);  // the rest of the agenda is as it was
+  EXPECT_EQ(Count(r, "range.surface_type"), 0);
+  EXPECT_EQ(Count(r, "range.surface_normal"), 4);  // the rest of the agenda is as it was
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
 }
 

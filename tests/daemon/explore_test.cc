@@ -6,6 +6,8 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <cstdio>
+#include <map>
 #include <set>
 
 namespace aex::daemon {
@@ -81,6 +83,82 @@ TEST(ExploreTest, AFixedOrderIsReplayedAndThenStops) {
   EXPECT_EQ(r["stop_reason"], "the fixed order is done");
   EXPECT_EQ(r["actions"]["by_knowledge_source"]["vision.localize_objects"], 1);
   EXPECT_EQ(r["actions"]["by_knowledge_source"]["range.centroid_height"], r["objects"].size());
+}
+
+// Knowledge-source actions (the data integration's are not sensing).
+int Sensing(const nlohmann::json& r) {
+  return r["actions"]["total"].get<int>() - r["actions"]["by_knowledge_source"].value("integration.fuse", 0);
+}
+
+std::map<std::string, nlohmann::json> ByTruth(const nlohmann::json& r) {
+  std::map<std::string, nlohmann::json> out;
+  for (const auto& o : r["objects"]) out[o["truth"]["id"]] = o;
+  return out;
+}
+
+nlohmann::json Features(const nlohmann::json& o) {
+  nlohmann::json f = o["features"];
+  return {f["surfaces"], f["vertices"], f["edges"], f["parallel_pairs"]};
+}
+
+TEST(ExploreTest, Experiment7sTwoOrderingsGiveTheSameModelFeatures) {
+  std::map<std::string, nlohmann::json> runs;
+  for (const char* order : {"experiment-7-by-task", "experiment-7-by-object"}) {
+    ExploreOptions o = Options("experiment-7.json");
+    o.order_path = kSource + "/scenes/orders/" + order + ".json";
+    runs[order] = Report(o);
+    ASSERT_EQ(runs[order]["stop_reason"], "the fixed order is done") << order;
+    std::cout << order << ": " << Sensing(runs[order]) << " sensing actions, "
+              << runs[order]["time"]["robot_s"].get<double>() << " s robot time\n";
+  }
+  const auto task = ByTruth(runs["experiment-7-by-task"]), object = ByTruth(runs["experiment-7-by-object"]);
+  ASSERT_EQ(task.size(), 4u);
+  ASSERT_EQ(object.size(), 4u);
+  for (const auto& [id, o] : task) {
+    EXPECT_EQ(Features(o), Features(object.at(id))) << id;
+    std::cout << "  " << id << ": " << Features(o) << "\n";
+  }
+  // The blocks and the foam are whole models (6 surfaces, 8 vertices, 12 edges, 3 parallel pairs).
+  for (const char* id : {"block_a", "block_b", "foam"}) EXPECT_EQ(Features(task.at(id)), nlohmann::json({6, 8, 12, 3}));
+  // The order changes the work, not the result: task by task the coarse scans come first and
+  // make the camera's positions 3-D, so no centroid measurement is left to do.
+  EXPECT_EQ(runs["experiment-7-by-task"]["actions"]["by_knowledge_source"].value("range.centroid_height", 0), 0);
+  EXPECT_EQ(runs["experiment-7-by-object"]["actions"]["by_knowledge_source"]["range.centroid_height"], 4);
+}
+
+// Auto mode against the reference's fixed sequence (every task on every target in the order of
+// section 5.3, scenes/orders/reference-noncontact.json): no more sensing actions, and the same
+// accuracy — the same features for every object the two model alike and volumes within 0.05
+// (the thin ones have no solid model to compare, and a curved or concave one's features are
+// noisy either way).
+TEST(ExploreTest, AutoNeedsNoMoreActionsThanTheReferenceSequenceAtEqualAccuracy) {
+  int auto_total = 0, reference_total = 0;
+  for (int i = 1; i <= 8; ++i) {
+    const std::string scene = "experiment-" + std::to_string(i) + ".json";
+    const nlohmann::json a = Report(Options(scene));
+    ExploreOptions o = Options(scene);
+    o.order_path = kSource + "/scenes/orders/reference-noncontact.json";
+    const nlohmann::json f = Report(o);
+    EXPECT_LE(Sensing(a), Sensing(f)) << scene;
+    auto_total += Sensing(a);
+    reference_total += Sensing(f);
+    const auto ao = ByTruth(a), fo = ByTruth(f);
+    EXPECT_EQ(ao.size(), fo.size()) << scene;
+    for (const auto& [id, x] : ao) {
+      if (!fo.count(id) || x["model"].is_null() || x["category"] == "thin") continue;
+      const nlohmann::json& y = fo.at(id);
+      EXPECT_NEAR(x["truth"]["errors"]["volume_iou"].get<double>(), y["truth"]["errors"]["volume_iou"].get<double>(),
+                  0.05) << scene << " " << id;
+      if (x["category"] == "convex" && y["category"] == "convex" && id != "foam_cylinder") {
+        EXPECT_EQ(Features(x), Features(y)) << scene << " " << id;
+      }
+    }
+    std::printf("%s: auto %d sensing actions, %.0f s; reference sequence %d, %.0f s\n", scene.c_str(), Sensing(a),
+                a["time"]["robot_s"].get<double>(), Sensing(f), f["time"]["robot_s"].get<double>());
+  }
+  EXPECT_LT(auto_total, reference_total);
+  std::printf("scenes 1-8: auto %d sensing actions, the reference sequence %d (ratio %.2f)\n", auto_total,
+              reference_total, static_cast<double>(auto_total) / reference_total);
 }
 
 TEST(ExploreTest, BadInputIsAClearError) {
