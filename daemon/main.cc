@@ -1,6 +1,8 @@
-// aexd: the aex daemon. For now: `aexd demo` writes a hand-made workspace into a blackboard
-// and prints it, `aexd show` prints a blackboard, and `aexd rules` checks the rules and prints
-// Table 3.5 with each descriptor's cost including its dependencies.
+// aexd: the aex daemon. For now, one-shot commands: `aexd explore` explores a simulated scene
+// to a stop and writes the report; `aexd demo` writes a hand-made workspace into a blackboard
+// and prints it; `aexd show` prints a blackboard; `aexd rules` checks the rules and prints
+// Table 3.5 with each descriptor's cost including its dependencies; `aexd plugins` lists the
+// knowledge sources; `aexd sim render` writes what each simulated sensor sees.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>

@@ -207,6 +207,66 @@ TEST(ControllerTest, OperatorModeWaitsForAChoiceAndRefusesOneThatNoLongerHolds) 
   EXPECT_FALSE(c.PreferSensor("range", 0, "ana", "").ok());
 }
 
+// The life cycle: a candidate offered on the blackboard is rated; just before it runs it is
+// checked once more, and it no longer holds when its target is gone, its inputs changed (the
+// knowledge source stopped offering it), its sensor became unusable, or an override is against it.
+TEST(ControllerTest, TheCheckJustBeforeTheRunSeesWhatChangedSinceTheDecision) {
+  Board b;
+  Controller c(&b.rules, Policy(b.rules));
+  const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  ASSERT_TRUE(choice.run.has_value());
+  const Activation a = *choice.run;
+  std::string why;
+  EXPECT_TRUE(c.StillHolds(a, *b.bb->snapshot(), TwoCandidates(b), &why));
+  // Not offered any more (the knowledge source's inputs were superseded).
+  EXPECT_FALSE(c.StillHolds(a, *b.bb->snapshot(), {}, &why));
+  EXPECT_EQ(why, "the knowledge source no longer offers it (its inputs changed)");
+  // Its target gone.
+  Activation ghost = a;
+  ghost.target = 999;
+  EXPECT_FALSE(c.StillHolds(ghost, *b.bb->snapshot(), {}, &why));
+  EXPECT_EQ(why, "its target is gone");
+  // An override made in between.
+  ASSERT_TRUE(c.DisableSource(a.knowledge_source, true, "ana", "not now").ok());
+  EXPECT_FALSE(c.StillHolds(a, *b.bb->snapshot(), TwoCandidates(b), &why));
+  EXPECT_EQ(why, "the operator disabled " + a.knowledge_source);
+  ASSERT_TRUE(c.DisableSource(a.knowledge_source, false, "ana", "go on").ok());
+  // Its sensor reported unusable.
+  c.SetSensorUsable(a.sensor, false, "the device reports failed");
+  EXPECT_FALSE(c.StillHolds(a, *b.bb->snapshot(), TwoCandidates(b), &why));
+  EXPECT_EQ(why, "sensor " + a.sensor + " is not usable");
+  EXPECT_EQ(c.degraded().at(a.sensor), "the device reports failed");
+  // A degradation does not replace an unusable sensor's reason, and leaves a usable one on.
+  c.NoteSensorDegraded(a.sensor, "the device reports degraded: 2 timeouts");
+  EXPECT_EQ(c.degraded().at(a.sensor), "the device reports failed");
+  c.NoteSensorDegraded("vision", "the device reports degraded: readings drop out");
+  EXPECT_TRUE(c.sensors().at("vision").usable);
+  EXPECT_EQ(c.degraded().at("vision"), "the device reports degraded: readings drop out");
+}
+
+TEST(ControllerTest, AnActivationOutOfReachIsDroppedAtOnceAnotherAfterTwoFailures) {
+  Board b;
+  Controller c(&b.rules, Policy(b.rules));
+  const std::vector<Candidate> both = TwoCandidates(b);
+  Activation range{}, tactile{};
+  for (const Activation& a : c.Rate(*b.bb->snapshot(), both).activations) (a.sensor == "range" ? range : tactile) = a;
+  ASSERT_EQ(range.sensor, "range");
+  ASSERT_EQ(tactile.sensor, "tactile");
+  c.Record(range, {true, "unreachable: the tool would tilt 70 deg", 0, 0.5}, *b.bb->snapshot());
+  c.Record(tactile, {true, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
+  Agenda agenda = c.Rate(*b.bb->snapshot(), both);
+  ASSERT_EQ(agenda.activations.size(), 1u);
+  EXPECT_EQ(agenda.activations[0].sensor, "tactile");
+  c.Record(tactile, {true, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
+  agenda = c.Rate(*b.bb->snapshot(), both);
+  EXPECT_TRUE(agenda.activations.empty());
+  ASSERT_EQ(agenda.excluded.size(), 2u);
+  std::set<std::string> reasons;
+  for (const Excluded& e : agenda.excluded) reasons.insert(e.reason);
+  EXPECT_TRUE(reasons.count("out of the arm's reach: unreachable: the tool would tilt 70 deg"));
+  EXPECT_TRUE(reasons.count("failed 2 times on this target; last: no contact: nothing under the pad"));
+}
+
 TEST(ControllerTest, StepModePausesAfterEachRunAndAbortStops) {
   Board b;
   Controller c(&b.rules, Policy(b.rules), Mode::kStep);
