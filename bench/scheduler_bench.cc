@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "base/heap.h"
 #include "blackboard/blackboard.h"
 #include "recording_reporter.h"
 #include "scheduler/controller.h"
@@ -77,6 +78,7 @@ BENCHMARK(BM_Decide)->Arg(10)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond
 }  // namespace
 
 int main(int argc, char** argv) {
+  aex::KeepHeap();  // as aexd runs
   return aex::bench::RunAndSummarize(argc, argv, [](const aex::bench::RecordingReporter& r) {
     const double settle_ms = 500.0;
     for (const char* n : {"BM_Decide/10", "BM_Decide/100", "BM_Decide/1000"}) {

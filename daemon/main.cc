@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "base/heap.h"
 #include "blackboard/blackboard.h"
 #include "daemon/demo.h"
 #include "daemon/explore.h"
@@ -86,6 +87,7 @@ void InterveneFromSignals(daemon::Intervention& in) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  aex::KeepHeap();
   CLI::App app{"aexd: active exploration of a robot workcell by sight and touch"};
   app.require_subcommand(1);
   std::string rules_dir = AEX_DEFAULT_RULES_DIR;

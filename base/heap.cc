@@ -1,0 +1,16 @@
+#include "base/heap.h"
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+namespace aex {
+
+void KeepHeap() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 16 << 20);  // large blocks from the heap, not fresh mappings
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);  // and no trimming of what is freed
+#endif
+}
+
+}  // namespace aex
