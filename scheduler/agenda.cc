@@ -1,5 +1,7 @@
 #include "scheduler/agenda.h"
 
+#include <cmath>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -149,6 +151,18 @@ Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, con
     if (const Extraction* e = rules.extraction(best_descriptor, c.sensor)) {
       a.contributions.push_back({"reliability", "divided by the chance one attempt succeeds", 1.0 / e->reliability});
       rating /= e->reliability;
+      // The least expected error any sensor reaches for this descriptor.
+      double best_error = e->accuracy;
+      for (const Extraction& x : rules.extractions()) {
+        if (x.descriptor == best_descriptor && x.cost > 0 && x.accuracy > 0) best_error = std::min(best_error, x.accuracy);
+      }
+      if (policy.accuracy_exponent > 0 && e->accuracy > 0 && best_error > 0 && e->accuracy > best_error) {
+        const double f = std::pow(e->accuracy / best_error, policy.accuracy_exponent);
+        a.contributions.push_back({"accuracy", "expected error " + Number(e->accuracy) + " against the best sensor's " +
+                                                   Number(best_error) + ", to the power " +
+                                                   Number(policy.accuracy_exponent), f});
+        rating *= f;
+      }
       const double t = policy.complexity_weight_per_s * e->complexity_s;
       a.contributions.push_back({"complexity", Number(e->complexity_s) + " s expected, weighted " +
                                                    Number(policy.complexity_weight_per_s) + " per s", t});
@@ -193,7 +207,13 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
   SchedulingPolicy policy;
   if (root->contains("weights")) {
     const Where w = where.At("weights");
-    AEX_RETURN_IF_ERROR(CheckKeys(w, (*root)["weights"], {}, {"complexity_per_s"}));
+    AEX_RETURN_IF_ERROR(CheckKeys(w, (*root)["weights"], {}, {"complexity_per_s", "accuracy_exponent"}));
+    if ((*root)["weights"].contains("accuracy_exponent")) {
+      Result<double> v = GetNumber(w, (*root)["weights"], "accuracy_exponent");
+      if (!v.ok()) return v.status();
+      if (*v < 0) return w.Error("'accuracy_exponent' must be >= 0, got " + Number(*v));
+      policy.accuracy_exponent = *v;
+    }
     if ((*root)["weights"].contains("complexity_per_s")) {
       Result<double> v = GetNumber(w, (*root)["weights"], "complexity_per_s");
       if (!v.ok()) return v.status();

@@ -4,7 +4,9 @@
 //
 // A rating is a cost (lower runs first): the cost of the cheapest descriptor the activation
 // would add, with its missing dependencies (scheduler/cost.h, Tables 3.4 and 3.5), divided by
-// the sensor's reliability, plus the expected time weighted by `complexity_weight_per_s`, then
+// the sensor's reliability, times (its expected error / the best sensor's for that descriptor)
+// to the power `accuracy_exponent`, plus the expected time weighted by
+// `complexity_weight_per_s`, then
 // multiplied by every scheduling rule (rules/scheduling.json) whose condition holds and by the
 // operator's preference for the sensor. An activation is left out, with the reason, when its
 // knowledge source is disabled, its sensor banned or unusable, a rule excludes it, or nothing
@@ -50,6 +52,7 @@ struct SchedulingRule {
 
 struct SchedulingPolicy {
   double complexity_weight_per_s = 0.01;
+  double accuracy_exponent = 0.5;
   std::vector<SchedulingRule> rules;
   // Stop criteria.
   int progress_window = 4;        // actions on an object that changed nothing before it is done

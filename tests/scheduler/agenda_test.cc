@@ -86,6 +86,28 @@ TEST(AgendaTest, RatingsFollowTables34And35WorkedByHand) {
   EXPECT_EQ(agenda.excluded[0].reason, "nothing it produces is missing on the target");
 }
 
+TEST(AgendaTest, ALessAccurateSensorIsRatedByItsErrorAgainstTheBest) {
+  Board b;
+  const SchedulingPolicy policy = Policy(b.rules);
+  ASSERT_EQ(policy.accuracy_exponent, 0.5);
+  // The object's bbox (d4), Table 3.5 with the measures of rules/costs.json:
+  //  range:  2 / 0.9 + 0.01 x 40 s; its 2 mm is the best error, no accuracy factor
+  //  vision: 6 / 0.8 x (5 mm / 2 mm)^0.5 + 0.01 x 3 s
+  const std::vector<Candidate> candidates = {{"range.surface_count", "range", b.object, {"object.bbox"}},
+                                             {"vision.bbox", "vision", b.object, {"object.bbox"}}};
+  const Agenda agenda = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), candidates);
+  ASSERT_EQ(agenda.activations.size(), 2u);
+  EXPECT_EQ(agenda.activations[0].sensor, "range");
+  EXPECT_NEAR(agenda.activations[0].rating, 2 / 0.9 + 0.4, 1e-9);
+  EXPECT_NEAR(agenda.activations[1].rating, 6 / 0.8 * std::sqrt(0.005 / 0.002) + 0.03, 1e-9);
+  const auto has_accuracy = [](const Activation& a) {
+    return std::any_of(a.contributions.begin(), a.contributions.end(),
+                       [](const Contribution& c) { return c.source == "accuracy"; });
+  };
+  EXPECT_FALSE(has_accuracy(agenda.activations[0]));
+  EXPECT_TRUE(has_accuracy(agenda.activations[1]));
+}
+
 TEST(AgendaTest, RulesMultiplyOrExcludeAndTheOperatorCanReweight) {
   Board b;
   const SchedulingPolicy policy = Policy(b.rules);
@@ -140,6 +162,10 @@ TEST(SchedulingPolicyTest, EachKindOfMistakeIsNamedWithItsFileAndRule) {
        "rules/scheduling.json: rules[4] (no-tracing-on-foam): expected exactly one of 'multiply' (a factor) or 'exclude' (true)"},
       {"\"max_actions\": 400", "\"max_actions\": 0.5", "rules/scheduling.json: stop: 'max_actions' must be a whole number >= 1, got 0.5"},
       {"\"rules\": [", "\"rulez\": [", "rules/scheduling.json: missing key 'rules'"},
+      {"\"accuracy_exponent\": 0.5", "\"accuracy_exponent\": -2",
+       "rules/scheduling.json: weights: 'accuracy_exponent' must be >= 0, got -2"},
+      {"\"min_progress\": 0.01", "\"min_progress\": 1.5",
+       "rules/scheduling.json: stop: 'min_progress' must be a fraction in [0, 1), got 1.5"},
       {"\"format\": \"aex-scheduling/1\",", "\"format\": \"aex-scheduling/1\"", "rules/scheduling.json:3:"},
   };
   for (const Case& c : cases) {
