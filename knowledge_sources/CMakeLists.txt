@@ -20,6 +20,9 @@ target_link_libraries(aex_ks_range
   PRIVATE aex_ks_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(aex_ks_range PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+add_library(aex_ks_force force/sources.cc)
+target_link_libraries(aex_ks_force PUBLIC aex_geometry aex_blackboard aex_drivers PRIVATE aex_ks_common nlohmann_json::nlohmann_json)
+
 # The knowledge-source interface and the plugin registry.
 add_library(aex_ks_registry plugin_loader.cc)
 target_link_libraries(aex_ks_registry PUBLIC aex_blackboard aex_drivers aex_scheduler PRIVATE ${CMAKE_DL_LIBS})
@@ -33,3 +36,7 @@ add_library(aex_range_plugin MODULE range/plugin.cc)
 target_link_libraries(aex_range_plugin PRIVATE aex_ks_range)
 set_target_properties(aex_range_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_range PREFIX lib)
+add_library(aex_force_plugin MODULE force/plugin.cc)
+target_link_libraries(aex_force_plugin PRIVATE aex_ks_force)
+set_target_properties(aex_force_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
+                      OUTPUT_NAME aex_force PREFIX lib)

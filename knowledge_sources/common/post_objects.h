@@ -1,11 +1,13 @@
-// Posting what a look at the whole cell found (d1-d4): the object count, one new object per
-// find with its position and box, and the relative positions. Shared by the knowledge sources
-// that localise objects (the camera's, and the laser's workspace scan when there is no camera).
+// What several modalities' knowledge sources share about the workspace: the table height, and
+// posting what a look at the whole cell found (d1-d4): the object count, one new object per
+// find with its position and box, and the relative positions (the camera's localisation, and
+// the laser's workspace scan when there is no camera).
 #pragma once
 
 #include <vector>
 
 #include "blackboard/action_batch.h"
+#include "blackboard/state.h"
 #include "geometry/box.h"
 
 namespace aex::knowledge_sources {
@@ -14,6 +16,9 @@ struct FoundEntity {
   geometry::Vec3 position = geometry::Vec3::Zero();
   geometry::Box3 bbox;
 };
+
+// The table height under `entity` (from its workspace's bounds; 0 when none is known).
+double TableZ(const blackboard::State& state, blackboard::EntityId entity);
 
 // `position_covariance`: 3 x 3 row-major, for every position; `count_confidence` for the count.
 void PostFoundObjects(blackboard::EntityId workspace, const std::vector<FoundEntity>& found,

@@ -45,10 +45,11 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
   if (const Descriptor* c = s.Current(object, "object.compliance")) {
     if (std::get<double>(c->value) < o.compliant_below_n_per_m) return "compliant";
   }
-  if (const Descriptor* b = s.Current(object, "object.bbox")) {
-    const auto& box = std::get<geometry::Box3>(b->value);
-    if (box.Size().z() > 0 && box.Size().z() < o.thin_height_m) return "thin";
-  }
+  // The height: the box's, or for a flat box (a camera's) the model's.
+  double height = 0;
+  if (const Descriptor* b = s.Current(object, "object.bbox")) height = std::get<geometry::Box3>(b->value).Size().z();
+  if (height <= 0 && model != nullptr && model->ok()) height = model->polyhedron.Bounds().Size().z();
+  if (height > 0 && height < o.thin_height_m) return "thin";
   if (model == nullptr || !model->ok()) return "unknown";
   return concave_evidence ? "concave" : "convex";
 }
@@ -128,7 +129,17 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
   for (const auto& g : groups) planes.push_back(g.plane);
   modeler::ModelOptions model_options = options.model;
   if (const Descriptor* b = s->Current(object, "object.bbox")) {
-    const auto& box = std::get<geometry::Box3>(b->value);
+    geometry::Box3 box = std::get<geometry::Box3>(b->value);
+    // A flat box (a camera's) reaches as high as what was measured on the object.
+    if (box.Size().z() <= 0) {
+      for (EntityId e : s->Children(object, EntityKind::kSurface)) {
+        if (const Descriptor* p = s->Current(e, "surface.points")) {
+          for (const Vec3& x : std::get<std::vector<Vec3>>(p->value)) {
+            if (x.z() > box.max().z()) box.Extend(Vec3(box.Center().x(), box.Center().y(), x.z()));
+          }
+        }
+      }
+    }
     if (box.Size().minCoeff() > 0 && !model_options.bounds) {
       model_options.bounds = box;
       model_options.bounds_margin_m = std::max(model_options.bounds_margin_m, 0.003);

@@ -25,8 +25,6 @@ geometry::Pose FlangeFor(const geometry::Pose& flange_T_sensor, const geometry::
 // otherwise (a timeout as "sensor failed: timed out: ...").
 std::string FailureReason(const Status& status);
 
-// The table height under `entity` (from its workspace's bounds; 0 when none is known).
-double TableZ(const blackboard::State& state, blackboard::EntityId entity);
 
 // The raw readings as a "range_scan" observation (JSON: one [x, y, z] or null per reading).
 blackboard::Observation ScanObservation(const std::vector<drivers::RangeReading>& readings,

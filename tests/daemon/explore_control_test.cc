@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <set>
 
 #include "daemon/explore.h"
@@ -64,13 +65,27 @@ TEST(ExploreDegradationTest, FaultFreeBaseline) {
   EXPECT_EQ(r["actions"]["failed"], 0);
 }
 
-TEST(ExploreDegradationTest, AnUnavailableLaserLeavesVisionToFindEveryObject) {
+TEST(ExploreDegradationTest, AnUnavailableLaserLeavesVisionAndTheWristToFindAndTouchEveryObject) {
   const json r = Explored(WithFaults({{{"sensor", "range"}, {"mode", "unavailable"}}}, "range-unavailable"));
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
   EXPECT_EQ(r["degraded"]["range"], "the device reports unavailable: unavailable from the start");
   EXPECT_EQ(r["actions"]["by_sensor"].value("range", 0), 0);
   EXPECT_EQ(Found(r), kAll);
-  for (const json& o : r["objects"]) EXPECT_TRUE(o["model"].is_null());  // nothing measured a plane
+  // The wrist takes over what it can: each object's top from four touches (within 1 deg), the
+  // height of its box, its stiffness — a coarse model closed by the box, and the categories.
+  EXPECT_GE(r["actions"]["by_sensor"].value("force", 0), 8);
+  std::map<std::string, std::string> category;
+  for (const json& o : r["objects"]) {
+    category[o["truth"]["id"]] = o["category"];
+    ASSERT_FALSE(o["model"].is_null()) << o["truth"]["id"];
+    // The key is 3 mm thin and narrow: a small square, a coarser plane.
+    EXPECT_LT(o["truth"]["errors"]["normal_deg_max"].get<double>(), o["truth"]["id"] == "key" ? 5.0 : 1.0)
+        << o["truth"]["id"];
+  }
+  EXPECT_EQ(category["foam"], "compliant");
+  EXPECT_EQ(category["block_a"], "convex");
+  EXPECT_EQ(category["block_b"], "convex");
+  EXPECT_EQ(category["key"], "thin");
 }
 
 TEST(ExploreDegradationTest, ALaserThatFailsAfterSixUsesIsUnusableAtOnceAndTheRestGoesOn) {

@@ -127,7 +127,7 @@ TEST(ExploreTest, Experiment7sTwoOrderingsGiveTheSameModelFeatures) {
 }
 
 // Auto mode against the reference's fixed sequence (every task on every target in the order of
-// section 5.3, scenes/orders/reference-noncontact.json): no more sensing actions, and the same
+// section 5.3, scenes/orders/reference.json): no more sensing actions, and the same
 // accuracy — the same features for every object the two model alike and volumes within 0.05
 // (the thin ones have no solid model to compare, and a curved or concave one's features are
 // noisy either way).
@@ -137,7 +137,7 @@ TEST(ExploreTest, AutoNeedsNoMoreActionsThanTheReferenceSequenceAtEqualAccuracy)
     const std::string scene = "experiment-" + std::to_string(i) + ".json";
     const nlohmann::json a = Report(Options(scene));
     ExploreOptions o = Options(scene);
-    o.order_path = kSource + "/scenes/orders/reference-noncontact.json";
+    o.order_path = kSource + "/scenes/orders/reference.json";
     const nlohmann::json f = Report(o);
     EXPECT_LE(Sensing(a), Sensing(f)) << scene;
     auto_total += Sensing(a);

@@ -35,6 +35,8 @@ struct SimCell {
     devices.arm = cell->arm.get();
     devices.camera = cell->camera.get();
     devices.range = cell->laser.get();
+    devices.tactile = cell->pad.get();
+    devices.force = cell->wrist.get();
 
     blackboard::BlackboardOptions options;
     EXPECT_TRUE(ProjectRules().RegisterDescriptors(&options.registry).ok());

@@ -1,0 +1,130 @@
+// The force knowledge sources on the simulated cell, through the blackboard, against the
+// scenes' ground truth.
+#include "knowledge_sources/force/sources.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "drivers/sim/scene.h"
+#include "sim_cell.h"
+
+namespace aex::knowledge_sources::force {
+namespace {
+
+using namespace aex::blackboard;
+using aex::testing::SimCell;
+using geometry::Box3;
+using geometry::Plane;
+using geometry::Vec3;
+
+struct Sources {
+  Sources() { AddForceSources(&list); }
+  KnowledgeSource& operator[](const std::string& name) {
+    for (auto& ks : list) {
+      if (ks->spec().name == name) return *ks;
+    }
+    ADD_FAILURE() << "no knowledge source " << name;
+    return *list.front();
+  }
+  KnowledgeSourceList list;
+};
+
+// Object `i` of the scene as the laser's coarse scans would have left it: its position at the
+// top's height over the box's centre, and its 3-D box.
+EntityId PostScannedObject(SimCell& cell, int i) {
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
+  const Box3 b = truth.polyhedron.Bounds();
+  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
+  ActionBatch batch;
+  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, truth.id);
+  batch.PostDescriptor(o, "object.position", Vec3(b.Center().x(), b.Center().y(), b.max().z()));
+  batch.PostDescriptor(o, "object.bbox", b);
+  return cell.bb->Commit(a, std::move(batch))->entities[0];
+}
+
+TEST(ComplianceTest, TheFoamsOfScene5GiveTheirStiffnessAndARigidBlockABound) {
+  auto cell = SimCell::FromSceneFile("experiment-5.json");
+  Sources ks;
+  for (int i = 0; i < 2; ++i) {
+    const EntityId o = PostScannedObject(*cell, i);
+    const SimCell::Outcome r = cell->RunOn(ks["force.compliance"], o);
+    ASSERT_FALSE(r.failed) << r.reason;
+    EXPECT_GT(r.robot_time_s, 1.0);
+    const double k = std::get<double>(cell->snapshot()->Current(o, "object.compliance")->value);
+    const double truth = cell->scene.objects[i].stiffness_n_per_m;
+    // The wrist's scale factors are not calibrated: a few per cent.
+    EXPECT_NEAR(k, truth, 0.05 * truth) << cell->scene.objects[i].id;
+    std::printf("%s: stiffness %.0f N/m (true %.0f)\n", cell->scene.objects[i].id.c_str(), k, truth);
+    EXPECT_TRUE(ks["force.compliance"].Targets(*cell->snapshot()).size() <= 1u);
+  }
+  auto rigid = SimCell::FromSceneFile("experiment-1.json");
+  const EntityId block = PostScannedObject(*rigid, 0);
+  const SimCell::Outcome r = rigid->RunOn(ks["force.compliance"], block);
+  ASSERT_FALSE(r.failed) << r.reason;
+  // No measurable give: the bound is far above the integration's 20,000 N/m compliant limit.
+  EXPECT_GT(std::get<double>(rigid->snapshot()->Current(block, "object.compliance")->value), 1e5);
+  // The tool is lifted clear: the laser's next motion is not a collision.
+  EXPECT_GT(rigid->arm->CurrentPose().translation().z(), rigid->scene.objects.empty() ? 0 : 0.02);
+}
+
+TEST(ForceSurfaceNormalTest, FourTouchesOnTheTopsOfScene6) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  for (int i : {0, 1, 2}) {  // the two blocks and the foam
+    const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[i]);
+    const EntityId o = PostScannedObject(*cell, i);
+    const SimCell::Outcome r = cell->RunOn(ks["force.surface_normal"], o);
+    ASSERT_FALSE(r.failed) << truth.id << ": " << r.reason;
+    Snapshot s = cell->snapshot();
+    const std::vector<EntityId> surfaces = s->Children(o, EntityKind::kSurface);
+    ASSERT_EQ(surfaces.size(), 1u);
+    const Plane p = std::get<Plane>(s->Current(surfaces[0], "surface.plane")->value);
+    const Plane top = *Plane::Create(Vec3::UnitZ(), truth.polyhedron.Bounds().max().z());
+    const double angle = p.AngleTo(top) * 180 / M_PI;
+    const double offset = std::abs(top.SignedDistance(p.Project(Vec3(truth.centroid.x(), truth.centroid.y(), 0))));
+    EXPECT_LT(angle, 1.5) << truth.id;
+    EXPECT_LT(offset, 0.0005) << truth.id;  // the foam gives 0.13 mm under the light touch
+    std::printf("%s: top from four touches %.2f deg, %.2f mm from the truth\n", truth.id.c_str(), angle, offset * 1000);
+    EXPECT_EQ(std::count(ks["force.surface_normal"].Targets(*s).begin(), ks["force.surface_normal"].Targets(*s).end(), o), 0);
+  }
+}
+
+TEST(ForceFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) {
+  auto cell = SimCell::FromSceneFile("experiment-1.json");
+  Sources ks;
+  const EntityId o = PostScannedObject(*cell, 0);
+  for (const auto& k : ks.list) {
+    Devices none = cell->devices;
+    none.force = nullptr;
+    ActionId a = *cell->bb->BeginAction({cell->session, k->spec().name, "force", o});
+    ActionBatch batch;
+    k->Run(o, *cell->snapshot(), none, &batch);
+    EXPECT_TRUE(batch.failed());
+    EXPECT_EQ(batch.reason(), "sensor failed: no wrist force sensor in this cell");
+    EXPECT_TRUE(batch.posts().empty());
+    ASSERT_TRUE(cell->bb->Commit(a, std::move(batch)).ok());
+  }
+  // Nothing where the box says: no contact.
+  ActionId a = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
+  ActionBatch batch;
+  EntityRef ghost = batch.NewEntity(EntityKind::kObject, cell->workspace, "ghost");
+  batch.PostDescriptor(ghost, "object.position", Vec3(0.27, 0.27, 0.02));
+  batch.PostDescriptor(ghost, "object.bbox", Box3(Vec3(0.26, 0.26, 0), Vec3(0.28, 0.28, 0.02)));
+  EntityRef away = batch.NewEntity(EntityKind::kObject, cell->workspace, "away");
+  batch.PostDescriptor(away, "object.position", Vec3(1.5, 0.1, 0.02));
+  batch.PostDescriptor(away, "object.bbox", Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0.02)));
+  const auto ids = cell->bb->Commit(a, std::move(batch))->entities;
+  for (const char* name : {"force.compliance", "force.surface_normal"}) {
+    const SimCell::Outcome nothing = cell->RunOn(ks[name], ids[0]);
+    EXPECT_TRUE(nothing.failed) << name;
+    EXPECT_EQ(nothing.reason.rfind("no contact: nothing under the tool above the table at (0.2", 0), 0u) << nothing.reason;
+    EXPECT_EQ(nothing.descriptors, 0u);
+    const SimCell::Outcome far = cell->RunOn(ks[name], ids[1]);
+    EXPECT_TRUE(far.failed) << name;
+    EXPECT_EQ(far.reason.rfind("unreachable: ", 0), 0u) << far.reason;
+  }
+}
+
+}  // namespace
+}  // namespace aex::knowledge_sources::force
