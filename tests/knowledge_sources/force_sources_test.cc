@@ -18,16 +18,8 @@ using geometry::Box3;
 using geometry::Plane;
 using geometry::Vec3;
 
-struct Sources {
-  Sources() { AddForceSources(&list); }
-  KnowledgeSource& operator[](const std::string& name) {
-    for (auto& ks : list) {
-      if (ks->spec().name == name) return *ks;
-    }
-    ADD_FAILURE() << "no knowledge source " << name;
-    return *list.front();
-  }
-  KnowledgeSourceList list;
+struct Sources : aex::testing::SourceList {
+  Sources() : SourceList(AddForceSources) {}
 };
 
 // Object `i` of the scene as the laser's coarse scans would have left it: its position at the

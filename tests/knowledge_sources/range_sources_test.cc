@@ -22,16 +22,8 @@ using geometry::Box3;
 using geometry::Plane;
 using geometry::Vec3;
 
-struct Sources {
-  Sources() { AddRangeSources(&list); }
-  KnowledgeSource& operator[](const std::string& name) {
-    for (auto& ks : list) {
-      if (ks->spec().name == name) return *ks;
-    }
-    ADD_FAILURE() << "no knowledge source " << name;
-    return *list.front();
-  }
-  KnowledgeSourceList list;
+struct Sources : aex::testing::SourceList {
+  Sources() : SourceList(AddRangeSources) {}
 };
 
 // Posts an object by hand, as a look at the cell would have found it; `position` and `box`

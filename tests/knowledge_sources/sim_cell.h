@@ -17,6 +17,19 @@
 
 namespace aex::testing {
 
+// The knowledge sources a plugin's Add function makes, by name.
+struct SourceList {
+  explicit SourceList(void (*add)(knowledge_sources::KnowledgeSourceList*)) { add(&list); }
+  knowledge_sources::KnowledgeSource& operator[](const std::string& name) {
+    for (auto& ks : list) {
+      if (ks->spec().name == name) return *ks;
+    }
+    ADD_FAILURE() << "no knowledge source " << name;
+    return *list.front();
+  }
+  knowledge_sources::KnowledgeSourceList list;
+};
+
 inline const std::string kSourceDir = AEX_SOURCE_DIR;
 
 inline scheduler::Rulebook ProjectRules() { return *scheduler::Rulebook::LoadDirectory(kSourceDir + "/rules"); }
