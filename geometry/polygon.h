@@ -47,4 +47,8 @@ class Polygon2 {
   std::vector<Vec2> vertices_;
 };
 
+// The convex hull of the points, counter-clockwise, without collinear points (Andrew's
+// monotone chain); fewer than three distinct points give what there is.
+std::vector<Vec2> ConvexHull(std::vector<Vec2> points);
+
 }  // namespace aex::geometry

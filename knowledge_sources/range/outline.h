@@ -1,6 +1,6 @@
 // An object's outline seen from above, from the points measured on it, split into the straight
 // sides under which its side faces should stand (range.side_surfaces): the convex hull of the
-// points (x, y), its edges grouped into runs that keep within `max_turn_deg` of the run's
+// points (x, y; geometry::ConvexHull), its edges grouped into runs that keep within `max_turn_deg` of the run's
 // direction, each run a side with the least-squares direction of its vertices. Sides shorter
 // than `min_length_m` (a corner the hull cut between scan lines: up to 9 mm with lines 6.35 mm
 // apart both ways) are left out.
@@ -10,12 +10,10 @@
 
 #include <vector>
 
-#include "geometry/pose.h"
+#include "geometry/polygon.h"
 
 namespace aex::knowledge_sources::range {
 
-// Counter-clockwise, without collinear points; fewer than three distinct points give what there is.
-std::vector<geometry::Vec2> ConvexHull(std::vector<geometry::Vec2> points);
 
 struct OutlineSide {
   geometry::Vec2 a, b;        // its ends, counter-clockwise about the outline

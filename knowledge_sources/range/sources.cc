@@ -369,18 +369,9 @@ class SurfaceCountSource final : public KnowledgeSource {
       for (const ScanPiece& p : pieces) {
         for (const Vec3& q : p.points) flat.push_back(q.head<2>()), measured.push_back(q);
       }
-      const std::vector<Vec2> hull = ConvexHull(flat);
-      double area2 = 0;
-      Vec2 c = Vec2::Zero();
-      for (size_t i = 0; i < hull.size(); ++i) {
-        const Vec2& a = hull[i];
-        const Vec2& b2 = hull[(i + 1) % hull.size()];
-        const double w = a.x() * b2.y() - b2.x() * a.y();
-        area2 += w;
-        c += w * (a + b2);
-      }
-      if (hull.size() >= 3 && area2 > 1e-6) {
-        c /= 3 * area2;
+      const geometry::Polygon2 footprint(geometry::ConvexHull(flat));
+      if (footprint.size() >= 3 && footprint.Area() > 1e-6) {
+        const Vec2 c = footprint.Centroid();
         double best = 0.004, z = 0;
         for (const Vec3& q : measured) {
           const double d = (q.head<2>() - c).norm();
@@ -586,7 +577,7 @@ class SideSurfacesSource final : public KnowledgeSource {
     }
     std::vector<Vec2> flat;
     for (const Vec3& p : points) flat.push_back(p.head<2>());
-    const std::vector<Vec2> hull = ConvexHull(flat);
+    const std::vector<Vec2> hull = geometry::ConvexHull(flat);
     if (hull.size() < 3) return batch->Fail("target vanished: too few points measured on the object for an outline");
     const double deg = M_PI / 180.0;
     nlohmann::json sides = nlohmann::json::array();

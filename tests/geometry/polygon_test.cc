@@ -64,5 +64,19 @@ TEST(BoxTest, ExtendContainsIntersect) {
   EXPECT_TRUE(flat.Inflated(0.01).min().isApprox(Vec2(-0.01, -0.01)));
 }
 
+TEST(ConvexHullTest, TheHullIsCounterClockwiseAndDropsInnerAndCollinearPoints) {
+  const std::vector<Vec2> hull =
+      ConvexHull({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 0.5}, {0, 1}, {0, 1}, {1, 1}});
+  ASSERT_EQ(hull.size(), 4u);
+  double area2 = 0;
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const Vec2& p = hull[i];
+    const Vec2& q = hull[(i + 1) % hull.size()];
+    area2 += p.x() * q.y() - q.x() * p.y();
+  }
+  EXPECT_NEAR(area2, 4.0, 1e-12);  // twice the area, positive: counter-clockwise
+  EXPECT_EQ(ConvexHull({{1, 1}, {1, 1}}).size(), 1u);
+}
+
 }  // namespace
 }  // namespace aex::geometry

@@ -8,6 +8,8 @@
 namespace aex::knowledge_sources::range {
 namespace {
 
+using geometry::ConvexHull;
+
 using geometry::Vec2;
 
 // Points the coarse scans would measure on a 50 x 40 mm top turned by `deg`: lines 6.35 mm
@@ -30,20 +32,7 @@ std::vector<Vec2> ScannedRectangle(double deg) {
   return out;
 }
 
-TEST(OutlineTest, TheHullIsCounterClockwiseAndDropsInnerAndCollinearPoints) {
-  const std::vector<Vec2> hull =
-      ConvexHull({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 0.5}, {0, 1}, {0, 1}, {1, 1}});
-  ASSERT_EQ(hull.size(), 4u);
-  double area2 = 0;
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Vec2& p = hull[i];
-    const Vec2& q = hull[(i + 1) % hull.size()];
-    area2 += p.x() * q.y() - q.x() * p.y();
-  }
-  EXPECT_NEAR(area2, 4.0, 1e-12);  // twice the area, positive: counter-clockwise
-  EXPECT_EQ(ConvexHull({{1, 1}, {1, 1}}).size(), 1u);
-  EXPECT_TRUE(OutlineSides(ConvexHull({{0, 0}, {1, 1}})).empty());
-}
+TEST(OutlineTest, TooFewPointsHaveNoSides) { EXPECT_TRUE(OutlineSides(ConvexHull({{0, 0}, {1, 1}})).empty()); }
 
 TEST(OutlineTest, ATurnedScannedRectangleHasFourSidesAlongItsEdges) {
   for (double deg : {0.0, 20.0, 45.0, 70.0}) {
