@@ -4,8 +4,8 @@ target_link_libraries(aex_ks_integration
   PRIVATE nlohmann_json::nlohmann_json)
 
 # What several modalities' knowledge sources share.
-add_library(aex_ks_common common/post_objects.cc)
-target_link_libraries(aex_ks_common PUBLIC aex_blackboard PRIVATE nlohmann_json::nlohmann_json)
+add_library(aex_ks_common common/post_objects.cc common/flange.cc)
+target_link_libraries(aex_ks_common PUBLIC aex_blackboard aex_geometry PRIVATE nlohmann_json::nlohmann_json)
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 add_library(aex_ks_vision vision/dynamic_threshold.cc vision/localize.cc)
@@ -16,8 +16,8 @@ add_library(aex_ks_range
   range/line_fit.cc range/surface_normal.cc range/surface_count.cc range/segmentation.cc
   range/workspace_scan.cc range/scan.cc range/outline.cc range/sources.cc)
 target_link_libraries(aex_ks_range
-  PUBLIC aex_geometry aex_blackboard aex_drivers
-  PRIVATE aex_ks_common ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+  PUBLIC aex_geometry aex_blackboard aex_drivers aex_ks_common
+  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(aex_ks_range PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_library(aex_ks_force force/sources.cc)

@@ -12,13 +12,10 @@
 #include "blackboard/records.h"
 #include "blackboard/state.h"
 #include "drivers/devices.h"
+#include "knowledge_sources/common/flange.h"
 
 namespace aex::knowledge_sources::range {
 
-// The flange pose that puts the sensor window at `window` with the beam along `beam` (unit,
-// robot frame), given the calibrated flange_T_sensor.
-geometry::Pose FlangeFor(const geometry::Pose& flange_T_sensor, const geometry::Vec3& window,
-                         const geometry::Vec3& beam);
 
 // "unreachable: ..." for a pose the arm cannot take, the message itself for a NotFound (a
 // measurement's own "no return: ..."), "aborted: ..." for a stopped arm, "sensor failed: ..."
