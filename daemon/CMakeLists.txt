@@ -6,4 +6,4 @@ add_executable(aexd main.cc)
 target_link_libraries(aexd PRIVATE aex_daemon aex_ks_registry CLI11::CLI11)
 target_compile_definitions(aexd PRIVATE AEX_DEFAULT_RULES_DIR="${CMAKE_SOURCE_DIR}/rules"
                            AEX_DEFAULT_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
-add_dependencies(aexd aex_vision_plugin aex_range_plugin aex_force_plugin)
+add_dependencies(aexd aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)

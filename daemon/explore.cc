@@ -391,8 +391,22 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
       obj["features"] = {{"surfaces", s->Children(o, EntityKind::kSurface).size()}, {"vertices", 0}, {"edges", 0},
                          {"parallel_pairs", 0}, {"haptic_edges", 0}, {"haptic_edge_angles_deg", json::array()}};
     }
+    // A thin object is modelled by its composite tactile imprint, not a solid (spec/report.md):
+    // what the modeler closed in its box is no model of it.
+    if (obj["category"] == "thin") {
+      model = nullptr;
+      obj["features"] = {{"surfaces", 0}, {"vertices", 0}, {"edges", 0}, {"parallel_pairs", 0}, {"haptic_edges", 0},
+                         {"haptic_edge_angles_deg", json::array()}};
+    }
     obj["model"] = model;
     obj["imprint"] = nullptr;
+    if (const Descriptor* imprint = s->Current(o, "object.imprint")) {
+      const json stored = json::parse(std::get<JsonText>(imprint->value).text);
+      obj["imprint"] = {{"outline", stored["outline"]}, {"area_m2", stored["area_m2"]},
+                        {"length_m", stored["length_m"]}, {"width_m", stored["width_m"]},
+                        {"image_png_base64", stored["image_png_base64"]}, {"presses", stored["presses"]},
+                        {"complete", stored["complete"]}};
+    }
     if (position != nullptr) {
       const Vec3 p = std::get<Vec3>(position->value);
       int best = -1;
@@ -403,6 +417,13 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
       }
       if (best >= 0) {
         obj["truth"] = TruthJson(truths[best], model, *cell.world, best);
+        if (!obj["imprint"].is_null()) {
+          // A thin object is a prism: its footprint is its volume over its height.
+          const drivers::sim::TruthObject& t = truths[best];
+          const double area = t.volume_m3 / std::max(1e-9, t.polyhedron.Bounds().Size().z());
+          obj["truth"]["footprint_m2"] = area;
+          obj["truth"]["errors"]["imprint_area_rel"] = std::abs(obj["imprint"]["area_m2"].get<double>() - area) / area;
+        }
         matched.insert(best);
       }
     }

@@ -23,6 +23,10 @@ target_include_directories(aex_ks_range PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_library(aex_ks_force force/sources.cc)
 target_link_libraries(aex_ks_force PUBLIC aex_geometry aex_blackboard aex_drivers PRIVATE aex_ks_common nlohmann_json::nlohmann_json)
 
+add_library(aex_ks_tactile tactile/composite.cc tactile/sources.cc)
+target_link_libraries(aex_ks_tactile PUBLIC aex_geometry aex_blackboard aex_drivers
+  PRIVATE aex_ks_common aex_modeler nlohmann_json::nlohmann_json)
+
 # The knowledge-source interface and the plugin registry.
 add_library(aex_ks_registry plugin_loader.cc)
 target_link_libraries(aex_ks_registry PUBLIC aex_blackboard aex_drivers aex_scheduler PRIVATE ${CMAKE_DL_LIBS})
@@ -40,3 +44,7 @@ add_library(aex_force_plugin MODULE force/plugin.cc)
 target_link_libraries(aex_force_plugin PRIVATE aex_ks_force)
 set_target_properties(aex_force_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_force PREFIX lib)
+add_library(aex_tactile_plugin MODULE tactile/plugin.cc)
+target_link_libraries(aex_tactile_plugin PRIVATE aex_ks_tactile)
+set_target_properties(aex_tactile_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
+                      OUTPUT_NAME aex_tactile PREFIX lib)

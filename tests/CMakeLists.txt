@@ -39,7 +39,8 @@ aex_test(knowledge_sources_tests
           knowledge_sources/surface_normal_test.cc knowledge_sources/surface_count_test.cc
           knowledge_sources/segmentation_test.cc knowledge_sources/range_sources_test.cc
           knowledge_sources/outline_test.cc knowledge_sources/force_sources_test.cc
-  LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_ks_force aex_sim aex_scheduler
+          knowledge_sources/composite_test.cc knowledge_sources/tactile_sources_test.cc
+  LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_ks_force aex_ks_tactile aex_sim aex_scheduler
        nlohmann_json::nlohmann_json)
 # Plugins that must be refused, built into a directory of their own.
 foreach(bad old_version bad_spec)
@@ -53,7 +54,7 @@ aex_test(plugin_tests
   LIBS aex_ks_registry aex_sim)
 target_compile_definitions(plugin_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}"
                            AEX_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins")
-add_dependencies(plugin_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_test_plugin_old_version aex_test_plugin_bad_spec)
+add_dependencies(plugin_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin aex_test_plugin_old_version aex_test_plugin_bad_spec)
 aex_test(scheduler_tests
   SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc scheduler/agenda_test.cc
   LIBS aex_scheduler nlohmann_json::nlohmann_json)
@@ -61,5 +62,5 @@ aex_test(daemon_tests
   SOURCES daemon/demo_test.cc daemon/explore_test.cc daemon/explore_control_test.cc
   LIBS aex_daemon SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
-add_dependencies(daemon_tests aex_vision_plugin aex_range_plugin aex_force_plugin)
+add_dependencies(daemon_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)
 add_dependencies(daemon_tests aexd aex_test_plugin_old_version aex_test_plugin_bad_spec)

@@ -55,11 +55,13 @@ Result<TactileImprint> SimTactilePad::Press(const Pose& flange_pose, double forc
   imprint.rows = rows_;
   imprint.cols = cols_;
   imprint.pitch_m = pitch_;
+  imprint.full_scale_m = full_scale_;
   imprint.base_T_pad = pad;
   imprint.pressure.assign(n, 0.0f);
   const double first = *std::min_element(gap.begin(), gap.end());
   arm_->AddTime(press_time_);
   if (first > 0.05) return imprint;  // nothing under the pad: an empty imprint
+  imprint.first_contact_m = first;
   // Lower the pad until the springs carry the force (bisection on the travel).
   auto force_at = [&](double s) {
     double f = 0;

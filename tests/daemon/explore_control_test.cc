@@ -77,10 +77,15 @@ TEST(ExploreDegradationTest, AnUnavailableLaserLeavesVisionAndTheWristToFindAndT
   std::map<std::string, std::string> category;
   for (const json& o : r["objects"]) {
     category[o["truth"]["id"]] = o["category"];
+    if (o["truth"]["id"] == "key") {
+      // The thin key: no solid, its composite tactile imprint instead.
+      EXPECT_TRUE(o["model"].is_null());
+      ASSERT_FALSE(o["imprint"].is_null());
+      EXPECT_LT(o["truth"]["errors"]["imprint_area_rel"].get<double>(), 0.15);
+      continue;
+    }
     ASSERT_FALSE(o["model"].is_null()) << o["truth"]["id"];
-    // The key is 3 mm thin and narrow: a small square, a coarser plane.
-    EXPECT_LT(o["truth"]["errors"]["normal_deg_max"].get<double>(), o["truth"]["id"] == "key" ? 5.0 : 1.0)
-        << o["truth"]["id"];
+    EXPECT_LT(o["truth"]["errors"]["normal_deg_max"].get<double>(), 1.0) << o["truth"]["id"];
   }
   EXPECT_EQ(category["foam"], "compliant");
   EXPECT_EQ(category["block_a"], "convex");
@@ -110,9 +115,10 @@ TEST(ExploreDegradationTest, OccasionalTimeoutsAreRetriedAndTheExplorationComple
   EXPECT_NE(why.find("timeouts"), std::string::npos) << why;
   EXPECT_EQ(Count(r, "range.surface_count"), 4) << summary;
   EXPECT_EQ(Found(r), kAll);
-  int modelled = 0;
-  for (const json& o : r["objects"]) modelled += !o["model"].is_null();
-  EXPECT_EQ(modelled, 4) << summary;
+  int modelled = 0, imprinted = 0;
+  for (const json& o : r["objects"]) modelled += !o["model"].is_null(), imprinted += !o["imprint"].is_null();
+  EXPECT_EQ(modelled, 3) << summary;  // the blocks and the foam
+  EXPECT_EQ(imprinted, 1) << summary;  // the key
 }
 
 TEST(ExploreDegradationTest, ALaserThatNeverAnswersIsDroppedAfterThreeFailedActions) {

@@ -1,0 +1,210 @@
+#include "knowledge_sources/tactile/sources.h"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "knowledge_sources/common/flange.h"
+#include "knowledge_sources/common/post_objects.h"
+#include "knowledge_sources/common/retry.h"
+#include "knowledge_sources/tactile/composite.h"
+#include "modeler/render.h"
+
+namespace aex::knowledge_sources::tactile {
+
+namespace {
+
+using namespace aex::blackboard;
+using geometry::Box3;
+using geometry::Pose;
+using geometry::Vec2;
+using geometry::Vec3;
+
+constexpr double kThinM = 0.006;
+// The pad starts this far over the object's top.
+constexpr double kWindowM = 0.006;
+constexpr double kPressN = 8.0, kMaxPressN = 40.0;
+constexpr int kMaxPresses = 64;
+
+std::string Base64(const std::vector<uint8_t>& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const uint32_t n = (uint32_t{bytes[i]} << 16) | (i + 1 < bytes.size() ? uint32_t{bytes[i + 1]} << 8 : 0) |
+                       (i + 2 < bytes.size() ? uint32_t{bytes[i + 2]} : 0);
+    out += table[(n >> 18) & 63];
+    out += table[(n >> 12) & 63];
+    out += i + 1 < bytes.size() ? table[(n >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? table[n & 63] : '=';
+  }
+  return out;
+}
+
+std::string FailureReason(const Status& status) {
+  switch (status.code()) {
+    case StatusCode::kFailedPrecondition: return "unreachable: " + status.message();
+    case StatusCode::kAborted: return "aborted: " + status.message();
+    case StatusCode::kDeadlineExceeded: return "sensor failed: timed out: " + status.message();
+    default: return "sensor failed: " + status.message();
+  }
+}
+
+bool Thin(const State& state, EntityId object) {
+  const Descriptor* b = state.Current(object, "object.bbox");
+  const double h = b != nullptr ? std::get<Box3>(b->value).Size().z() : 0;
+  if (h > 0 && h < kThinM) return true;
+  const Descriptor* c = state.Current(object, "object.category");
+  return c != nullptr && std::get<std::string>(c->value) == "thin";
+}
+
+class CompositeImprintSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+      if (state.Current(o, "object.position") == nullptr || state.Current(o, "object.bbox") == nullptr) continue;
+      if (state.Current(o, "object.imprint") == nullptr && Thin(state, o)) out.push_back(o);
+    }
+    return out;
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+    if (devices.tactile == nullptr || devices.arm == nullptr) return batch->Fail("sensor failed: no tactile pad in this cell");
+    const double start_time = devices.arm->RobotTimeS();
+    const auto set_time = [&] { batch->set_robot_time_s(devices.arm->RobotTimeS() - start_time); };
+    Result<Pose> mount = devices.arm->Mount("tactile");
+    if (!mount.ok()) return batch->Fail("sensor failed: " + mount.status().message());
+    const Descriptor* p = state.Current(object, "object.position");
+    const Descriptor* b = state.Current(object, "object.bbox");
+    if (p == nullptr || b == nullptr) return batch->Fail("target vanished: the object has no position or box any more");
+    const Vec3 at = std::get<Vec3>(p->value);
+    const Box3 box = std::get<Box3>(b->value);
+    const double table = TableZ(state, object);
+    // The top: the box's, or for a flat box (a camera's) the highest point measured on the
+    // object, or at worst as high as a thin object can be.
+    double top = box.max().z();
+    if (box.Size().z() <= 0) {
+      top = table;
+      for (EntityId e : state.Children(object, EntityKind::kSurface)) {
+        if (const Descriptor* d = state.Current(e, "surface.points")) {
+          for (const Vec3& q : std::get<std::vector<Vec3>>(d->value)) top = std::max(top, q.z());
+        }
+      }
+      if (top <= table) top = table + kThinM;
+    }
+    // The composite's grid covers the box and a pad's half-length around it.
+    const geometry::Box2 region = geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.03);
+    std::optional<Composite> composite;
+    // The places form a lattice half a pad apart along the pad's axes (50 % overlap: 8 columns
+    // along its x, 5 rows along its y), from the object's position; each is pressed once.
+    const Eigen::Matrix3d pad_R = FlangeFor(Pose(), Vec3::Zero(), -Vec3::UnitZ()).rotation_matrix();
+    const auto place = [&](int i, int j, double pitch) {
+      return Vec2(at.head<2>() + (pad_R * Vec3(i * 8 * pitch, j * 5 * pitch, 0)).head<2>());
+    };
+    double pitch = 0;
+    std::vector<std::pair<int, int>> stack = {{0, 0}};
+    std::set<std::pair<int, int>> pressed;
+    nlohmann::json presses = nlohmann::json::array();
+    while (!stack.empty() && static_cast<int>(pressed.size()) < kMaxPresses) {
+      const std::pair<int, int> ij = stack.back();
+      stack.pop_back();
+      if (!pressed.insert(ij).second) continue;
+      const Vec2 centre = place(ij.first, ij.second, pitch);
+      if (!region.Contains(centre)) continue;
+      const Pose flange = FlangeFor(*mount, Vec3(centre.x(), centre.y(), top + kWindowM), -Vec3::UnitZ());
+      Result<drivers::TactileImprint> light = RetryOnTimeout([&] { return devices.tactile->Press(flange, kPressN); });
+      if (!light.ok()) {
+        set_time();
+        return batch->Fail(FailureReason(light.status()));
+      }
+      // Where the pad first touched: on the object, or (no nearer than half its thickness over
+      // it) on the bare table beside it — then nothing of the object is under the pad.
+      const double window_z = top + kWindowM;
+      const bool on_table = light->first_contact_m >= 0 && window_z - light->first_contact_m < table + 0.5 * (top - table);
+      // A pad tilted a fraction of a degree touches with one side first, and a light press
+      // leaves the far side of the object unread. So it is pressed again, as firmly as takes
+      // the taxels in contact in by about 0.9 mm (1.5 x full scale; the tilt over the pad is
+      // ~0.6 mm), allowing for half as many again coming into contact — but never as far as
+      // the object's thickness less 0.5 mm, so the table under a thin object stays untouched.
+      // The light press tells the pad's stiffness: its force over its summed readings is the
+      // force per taxel at full scale.
+      std::optional<drivers::TactileImprint> imprint = Normalized(*light);
+      double sum = 0;  // every reading: every taxel that touched carries some of the force
+      int n = 0;
+      for (size_t i = 0; i < light->pressure.size(); ++i) {
+        sum += light->pressure[i];
+        n += imprint->pressure[i] > kContact;
+      }
+      const double thickness = top - table;
+      const double squeeze = std::min(1.5 * light->full_scale_m, thickness - 0.0005);
+      if (!on_table && n > 0 && sum > 0 && light->full_scale_m > 0 && squeeze > light->full_scale_m) {
+        const double per_taxel_full_scale_n = light->force_n / sum;
+        const double firm_n = std::min(kMaxPressN, per_taxel_full_scale_n * (squeeze / light->full_scale_m) * 1.5 * n);
+        if (firm_n > light->force_n) {
+          Result<drivers::TactileImprint> firm = RetryOnTimeout([&] { return devices.tactile->Press(flange, firm_n); });
+          if (!firm.ok()) {
+            set_time();
+            return batch->Fail(FailureReason(firm.status()));
+          }
+          imprint = Normalized(*firm);
+        }
+      }
+      if (!composite) composite.emplace(region, light->pitch_m), pitch = light->pitch_m;
+      int contact = 0;
+      if (!on_table) {
+        for (float v : imprint->pressure) contact += v > kContact;
+      }
+      presses.push_back({{"at", {centre.x(), centre.y()}}, {"contact_taxels", contact}});
+      if (contact == 0) {
+        if (composite->presses() == 0 && ij == std::make_pair(0, 0)) {
+          set_time();
+          return batch->Fail("no contact: the pad found nothing at the object's position");
+        }
+        continue;
+      }
+      const std::pair<int, int> shift = composite->presses() > 0 ? composite->BestShift(*imprint, 2) : std::make_pair(0, 0);
+      presses.back()["shift_cells"] = {shift.first, shift.second};
+      composite->Add(*imprint, shift);
+      // Half a pad on, wherever the object runs off this imprint.
+      for (int d : NextDirections(*imprint)) {
+        const Vec2 dir = Direction(d);
+        stack.push_back({ij.first + static_cast<int>(std::lround(dir.x())), ij.second + static_cast<int>(std::lround(dir.y()))});
+      }
+    }
+    set_time();
+    if (!composite || composite->ContactCells().empty()) return batch->Fail("no contact: the pad found nothing");
+    const ImprintShape shape = ShapeOf(*composite);
+    nlohmann::json j;
+    j["outline"] = nlohmann::json::array();
+    for (const Vec2& v : shape.outline) j["outline"].push_back({v.x(), v.y()});
+    j["area_m2"] = shape.area_m2;
+    j["length_m"] = shape.length_m;
+    j["width_m"] = shape.width_m;
+    j["pitch_m"] = composite->pitch_m();
+    j["origin"] = {composite->origin().x(), composite->origin().y()};
+    j["rows"] = composite->rows();
+    j["cols"] = composite->cols();
+    j["presses"] = composite->presses();
+    j["complete"] = stack.empty();  // false: the press limit stopped the exploration
+    j["image_png_base64"] = Base64(modeler::EncodePngGrey(composite->Grey(), composite->cols(), composite->rows()));
+    Observation o;
+    o.info.kind = "tactile_composite";
+    o.info.sensor = "tactile";
+    o.info.encoding = "json";
+    o.info.meta_json = nlohmann::json{{"presses", presses}}.dump();
+    batch->AddObservation(std::move(o));
+    batch->PostDescriptor(object, "object.imprint", JsonText{j.dump()});
+  }
+
+ private:
+  Spec spec_{"tactile.composite_imprint", "tactile", {"object.position", "object.bbox"}, {"object.imprint"}};
+};
+
+}  // namespace
+
+void AddTactileSources(KnowledgeSourceList* list) { list->push_back(std::make_unique<CompositeImprintSource>()); }
+
+}  // namespace aex::knowledge_sources::tactile

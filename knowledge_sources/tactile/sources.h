@@ -1,0 +1,16 @@
+// The tactile plugin's knowledge sources: the 10 x 16 pad (reference section 4.3).
+//   tactile.composite_imprint  a thin object (a key, a wrench: too thin for a solid model) is
+//                              pressed at its position and then wherever its imprint runs off
+//                              the pad, half a pad on, from a last-in-first-out stack of places
+//                              (section 4.3.1); the imprints are registered by least-squared
+//                              cross-correlation and combined into one composite imprint,
+//                              posted with its outline, area, length and width (object.imprint).
+#pragma once
+
+#include "knowledge_sources/knowledge_source.h"
+
+namespace aex::knowledge_sources::tactile {
+
+void AddTactileSources(KnowledgeSourceList* list);
+
+}  // namespace aex::knowledge_sources::tactile

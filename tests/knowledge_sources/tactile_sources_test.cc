@@ -1,0 +1,115 @@
+// The tactile knowledge sources on the simulated cell, through the blackboard, against the
+// scenes' ground truth.
+#include "knowledge_sources/tactile/sources.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <nlohmann/json.hpp>
+
+#include "drivers/sim/scene.h"
+#include "sim_cell.h"
+
+namespace aex::knowledge_sources::tactile {
+namespace {
+
+using namespace aex::blackboard;
+using aex::testing::SimCell;
+using geometry::Box3;
+using geometry::Vec2;
+using geometry::Vec3;
+
+struct Sources : aex::testing::SourceList {
+  Sources() : SourceList(AddTactileSources) {}
+};
+
+// A thin object as the laser would have left it: position and a 3-D box of its true extent.
+EntityId PostThinObject(SimCell& cell, int i) {
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
+  const Box3 b = truth.polyhedron.Bounds();
+  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
+  ActionBatch batch;
+  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, truth.id);
+  batch.PostDescriptor(o, "object.position", Vec3(truth.centroid.x(), truth.centroid.y(), b.max().z()));
+  batch.PostDescriptor(o, "object.bbox", b);
+  return cell.bb->Commit(a, std::move(batch))->entities[0];
+}
+
+// The true footprint's extent along its principal axes (from the prism's top vertices).
+std::pair<double, double> TrueLengthWidth(const drivers::sim::TruthObject& t) {
+  std::vector<Vec2> top;
+  for (const Vec3& v : t.polyhedron.vertices) {
+    if (v.z() > t.polyhedron.Bounds().max().z() - 1e-9) top.push_back(v.head<2>());
+  }
+  Vec2 mean = Vec2::Zero();
+  for (const Vec2& p : top) mean += p / static_cast<double>(top.size());
+  Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
+  for (const Vec2& p : top) s += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s);
+  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+  for (const Vec2& p : top) {
+    for (int k = 0; k < 2; ++k) {
+      const double x = (p - mean).dot(eig.eigenvectors().col(1 - k));
+      lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+    }
+  }
+  return {hi[0] - lo[0], hi[1] - lo[1]};
+}
+
+TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
+  auto cell = SimCell::FromSceneFile("experiment-4.json");
+  Sources ks;
+  for (int i = 0; i < 2; ++i) {
+    const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[i]);
+    const EntityId o = PostThinObject(*cell, i);
+    std::vector<EntityId> targets = ks["tactile.composite_imprint"].Targets(*cell->snapshot());
+    ASSERT_EQ(std::count(targets.begin(), targets.end(), o), 1) << truth.id;
+    const SimCell::Outcome r = cell->RunOn(ks["tactile.composite_imprint"], o);
+    ASSERT_FALSE(r.failed) << r.reason;
+    const nlohmann::json j =
+        nlohmann::json::parse(std::get<JsonText>(cell->snapshot()->Current(o, "object.imprint")->value).text);
+    EXPECT_TRUE(j["complete"].get<bool>()) << truth.id;
+    const double footprint = truth.volume_m3 / truth.polyhedron.Bounds().Size().z();
+    const auto [length, width] = TrueLengthWidth(truth);
+    // At the pad's 2.54 mm pitch: the area within 10 %, length and width within 4 mm.
+    EXPECT_NEAR(j["area_m2"].get<double>(), footprint, 0.1 * footprint) << truth.id;
+    EXPECT_NEAR(j["length_m"].get<double>(), length, 0.004) << truth.id;
+    EXPECT_NEAR(j["width_m"].get<double>(), width, 0.004) << truth.id;
+    EXPECT_GE(j["outline"].size(), 4u);
+    EXPECT_FALSE(j["image_png_base64"].get<std::string>().empty());
+    std::printf("%s: %d presses, area %.0f mm2 (true %.0f), length %.1f mm (%.1f), width %.1f mm (%.1f), %.0f s\n",
+                truth.id.c_str(), j["presses"].get<int>(), j["area_m2"].get<double>() * 1e6, footprint * 1e6,
+                j["length_m"].get<double>() * 1000, length * 1000, j["width_m"].get<double>() * 1000, width * 1000,
+                r.robot_time_s);
+    targets = ks["tactile.composite_imprint"].Targets(*cell->snapshot());
+    EXPECT_EQ(std::count(targets.begin(), targets.end(), o), 0);
+  }
+}
+
+TEST(CompositeImprintTest, BadCasesAreFailedOutcomesWithAReason) {
+  auto cell = SimCell::FromSceneFile("experiment-4.json");
+  Sources ks;
+  const EntityId key = PostThinObject(*cell, 1);
+  Devices none = cell->devices;
+  none.tactile = nullptr;
+  ActionId a = *cell->bb->BeginAction({cell->session, "tactile.composite_imprint", "tactile", key});
+  ActionBatch batch;
+  ks["tactile.composite_imprint"].Run(key, *cell->snapshot(), none, &batch);
+  EXPECT_EQ(batch.reason(), "sensor failed: no tactile pad in this cell");
+  EXPECT_TRUE(batch.posts().empty());
+  ASSERT_TRUE(cell->bb->Commit(a, std::move(batch)).ok());
+  // A thin object where there is none.
+  ActionId b = *cell->bb->BeginAction({cell->session, "operator.objects", "none", cell->workspace});
+  ActionBatch post;
+  EntityRef ghost = post.NewEntity(EntityKind::kObject, cell->workspace, "ghost");
+  post.PostDescriptor(ghost, "object.position", Vec3(0.26, 0.06, 0.003));
+  post.PostDescriptor(ghost, "object.bbox", Box3(Vec3(0.25, 0.05, 0), Vec3(0.27, 0.07, 0.003)));
+  const EntityId g = cell->bb->Commit(b, std::move(post))->entities[0];
+  const SimCell::Outcome r = cell->RunOn(ks["tactile.composite_imprint"], g);
+  EXPECT_TRUE(r.failed);
+  EXPECT_EQ(r.reason, "no contact: the pad found nothing at the object's position");
+  EXPECT_EQ(r.descriptors, 0u);
+}
+
+}  // namespace
+}  // namespace aex::knowledge_sources::tactile
