@@ -1,6 +1,7 @@
 // The injected faults of one simulated device (spec/scene.md "faults"), and its health.
 #pragma once
 
+#include <cmath>
 #include <random>
 #include <string>
 
@@ -55,7 +56,10 @@ class DeviceFaults {
       h.reason = "failed after " + std::to_string(uses_) + " uses";
     } else if (timeouts_ > 0 || dropout_ > 0 || dead_fraction_ > 0) {
       h.state = HealthState::kDegraded;
-      h.reason = timeouts_ > 0 ? std::to_string(timeouts_) + " timeouts" : "readings drop out";
+      h.reason = timeouts_ > 0   ? std::to_string(timeouts_) + " timeouts"
+                 : dropout_ > 0 ? "readings drop out"
+                                : std::to_string(static_cast<int>(std::lround(dead_fraction_ * 100))) +
+                                      " % of the taxels are dead";
     }
     return h;
   }

@@ -159,6 +159,20 @@ TEST(ExploreDegradationTest, AFailingCameraGivesWayToTheWorkspaceScan) {
   for (const char* id : {"block_a", "block_b", "foam"}) EXPECT_TRUE(Found(r).count(id)) << id;
 }
 
+TEST(ExploreDegradationTest, DeadTaxelsLeaveTheKeysImprintWhole) {
+  const json r = Explored(WithFaults({{{"sensor", "tactile"}, {"mode", "dead_taxels"}, {"fraction", 0.15}}}, "dead-taxels"));
+  EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
+  EXPECT_EQ(r["degraded"].value("tactile", ""), "the device reports degraded: 15 % of the taxels are dead");
+  // Half a pad of overlap reads most places twice: the holes of one press are filled by the next.
+  for (const json& o : r["objects"]) {
+    if (o["truth"]["id"] != "key") continue;
+    ASSERT_FALSE(o["imprint"].is_null());
+    EXPECT_LT(o["truth"]["errors"]["imprint_area_rel"].get<double>(), 0.15);
+    std::cout << "dead taxels 15 %: the key's imprint area off by "
+              << 100 * o["truth"]["errors"]["imprint_area_rel"].get<double>() << " %\n";
+  }
+}
+
 // --- Interventions -------------------------------------------------------------------------
 
 TEST(ExploreInterventionTest, AnAbortWhileAnActionRunsStopsTheArmAndTheExploration) {
