@@ -50,6 +50,39 @@ std::string FailureReason(const Status& status) {
   }
 }
 
+// A press that reads everything flat under the pad. A pad tilted a fraction of a degree (its
+// calibration) touches with one side first, and a light press leaves the far side unread; so a
+// light press (kPressN) is followed by one as firm as takes the taxels in contact in by about
+// 0.9 mm (1.5 x full scale; the tilt over the pad is ~0.6 mm), allowing for half as many again
+// coming into contact — but never further than `max_squeeze_m` (a thin object's thickness less
+// 0.5 mm keeps the table under it untouched). The light press tells the pad's stiffness: its
+// force over its summed readings is the force per taxel at full scale. The imprint returned is
+// Normalized.
+struct FlatPress {
+  drivers::TactileImprint imprint;
+  double first_contact_m = -1;  // of the light press
+  double pitch_m = 0;
+};
+Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double room_m, double max_n) {
+  Result<drivers::TactileImprint> light = RetryOnTimeout([&] { return pad.Press(flange, kPressN); });
+  if (!light.ok()) return light.status();
+  FlatPress out{Normalized(*light), light->first_contact_m, light->pitch_m};
+  double sum = 0;  // every reading: every taxel that touched carries some of the force
+  int n = 0;
+  for (size_t i = 0; i < light->pressure.size(); ++i) {
+    sum += light->pressure[i];
+    n += out.imprint.pressure[i] > kContact;
+  }
+  const double squeeze = std::min(1.5 * light->full_scale_m, room_m - 0.0005);
+  if (n == 0 || sum <= 0 || light->full_scale_m <= 0 || squeeze <= light->full_scale_m) return out;
+  const double firm_n = std::min(max_n, light->force_n / sum * (squeeze / light->full_scale_m) * 1.5 * n);
+  if (firm_n <= light->force_n) return out;
+  Result<drivers::TactileImprint> firm = RetryOnTimeout([&] { return pad.Press(flange, firm_n); });
+  if (!firm.ok()) return firm.status();
+  out.imprint = Normalized(*firm);
+  return out;
+}
+
 bool Thin(const State& state, EntityId object) {
   const Descriptor* b = state.Current(object, "object.bbox");
   const double h = b != nullptr ? std::get<Box3>(b->value).Size().z() : 0;
@@ -115,44 +148,18 @@ class CompositeImprintSource final : public KnowledgeSource {
       const Vec2 centre = place(ij.first, ij.second, pitch);
       if (!region.Contains(centre)) continue;
       const Pose flange = FlangeFor(*mount, Vec3(centre.x(), centre.y(), top + kWindowM), -Vec3::UnitZ());
-      Result<drivers::TactileImprint> light = RetryOnTimeout([&] { return devices.tactile->Press(flange, kPressN); });
-      if (!light.ok()) {
+      const double window_z = top + kWindowM;
+      Result<FlatPress> press = PressFlat(*devices.tactile, flange, top - table, kMaxPressN);
+      if (!press.ok()) {
         set_time();
-        return batch->Fail(FailureReason(light.status()));
+        return batch->Fail(FailureReason(press.status()));
       }
       // Where the pad first touched: on the object, or (no nearer than half its thickness over
       // it) on the bare table beside it — then nothing of the object is under the pad.
-      const double window_z = top + kWindowM;
-      const bool on_table = light->first_contact_m >= 0 && window_z - light->first_contact_m < table + 0.5 * (top - table);
-      // A pad tilted a fraction of a degree touches with one side first, and a light press
-      // leaves the far side of the object unread. So it is pressed again, as firmly as takes
-      // the taxels in contact in by about 0.9 mm (1.5 x full scale; the tilt over the pad is
-      // ~0.6 mm), allowing for half as many again coming into contact — but never as far as
-      // the object's thickness less 0.5 mm, so the table under a thin object stays untouched.
-      // The light press tells the pad's stiffness: its force over its summed readings is the
-      // force per taxel at full scale.
-      std::optional<drivers::TactileImprint> imprint = Normalized(*light);
-      double sum = 0;  // every reading: every taxel that touched carries some of the force
-      int n = 0;
-      for (size_t i = 0; i < light->pressure.size(); ++i) {
-        sum += light->pressure[i];
-        n += imprint->pressure[i] > kContact;
-      }
-      const double thickness = top - table;
-      const double squeeze = std::min(1.5 * light->full_scale_m, thickness - 0.0005);
-      if (!on_table && n > 0 && sum > 0 && light->full_scale_m > 0 && squeeze > light->full_scale_m) {
-        const double per_taxel_full_scale_n = light->force_n / sum;
-        const double firm_n = std::min(kMaxPressN, per_taxel_full_scale_n * (squeeze / light->full_scale_m) * 1.5 * n);
-        if (firm_n > light->force_n) {
-          Result<drivers::TactileImprint> firm = RetryOnTimeout([&] { return devices.tactile->Press(flange, firm_n); });
-          if (!firm.ok()) {
-            set_time();
-            return batch->Fail(FailureReason(firm.status()));
-          }
-          imprint = Normalized(*firm);
-        }
-      }
-      if (!composite) composite.emplace(region, light->pitch_m), pitch = light->pitch_m;
+      const bool on_table =
+          press->first_contact_m >= 0 && window_z - press->first_contact_m < table + 0.5 * (top - table);
+      const std::optional<drivers::TactileImprint> imprint = press->imprint;
+      if (!composite) composite.emplace(region, press->pitch_m), pitch = press->pitch_m;
       int contact = 0;
       if (!on_table) {
         for (float v : imprint->pressure) contact += v > kContact;
