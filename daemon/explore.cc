@@ -391,6 +391,29 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
       obj["features"] = {{"surfaces", s->Children(o, EntityKind::kSurface).size()}, {"vertices", 0}, {"edges", 0},
                          {"parallel_pairs", 0}, {"haptic_edges", 0}, {"haptic_edge_angles_deg", json::array()}};
     }
+    // Edges the pad located, and the angles between consecutive ones of each face, in the
+    // order traced (around the face).
+    {
+      int haptic = 0;
+      json angles = json::array();
+      for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+        std::vector<geometry::Segment3> traced;
+        for (EntityId e : s->Children(surface, EntityKind::kEdge)) {
+          const Descriptor* pose = s->Current(e, "edge.pose");
+          if (pose != nullptr && pose->provenance.sensor == "tactile") traced.push_back(std::get<geometry::Segment3>(pose->value));
+        }
+        haptic += static_cast<int>(traced.size());
+        for (size_t i = 0; i + 1 < traced.size() + (traced.size() > 2 ? 1 : 0); ++i) {
+          const geometry::Segment3& a = traced[i];
+          const geometry::Segment3& b = traced[(i + 1) % traced.size()];
+          // The angle between them at the vertex they share (a ends where b starts).
+          const double c = std::clamp((a.a - a.b).normalized().dot((b.b - b.a).normalized()), -1.0, 1.0);
+          angles.push_back(std::acos(c) * 180 / M_PI);
+        }
+      }
+      obj["features"]["haptic_edges"] = haptic;
+      obj["features"]["haptic_edge_angles_deg"] = angles;
+    }
     // A thin object is modelled by its composite tactile imprint, not a solid (spec/report.md):
     // what the modeler closed in its box is no model of it.
     if (obj["category"] == "thin") {

@@ -28,26 +28,11 @@ using geometry::Vec3;
 
 constexpr double kInch = 0.0254;
 
-// The laser and the arm, with the calibrated mount; fails the batch when any is missing.
-struct Laser {
-  drivers::RangeSensor* sensor = nullptr;
-  drivers::Arm* arm = nullptr;
-  Pose mount;
-  double start_time = 0;
-};
+// The laser and the arm, with the calibrated mount.
+using Laser = Mounted<drivers::RangeSensor>;
 
 bool OpenLaser(const Devices& devices, ActionBatch* batch, Laser* laser) {
-  if (devices.range == nullptr || devices.arm == nullptr) {
-    batch->Fail("sensor failed: no laser in this cell");
-    return false;
-  }
-  Result<Pose> mount = devices.arm->Mount("range");
-  if (!mount.ok()) {
-    batch->Fail("sensor failed: " + mount.status().message());
-    return false;
-  }
-  *laser = Laser{devices.range, devices.arm, *mount, devices.arm->RobotTimeS()};
-  return true;
+  return OpenMounted(devices.range, devices.arm, "range", "laser", batch, laser);
 }
 
 // One reading with the flange at `flange`, taken again (up to kDeviceAttempts in all) when it
@@ -59,9 +44,7 @@ Result<drivers::RangeReading> ReadPoint(const Laser& laser, const Pose& flange) 
   return r;
 }
 
-void SetTime(const Laser& laser, ActionBatch* batch) {
-  batch->set_robot_time_s(laser.arm->RobotTimeS() - laser.start_time);
-}
+void SetTime(const Laser& laser, ActionBatch* batch) { laser.SetTime(batch); }
 
 // Objects that have `needed` and not yet `missing`.
 std::vector<EntityId> ObjectsWithout(const State& state, const std::vector<std::string>& needed,

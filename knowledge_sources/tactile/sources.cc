@@ -9,6 +9,7 @@
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/tactile/composite.h"
+#include "knowledge_sources/tactile/edges.h"
 #include "modeler/render.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -59,14 +60,15 @@ std::string FailureReason(const Status& status) {
 // force over its summed readings is the force per taxel at full scale. The imprint returned is
 // Normalized.
 struct FlatPress {
-  drivers::TactileImprint imprint;
+  drivers::TactileImprint imprint;  // Normalized
+  drivers::TactileImprint raw;      // as read
   double first_contact_m = -1;  // of the light press
   double pitch_m = 0;
 };
 Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double room_m, double max_n) {
   Result<drivers::TactileImprint> light = RetryOnTimeout([&] { return pad.Press(flange, kPressN); });
   if (!light.ok()) return light.status();
-  FlatPress out{Normalized(*light), light->first_contact_m, light->pitch_m};
+  FlatPress out{Normalized(*light), *light, light->first_contact_m, light->pitch_m};
   double sum = 0;  // every reading: every taxel that touched carries some of the force
   int n = 0;
   for (size_t i = 0; i < light->pressure.size(); ++i) {
@@ -80,7 +82,15 @@ Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double
   Result<drivers::TactileImprint> firm = RetryOnTimeout([&] { return pad.Press(flange, firm_n); });
   if (!firm.ok()) return firm.status();
   out.imprint = Normalized(*firm);
+  out.raw = *firm;
   return out;
+}
+
+// The pad and the arm, with the calibrated mount.
+using Pad = Mounted<drivers::TactilePad>;
+
+bool OpenPad(const Devices& devices, ActionBatch* batch, Pad* pad) {
+  return OpenMounted(devices.tactile, devices.arm, "tactile", "tactile pad", batch, pad);
 }
 
 bool Thin(const State& state, EntityId object) {
@@ -105,11 +115,10 @@ class CompositeImprintSource final : public KnowledgeSource {
   }
 
   void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
-    if (devices.tactile == nullptr || devices.arm == nullptr) return batch->Fail("sensor failed: no tactile pad in this cell");
-    const double start_time = devices.arm->RobotTimeS();
-    const auto set_time = [&] { batch->set_robot_time_s(devices.arm->RobotTimeS() - start_time); };
-    Result<Pose> mount = devices.arm->Mount("tactile");
-    if (!mount.ok()) return batch->Fail("sensor failed: " + mount.status().message());
+    Pad pad;
+    if (!OpenPad(devices, batch, &pad)) return;
+    const auto set_time = [&] { pad.SetTime(batch); };
+    const Pose* mount = &pad.mount;
     const Descriptor* p = state.Current(object, "object.position");
     const Descriptor* b = state.Current(object, "object.bbox");
     if (p == nullptr || b == nullptr) return batch->Fail("target vanished: the object has no position or box any more");
@@ -149,7 +158,7 @@ class CompositeImprintSource final : public KnowledgeSource {
       if (!region.Contains(centre)) continue;
       const Pose flange = FlangeFor(*mount, Vec3(centre.x(), centre.y(), top + kWindowM), -Vec3::UnitZ());
       const double window_z = top + kWindowM;
-      Result<FlatPress> press = PressFlat(*devices.tactile, flange, top - table, kMaxPressN);
+      Result<FlatPress> press = PressFlat(*pad.sensor, flange, top - table, kMaxPressN);
       if (!press.ok()) {
         set_time();
         return batch->Fail(FailureReason(press.status()));
@@ -210,8 +219,131 @@ class CompositeImprintSource final : public KnowledgeSource {
   Spec spec_{"tactile.composite_imprint", "tactile", {"object.position", "object.bbox"}, {"object.imprint"}};
 };
 
+
+// --- tactile.trace_edges -------------------------------------------------------------------
+
+// The edges and vertices of a face turned up (section 4.3.3): from the face's middle the pad,
+// pressed flat on it (its normal along the face's), moves in each of sixteen directions in
+// 8 mm steps until its imprint shows where the face ends; each such edge is fitted with a line,
+// the lines seen of one side are merged (the straightest decides: a direction that runs into a
+// corner sees two edges under the pad and fits worse), taken in order around the face, and
+// consecutive ones meet at its vertices, posted verified. A compliant object gets no tracing
+// (rules/scheduling.json).
+class TraceEdgesSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
+      const Descriptor* p = state.Current(s, "surface.plane");
+      if (p == nullptr || state.Current(s, "surface.points") == nullptr) continue;
+      if (std::get<geometry::Plane>(p->value).normal().z() < 0.7) continue;  // the pad presses down
+      if (!state.Children(s, EntityKind::kEdge).empty()) continue;
+      const Entity* o = state.AncestorOfKind(s, EntityKind::kObject);
+      if (o == nullptr || Thin(state, o->id)) continue;
+      out.push_back(s);
+    }
+    return out;
+  }
+
+  void Run(EntityId surface, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Pad pad;
+    if (!OpenPad(devices, batch, &pad)) return;
+    const auto set_time = [&] { pad.SetTime(batch); };
+    const Pose* mount = &pad.mount;
+    const Descriptor* plane_d = state.Current(surface, "surface.plane");
+    const Descriptor* points_d = state.Current(surface, "surface.points");
+    if (plane_d == nullptr || points_d == nullptr) return batch->Fail("target vanished: the surface has no plane any more");
+    const geometry::Plane plane = std::get<geometry::Plane>(plane_d->value);
+    Vec3 middle = Vec3::Zero();
+    const auto& pts = std::get<std::vector<Vec3>>(points_d->value);
+    for (const Vec3& q : pts) middle += q / static_cast<double>(pts.size());
+    const FaceFrame face = FaceFrame::Of(plane, middle);
+    std::vector<EdgeLine> lines;
+    nlohmann::json probes = nlohmann::json::array();
+    int presses = 0;
+    for (int k = 0; k < kDirections; ++k) {
+      const double a = 2 * M_PI * k / kDirections;
+      const Vec2 d(std::cos(a), std::sin(a));
+      nlohmann::json probe{{"direction_deg", 360.0 * k / kDirections}};
+      for (double step = 0; step <= 0.040 + 1e-9; step += 0.008) {
+        const Vec3 centre = face.ToWorld(step * d);
+        const Pose flange = FlangeFor(*mount, centre + kWindowM * face.n, -face.n);
+        Result<FlatPress> press = PressFlat(*pad.sensor, flange, 0.01, kMaxTraceN);
+        ++presses;
+        if (!press.ok()) {
+          set_time();
+          return batch->Fail(FailureReason(press.status()));
+        }
+        // Nothing under the pad, or only something well below the face: past its edge.
+        if (press->first_contact_m < 0 || press->first_contact_m > kWindowM + 0.003) {
+          probe["found"] = "nothing at " + std::to_string(step * 1000) + " mm";
+          break;
+        }
+        // On a rigid face pressed firmly the taxels over it read clearly (over 0.4); beyond
+        // the edge the face falls away and they read nothing (cross-talk and noise, under 0.1);
+        // between is a taxel that touched a little — the far side of a slightly tilted pad.
+        drivers::TactileImprint touched = press->raw;
+        for (float& v : touched.pressure) v = v > 0.4f ? 1.0f : (v < 0.1f ? 0.0f : 0.5f);
+        const std::optional<EdgeLine> e = EdgeInImprint(touched, face);
+        // An edge of this face lies ahead, the face's middle behind it.
+        if (e && e->normal.dot(d) > 0.5 && e->offset > 0.002) {
+          lines.push_back(*e);
+          probe["found"] = "an edge at " + std::to_string(step * 1000) + " mm";
+          probe["normal"] = {e->normal.x(), e->normal.y()};
+          probe["offset_m"] = e->offset;
+          break;
+        }
+      }
+      probes.push_back(probe);
+    }
+    set_time();
+    const FacePolygon polygon = PolygonOf(lines);
+    Observation o;
+    o.info.kind = "tactile_edges";
+    o.info.sensor = "tactile";
+    o.info.encoding = "json";
+    o.info.meta_json = nlohmann::json{{"presses", presses}, {"probes", probes}}.dump();
+    batch->AddObservation(std::move(o));
+    const size_t n = polygon.edges.size();
+    if (n < 3) {
+      return batch->Fail("found " + std::to_string(n) + " edges of the face; a face needs three or more");
+    }
+    // Vertices where consecutive edges meet; each edge between its two.
+    PostOptions measured = PostOptions::WithStatus(DescriptorStatus::kVerified);
+    measured.uncertainty.covariance = {1e-6, 0, 0, 0, 1e-6, 0, 0, 0, 1e-6};
+    std::vector<std::optional<Vec3>> corner(n);
+    for (size_t i = 0; i < n; ++i) {
+      if (!polygon.vertices[i]) continue;
+      corner[i] = face.ToWorld(*polygon.vertices[i]);
+      EntityRef v = batch->NewEntity(EntityKind::kVertex, surface, "v" + std::to_string(i));
+      batch->PostDescriptor(v, "vertex.location", *corner[i], measured);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const std::optional<Vec3>& a = corner[(i + n - 1) % n];
+      const std::optional<Vec3>& b = corner[i];
+      if (!a || !b) continue;
+      EntityRef e = batch->NewEntity(EntityKind::kEdge, surface, "e" + std::to_string(i));
+      batch->PostDescriptor(e, "edge.pose", geometry::Segment3{*a, *b}, measured);
+      batch->PostDescriptor(e, "edge.length", (*b - *a).norm(), measured);
+    }
+  }
+
+ private:
+  static constexpr double kMaxTraceN = 120.0;
+  // Each edge is seen from two or three directions, so that one seen wrongly (a corner under
+  // the pad) is outvoted.
+  static constexpr int kDirections = 16;
+  Spec spec_{"tactile.trace_edges", "tactile", {"object.position", "surface.plane"},
+             {"edge.pose", "edge.length", "vertex.location"}};
+};
+
 }  // namespace
 
-void AddTactileSources(KnowledgeSourceList* list) { list->push_back(std::make_unique<CompositeImprintSource>()); }
+void AddTactileSources(KnowledgeSourceList* list) {
+  list->push_back(std::make_unique<CompositeImprintSource>());
+  list->push_back(std::make_unique<TraceEdgesSource>());
+}
 
 }  // namespace aex::knowledge_sources::tactile

@@ -5,6 +5,12 @@
 //                              (section 4.3.1); the imprints are registered by least-squared
 //                              cross-correlation and combined into one composite imprint,
 //                              posted with its outline, area, length and width (object.imprint).
+//   tactile.trace_edges        the edges and vertices of a face turned up (section 4.3.3): the
+//                              pad pressed flat on it from its middle outward in sixteen
+//                              directions until the imprint shows the face ending; each edge
+//                              by Hough transform and minimum squared error, the sides merged
+//                              in order, consecutive ones meeting at the vertices (edge.pose,
+//                              edge.length, vertex.location).
 #pragma once
 
 #include "knowledge_sources/knowledge_source.h"

@@ -78,10 +78,11 @@ TEST(ExploreDegradationTest, AnUnavailableLaserLeavesVisionAndTheWristToFindAndT
   for (const json& o : r["objects"]) {
     category[o["truth"]["id"]] = o["category"];
     if (o["truth"]["id"] == "key") {
-      // The thin key: no solid, its composite tactile imprint instead.
+      // The thin key: no solid, its composite tactile imprint instead (pressed from the
+      // camera's position and the height the wrist found: within 20 %, 5 % with the laser).
       EXPECT_TRUE(o["model"].is_null());
       ASSERT_FALSE(o["imprint"].is_null());
-      EXPECT_LT(o["truth"]["errors"]["imprint_area_rel"].get<double>(), 0.15);
+      EXPECT_LT(o["truth"]["errors"]["imprint_area_rel"].get<double>(), 0.2);
       continue;
     }
     ASSERT_FALSE(o["model"].is_null()) << o["truth"]["id"];

@@ -35,7 +35,8 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
             (std::vector<std::string>{"range.centroid_height", "range.scan_workspace", "range.segment_image",
                                       "range.side_surfaces", "range.surface_count", "range.surface_normal",
                                       "range.surface_type", "range.verify_surface"}));
-  EXPECT_EQ(registry.plugins()[2].knowledge_sources, std::vector<std::string>{"tactile.composite_imprint"});
+  EXPECT_EQ(registry.plugins()[2].knowledge_sources,
+            (std::vector<std::string>{"tactile.composite_imprint", "tactile.trace_edges"}));
   EXPECT_EQ(registry.plugins()[3].knowledge_sources, std::vector<std::string>{"vision.localize_objects"});
   const Spec& spec = Find(registry, "vision.localize_objects")->spec();
   EXPECT_EQ(spec.sensor, "vision");
@@ -68,7 +69,7 @@ TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
 // Every mechanism the plugins bring agrees with the rules' dependency matrix: it needs each
 // dependency of what it produces (Table 3.4) unless it produces that too, and its sensor can
 // extract each product (Table 3.5); and every sensor-extractable descriptor of the camera, the
-// laser and the wrist, and the pad's imprint, has a mechanism.
+// laser and the wrist, and the pad's imprint, edges and vertices, has a mechanism.
 TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
   const scheduler::Rulebook rules = Rules();
   PluginRegistry registry;
@@ -90,8 +91,8 @@ TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
     }
   }
   for (const scheduler::Extraction& e : rules.extractions()) {
-    // The pad's edge tracing (edges, vertices, adjacent surfaces, surface type) comes later.
-    if (e.sensor == "tactile" && e.descriptor != "object.imprint") continue;
+    // The pad's surface type and adjacent surfaces come later.
+    if (e.sensor == "tactile" && (e.descriptor == "object.surface_type" || e.descriptor == "surface.adjacent")) continue;
     EXPECT_TRUE(covered.count({e.descriptor, e.sensor})) << "no mechanism extracts " << e.descriptor << " with " << e.sensor;
   }
 }

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/scene.h"
+#include "knowledge_sources/range/sources.h"
 #include "sim_cell.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -109,6 +110,48 @@ TEST(CompositeImprintTest, BadCasesAreFailedOutcomesWithAReason) {
   EXPECT_TRUE(r.failed);
   EXPECT_EQ(r.reason, "no contact: the pad found nothing at the object's position");
   EXPECT_EQ(r.descriptors, 0u);
+}
+
+TEST(TraceEdgesTest, TheTopsOfScene6sBlocksHaveFourEdgesAndTheirCorners) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  aex::testing::SourceList range(range::AddRangeSources);
+  for (int i : {0, 1}) {
+    const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[i]);
+    const EntityId o = PostThinObject(*cell, i);  // position and the true 3-D box
+    ASSERT_FALSE(cell->RunOn(range["range.surface_count"], o).failed);
+    for (EntityId s : range["range.surface_normal"].Targets(*cell->snapshot())) {
+      ASSERT_FALSE(cell->RunOn(range["range.surface_normal"], s).failed);
+    }
+    const std::vector<EntityId> tops = ks["tactile.trace_edges"].Targets(*cell->snapshot());
+    ASSERT_EQ(tops.size(), 1u) << truth.id;
+    const SimCell::Outcome r = cell->RunOn(ks["tactile.trace_edges"], tops[0]);
+    ASSERT_FALSE(r.failed) << r.reason;
+    Snapshot s = cell->snapshot();
+    const std::vector<EntityId> edges = s->Children(tops[0], EntityKind::kEdge);
+    const std::vector<EntityId> vertices = s->Children(tops[0], EntityKind::kVertex);
+    EXPECT_EQ(edges.size(), 4u) << truth.id;
+    ASSERT_EQ(vertices.size(), 4u) << truth.id;
+    // Each corner within 3 mm of a true top vertex (the pad's pitch is 2.54 mm).
+    const double top_z = truth.polyhedron.Bounds().max().z();
+    double worst = 0;
+    for (EntityId v : vertices) {
+      const Vec3 x = std::get<Vec3>(s->Current(v, "vertex.location")->value);
+      double best = 1e9;
+      for (const Vec3& y : truth.polyhedron.vertices) {
+        if (y.z() > top_z - 1e-6) best = std::min(best, (x - y).norm());
+      }
+      worst = std::max(worst, best);
+      EXPECT_EQ(s->Current(v, "vertex.location")->status, DescriptorStatus::kVerified);
+    }
+    EXPECT_LT(worst, 0.003) << truth.id;
+    for (EntityId e : edges) {
+      const double length = std::get<double>(s->Current(e, "edge.length")->value);
+      const double a = cell->scene.objects[i].shape.size.x(), b = cell->scene.objects[i].shape.size.y();
+      EXPECT_LT(std::min(std::abs(length - a), std::abs(length - b)), 0.004) << truth.id << ": " << length;
+    }
+    std::printf("%s: 4 edges traced, corners within %.2f mm, %.0f s\n", truth.id.c_str(), worst * 1000, r.robot_time_s);
+  }
 }
 
 }  // namespace
