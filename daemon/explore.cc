@@ -196,10 +196,27 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   std::set<EntityId> done_in_step;
   std::string stop;
   json reloads = json::array();
-  const auto offered = [&registry](const State& at) {
+  // The sensors on the arm cannot work on an object the arm cannot get over: checked with the
+  // tool straight down 15 cm over the object's position, before the activation is rated.
+  const auto reach = [&cell](const State& at, EntityId target, const std::string& sensor) -> std::string {
+    if (sensor == "none" || sensor == "vision") return "";
+    const Entity* e = at.entity(target);
+    const Entity* object = e == nullptr ? nullptr
+                           : e->kind == EntityKind::kObject ? e
+                                                            : at.AncestorOfKind(target, EntityKind::kObject);
+    const Descriptor* p = object != nullptr ? at.Current(object->id, "object.position") : nullptr;
+    if (p == nullptr) return "";
+    const Vec3 x = std::get<Vec3>(p->value);
+    std::string why;
+    if (cell.arm->Reachable(geometry::Pose::FromRpy(x + Vec3(0, 0, 0.15), M_PI, 0, 0), &why)) return "";
+    return why;
+  };
+  const auto offered = [&registry, &reach](const State& at) {
     std::vector<scheduler::Candidate> out;
     for (const auto& ks : registry.knowledge_sources()) {
-      for (EntityId t : ks->Targets(at)) out.push_back({ks->spec().name, ks->spec().sensor, t, ks->spec().produces});
+      for (EntityId t : ks->Targets(at)) {
+        out.push_back({ks->spec().name, ks->spec().sensor, t, ks->spec().produces, reach(at, t, ks->spec().sensor)});
+      }
     }
     return out;
   };

@@ -100,6 +100,10 @@ Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, con
       exclude("sensor " + c.sensor + " is not usable");
       continue;
     }
+    if (!c.unreachable.empty()) {
+      exclude("out of the arm's reach: " + c.unreachable);
+      continue;
+    }
     const blackboard::Entity* target = state.entity(c.target);
     if (c.target != 0 && target == nullptr) {
       exclude("the target is gone");

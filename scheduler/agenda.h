@@ -9,8 +9,8 @@
 // `complexity_weight_per_s`, then
 // multiplied by every scheduling rule (rules/scheduling.json) whose condition holds and by the
 // operator's preference for the sensor. An activation is left out, with the reason, when its
-// knowledge source is disabled, its sensor banned or unusable, a rule excludes it, or nothing
-// it produces is still missing on the target.
+// knowledge source is disabled, its sensor banned or unusable, the arm cannot reach the target,
+// a rule excludes it, or nothing it produces is still missing on the target.
 //
 // Pure functions of their arguments; thread-safe.
 #pragma once
@@ -31,6 +31,9 @@ struct Candidate {
   std::string sensor;
   blackboard::EntityId target = 0;
   std::vector<std::string> produces;
+  // Non-empty: the arm cannot get the sensor to the target, and why (a precondition the daemon
+  // checks before rating; the activation is left out with it).
+  std::string unreachable = {};
 };
 
 // A rule of rules/scheduling.json: when every condition given holds, multiply the rating (or

@@ -188,6 +188,17 @@ std::vector<Candidate> TwoCandidates(const Board& b) {
           {"tactile.surface_type", "tactile", b.object, {"object.surface_type"}}};
 }
 
+TEST(AgendaTest, ATargetOutOfTheArmsReachIsLeftOutWithWhy) {
+  Board b;
+  std::vector<Candidate> candidates = TwoCandidates(b);
+  candidates[0].unreachable = "1.4 m from the shoulder, beyond the 1.0 m reach";
+  const Agenda agenda = RateCandidates(b.rules, Policy(b.rules), {}, kAll, *b.bb->snapshot(), candidates);
+  ASSERT_EQ(agenda.activations.size(), 1u);
+  EXPECT_EQ(agenda.activations[0].knowledge_source, candidates[1].knowledge_source);
+  ASSERT_EQ(agenda.excluded.size(), 1u);
+  EXPECT_EQ(agenda.excluded[0].reason, "out of the arm's reach: 1.4 m from the shoulder, beyond the 1.0 m reach");
+}
+
 TEST(ControllerTest, AutoRunsTheBestAndExplainsWhy) {
   Board b;
   Controller c(&b.rules, Policy(b.rules));
