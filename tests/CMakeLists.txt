@@ -40,6 +40,7 @@ aex_test(knowledge_sources_tests
           knowledge_sources/segmentation_test.cc knowledge_sources/range_sources_test.cc
           knowledge_sources/outline_test.cc knowledge_sources/force_sources_test.cc
           knowledge_sources/composite_test.cc knowledge_sources/tactile_sources_test.cc
+          knowledge_sources/edges_test.cc
   LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_ks_force aex_ks_tactile aex_sim aex_scheduler
        nlohmann_json::nlohmann_json)
 # Plugins that must be refused, built into a directory of their own.

@@ -27,15 +27,10 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
   const auto at = [&](double r, double c) {
     return face.ToFace(t.base_T_pad * Vec3((c - (t.cols - 1) / 2.0) * t.pitch_m, (r - (t.rows - 1) / 2.0) * t.pitch_m, 0));
   };
-  std::vector<Vec2> points;
-  Vec2 off = Vec2::Zero();  // where the taxels out of contact lie, on average
-  int off_count = 0;
+  std::vector<Vec2> points, outward;  // each boundary point, and the step from it out of contact
   for (int r = 0; r < t.rows; ++r) {
     for (int c = 0; c < t.cols; ++c) {
-      if (!on(r, c)) {
-        off += at(r, c), ++off_count;
-        continue;
-      }
+      if (!on(r, c)) continue;
       for (auto [dr, dc] : {std::pair{0, 1}, std::pair{0, -1}, std::pair{1, 0}, std::pair{-1, 0}}) {
         const int rr = r + dr, cc = c + dc;
         // Only a clear step counts: next to a taxel that reads nothing, not one that reads a
@@ -44,10 +39,11 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
         // border would look like the border (the next step comes closer).
         if (rr <= 0 || cc <= 0 || rr >= t.rows - 1 || cc >= t.cols - 1 || t.pressure[rr * t.cols + cc] >= 0.25f) continue;
         points.push_back(at(r + 0.5 * dr, c + 0.5 * dc));  // between the two taxels
+        outward.push_back(at(rr, cc) - at(r, c));
       }
     }
   }
-  if (points.size() < 4 || off_count == 0) return std::nullopt;
+  if (points.size() < 4) return std::nullopt;
   // Coarse: the Hough transform's strongest line (2 deg, half-taxel bins), so that a corner
   // under the pad gives its longer edge, not a line between the two.
   const double bin = 0.5 * t.pitch_m;
@@ -66,11 +62,16 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
   // through the points near the first fit).
   Vec2 normal(std::cos(best_theta), std::sin(best_theta)), along(-normal.y(), normal.x()), mean = Vec2::Zero();
   double offset = best_rho;
-  const std::vector<Vec2> all = points;
+  const std::vector<Vec2> all = points, all_outward = outward;
+  Vec2 out = Vec2::Zero();  // the inliers' steps out of contact, summed
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<Vec2> near;
-    for (const Vec2& p : all) {
-      if (std::abs(p.dot(normal) - offset) < (pass == 0 ? 1.0 : 0.75) * 2 * bin) near.push_back(p);
+    out = Vec2::Zero();
+    for (size_t i = 0; i < all.size(); ++i) {
+      if (std::abs(all[i].dot(normal) - offset) < (pass == 0 ? 1.0 : 0.75) * 2 * bin) {
+        near.push_back(all[i]);
+        out += all_outward[i];
+      }
     }
     if (near.size() < 4) return std::nullopt;
     points = near;
@@ -92,9 +93,8 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
   e.points = static_cast<int>(points.size());
   e.rms_m = std::sqrt(sq / points.size());
   if (hi - lo < 3 * t.pitch_m || e.rms_m > 0.6 * t.pitch_m) return std::nullopt;
-  // Out of the face: toward where the pad found nothing.
-  off /= off_count;
-  if (normal.dot(off - mean) < 0) normal = -normal;
+  // Out of the face: the way its points step out of contact.
+  if (normal.dot(out) < 0) normal = -normal;
   e.normal = normal;
   e.offset = normal.dot(mean);
   return e;
