@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "flat_imprint.h"
+
 #include <cmath>
 #include <random>
 
@@ -12,26 +14,12 @@ using geometry::Pose;
 using geometry::Vec2;
 using geometry::Vec3;
 
-constexpr double kPitch = 0.00254;
+constexpr double kPitch = aex::testing::kPadPitch;
 
-// What the pad reads pressed flat (facing down) with its centre at `centre`, over a thin
-// object whose footprint `inside` says; readings 1 on it, 0 off it, with noise.
+// What the pad reads over a thin object whose footprint `inside` says, with noise.
 template <typename Inside>
 drivers::TactileImprint Press(const Vec2& centre, Inside inside, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> noise(0, 0.02);
-  drivers::TactileImprint t;
-  t.pitch_m = kPitch;
-  t.base_T_pad = Pose::FromRpy(Vec3(centre.x(), centre.y(), 0.01), M_PI, 0, 0);
-  t.pressure.resize(t.rows * t.cols);
-  for (int r = 0; r < t.rows; ++r) {
-    for (int c = 0; c < t.cols; ++c) {
-      const Vec3 at = t.base_T_pad * Vec3((c - 7.5) * kPitch, (r - 4.5) * kPitch, 0);
-      const double v = (inside(Vec2(at.x(), at.y())) ? 1.0 : 0.0) + noise(rng);
-      t.pressure[r * t.cols + c] = static_cast<float>(std::clamp(v, 0.0, 1.0));
-    }
-  }
-  return t;
+  return aex::testing::FlatImprint(centre, 0.01, inside, 0.02, seed);
 }
 
 // A bar 60 x 8 mm along x with a 16 x 16 mm head at its left end.

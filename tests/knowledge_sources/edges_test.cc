@@ -2,32 +2,20 @@
 
 #include <gtest/gtest.h>
 
+#include "flat_imprint.h"
+
 #include <cmath>
 
 namespace aex::knowledge_sources::tactile {
 namespace {
 
-using geometry::Pose;
 using geometry::Vec2;
 using geometry::Vec3;
 
-constexpr double kPitch = 0.00254;
-
-// The pad flat on the table plane z = 0.03, facing down, centred at `centre`; a taxel reads 1
-// where `on` says the face is under it, 0 elsewhere.
+// The pad flat on the table plane z = 0.03; a taxel reads 1 where `on` says the face is under it.
 template <typename On>
 drivers::TactileImprint Imprint(const Vec2& centre, On on) {
-  drivers::TactileImprint t;
-  t.pitch_m = kPitch;
-  t.base_T_pad = Pose::FromRpy(Vec3(centre.x(), centre.y(), 0.03), M_PI, 0, 0);
-  t.pressure.resize(t.rows * t.cols);
-  for (int r = 0; r < t.rows; ++r) {
-    for (int c = 0; c < t.cols; ++c) {
-      const Vec3 at = t.base_T_pad * Vec3((c - 7.5) * kPitch, (r - 4.5) * kPitch, 0);
-      t.pressure[r * t.cols + c] = on(Vec2(at.x(), at.y())) ? 1.0f : 0.0f;
-    }
-  }
-  return t;
+  return aex::testing::FlatImprint(centre, 0.03, on);
 }
 
 FaceFrame Face() { return FaceFrame::Of(*geometry::Plane::Create(Vec3::UnitZ(), 0.03), Vec3::Zero()); }
