@@ -200,10 +200,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   // tool straight down 15 cm over the object's position, before the activation is rated.
   const auto reach = [&cell](const State& at, EntityId target, const std::string& sensor) -> std::string {
     if (sensor == "none" || sensor == "vision") return "";
-    const Entity* e = at.entity(target);
-    const Entity* object = e == nullptr ? nullptr
-                           : e->kind == EntityKind::kObject ? e
-                                                            : at.AncestorOfKind(target, EntityKind::kObject);
+    const Entity* object = at.AncestorOfKind(target, EntityKind::kObject);
     const Descriptor* p = object != nullptr ? at.Current(object->id, "object.position") : nullptr;
     if (p == nullptr) return "";
     const Vec3 x = std::get<Vec3>(p->value);
@@ -339,10 +336,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
             << a.rating << "): " << (outcome.failed ? "failed: " + outcome.reason : "ok") << "\n";
     Snapshot after = bb.snapshot();
     // Data integration for the touched object once it has planes to model.
-    const Entity* target = after->entity(a.target);
-    const Entity* object = target == nullptr ? nullptr
-                           : target->kind == EntityKind::kObject ? target
-                                                                 : after->AncestorOfKind(a.target, EntityKind::kObject);
+    const Entity* object = after->AncestorOfKind(a.target, EntityKind::kObject);
     if (!outcome.failed && object != nullptr) {
       int planes = 0;
       for (EntityId s : after->Children(object->id, EntityKind::kSurface)) planes += after->Current(s, "surface.plane") != nullptr;

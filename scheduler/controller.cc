@@ -40,9 +40,6 @@ json ActivationJson(const Activation& a) {
 
 // The object an entity belongs to (itself when it is one); 0 for the workspace.
 EntityId ObjectOf(const State& state, EntityId id) {
-  const blackboard::Entity* e = state.entity(id);
-  if (e == nullptr) return 0;
-  if (e->kind == blackboard::EntityKind::kObject) return id;
   const blackboard::Entity* o = state.AncestorOfKind(id, blackboard::EntityKind::kObject);
   return o != nullptr ? o->id : 0;
 }

@@ -6,10 +6,7 @@
 namespace aex::knowledge_sources {
 
 double TableZ(const blackboard::State& state, blackboard::EntityId entity) {
-  const blackboard::Entity* e = state.entity(entity);
-  const blackboard::Entity* ws = e != nullptr && e->kind == blackboard::EntityKind::kWorkspace
-                                     ? e
-                                     : state.AncestorOfKind(entity, blackboard::EntityKind::kWorkspace);
+  const blackboard::Entity* ws = state.AncestorOfKind(entity, blackboard::EntityKind::kWorkspace);
   if (ws == nullptr) return 0.0;
   const blackboard::Descriptor* b = state.Current(ws->id, "workspace.bounds");
   return b != nullptr ? std::get<geometry::Box3>(b->value).min().z() : 0.0;

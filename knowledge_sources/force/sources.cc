@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "knowledge_sources/common/flange.h"
+#include "knowledge_sources/common/observation.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 
@@ -26,33 +28,11 @@ constexpr double kApproachM = 0.02, kUnknownTopM = 0.1;
 // The light force that marks first contact, and the firm one the compliance press goes to.
 constexpr double kTouchN = 0.5, kPressN = 8.0;
 
-// The arm and the wrist sensor; fails the batch when either is missing.
-struct Probe {
-  drivers::Arm* arm = nullptr;
-  drivers::ForceTorqueSensor* wrist = nullptr;
-  double start_time = 0;
-};
+// The wrist sensor and the arm (the tool tip is the probe).
+using Probe = Mounted<drivers::ForceTorqueSensor>;
 
 bool OpenProbe(const Devices& devices, ActionBatch* batch, Probe* probe) {
-  if (devices.force == nullptr || devices.arm == nullptr) {
-    batch->Fail("sensor failed: no wrist force sensor in this cell");
-    return false;
-  }
-  *probe = Probe{devices.arm, devices.force, devices.arm->RobotTimeS()};
-  return true;
-}
-
-void SetTime(const Probe& probe, ActionBatch* batch) {
-  batch->set_robot_time_s(probe.arm->RobotTimeS() - probe.start_time);
-}
-
-std::string FailureReason(const Status& status) {
-  switch (status.code()) {
-    case StatusCode::kFailedPrecondition: return "unreachable: " + status.message();
-    case StatusCode::kAborted: return "aborted: " + status.message();
-    case StatusCode::kDeadlineExceeded: return "sensor failed: timed out: " + status.message();
-    default: return "sensor failed: " + status.message();
-  }
+  return OpenMounted(devices.force, devices.arm, "force", "wrist force sensor", batch, probe);
 }
 
 // The tool pointing straight down with its tip at `tip`.
@@ -61,7 +41,6 @@ Pose Down(const Vec3& tip) { return Pose::FromRpy(tip, M_PI, 0, 0); }
 struct Touch {
   Vec3 point;                   // the tool tip where the force passed the limit
   Vec3 force = Vec3::Zero();    // what the wrist read there (its own frame, its own scale)
-  double limit_n = 0;
 };
 
 // From above `at`, down until the force passes `limit_n`, but not onto the table (1 mm above
@@ -77,23 +56,17 @@ Result<Touch> TouchDown(const Probe& probe, const Vec3& at, double limit_n, doub
     std::snprintf(where, sizeof where, " at (%.4f, %.4f)", at.x(), at.y());
     return NotFound("no contact: nothing under the tool above the table" + std::string(where));
   }
-  Result<drivers::Wrench> w = RetryOnTimeout([&] { return probe.wrist->Read(); });
+  Result<drivers::Wrench> w = RetryOnTimeout([&] { return probe.sensor->Read(); });
   if (!w.ok()) return w.status();
-  return Touch{g->reached.translation(), w->force_n, limit_n};
+  return Touch{g->reached.translation(), w->force_n};
 }
 
 nlohmann::json Json(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
-// An observation of the wrist's readings, the numbers in its meta JSON.
+// An observation of the wrist's readings, the numbers in its meta JSON (and as its data).
 Observation Readings(const std::string& kind, const nlohmann::json& meta) {
-  Observation o;
-  o.info.kind = kind;
-  o.info.sensor = "force";
-  o.info.encoding = "json";
-  o.info.meta_json = meta.dump();
   const std::string text = meta.dump();
-  o.data.assign(text.begin(), text.end());
-  return o;
+  return JsonObservation(kind, "force", text, text);
 }
 
 // Lifts the tool straight up to `clear_z`, out of the contact (a guarded move: a planned
@@ -159,17 +132,16 @@ class ComplianceSource final : public KnowledgeSource {
     const double table = TableZ(state, object), start = StartZ(box, table);
     Result<Touch> light = TouchDown(probe, Vec3(at.x(), at.y(), start), kTouchN, table);
     if (!light.ok()) {
-      SetTime(probe, batch);
-      return batch->Fail(light.status().code() == StatusCode::kNotFound ? light.status().message()
-                                                                          : FailureReason(light.status()));
+      probe.SetTime(batch);
+      return batch->Fail(FailureReason(light.status()));
     }
     // From the first contact, on down until the firm force, but not through to the table.
     const double room = std::max(0.0, light->point.z() - table - 0.001);
     Result<drivers::GuardedMotion> press = probe.arm->GuardedMove(-Vec3::UnitZ(), std::min(0.02, room), kPressN, 0);
-    Result<drivers::Wrench> firm = press.ok() ? RetryOnTimeout([&] { return probe.wrist->Read(); })
+    Result<drivers::Wrench> firm = press.ok() ? RetryOnTimeout([&] { return probe.sensor->Read(); })
                                               : Result<drivers::Wrench>(press.status());
     Lift(probe, start);
-    SetTime(probe, batch);
+    probe.SetTime(batch);
     if (!firm.ok()) return batch->Fail(FailureReason(firm.status()));
     if (!press->contact) {
       return batch->Fail("no firm contact: the object gave way " + std::to_string(press->travelled_m * 1000) +
@@ -232,16 +204,15 @@ class SurfaceNormalSource final : public KnowledgeSource {
         Result<Touch> t = TouchDown(probe, c + offset, kTouchN, table);
         Lift(probe, start);
         if (!t.ok() && (t.status().code() != StatusCode::kNotFound || attempt == 2)) {
-          SetTime(probe, batch);
-          return batch->Fail(t.status().code() == StatusCode::kNotFound ? t.status().message()
-                                                                          : FailureReason(t.status()));
+          probe.SetTime(batch);
+          return batch->Fail(FailureReason(t.status()));
         }
         if (!t.ok()) break;
         touches.push_back(*t);
       }
     }
     d *= 2;  // the square that was touched
-    SetTime(probe, batch);
+    probe.SetTime(batch);
     std::vector<Vec3> points;
     for (const Touch& t : touches) points.push_back(t.point);
     Result<Plane> plane = Plane::FromPoints(points);

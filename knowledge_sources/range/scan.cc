@@ -11,17 +11,6 @@ using geometry::Pose;
 using geometry::Vec2;
 using geometry::Vec3;
 
-std::string FailureReason(const Status& status) {
-  switch (status.code()) {
-    case StatusCode::kFailedPrecondition: return "unreachable: " + status.message();
-    case StatusCode::kDeadlineExceeded: return "sensor failed: timed out: " + status.message();
-    case StatusCode::kAborted: return "aborted: " + status.message();
-    case StatusCode::kNotFound: return status.message();  // already a reason ("no return: ...")
-    default: return "sensor failed: " + status.message();
-  }
-}
-
-
 blackboard::Observation ScanObservation(const std::vector<drivers::RangeReading>& readings,
                                         const std::string& kind, const std::string& meta_json) {
   std::string body = "[";

@@ -13,14 +13,11 @@
 #include "blackboard/state.h"
 #include "drivers/devices.h"
 #include "knowledge_sources/common/flange.h"
+#include "knowledge_sources/common/retry.h"
 
 namespace aex::knowledge_sources::range {
 
 
-// "unreachable: ..." for a pose the arm cannot take, the message itself for a NotFound (a
-// measurement's own "no return: ..."), "aborted: ..." for a stopped arm, "sensor failed: ..."
-// otherwise (a timeout as "sensor failed: timed out: ...").
-std::string FailureReason(const Status& status);
 
 
 // The raw readings as a "range_scan" observation (JSON: one [x, y, z] or null per reading).

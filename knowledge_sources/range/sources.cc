@@ -44,8 +44,6 @@ Result<drivers::RangeReading> ReadPoint(const Laser& laser, const Pose& flange) 
   return r;
 }
 
-void SetTime(const Laser& laser, ActionBatch* batch) { laser.SetTime(batch); }
-
 // Objects that have `needed` and not yet `missing`.
 std::vector<EntityId> ObjectsWithout(const State& state, const std::vector<std::string>& needed,
                                      const std::string& missing) {
@@ -169,7 +167,7 @@ std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& re
   const Pose corner = FlangeFor(laser.mount, Vec3(region.min().x(), region.min().y(), window_z), -Vec3::UnitZ());
   Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout(
       [&] { return laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols); });
-  SetTime(laser, batch);
+  laser.SetTime(batch);
   if (!r.ok()) {
     batch->Fail(FailureReason(r.status()));
     return std::nullopt;
@@ -213,7 +211,7 @@ class CentroidHeightSource final : public KnowledgeSource {
     const double table = TableZ(state, object);
     Result<drivers::RangeReading> r =
         ReadPoint(laser, FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
-    SetTime(laser, batch);
+    laser.SetTime(batch);
     if (!r.ok()) return batch->Fail(FailureReason(r.status()));
     batch->AddObservation(ScanObservation({*r}, "range_point", "{}"));
     if (!r->valid) return batch->Fail("no return: " + r->invalid_reason);
@@ -250,7 +248,7 @@ class SurfaceTypeSource final : public KnowledgeSource {
     const Vec2 a = c.head<2>() - half * axis, b = c.head<2>() + half * axis;
     const int samples = static_cast<int>(std::round(2 * half / 0.001)) + 1;
     Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, WindowHeight(table, box.max().z()), samples);
-    SetTime(laser, batch);
+    laser.SetTime(batch);
     if (!profile.ok()) return batch->Fail(FailureReason(profile.status()));
     batch->AddObservation(ScanObservation(profile->readings, "range_profile", "{}"));
     if (profile->Heights().size() < 4) return batch->Fail("no return: every reading of the profile was missing");
@@ -308,7 +306,7 @@ class SurfaceCountSource final : public KnowledgeSource {
         a(other) = b(other) = at;
         Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, window, samples);
         if (!profile.ok()) {
-          SetTime(laser, batch);
+          laser.SetTime(batch);
           return batch->Fail(FailureReason(profile.status()));
         }
         const LineCount line = CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
@@ -324,7 +322,7 @@ class SurfaceCountSource final : public KnowledgeSource {
                           {"surfaces_per_line", counts[axis]}};
       batch->AddObservation(ScanObservation(all, "range_scans", meta.dump()));
     }
-    SetTime(laser, batch);
+    laser.SetTime(batch);
     const double estimate = EstimateSurfaceCount(counts[0], counts[1]);
     if (estimate == 0 || seen.empty()) {
       return batch->Fail("target vanished: no scan line found anything above the table in the object's box");
@@ -425,7 +423,7 @@ class SurfaceNormalSource final : public KnowledgeSource {
     const Vec2 u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
     const Vec3 t1(u.x(), u.y(), 0), t2(v.x(), v.y(), 0);
     Result<Patch> patch = MeasurePatch(laser, aim, -Vec3::UnitZ(), t1, t2, 0.5 * kInch);
-    SetTime(laser, batch);
+    laser.SetTime(batch);
     if (!patch.ok()) return batch->Fail(FailureReason(patch.status()));
     const AlignmentAngles angles = Alignment(patch->plane.normal());
     batch->AddObservation(ScanObservation(
@@ -492,7 +490,7 @@ class VerifySurfaceSource final : public KnowledgeSource {
     t1.normalize();
     const Vec3 t2 = h.normal().cross(t1).normalized();
     Result<Patch> patch = MeasurePatch(laser, aim, beam, t1, t2, 0.5 * kInch);
-    SetTime(laser, batch);
+    laser.SetTime(batch);
     if (!patch.ok()) return batch->Fail(FailureReason(patch.status()));
     batch->AddObservation(
         ScanObservation(patch->readings, "range_points", nlohmann::json{{"baseline_m", patch->baseline_m}}.dump()));
@@ -595,7 +593,7 @@ class SideSurfacesSource final : public KnowledgeSource {
       if (!patch.ok()) {
         if (patch.status().code() == StatusCode::kAborted || patch.status().code() == StatusCode::kDeadlineExceeded ||
             patch.status().code() == StatusCode::kUnavailable) {
-          SetTime(laser, batch);
+          laser.SetTime(batch);
           return batch->Fail(FailureReason(patch.status()));
         }
         j["measured"] = false;
@@ -636,7 +634,7 @@ class SideSurfacesSource final : public KnowledgeSource {
       sides.push_back(j);
       ++measured;
     }
-    SetTime(laser, batch);
+    laser.SetTime(batch);
     // The base, on the table.
     if (!BaseKnown(state, object, table)) {
       EntityRef base = batch->NewEntity(EntityKind::kSurface, object, "base");

@@ -120,7 +120,6 @@ FacePolygon PolygonOf(const std::vector<EdgeLine>& lines) {
     EdgeLine e = lines[best];
     Vec2 normal = Vec2::Zero();
     double offset = 0, weight = 0;
-    e.support = 0;
     e.points = 0;
     for (size_t j : side) {
       used[j] = true;
@@ -130,7 +129,6 @@ FacePolygon PolygonOf(const std::vector<EdgeLine>& lines) {
       offset += l.points * l.offset;
       weight += l.points;
       e.points += l.points;
-      ++e.support;
     }
     e.normal = normal.normalized();
     e.offset = offset / weight;

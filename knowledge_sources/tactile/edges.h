@@ -33,7 +33,6 @@ struct EdgeLine {
   double offset = 0;
   int points = 0;
   double rms_m = 0;
-  int support = 1;  // how many lines were averaged into it
 };
 
 // The edge an imprint shows (readings 1 for contact, 0 for none, anything between for a taxel

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "knowledge_sources/common/flange.h"
+#include "knowledge_sources/common/observation.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/tactile/composite.h"
@@ -42,33 +43,28 @@ std::string Base64(const std::vector<uint8_t>& bytes) {
   return out;
 }
 
-std::string FailureReason(const Status& status) {
-  switch (status.code()) {
-    case StatusCode::kFailedPrecondition: return "unreachable: " + status.message();
-    case StatusCode::kAborted: return "aborted: " + status.message();
-    case StatusCode::kDeadlineExceeded: return "sensor failed: timed out: " + status.message();
-    default: return "sensor failed: " + status.message();
-  }
-}
-
 // A press that reads everything flat under the pad. A pad tilted a fraction of a degree (its
 // calibration) touches with one side first, and a light press leaves the far side unread; so a
 // light press (kPressN) is followed by one as firm as takes the taxels in contact in by about
 // 0.9 mm (1.5 x full scale; the tilt over the pad is ~0.6 mm), allowing for half as many again
 // coming into contact — but never further than `max_squeeze_m` (a thin object's thickness less
 // 0.5 mm keeps the table under it untouched). The light press tells the pad's stiffness: its
-// force over its summed readings is the force per taxel at full scale. The imprint returned is
-// Normalized.
+// force over its summed readings is the force per taxel at full scale. A light press that first
+// touched farther than `farthest_m` from the pad met something other than what it is after (the
+// table beside a thin object, a face below the traced one) and is not repeated. The imprint
+// returned is Normalized.
 struct FlatPress {
   drivers::TactileImprint imprint;  // Normalized
   drivers::TactileImprint raw;      // as read
   double first_contact_m = -1;  // of the light press
   double pitch_m = 0;
 };
-Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double room_m, double max_n) {
+Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double room_m, double max_n,
+                            double farthest_m) {
   Result<drivers::TactileImprint> light = RetryOnTimeout([&] { return pad.Press(flange, kPressN); });
   if (!light.ok()) return light.status();
   FlatPress out{Normalized(*light), *light, light->first_contact_m, light->pitch_m};
+  if (light->first_contact_m < 0 || light->first_contact_m > farthest_m) return out;  // not on what it is after
   double sum = 0;  // every reading: every taxel that touched carries some of the force
   int n = 0;
   for (size_t i = 0; i < light->pressure.size(); ++i) {
@@ -157,17 +153,16 @@ class CompositeImprintSource final : public KnowledgeSource {
       const Vec2 centre = place(ij.first, ij.second, pitch);
       if (!region.Contains(centre)) continue;
       const Pose flange = FlangeFor(*mount, Vec3(centre.x(), centre.y(), top + kWindowM), -Vec3::UnitZ());
-      const double window_z = top + kWindowM;
-      Result<FlatPress> press = PressFlat(*pad.sensor, flange, top - table, kMaxPressN);
+      // The object's top is kWindowM under the pad; a first contact half its thickness farther
+      // is on the bare table beside it — then nothing of the object is under the pad.
+      const double table_beyond_m = kWindowM + 0.5 * (top - table);
+      Result<FlatPress> press = PressFlat(*pad.sensor, flange, top - table, kMaxPressN, table_beyond_m);
       if (!press.ok()) {
         set_time();
         return batch->Fail(FailureReason(press.status()));
       }
-      // Where the pad first touched: on the object, or (no nearer than half its thickness over
-      // it) on the bare table beside it — then nothing of the object is under the pad.
-      const bool on_table =
-          press->first_contact_m >= 0 && window_z - press->first_contact_m < table + 0.5 * (top - table);
-      const std::optional<drivers::TactileImprint> imprint = press->imprint;
+      const bool on_table = press->first_contact_m > table_beyond_m;
+      const drivers::TactileImprint* imprint = &press->imprint;
       if (!composite) composite.emplace(region, press->pitch_m), pitch = press->pitch_m;
       int contact = 0;
       if (!on_table) {
@@ -206,12 +201,7 @@ class CompositeImprintSource final : public KnowledgeSource {
     j["presses"] = composite->presses();
     j["complete"] = stack.empty();  // false: the press limit stopped the exploration
     j["image_png_base64"] = Base64(modeler::EncodePngGrey(composite->Grey(), composite->cols(), composite->rows()));
-    Observation o;
-    o.info.kind = "tactile_composite";
-    o.info.sensor = "tactile";
-    o.info.encoding = "json";
-    o.info.meta_json = nlohmann::json{{"presses", presses}}.dump();
-    batch->AddObservation(std::move(o));
+    batch->AddObservation(JsonObservation("tactile_composite", "tactile", nlohmann::json{{"presses", presses}}.dump()));
     batch->PostDescriptor(object, "object.imprint", JsonText{j.dump()});
   }
 
@@ -270,14 +260,14 @@ class TraceEdgesSource final : public KnowledgeSource {
       for (double step = 0; step <= 0.040 + 1e-9; step += 0.008) {
         const Vec3 centre = face.ToWorld(step * d);
         const Pose flange = FlangeFor(*mount, centre + kWindowM * face.n, -face.n);
-        Result<FlatPress> press = PressFlat(*pad.sensor, flange, 0.01, kMaxTraceN);
+        Result<FlatPress> press = PressFlat(*pad.sensor, flange, 0.01, kMaxTraceN, kBelowFaceM);
         ++presses;
         if (!press.ok()) {
           set_time();
           return batch->Fail(FailureReason(press.status()));
         }
         // Nothing under the pad, or only something well below the face: past its edge.
-        if (press->first_contact_m < 0 || press->first_contact_m > kWindowM + 0.003) {
+        if (press->first_contact_m < 0 || press->first_contact_m > kBelowFaceM) {
           probe["found"] = "nothing at " + std::to_string(step * 1000) + " mm";
           break;
         }
@@ -300,12 +290,8 @@ class TraceEdgesSource final : public KnowledgeSource {
     }
     set_time();
     const FacePolygon polygon = PolygonOf(lines);
-    Observation o;
-    o.info.kind = "tactile_edges";
-    o.info.sensor = "tactile";
-    o.info.encoding = "json";
-    o.info.meta_json = nlohmann::json{{"presses", presses}, {"probes", probes}}.dump();
-    batch->AddObservation(std::move(o));
+    batch->AddObservation(
+        JsonObservation("tactile_edges", "tactile", nlohmann::json{{"presses", presses}, {"probes", probes}}.dump()));
     const size_t n = polygon.edges.size();
     if (n < 3) {
       return batch->Fail("found " + std::to_string(n) + " edges of the face; a face needs three or more");
@@ -332,6 +318,8 @@ class TraceEdgesSource final : public KnowledgeSource {
 
  private:
   static constexpr double kMaxTraceN = 120.0;
+  // A first contact farther from the pad than this is below the face: past its edge.
+  static constexpr double kBelowFaceM = kWindowM + 0.003;
   // Each edge is seen from two or three directions, so that one seen wrongly (a corner under
   // the pad) is outvoted.
   static constexpr int kDirections = 16;

@@ -48,7 +48,8 @@ TEST(ComplianceTest, TheFoamsOfScene5GiveTheirStiffnessAndARigidBlockABound) {
     // The wrist's scale factors are not calibrated: a few per cent.
     EXPECT_NEAR(k, truth, 0.05 * truth) << cell->scene.objects[i].id;
     std::printf("%s: stiffness %.0f N/m (true %.0f)\n", cell->scene.objects[i].id.c_str(), k, truth);
-    EXPECT_TRUE(ks["force.compliance"].Targets(*cell->snapshot()).size() <= 1u);
+    const std::vector<EntityId> left = ks["force.compliance"].Targets(*cell->snapshot());
+    EXPECT_EQ(std::count(left.begin(), left.end(), o), 0);  // measured: no target any more
   }
   auto rigid = SimCell::FromSceneFile("experiment-1.json");
   const EntityId block = PostScannedObject(*rigid, 0);
@@ -56,8 +57,9 @@ TEST(ComplianceTest, TheFoamsOfScene5GiveTheirStiffnessAndARigidBlockABound) {
   ASSERT_FALSE(r.failed) << r.reason;
   // No measurable give: the bound is far above the integration's 20,000 N/m compliant limit.
   EXPECT_GT(std::get<double>(rigid->snapshot()->Current(block, "object.compliance")->value), 1e5);
-  // The tool is lifted clear: the laser's next motion is not a collision.
-  EXPECT_GT(rigid->arm->CurrentPose().translation().z(), rigid->scene.objects.empty() ? 0 : 0.02);
+  // The tool is lifted clear of the block's top, so that the next motion is no collision.
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(rigid->scene.objects[0]);
+  EXPECT_GT(rigid->arm->CurrentPose().translation().z(), truth.polyhedron.Bounds().max().z() + 0.01);
 }
 
 TEST(ForceSurfaceNormalTest, FourTouchesOnTheTopsOfScene6) {
@@ -78,7 +80,8 @@ TEST(ForceSurfaceNormalTest, FourTouchesOnTheTopsOfScene6) {
     EXPECT_LT(angle, 1.5) << truth.id;
     EXPECT_LT(offset, 0.0005) << truth.id;  // the foam gives 0.13 mm under the light touch
     std::printf("%s: top from four touches %.2f deg, %.2f mm from the truth\n", truth.id.c_str(), angle, offset * 1000);
-    EXPECT_EQ(std::count(ks["force.surface_normal"].Targets(*s).begin(), ks["force.surface_normal"].Targets(*s).end(), o), 0);
+    const std::vector<EntityId> left = ks["force.surface_normal"].Targets(*s);
+    EXPECT_EQ(std::count(left.begin(), left.end(), o), 0);
   }
 }
 
