@@ -38,17 +38,19 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 # Source folders are included from the top: #include "geometry/pose.h".
-add_library(aex_base base/status.cc base/heap.cc)
+add_library(aex_base base/status.cc base/heap.cc base/json_file.cc)
 target_include_directories(aex_base PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(aex_base PUBLIC aex_warnings)
+target_link_libraries(aex_base PUBLIC aex_warnings nlohmann_json::nlohmann_json)
 
 add_subdirectory(geometry)
 add_subdirectory(modeler)
 add_subdirectory(schema)
 add_subdirectory(blackboard)
+add_subdirectory(rules)
 add_subdirectory(drivers)
 add_subdirectory(knowledge_sources)
 add_subdirectory(scheduler)
+add_subdirectory(exploration)
 add_subdirectory(daemon)
 
 if(AEX_BUILD_TESTS)

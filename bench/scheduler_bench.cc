@@ -17,8 +17,8 @@ using namespace aex::blackboard;
 
 struct World {
   World() {
-    rules = *scheduler::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
-    policy = *scheduler::LoadSchedulingPolicy(std::string(AEX_SOURCE_DIR) + "/rules/scheduling.json", rules);
+    rules = *rules::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
+    policy = *rules::LoadSchedulingPolicy(std::string(AEX_SOURCE_DIR) + "/rules/scheduling.json", rules);
     BlackboardOptions options;
     (void)rules.RegisterDescriptors(&options.registry);
     bb = Blackboard::OpenInMemory(std::move(options));
@@ -56,8 +56,8 @@ struct World {
     }
     return out;
   }
-  scheduler::Rulebook rules;
-  scheduler::SchedulingPolicy policy;
+  rules::Rulebook rules;
+  rules::SchedulingPolicy policy;
   std::unique_ptr<Blackboard> bb;
   std::vector<EntityId> objects, surfaces, others;
 };

@@ -14,6 +14,12 @@
 
 namespace aex::blackboard {
 
+// A failure of a kind with its reason for people.
+struct Failure {
+  FailureKind kind = FailureKind::kNone;
+  std::string reason;
+};
+
 // An existing entity (by id) or one created earlier in the same batch.
 class EntityRef {
  public:
@@ -76,14 +82,18 @@ class ActionBatch {
     std::string reason;
   };
 
-  // The outcome. A batch starts as a success; Fail() makes it a failure with a reason a
-  // person can act on ("out of range: ..."). A failed batch may keep observations (to trace
-  // the failure) but no entities, descriptors or status changes: Commit refuses them.
-  void Fail(std::string reason) {
+  // The outcome. A batch starts as a success; Fail() makes it a failure of a kind (which the
+  // scheduler acts on) with a reason a person can act on ("out of range: ..."). A failed
+  // batch may keep observations (to trace the failure) but no entities, descriptors or
+  // status changes: Commit refuses them.
+  void Fail(FailureKind kind, std::string reason) {
     failed_ = true;
+    failure_ = kind;
     reason_ = std::move(reason);
   }
+  void Fail(Failure failure) { Fail(failure.kind, std::move(failure.reason)); }
   bool failed() const { return failed_; }
+  FailureKind failure() const { return failure_; }
   const std::string& reason() const { return reason_; }
 
   // Robot time the action took, seconds.
@@ -112,6 +122,7 @@ class ActionBatch {
 
  private:
   bool failed_ = false;
+  FailureKind failure_ = FailureKind::kNone;
   std::string reason_;
   double robot_time_s_ = 0;
   std::vector<NewEntitySpec> entities_;

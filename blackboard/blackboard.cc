@@ -171,6 +171,7 @@ Status Blackboard::InterruptRunning() {
     ActionCommit commit;
     commit.action = *a;
     commit.action.state = ActionState::kInterrupted;
+    commit.action.failure = FailureKind::kInterrupted;
     commit.action.reason =
         "the process ended while this action was running; nothing it found was kept";
     commit.action.finished_at = Now();
@@ -238,6 +239,9 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
   if (batch.failed()) {
     if (batch.reason().empty()) {
       return InvalidArgument(act + " failed without a reason; say what went wrong");
+    }
+    if (batch.failure() == FailureKind::kNone) {
+      return InvalidArgument(act + " failed (" + batch.reason() + ") without a failure kind; give one");
     }
     if (!batch.entities().empty() || !batch.posts().empty() || !batch.changes().empty()) {
       return InvalidArgument(act + " failed (" + batch.reason() + ") but carries " +
@@ -438,6 +442,7 @@ Result<CommitReceipt> Blackboard::Commit(ActionId action_id, ActionBatch batch) 
 
   commit.action = *action;
   commit.action.state = batch.failed() ? ActionState::kFailed : ActionState::kSucceeded;
+  commit.action.failure = batch.failed() ? batch.failure() : FailureKind::kNone;
   commit.action.reason = batch.reason();
   commit.action.finished_at = now;
   commit.action.finished_seq = ++seq;

@@ -71,7 +71,8 @@ struct Action {
   std::string sensor;
   EntityId target = 0;  // 0: no target (e.g. the whole cell before a workspace exists)
   ActionState state = ActionState::kRunning;
-  std::string reason;  // why it failed or was interrupted; empty on success
+  FailureKind failure = FailureKind::kNone;  // what kind of failure; kNone unless failed
+  std::string reason;  // why it failed or was interrupted, for people; empty on success
   double started_at = 0;
   double finished_at = 0;
   Seq finished_seq = 0;

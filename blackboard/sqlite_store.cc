@@ -405,7 +405,7 @@ Status SqliteStore::Impl::PrepareStatements() {
   AEX_RETURN_IF_ERROR(finish_action.Prepare(
       raw, path,
       "UPDATE actions SET state = ?, reason = ?, finished_at = ?, finished_seq = ?,"
-      " robot_time_s = ?, descriptor_count = ? WHERE id = ? AND state = 'running'"));
+      " robot_time_s = ?, descriptor_count = ?, failure = ? WHERE id = ? AND state = 'running'"));
   AEX_RETURN_IF_ERROR(insert_entity.Prepare(
       raw, path,
       "INSERT INTO entities (id, seq, kind, parent_id, label, action_id) VALUES (?,?,?,?,?,?)"));
@@ -491,7 +491,7 @@ Status SqliteStore::CommitAction(const ActionCommit& commit) {
   const Action& a = commit.action;
   impl_->finish_action.Bind(1, Name(a.state)).Bind(2, a.reason)
       .Bind(3, a.finished_at).Bind(4, a.finished_seq).Bind(5, a.robot_time_s)
-      .Bind(6, a.descriptor_count).Bind(7, a.id);
+      .Bind(6, a.descriptor_count).Bind(7, Name(a.failure)).Bind(8, a.id);
   AEX_RETURN_IF_ERROR(impl_->finish_action.Run("storing the outcome of an action"));
   if (sqlite3_changes(impl_->db.get()) != 1) {
     return FailedPrecondition(impl_->path + ": action " + std::to_string(a.id) +
@@ -579,7 +579,7 @@ Result<StoredData> SqliteStore::Load() {
     Stmt s;
     AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
         "SELECT id, seq, session_id, knowledge_source, sensor, target_id, state, reason,"
-        " started_at, finished_at, finished_seq, robot_time_s, descriptor_count"
+        "  started_at, finished_at, finished_seq, robot_time_s, descriptor_count, failure"
         " FROM actions ORDER BY id"));
     while (s.Next(&st, "loading actions")) {
       Action a;
@@ -598,6 +598,11 @@ Result<StoredData> SqliteStore::Load() {
       a.finished_seq = s.Int(10);
       a.robot_time_s = s.Real(11);
       a.descriptor_count = s.Int(12);
+      const auto failure = ParseFailureKind(s.Text(13));
+      if (!failure) {
+        return Corrupt(path + ": action " + std::to_string(a.id) + " has unknown failure kind '" + s.Text(13) + "'");
+      }
+      a.failure = *failure;
       AEX_RETURN_IF_ERROR(CheckDense(path, "actions", a.id, out.actions.size()));
       out.actions.push_back(std::move(a));
     }

@@ -46,6 +46,19 @@ constexpr std::array<std::pair<ActionState, const char*>, 4> kActionStates = {{
     {ActionState::kInterrupted, "interrupted"},
 }};
 
+constexpr std::array<std::pair<FailureKind, const char*>, 10> kFailureKinds = {{
+    {FailureKind::kNone, "none"},
+    {FailureKind::kSensorFault, "sensor_fault"},
+    {FailureKind::kUnreachable, "unreachable"},
+    {FailureKind::kTargetGone, "target_gone"},
+    {FailureKind::kNoReading, "no_reading"},
+    {FailureKind::kNoResult, "no_result"},
+    {FailureKind::kAborted, "aborted"},
+    {FailureKind::kRefused, "refused"},
+    {FailureKind::kInterrupted, "interrupted"},
+    {FailureKind::kCrashed, "crashed"},
+}};
+
 }  // namespace
 
 const char* Name(EntityKind kind) { return Lookup(kEntityKinds, kind); }
@@ -87,5 +100,8 @@ const char* Name(ActionState state) { return Lookup(kActionStates, state); }
 std::optional<ActionState> ParseActionState(std::string_view name) {
   return Parse(kActionStates, name);
 }
+
+const char* Name(FailureKind kind) { return Lookup(kFailureKinds, kind); }
+std::optional<FailureKind> ParseFailureKind(std::string_view name) { return Parse(kFailureKinds, name); }
 
 }  // namespace aex::blackboard

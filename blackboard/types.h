@@ -44,4 +44,22 @@ enum class ActionState { kRunning, kSucceeded, kFailed, kInterrupted };
 const char* Name(ActionState state);
 std::optional<ActionState> ParseActionState(std::string_view name);
 
+// Why an action failed, as a kind the scheduler acts on (the action's reason says it for
+// people). kNone for an action that did not fail.
+enum class FailureKind {
+  kNone,
+  kSensorFault,   // the sensor broke, answered with an error, or timed out: counts against it
+  kUnreachable,   // the arm cannot take a pose the mechanism needs: trying again will not help
+  kTargetGone,    // what the mechanism works on is no longer on the blackboard (superseded)
+  kNoReading,     // the sensor answered but read nothing usable (no return, no contact)
+  kNoResult,      // the readings came but do not give the descriptor (too few edges, no plane)
+  kAborted,       // the operator stopped the arm
+  kRefused,       // the blackboard refused what the mechanism posted
+  kInterrupted,   // the process ended while it ran
+  kCrashed,       // the knowledge source threw instead of reporting a failure
+};
+
+const char* Name(FailureKind kind);
+std::optional<FailureKind> ParseFailureKind(std::string_view name);
+
 }  // namespace aex::blackboard

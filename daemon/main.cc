@@ -21,7 +21,7 @@
 #include "knowledge_sources/plugin_loader.h"
 #include "scheduler/controller.h"
 #include "scheduler/cost.h"
-#include "scheduler/rulebook.h"
+#include "rules/rulebook.h"
 
 namespace {
 
@@ -35,7 +35,7 @@ int Fail(const Status& status) {
 Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string& db,
                                                                const std::string& rules_dir,
                                                                bool create) {
-  Result<scheduler::Rulebook> rules = scheduler::Rulebook::LoadDirectory(rules_dir);
+  Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
   if (!rules.ok()) return rules.status();
   blackboard::BlackboardOptions options;
   AEX_RETURN_IF_ERROR(rules->RegisterDescriptors(&options.registry));
@@ -45,7 +45,7 @@ Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string
 }
 
 int PrintRules(const std::string& rules_dir) {
-  Result<scheduler::Rulebook> rules = scheduler::Rulebook::LoadDirectory(rules_dir);
+  Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
   if (!rules.ok()) return Fail(rules.status());
   std::printf("%-30s", "descriptor (cost with deps)");
   for (const auto& s : rules->sensors()) std::printf("%10s", s.name.c_str());
@@ -155,7 +155,7 @@ int main(int argc, char** argv) {
 
   if (app.got_subcommand("rules")) return PrintRules(rules_dir);
   if (app.got_subcommand("plugins")) {
-    Result<scheduler::Rulebook> rules = scheduler::Rulebook::LoadDirectory(rules_dir);
+    Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
     if (!rules.ok()) return Fail(rules.status());
     knowledge_sources::PluginRegistry registry;
     for (const std::string& refusal : registry.LoadDirectory(plugin_dir, *rules)) {

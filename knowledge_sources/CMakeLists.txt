@@ -1,6 +1,6 @@
-add_library(aex_ks_integration integration/integrate.cc)
+add_library(aex_ks_integration integration/integrate.cc integration/source.cc)
 target_link_libraries(aex_ks_integration
-  PUBLIC aex_blackboard aex_modeler
+  PUBLIC aex_blackboard aex_modeler aex_drivers
   PRIVATE nlohmann_json::nlohmann_json)
 
 # What several modalities' knowledge sources share.
@@ -29,22 +29,32 @@ target_link_libraries(aex_ks_tactile PUBLIC aex_geometry aex_blackboard aex_driv
 
 # The knowledge-source interface and the plugin registry.
 add_library(aex_ks_registry plugin_loader.cc)
-target_link_libraries(aex_ks_registry PUBLIC aex_blackboard aex_drivers aex_scheduler PRIVATE ${CMAKE_DL_LIBS})
+target_link_libraries(aex_ks_registry PUBLIC aex_blackboard aex_drivers aex_rules PRIVATE ${CMAKE_DL_LIBS})
 
-# Plugins: one shared library per modality, loaded by aexd from the plugin directory.
+# Plugins: one shared library per modality, loaded by aexd from the plugin directory. Only the
+# two entry points are exported: the plugin's own code is compiled with hidden visibility and
+# the static libraries it links are kept out of its dynamic symbol table.
+function(aex_plugin target)
+  set_target_properties(${target} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_link_options(${target} PRIVATE -Wl,--exclude-libs,ALL)
+endfunction()
 add_library(aex_vision_plugin MODULE vision/plugin.cc)
 target_link_libraries(aex_vision_plugin PRIVATE aex_ks_vision aex_ks_common aex_blackboard nlohmann_json::nlohmann_json)
+aex_plugin(aex_vision_plugin)
 set_target_properties(aex_vision_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_vision PREFIX lib)
 add_library(aex_range_plugin MODULE range/plugin.cc)
 target_link_libraries(aex_range_plugin PRIVATE aex_ks_range)
+aex_plugin(aex_range_plugin)
 set_target_properties(aex_range_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_range PREFIX lib)
 add_library(aex_force_plugin MODULE force/plugin.cc)
 target_link_libraries(aex_force_plugin PRIVATE aex_ks_force)
+aex_plugin(aex_force_plugin)
 set_target_properties(aex_force_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_force PREFIX lib)
 add_library(aex_tactile_plugin MODULE tactile/plugin.cc)
 target_link_libraries(aex_tactile_plugin PRIVATE aex_ks_tactile)
+aex_plugin(aex_tactile_plugin)
 set_target_properties(aex_tactile_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_tactile PREFIX lib)

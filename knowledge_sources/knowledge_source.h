@@ -45,7 +45,8 @@ class KnowledgeSource {
   virtual const Spec& spec() const = 0;
   // The entities it could run on now (0 stands for the cell itself, before a workspace).
   virtual std::vector<blackboard::EntityId> Targets(const blackboard::State& state) const = 0;
-  // Runs on `target`; the batch it fills is committed as one action.
+  // Runs on `target`; the batch it fills is committed as one action. It reports failures in
+  // the batch; should it throw, the engine catches it and the action fails (kCrashed).
   virtual void Run(blackboard::EntityId target, const blackboard::State& state, const Devices& devices,
                    blackboard::ActionBatch* batch) = 0;
 };
@@ -66,10 +67,25 @@ int aex_plugin_api_version();
 int aex_plugin_create(void* out);
 }
 
-#define AEX_DEFINE_PLUGIN(fill)                                                        \
-  extern "C" int aex_plugin_api_version() { return ::aex::knowledge_sources::kPluginApiVersion; } \
-  extern "C" int aex_plugin_create(void* out) {                                        \
-    auto* list = static_cast<::aex::knowledge_sources::KnowledgeSourceList*>(out);     \
-    fill(list);                                                                        \
-    return 0;                                                                          \
+// aex_plugin_create's code when the plugin's fill function threw: no exception crosses the
+// plugin boundary.
+namespace aex::knowledge_sources {
+inline constexpr int kPluginCreateThrew = 2;
+}  // namespace aex::knowledge_sources
+
+// Only the two entry points leave a plugin: the build hides every other symbol (see
+// knowledge_sources/CMakeLists.txt), so plugins never clash with aexd or with each other.
+#define AEX_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
+
+#define AEX_DEFINE_PLUGIN(fill)                                                             \
+  AEX_PLUGIN_EXPORT int aex_plugin_api_version() { return ::aex::knowledge_sources::kPluginApiVersion; } \
+  AEX_PLUGIN_EXPORT int aex_plugin_create(void* out) {                                      \
+    auto* list = static_cast<::aex::knowledge_sources::KnowledgeSourceList*>(out);          \
+    try {                                                                                   \
+      fill(list);                                                                           \
+    } catch (...) {                                                                         \
+      list->clear();                                                                        \
+      return ::aex::knowledge_sources::kPluginCreateThrew;                                  \
+    }                                                                                       \
+    return 0;                                                                               \
   }

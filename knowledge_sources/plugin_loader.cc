@@ -13,7 +13,7 @@ PluginRegistry::~PluginRegistry() {
   for (void* h : handles_) dlclose(h);
 }
 
-std::string PluginRegistry::Check(const Spec& spec, const scheduler::Rulebook& rules) {
+std::string PluginRegistry::Check(const Spec& spec, const rules::Rulebook& rules) {
   const std::string who = "knowledge source '" + spec.name + "'";
   if (spec.name.empty()) return "a knowledge source has no name";
   if (spec.sensor != "none" && rules.sensor(spec.sensor) == nullptr) {
@@ -49,7 +49,7 @@ std::string PluginRegistry::Check(const Spec& spec, const scheduler::Rulebook& r
 }
 
 std::vector<std::string> PluginRegistry::LoadDirectory(const std::string& directory,
-                                                       const scheduler::Rulebook& rules) {
+                                                       const rules::Rulebook& rules) {
   std::vector<std::string> refused;
   std::error_code ec;
   std::vector<std::filesystem::path> files;
@@ -80,15 +80,24 @@ std::vector<std::string> PluginRegistry::LoadDirectory(const std::string& direct
       continue;
     }
     KnowledgeSourceList list;
-    if (create(&list) != 0) {
-      refused.push_back(p + ": refused: its aex_plugin_create failed");
+    if (const int code = create(&list); code != 0) {
+      refused.push_back(p + ": refused: its aex_plugin_create failed" +
+                        (code == kPluginCreateThrew ? std::string(" (it threw)") : " (code " + std::to_string(code) + ")"));
       list.clear();
       dlclose(handle);
       continue;
     }
     std::string problem;
+    std::set<std::string> names;
     for (const auto& ks : list) {
       if (problem.empty()) problem = Check(ks->spec(), rules);
+      if (!problem.empty()) continue;
+      const std::string& name = ks->spec().name;
+      if (const std::string other = OriginOf(name); !other.empty()) {
+        problem = "knowledge source '" + name + "' is already loaded from " + other;
+      } else if (!names.insert(name).second) {
+        problem = "knowledge source '" + name + "' is defined twice in it";
+      }
     }
     if (!problem.empty()) {
       refused.push_back(p + ": refused: " + problem);
@@ -100,11 +109,40 @@ std::vector<std::string> PluginRegistry::LoadDirectory(const std::string& direct
     for (auto& ks : list) {
       loaded.knowledge_sources.push_back(ks->spec().name);
       sources_.push_back(std::move(ks));
+      origins_.push_back(p);
     }
     plugins_.push_back(std::move(loaded));
     handles_.push_back(handle);
   }
   return refused;
+}
+
+std::string PluginRegistry::OriginOf(const std::string& name) const {
+  for (size_t i = 0; i < sources_.size(); ++i) {
+    if (sources_[i]->spec().name == name) return origins_[i];
+  }
+  return "";
+}
+
+KnowledgeSource* PluginRegistry::Find(const std::string& name) const {
+  for (const auto& ks : sources_) {
+    if (ks->spec().name == name) return ks.get();
+  }
+  return nullptr;
+}
+
+std::string PluginRegistry::Add(std::unique_ptr<KnowledgeSource> source, const std::string& origin,
+                                const rules::Rulebook& rules) {
+  std::string problem = Check(source->spec(), rules);
+  if (problem.empty()) {
+    if (const std::string other = OriginOf(source->spec().name); !other.empty()) {
+      problem = "knowledge source '" + source->spec().name + "' is already loaded from " + other;
+    }
+  }
+  if (!problem.empty()) return origin + ": refused: " + problem;
+  sources_.push_back(std::move(source));
+  origins_.push_back(origin);
+  return "";
 }
 
 }  // namespace aex::knowledge_sources

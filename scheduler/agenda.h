@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "blackboard/state.h"
-#include "scheduler/rulebook.h"
+#include "scheduler/rules.h"
 
 namespace aex::scheduler {
 
@@ -34,42 +34,11 @@ struct Candidate {
   // Non-empty: the arm cannot get the sensor to the target, and why (a precondition the daemon
   // checks before rating; the activation is left out with it).
   std::string unreachable = {};
+  // It settles what an earlier action found (the data integration, offered when an object's
+  // evidence changed): rated whatever its products, and run before anything is chosen, in
+  // every mode (see Controller::Decide).
+  bool settles = false;
 };
-
-// A rule of rules/scheduling.json: when every condition given holds, multiply the rating (or
-// exclude the activation).
-struct SchedulingRule {
-  std::string name;
-  std::string about;
-  // Conditions; empty means any.
-  std::string knowledge_source;  // a name, or a prefix ending in '*' ("tactile.*")
-  std::string sensor;
-  std::string target_kind;       // "workspace", "object", "surface", "edge", "vertex"
-  // Descriptor conditions on the target or its object: name -> required text value ("" means
-  // present with any value); a name with a leading '!' must be absent.
-  std::map<std::string, std::string> descriptors;
-  bool hypothesis_pending = false;  // the target has a hypothesized descriptor this would check
-  double multiply = 1.0;
-  bool exclude = false;
-};
-
-struct SchedulingPolicy {
-  double complexity_weight_per_s = 0.01;
-  double accuracy_exponent = 0.5;
-  std::vector<SchedulingRule> rules;
-  // Stop criteria.
-  int progress_window = 4;        // actions on an object that changed nothing before it is done
-  // An action changed an object when it gave it a descriptor (or an entity) it did not hold,
-  // changed its model's feature counts, or moved its model's volume by at least this fraction.
-  double min_progress = 0.01;
-  int failures_to_drop = 2;       // failures of one activation before it leaves the agenda
-  int sensor_failures_to_disable = 3;  // consecutive failures before a sensor is unusable
-  int max_actions = 400;
-};
-
-// Errors name the file and the rule ("rules/scheduling.json: rules[2] (thin-imprint): ...").
-Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rulebook& rules);
-Result<SchedulingPolicy> LoadSchedulingPolicy(const std::string& path, const Rulebook& rules);
 
 // The operator's standing overrides.
 struct Control {
@@ -91,6 +60,7 @@ struct Activation {
   blackboard::EntityId target = 0;
   std::string descriptor;  // the missing product its rating is for
   double rating = 0;
+  bool settles = false;    // as its candidate
   std::vector<Contribution> contributions;
 };
 

@@ -99,7 +99,7 @@ std::vector<Candidate> Controller::Filter(const State& state, const std::vector<
       continue;
     }
     auto done = finished_.find(ObjectOf(state, c.target));
-    if (done != finished_.end()) {
+    if (done != finished_.end() && !c.settles) {
       dropped->push_back({c, "the object is finished: " + done->second});
       continue;
     }
@@ -158,6 +158,14 @@ bool Controller::GoalReached(const State& state, std::string* why) const {
 
 Choice Controller::Decide(const State& state, const std::vector<Candidate>& candidates) {
   Choice choice;
+  // What earlier actions found and nothing will settle any more is measured now.
+  for (auto it = unsettled_.begin(); it != unsettled_.end();) {
+    const EntityId object = (it++)->first;
+    const bool settling = std::any_of(candidates.begin(), candidates.end(), [&](const Candidate& c) {
+      return c.settles && ObjectOf(state, c.target) == object;
+    });
+    if (!settling) Settle(object, state);
+  }
   const Agenda agenda = Rate(state, candidates);
   json explanation;
   explanation["mode"] = Name(mode_);
@@ -183,6 +191,17 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   }
   if (!choice.stop_reason.empty()) {
     explanation["stop"] = choice.stop_reason;
+    choice.explanation_json = explanation.dump();
+    return choice;
+  }
+  const auto settle = std::find_if(agenda.activations.begin(), agenda.activations.end(),
+                                   [](const Activation& a) { return a.settles; });
+  if (settle != agenda.activations.end()) {
+    choice.run = *settle;
+    choice.chooser = "rules";
+    explanation["settles"] = "what sensing found on its target is integrated before anything else is chosen";
+    explanation["winner"] = ActivationJson(*choice.run);
+    explanation["chooser"] = choice.chooser;
     choice.explanation_json = explanation.dump();
     return choice;
   }
@@ -223,52 +242,95 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   return choice;
 }
 
-void Controller::Record(const Activation& ran, const Outcome& outcome, const State& after) {
-  ++actions_;
-  if (ran.sensor != "none") {
-    SensorState& s = sensors_[ran.sensor];
-    ++s.runs;
+void Controller::CountFailure(const std::string& knowledge_source, const std::string& sensor, EntityId target,
+                              blackboard::FailureKind failure, const std::string& reason) {
+  if (sensor != "none") {
+    SensorState& s = sensors_[sensor];
     // Failures that are the sensor's (not the target's or the arm's reach) count against it.
-    const bool sensor_fault = outcome.failed && outcome.reason.rfind("sensor failed", 0) == 0;
-    if (sensor_fault) {
+    if (failure == blackboard::FailureKind::kSensorFault) {
       ++s.failures;
       if (++s.consecutive_failures >= policy_.sensor_failures_to_disable && s.usable) {
         s.usable = false;
-        s.reason = "failed " + std::to_string(s.consecutive_failures) + " times in a row; last: " + outcome.reason;
-        degraded_[ran.sensor] = s.reason;
+        s.reason = "failed " + std::to_string(s.consecutive_failures) + " times in a row; last: " + reason;
+        degraded_[sensor] = s.reason;
       }
-    } else if (!outcome.failed) {
+    } else if (failure == blackboard::FailureKind::kNone) {
       s.consecutive_failures = 0;
     }
   }
-  if (outcome.failed) {
-    Failures& f = failures_[{ran.knowledge_source, ran.target}];
+  if (failure != blackboard::FailureKind::kNone) {
+    Failures& f = failures_[{knowledge_source, target}];
     ++f.count;
-    f.last = outcome.reason;
-    f.final = f.final || outcome.reason.rfind("unreachable", 0) == 0;
+    f.last = reason;
+    // Trying again would not help: the arm cannot take the pose.
+    f.final = f.final || failure == blackboard::FailureKind::kUnreachable;
   }
+}
+
+void Controller::Record(const Activation& ran, const Outcome& outcome, const State& after) {
+  if (!ran.settles) ++actions_;
+  if (ran.sensor != "none") ++sensors_[ran.sensor].runs;
+  CountFailure(ran.knowledge_source, ran.sensor, ran.target,
+               outcome.failed ? outcome.failure : blackboard::FailureKind::kNone, outcome.reason);
   const EntityId object = ObjectOf(after, ran.target);
-  if (object != 0) {
-    const Held now = HeldBy(after, object);
-    bool changed = false;
-    if (!held_before_ || held_before_->first != object) {
-      changed = !outcome.failed && outcome.descriptors > 0;  // not chosen here: what it posted
-    } else if (!outcome.failed) {
-      const Held& before = held_before_->second;
-      for (const auto& d : now.descriptors) changed = changed || !before.descriptors.count(d);
-      changed = changed || now.features != before.features;
-      changed = changed || std::abs(now.volume_m3 - before.volume_m3) >=
-                               policy_.min_progress * std::max(before.volume_m3, 1e-12);
-    }
-    held_before_.reset();
-    std::vector<bool>& p = progress_[object];
-    p.push_back(changed);
-    const int w = policy_.progress_window;
-    if (static_cast<int>(p.size()) >= w &&
-        std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
-      finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
-    }
+  std::optional<Held> before;
+  if (held_before_ && held_before_->first == object) before = std::move(held_before_->second);
+  held_before_.reset();
+  if (object == 0) return;
+  if (ran.settles) {
+    Settle(object, after);
+    return;
   }
+  if (outcome.failed) {
+    // Nothing was found: no progress, whatever is still unsettled from before.
+    Settle(object, after);
+    progress_[object].push_back(false);
+  } else {
+    auto [it, fresh] = unsettled_.try_emplace(object);
+    if (fresh) it->second.before = std::move(before);
+    it->second.posted = it->second.posted || outcome.descriptors > 0;
+    if (!fresh) progress_[object].push_back(false);  // an earlier unsettled action; judged together
+  }
+  const std::vector<bool>& p = progress_[object];
+  const int w = policy_.progress_window;
+  if (static_cast<int>(p.size()) >= w && std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
+    finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
+  }
+}
+
+void Controller::Settle(EntityId object, const State& now) {
+  auto it = unsettled_.find(object);
+  if (it == unsettled_.end()) return;
+  const Unsettled u = std::move(it->second);
+  unsettled_.erase(it);
+  bool changed = false;
+  if (!u.before) {
+    changed = u.posted;  // not chosen here: what it posted
+  } else {
+    const Held held = HeldBy(now, object);
+    const Held& before = *u.before;
+    for (const auto& d : held.descriptors) changed = changed || !before.descriptors.count(d);
+    changed = changed || held.features != before.features;
+    changed = changed || std::abs(held.volume_m3 - before.volume_m3) >=
+                             policy_.min_progress * std::max(before.volume_m3, 1e-12);
+  }
+  std::vector<bool>& p = progress_[object];
+  p.push_back(changed);
+  const int w = policy_.progress_window;
+  if (static_cast<int>(p.size()) >= w && std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
+    finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
+  }
+}
+
+void Controller::Replay(const blackboard::Action& action) {
+  if (action.state == blackboard::ActionState::kRunning) return;
+  if (action.sensor != "none") ++sensors_[action.sensor].runs;
+  if (action.knowledge_source != "operator.workspace" && action.sensor != "none") ++actions_;
+  // An interrupted action is redone: it counts against nothing.
+  if (action.state == blackboard::ActionState::kInterrupted) return;
+  CountFailure(action.knowledge_source, action.sensor, action.target,
+               action.state == blackboard::ActionState::kFailed ? action.failure : blackboard::FailureKind::kNone,
+               action.reason);
 }
 
 Status Controller::Choose(const std::string& ks, EntityId target, const std::string& who, const std::string& why) {

@@ -48,7 +48,8 @@ struct SensorState {
 
 struct Outcome {
   bool failed = false;
-  std::string reason;
+  blackboard::FailureKind failure = blackboard::FailureKind::kNone;  // the kind, when failed
+  std::string reason;  // for people
   size_t descriptors = 0;  // posted
   double robot_time_s = 0;
 };
@@ -65,11 +66,21 @@ class Controller {
  public:
   Controller(const Rulebook* rules, SchedulingPolicy policy, Mode mode = Mode::kAuto, Goal goal = {});
 
-  // Chooses the next step from the candidates on this state.
+  // Chooses the next step from the candidates on this state. An activation that settles what
+  // an earlier one found (Candidate::settles: the data integration) runs first, in every mode
+  // and even when paused or with an operator's choice pending (that choice stays pending);
+  // then the operator's choice, then in auto and step mode the best activation.
   Choice Decide(const blackboard::State& state, const std::vector<Candidate>& candidates);
-  // What the chosen activation did; `after` is the blackboard after it (and after the data
-  // integration it led to), from which the object's progress is measured.
+  // What the chosen activation did; `after` is the blackboard after it. An object's progress
+  // is measured once what the action found is settled: after the data integration it leads
+  // to (or at the next decision when none is offered), so that an estimate folded into a
+  // surface already known counts as no progress.
   void Record(const Activation& ran, const Outcome& outcome, const blackboard::State& after);
+  // An action of an earlier run of this session, read back from the blackboard when a session
+  // resumes: counts its failures against its activation and its sensor as Record did.
+  void Replay(const blackboard::Action& action);
+  // True while an operator's choice waits for the next decision.
+  bool choice_pending() const { return chosen_.has_value(); }
 
   // The agenda as it would be rated now (for an operator's view).
   Agenda Rate(const blackboard::State& state, const std::vector<Candidate>& candidates) const;
@@ -151,6 +162,16 @@ class Controller {
   std::map<blackboard::EntityId, std::vector<bool>> progress_;
   // What the object of the activation chosen last held when it was chosen.
   std::optional<std::pair<blackboard::EntityId, Held>> held_before_;
+  // Per object: what it held before the actions whose findings are not settled yet.
+  struct Unsettled {
+    std::optional<Held> before;  // empty when the action was not chosen here
+    bool posted = false;         // the actions posted something
+  };
+  std::map<blackboard::EntityId, Unsettled> unsettled_;
+  void CountFailure(const std::string& knowledge_source, const std::string& sensor, blackboard::EntityId target,
+                    blackboard::FailureKind failure, const std::string& reason);
+  // Measures the object's progress over its unsettled actions, on `now`.
+  void Settle(blackboard::EntityId object, const blackboard::State& now);
   std::map<blackboard::EntityId, std::string> finished_;
   std::vector<Override> overrides_;
   int actions_ = 0;

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "scheduler/rulebook.h"
+#include "scheduler/rules.h"
 
 namespace aex::scheduler {
 

@@ -5,6 +5,7 @@ function(aex_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              AEX_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
@@ -56,9 +57,17 @@ aex_test(plugin_tests
 target_compile_definitions(plugin_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}"
                            AEX_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/test_plugins")
 add_dependencies(plugin_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin aex_test_plugin_old_version aex_test_plugin_bad_spec)
+aex_test(rules_tests
+  SOURCES rules/rulebook_test.cc
+  LIBS aex_rules nlohmann_json::nlohmann_json)
 aex_test(scheduler_tests
-  SOURCES scheduler/rulebook_test.cc scheduler/cost_test.cc scheduler/agenda_test.cc
+  SOURCES scheduler/cost_test.cc scheduler/agenda_test.cc
   LIBS aex_scheduler nlohmann_json::nlohmann_json)
+aex_test(exploration_tests
+  SOURCES exploration/engine_test.cc
+  LIBS aex_exploration aex_daemon nlohmann_json::nlohmann_json)
+target_compile_definitions(exploration_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
+add_dependencies(exploration_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)
 aex_test(daemon_tests
   SOURCES daemon/demo_test.cc daemon/explore_test.cc daemon/explore_control_test.cc
   LIBS aex_daemon SQLite::SQLite3 nlohmann_json::nlohmann_json)

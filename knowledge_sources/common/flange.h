@@ -33,12 +33,12 @@ template <typename Sensor>
 bool OpenMounted(Sensor* sensor, drivers::Arm* arm, const std::string& mount_name, const std::string& what,
                  blackboard::ActionBatch* batch, Mounted<Sensor>* out) {
   if (sensor == nullptr || arm == nullptr) {
-    batch->Fail("sensor failed: no " + what + " in this cell");
+    batch->Fail(blackboard::FailureKind::kSensorFault, "sensor failed: no " + what + " in this cell");
     return false;
   }
   Result<geometry::Pose> mount = arm->Mount(mount_name);
   if (!mount.ok()) {
-    batch->Fail("sensor failed: " + mount.status().message());
+    batch->Fail(blackboard::FailureKind::kSensorFault, "sensor failed: " + mount.status().message());
     return false;
   }
   *out = Mounted<Sensor>{sensor, arm, *mount, arm->RobotTimeS()};

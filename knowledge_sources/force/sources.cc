@@ -101,7 +101,7 @@ bool ReadObject(const State& state, EntityId object, ActionBatch* batch, Vec3* p
   const Descriptor* p = state.Current(object, "object.position");
   const Descriptor* b = state.Current(object, "object.bbox");
   if (p == nullptr || b == nullptr) {
-    batch->Fail("target vanished: the object has no position or box any more");
+    batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no position or box any more");
     return false;
   }
   *position = std::get<Vec3>(p->value);
@@ -133,7 +133,7 @@ class ComplianceSource final : public KnowledgeSource {
     Result<Touch> light = TouchDown(probe, Vec3(at.x(), at.y(), start), kTouchN, table);
     if (!light.ok()) {
       probe.SetTime(batch);
-      return batch->Fail(FailureReason(light.status()));
+      return batch->Fail(FailureOf(light.status()));
     }
     // From the first contact, on down until the firm force, but not through to the table.
     const double room = std::max(0.0, light->point.z() - table - 0.001);
@@ -142,9 +142,9 @@ class ComplianceSource final : public KnowledgeSource {
                                               : Result<drivers::Wrench>(press.status());
     Lift(probe, start);
     probe.SetTime(batch);
-    if (!firm.ok()) return batch->Fail(FailureReason(firm.status()));
+    if (!firm.ok()) return batch->Fail(FailureOf(firm.status()));
     if (!press->contact) {
-      return batch->Fail("no firm contact: the object gave way " + std::to_string(press->travelled_m * 1000) +
+      return batch->Fail(FailureKind::kNoReading, "no firm contact: the object gave way " + std::to_string(press->travelled_m * 1000) +
                          " mm without carrying " + std::to_string(kPressN) + " N");
     }
     const double depth = light->point.z() - press->reached.translation().z();
@@ -205,7 +205,7 @@ class SurfaceNormalSource final : public KnowledgeSource {
         Lift(probe, start);
         if (!t.ok() && (t.status().code() != StatusCode::kNotFound || attempt == 2)) {
           probe.SetTime(batch);
-          return batch->Fail(FailureReason(t.status()));
+          return batch->Fail(FailureOf(t.status()));
         }
         if (!t.ok()) break;
         touches.push_back(*t);
@@ -216,13 +216,13 @@ class SurfaceNormalSource final : public KnowledgeSource {
     std::vector<Vec3> points;
     for (const Touch& t : touches) points.push_back(t.point);
     Result<Plane> plane = Plane::FromPoints(points);
-    if (!plane.ok()) return batch->Fail("no plane: " + plane.status().message());
+    if (!plane.ok()) return batch->Fail(FailureKind::kNoResult, "no plane: " + plane.status().message());
     // The four touches must lie on one plane: one that reached past an edge onto a lower face
     // (or the table) would not.
     double worst = 0;
     for (const Vec3& p : points) worst = std::max(worst, std::abs(plane->SignedDistance(p)));
     if (worst > 0.001) {
-      return batch->Fail("no plane: the four touches are not on one face (" + std::to_string(worst * 1000) +
+      return batch->Fail(FailureKind::kNoResult, "no plane: the four touches are not on one face (" + std::to_string(worst * 1000) +
                          " mm off); the object is smaller than the square or its top is not flat");
     }
     nlohmann::json meta{{"square_m", d}, {"touches", nlohmann::json::array()}};

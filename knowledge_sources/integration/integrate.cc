@@ -56,19 +56,16 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
 
 }  // namespace
 
-Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId object,
-                                const Options& options) {
-  const Snapshot s = bb.snapshot();
+Outcome Integrate(const State& state, EntityId object, const Options& options, ActionBatch* out_batch) {
+  const State* s = &state;
+  ActionBatch& batch = *out_batch;
+  Outcome out;
   const Entity* obj = s->entity(object);
   if (obj == nullptr || obj->kind != EntityKind::kObject) {
-    return NotFound("integration: entity " + std::to_string(object) + " is not an object on the "
-                    "blackboard");
+    batch.Fail(FailureKind::kTargetGone, "integration: entity " + std::to_string(object) +
+                                             " is not an object on the blackboard");
+    return out;
   }
-  Result<ActionId> action = bb.BeginAction({session, kName, "none", object});
-  if (!action.ok()) return action.status();
-  Outcome out;
-  out.action = *action;
-  ActionBatch batch;
 
   // 1. Fuse the live plane estimates, verified ones first so that they survive merges.
   std::vector<Estimate> estimates;
@@ -296,8 +293,30 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
                          Posted(DescriptorStatus::kHypothesized, old_category));
   }
 
+  return out;
+}
+
+Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId object,
+                                const Options& options) {
+  const Snapshot s = bb.snapshot();
+  const Entity* obj = s->entity(object);
+  if (obj == nullptr || obj->kind != EntityKind::kObject) {
+    return NotFound("integration: entity " + std::to_string(object) + " is not an object on the "
+                    "blackboard");
+  }
+  Result<ActionId> action = bb.BeginAction({session, kName, "none", object});
+  if (!action.ok()) return action.status();
+  ActionBatch batch;
+  Outcome out = Integrate(*s, object, options, &batch);
+  out.action = *action;
   Result<CommitReceipt> receipt = bb.Commit(*action, std::move(batch));
-  if (!receipt.ok()) return receipt.status();
+  if (!receipt.ok()) {
+    // Never left running: the refusal is the action's failure.
+    ActionBatch refused;
+    refused.Fail(FailureKind::kRefused, "refused by the blackboard: " + receipt.status().message());
+    if (Result<CommitReceipt> f = bb.Commit(*action, std::move(refused)); !f.ok()) return f.status();
+    return receipt.status();
+  }
   return out;
 }
 

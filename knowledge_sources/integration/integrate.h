@@ -61,7 +61,15 @@ struct Outcome {
   int requests_posted = 0;  // new vertex hypotheses this run
 };
 
-// Errors: `object` is not an object on the blackboard; the blackboard refuses the commit.
+// The integration of `object` on `state`, into `batch` (which the caller commits as one
+// action of kName, sensor "none"). A target that is not an object fails the batch
+// (kTargetGone).
+Outcome Integrate(const blackboard::State& state, blackboard::EntityId object, const Options& options,
+                  blackboard::ActionBatch* batch);
+
+// Integrate as one action of its own on `bb`. Errors: `object` is not an object on the
+// blackboard; the blackboard refuses the commit (the action is then committed as failed,
+// kRefused, never left running).
 Result<Outcome> IntegrateObject(blackboard::Blackboard& bb, blackboard::SessionId session,
                                 blackboard::EntityId object, const Options& options = {});
 

@@ -60,7 +60,7 @@ std::vector<EntityId> ObjectsWithout(const State& state, const std::vector<std::
 bool ObjectBox(const State& state, EntityId object, ActionBatch* batch, Box3* box, double* table_z) {
   const Descriptor* b = state.Current(object, "object.bbox");
   if (b == nullptr) {
-    batch->Fail("target vanished: the object has no box any more");
+    batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no box any more");
     return false;
   }
   *box = std::get<Box3>(b->value);
@@ -169,7 +169,7 @@ std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& re
       [&] { return laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols); });
   laser.SetTime(batch);
   if (!r.ok()) {
-    batch->Fail(FailureReason(r.status()));
+    batch->Fail(FailureOf(r.status()));
     return std::nullopt;
   }
   batch->AddObservation(ScanObservation(*r, "range_image", nlohmann::json{{"rows", rows}, {"cols", cols}}.dump()));
@@ -180,7 +180,7 @@ std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& re
     any = any || reading.valid;
   }
   if (!any) {
-    batch->Fail("no return: every reading of the " + what + " was missing");
+    batch->Fail(FailureKind::kNoReading, "no return: every reading of the " + what + " was missing");
     return std::nullopt;
   }
   return image;
@@ -206,15 +206,15 @@ class CentroidHeightSource final : public KnowledgeSource {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* seen = state.Current(object, "object.position");
-    if (seen == nullptr) return batch->Fail("target vanished: the object has no position any more");
+    if (seen == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no position any more");
     const Vec3 at = std::get<Vec3>(seen->value);
     const double table = TableZ(state, object);
     Result<drivers::RangeReading> r =
         ReadPoint(laser, FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
     laser.SetTime(batch);
-    if (!r.ok()) return batch->Fail(FailureReason(r.status()));
+    if (!r.ok()) return batch->Fail(FailureOf(r.status()));
     batch->AddObservation(ScanObservation({*r}, "range_point", "{}"));
-    if (!r->valid) return batch->Fail("no return: " + r->invalid_reason);
+    if (!r->valid) return batch->Fail(FailureKind::kNoReading, "no return: " + r->invalid_reason);
     PostOptions p = PostOptions::Superseding(seen->id);
     // x and y as vision saw them; z the top measured at that point.
     p.uncertainty.covariance = {2.5e-5, 0, 0, 0, 2.5e-5, 0, 0, 0, 1e-7};
@@ -249,12 +249,12 @@ class SurfaceTypeSource final : public KnowledgeSource {
     const int samples = static_cast<int>(std::round(2 * half / 0.001)) + 1;
     Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, WindowHeight(table, box.max().z()), samples);
     laser.SetTime(batch);
-    if (!profile.ok()) return batch->Fail(FailureReason(profile.status()));
+    if (!profile.ok()) return batch->Fail(FailureOf(profile.status()));
     batch->AddObservation(ScanObservation(profile->readings, "range_profile", "{}"));
-    if (profile->Heights().size() < 4) return batch->Fail("no return: every reading of the profile was missing");
+    if (profile->Heights().size() < 4) return batch->Fail(FailureKind::kNoReading, "no return: every reading of the profile was missing");
     const LineCount count = CountLineSurfaces(profile->Heights(), profile->Points(), 0.001, table);
     if (count.pieces.empty() && count.steps == 0) {
-      return batch->Fail("target vanished: the profile found nothing above the table");
+      return batch->Fail(FailureKind::kTargetGone, "target vanished: the profile found nothing above the table");
     }
     bool planar = false, curved = false;
     for (const ScanPiece& p : count.pieces) (p.surface.type == "curved" ? curved : planar) = true;
@@ -307,7 +307,7 @@ class SurfaceCountSource final : public KnowledgeSource {
         Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, window, samples);
         if (!profile.ok()) {
           laser.SetTime(batch);
-          return batch->Fail(FailureReason(profile.status()));
+          return batch->Fail(FailureOf(profile.status()));
         }
         const LineCount line = CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
         counts[axis].push_back(line.surfaces);
@@ -325,7 +325,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     laser.SetTime(batch);
     const double estimate = EstimateSurfaceCount(counts[0], counts[1]);
     if (estimate == 0 || seen.empty()) {
-      return batch->Fail("target vanished: no scan line found anything above the table in the object's box");
+      return batch->Fail(FailureKind::kTargetGone, "target vanished: no scan line found anything above the table in the object's box");
     }
     PostOptions count;
     count.uncertainty.confidence = 0.6;  // an approximation, to be verified (section 4.2.2)
@@ -405,9 +405,9 @@ class SurfaceNormalSource final : public KnowledgeSource {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* pts = state.Current(surface, "surface.points");
-    if (pts == nullptr) return batch->Fail("target vanished: the surface has no measured points any more");
+    if (pts == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no measured points any more");
     const std::vector<Vec3>& points = std::get<std::vector<Vec3>>(pts->value);
-    if (points.empty()) return batch->Fail("target vanished: the surface has no measured points");
+    if (points.empty()) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no measured points");
     // The aim: the measured point nearest their centre; the other two along the points'
     // principal directions, at most 0.5 in away and inside their spread.
     Vec2 mean = Vec2::Zero();
@@ -424,7 +424,7 @@ class SurfaceNormalSource final : public KnowledgeSource {
     const Vec3 t1(u.x(), u.y(), 0), t2(v.x(), v.y(), 0);
     Result<Patch> patch = MeasurePatch(laser, aim, -Vec3::UnitZ(), t1, t2, 0.5 * kInch);
     laser.SetTime(batch);
-    if (!patch.ok()) return batch->Fail(FailureReason(patch.status()));
+    if (!patch.ok()) return batch->Fail(FailureOf(patch.status()));
     const AlignmentAngles angles = Alignment(patch->plane.normal());
     batch->AddObservation(ScanObservation(
         patch->readings, "range_points",
@@ -460,7 +460,7 @@ class VerifySurfaceSource final : public KnowledgeSource {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* hyp = state.Current(surface, "surface.plane");
-    if (hyp == nullptr) return batch->Fail("target vanished: the surface has no plane any more");
+    if (hyp == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no plane any more");
     const Plane h = std::get<Plane>(hyp->value);
     const Entity* object = state.AncestorOfKind(surface, EntityKind::kObject);
     // The aim: the surface's measured points' centre, else the object's centre on the plane.
@@ -472,7 +472,7 @@ class VerifySurfaceSource final : public KnowledgeSource {
     } else if (object != nullptr && state.Current(object->id, "object.bbox") != nullptr) {
       aim = h.Project(std::get<Box3>(state.Current(object->id, "object.bbox")->value).Center());
     } else {
-      return batch->Fail("target vanished: the surface's object has no box");
+      return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface's object has no box");
     }
     aim = h.Project(aim);
     // The beam into the surface along its normal, tilted at most 55 deg from straight down
@@ -491,7 +491,7 @@ class VerifySurfaceSource final : public KnowledgeSource {
     const Vec3 t2 = h.normal().cross(t1).normalized();
     Result<Patch> patch = MeasurePatch(laser, aim, beam, t1, t2, 0.5 * kInch);
     laser.SetTime(batch);
-    if (!patch.ok()) return batch->Fail(FailureReason(patch.status()));
+    if (!patch.ok()) return batch->Fail(FailureOf(patch.status()));
     batch->AddObservation(
         ScanObservation(patch->readings, "range_points", nlohmann::json{{"baseline_m", patch->baseline_m}}.dump()));
     const Plane* measured = &patch->plane;
@@ -559,7 +559,7 @@ class SideSurfacesSource final : public KnowledgeSource {
     std::vector<Vec2> flat;
     for (const Vec3& p : points) flat.push_back(p.head<2>());
     const std::vector<Vec2> hull = geometry::ConvexHull(flat);
-    if (hull.size() < 3) return batch->Fail("target vanished: too few points measured on the object for an outline");
+    if (hull.size() < 3) return batch->Fail(FailureKind::kTargetGone, "target vanished: too few points measured on the object for an outline");
     const double deg = M_PI / 180.0;
     nlohmann::json sides = nlohmann::json::array();
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
@@ -594,10 +594,10 @@ class SideSurfacesSource final : public KnowledgeSource {
         if (patch.status().code() == StatusCode::kAborted || patch.status().code() == StatusCode::kDeadlineExceeded ||
             patch.status().code() == StatusCode::kUnavailable) {
           laser.SetTime(batch);
-          return batch->Fail(FailureReason(patch.status()));
+          return batch->Fail(FailureOf(patch.status()));
         }
         j["measured"] = false;
-        j["why"] = FailureReason(patch.status());
+        j["why"] = FailureOf(patch.status()).reason;
         sides.push_back(j);
         continue;
       }
@@ -699,7 +699,7 @@ class SegmentImageSource final : public KnowledgeSource {
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
       batch->PostDescriptor(s, "surface.points", Subsample(r.points, 40));
     }
-    if (found == 0) return batch->Fail("target vanished: the range image shows no surface above the table");
+    if (found == 0) return batch->Fail(FailureKind::kTargetGone, "target vanished: the range image shows no surface above the table");
   }
 
  private:
@@ -726,7 +726,7 @@ class ScanWorkspaceSource final : public KnowledgeSource {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* bounds = state.Current(workspace, "workspace.bounds");
-    if (bounds == nullptr) return batch->Fail("target vanished: the workspace has no bounds");
+    if (bounds == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the workspace has no bounds");
     const Box3 cell = std::get<Box3>(bounds->value);
     const double table = cell.min().z();
     // A reading every 5 mm over the table, 5 mm in from its edges.

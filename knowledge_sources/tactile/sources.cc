@@ -117,7 +117,7 @@ class CompositeImprintSource final : public KnowledgeSource {
     const Pose* mount = &pad.mount;
     const Descriptor* p = state.Current(object, "object.position");
     const Descriptor* b = state.Current(object, "object.bbox");
-    if (p == nullptr || b == nullptr) return batch->Fail("target vanished: the object has no position or box any more");
+    if (p == nullptr || b == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no position or box any more");
     const Vec3 at = std::get<Vec3>(p->value);
     const Box3 box = std::get<Box3>(b->value);
     const double table = TableZ(state, object);
@@ -159,7 +159,7 @@ class CompositeImprintSource final : public KnowledgeSource {
       Result<FlatPress> press = PressFlat(*pad.sensor, flange, top - table, kMaxPressN, table_beyond_m);
       if (!press.ok()) {
         set_time();
-        return batch->Fail(FailureReason(press.status()));
+        return batch->Fail(FailureOf(press.status()));
       }
       const bool on_table = press->first_contact_m > table_beyond_m;
       const drivers::TactileImprint* imprint = &press->imprint;
@@ -172,7 +172,7 @@ class CompositeImprintSource final : public KnowledgeSource {
       if (contact == 0) {
         if (composite->presses() == 0 && ij == std::make_pair(0, 0)) {
           set_time();
-          return batch->Fail("no contact: the pad found nothing at the object's position");
+          return batch->Fail(FailureKind::kNoReading, "no contact: the pad found nothing at the object's position");
         }
         continue;
       }
@@ -186,7 +186,7 @@ class CompositeImprintSource final : public KnowledgeSource {
       }
     }
     set_time();
-    if (!composite || composite->ContactCells().empty()) return batch->Fail("no contact: the pad found nothing");
+    if (!composite || composite->ContactCells().empty()) return batch->Fail(FailureKind::kNoReading, "no contact: the pad found nothing");
     const ImprintShape shape = ShapeOf(*composite);
     nlohmann::json j;
     j["outline"] = nlohmann::json::array();
@@ -244,7 +244,7 @@ class TraceEdgesSource final : public KnowledgeSource {
     const Pose* mount = &pad.mount;
     const Descriptor* plane_d = state.Current(surface, "surface.plane");
     const Descriptor* points_d = state.Current(surface, "surface.points");
-    if (plane_d == nullptr || points_d == nullptr) return batch->Fail("target vanished: the surface has no plane any more");
+    if (plane_d == nullptr || points_d == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no plane any more");
     const geometry::Plane plane = std::get<geometry::Plane>(plane_d->value);
     Vec3 middle = Vec3::Zero();
     const auto& pts = std::get<std::vector<Vec3>>(points_d->value);
@@ -264,7 +264,7 @@ class TraceEdgesSource final : public KnowledgeSource {
         ++presses;
         if (!press.ok()) {
           set_time();
-          return batch->Fail(FailureReason(press.status()));
+          return batch->Fail(FailureOf(press.status()));
         }
         // Nothing under the pad, or only something well below the face: past its edge.
         if (press->first_contact_m < 0 || press->first_contact_m > kBelowFaceM) {
@@ -294,7 +294,7 @@ class TraceEdgesSource final : public KnowledgeSource {
         JsonObservation("tactile_edges", "tactile", nlohmann::json{{"presses", presses}, {"probes", probes}}.dump()));
     const size_t n = polygon.edges.size();
     if (n < 3) {
-      return batch->Fail("found " + std::to_string(n) + " edges of the face; a face needs three or more");
+      return batch->Fail(FailureKind::kNoResult, "found " + std::to_string(n) + " edges of the face; a face needs three or more");
     }
     // Vertices where consecutive edges meet; each edge between its two.
     PostOptions measured = PostOptions::WithStatus(DescriptorStatus::kVerified);

@@ -45,17 +45,17 @@ class LocalizeObjectsSource final : public KnowledgeSource {
   }
 
   void Run(EntityId workspace, const State& state, const Devices& devices, ActionBatch* batch) override {
-    if (devices.camera == nullptr) return batch->Fail("sensor failed: no camera in this cell");
+    if (devices.camera == nullptr) return batch->Fail(FailureKind::kSensorFault, "sensor failed: no camera in this cell");
     double table_z = 0.0;
     if (const Descriptor* b = state.Current(workspace, "workspace.bounds")) {
       table_z = std::get<geometry::Box3>(b->value).min().z();
     }
     Result<drivers::CameraFrame> frame = RetryOnTimeout([&] { return devices.camera->Capture(); });
-    if (!frame.ok()) return batch->Fail("sensor failed: " + frame.status().message());
+    if (!frame.ok()) return batch->Fail(FailureKind::kSensorFault, "sensor failed: " + frame.status().message());
     batch->set_robot_time_s(0.1);
     batch->AddObservation(GreyObservation(frame->image, "image", frame->base_T_camera));
     Result<Localization> found = LocalizeObjects(*frame, table_z);
-    if (!found.ok()) return batch->Fail(found.status().message());
+    if (!found.ok()) return batch->Fail(FailureKind::kNoResult, found.status().message());
     batch->AddObservation(GreyObservation(found->thresholded, "thresholded_image", frame->base_T_camera));
     std::vector<FoundEntity> found_objects;
     for (const Region& r : found->regions) found_objects.push_back({r.position, r.bbox});

@@ -264,13 +264,13 @@ TEST_F(RefusedBatchTest, NonFiniteValueAndBadConfidence) {
 TEST_F(RefusedBatchTest, FailedRunWithDescriptors) {
   ActionBatch b;
   b.PostDescriptor(cell_.surface, "surface.plane", PlaneZ(0.0));
-  b.Fail("no return: the beam missed the face");
+  b.Fail(FailureKind::kNoReading, "no return: the beam missed the face");
   ExpectRefused(std::move(b), Act() + " failed (no return: the beam missed the face) but "
                               "carries 1 descriptor, 0 new entities and 0 status changes; a "
                               "failed run writes none of them");
   // A failed run with only its observation is fine, and is kept.
   ActionBatch ok;
-  ok.Fail("no return: the beam missed the face");
+  ok.Fail(FailureKind::kNoReading, "no return: the beam missed the face");
   Observation o;
   o.info.kind = "range_scan";
   o.info.encoding = "f64le";
@@ -280,7 +280,14 @@ TEST_F(RefusedBatchTest, FailedRunWithDescriptors) {
   const Action* a = bb_->snapshot()->action(action_);
   EXPECT_EQ(a->state, ActionState::kFailed);
   EXPECT_EQ(a->reason, "no return: the beam missed the face");
+  EXPECT_EQ(a->failure, FailureKind::kNoReading);
   EXPECT_EQ(bb_->snapshot()->ObservationsOf(action_).size(), 1u);
+}
+
+TEST_F(RefusedBatchTest, AFailureWithoutAKind) {
+  ActionBatch b;
+  b.Fail(FailureKind::kNone, "it went wrong");
+  ExpectRefused(std::move(b), Act() + " failed (it went wrong) without a failure kind; give one");
 }
 
 TEST_F(RefusedBatchTest, SupersedingSomethingElse) {

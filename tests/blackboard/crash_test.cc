@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "blackboard/blackboard.h"
-#include "temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace aex::blackboard {
 namespace {

@@ -13,8 +13,9 @@
 #include <sstream>
 
 #include "blackboard/blackboard.h"
+#include "schema/migrations.h"
 #include "fixtures.h"
-#include "temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace aex::blackboard {
 namespace {
@@ -138,6 +139,59 @@ TEST_F(SqliteStoreTest, AReopenedBlackboardGoesOnWhereItStopped) {
   EXPECT_EQ(bb->snapshot()->Children(cell.workspace).size(), 2u);
 }
 
+TEST_F(SqliteStoreTest, AFailedActionKeepsItsFailureKindAcrossReopening) {
+  ActionId failed = 0;
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    Cell cell = MakeCell(*bb);
+    failed = *bb->BeginAction({cell.session, "range.side_surfaces", "range", cell.object});
+    ActionBatch b;
+    b.Fail(FailureKind::kUnreachable, "unreachable: the tool would tilt 70 deg, past its 60 deg limit");
+    ASSERT_TRUE(bb->Commit(failed, std::move(b)).ok());
+  }
+  auto bb = *Blackboard::OpenFile(path_);
+  const Action* a = bb->snapshot()->action(failed);
+  EXPECT_EQ(a->state, ActionState::kFailed);
+  EXPECT_EQ(a->failure, FailureKind::kUnreachable);
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions WHERE failure = 'unreachable'"), 1);
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions WHERE failure = 'none'"),
+            static_cast<int64_t>(bb->snapshot()->action_count()) - 1);
+}
+
+// Given a database of schema version 1 (no failure column) with failed actions, opening it
+// reads each failure's kind off the words it was recorded with.
+TEST_F(SqliteStoreTest, AVersionOneDatabaseGetsTheFailureKindsOfItsActions) {
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &db), SQLITE_OK);
+    const std::string v1(schema::Migrations()[0].sql);
+    ASSERT_EQ(sqlite3_exec(db, v1.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    const std::string rows =
+        "CREATE TABLE aex_schema_version (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at REAL NOT NULL);"
+        "INSERT INTO aex_schema_version VALUES (1, 'initial', 0);"
+        "PRAGMA application_id = " + std::to_string(SqliteStore::kApplicationId) + "; PRAGMA user_version = 1;"
+        "INSERT INTO sessions VALUES (1, 1, 's', 0, '{}');"
+        "INSERT INTO actions (id, seq, session_id, knowledge_source, sensor, state, reason, started_at, finished_at,"
+        " finished_seq) VALUES"
+        " (1, 2, 1, 'range.surface_normal', 'range', 'failed', 'sensor failed: timed out', 0, 1, 3),"
+        " (2, 4, 1, 'range.side_surfaces', 'range', 'failed', 'unreachable: too far', 0, 1, 5),"
+        " (3, 6, 1, 'range.surface_type', 'range', 'failed', 'no return: every reading was missing', 0, 1, 7),"
+        " (4, 8, 1, 'tactile.trace_edges', 'tactile', 'failed', 'found 2 edges of the face', 0, 1, 9),"
+        " (5, 10, 1, 'force.compliance', 'force', 'succeeded', '', 0, 1, 11);";
+    char* err = nullptr;
+    ASSERT_EQ(sqlite3_exec(db, rows.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+    sqlite3_close(db);
+  }
+  Result<std::unique_ptr<Blackboard>> bb = Blackboard::OpenFile(path_);
+  ASSERT_TRUE(bb.ok()) << bb.status().ToString();
+  const Snapshot s = (*bb)->snapshot();
+  EXPECT_EQ(s->action(1)->failure, FailureKind::kSensorFault);
+  EXPECT_EQ(s->action(2)->failure, FailureKind::kUnreachable);
+  EXPECT_EQ(s->action(3)->failure, FailureKind::kNoReading);
+  EXPECT_EQ(s->action(4)->failure, FailureKind::kNoResult);
+  EXPECT_EQ(s->action(5)->failure, FailureKind::kNone);
+}
+
 TEST_F(SqliteStoreTest, AnActionRunningWhenTheProcessStoppedIsMarkedInterrupted) {
   ActionId running = 0;
   {
@@ -151,6 +205,7 @@ TEST_F(SqliteStoreTest, AnActionRunningWhenTheProcessStoppedIsMarkedInterrupted)
   const Action* a = bb->snapshot()->action(running);
   EXPECT_EQ(a->state, ActionState::kInterrupted);
   EXPECT_EQ(a->reason, "the process ended while this action was running; nothing it found was kept");
+  EXPECT_EQ(a->failure, FailureKind::kInterrupted);
   EXPECT_EQ(bb->snapshot()->EventsSince(0).back().kind, EventKind::kActionFinished);
   EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions WHERE state = 'interrupted'"), 1);
   // Opening again finds nothing more to interrupt.
@@ -188,8 +243,9 @@ TEST_F(SqliteStoreTest, RefusesADatabaseOfANewerSchema) {
   Result<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), StatusCode::kIncompatible);
-  EXPECT_NE(s.status().message().find("has schema version 99, newer than version 1 that this aex "
-                                      "supports; open it with a newer aex"),
+  EXPECT_NE(s.status().message().find("has schema version 99, newer than version " +
+                                      std::to_string(schema::LatestVersion()) +
+                                      " that this aex supports; open it with a newer aex"),
             std::string::npos)
       << s.status().message();
   // Nothing was lost: the rows are all still there.

@@ -9,7 +9,7 @@
 #include <memory>
 #include <string>
 
-#include "../blackboard/temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace {
 

@@ -176,7 +176,11 @@ TEST(ExploreDegradationTest, DeadTaxelsLeaveTheKeysImprintWhole) {
 
 // --- Interventions -------------------------------------------------------------------------
 
-TEST(ExploreInterventionTest, AnAbortWhileAnActionRunsStopsTheArmAndTheExploration) {
+// An abort between choosing and running: the check just before the run sees it, the chosen
+// action is not run at all, and the exploration stops with the abort's reason. (An abort while
+// an action runs — the arm stopped under it — fails that action "aborted":
+// EngineTest.AFailedActionIsCommittedWithItsKind.)
+TEST(ExploreInterventionTest, AnAbortBeforeTheRunStopsTheExplorationWithoutRunningTheChosenAction) {
   ExploreOptions o = WithFaults(json::array(), "abort");
   o.intervene = [](Intervention& in) {
     if (in.chosen != nullptr && in.actions == 2) {
@@ -188,9 +192,9 @@ TEST(ExploreInterventionTest, AnAbortWhileAnActionRunsStopsTheArmAndTheExplorati
   std::string summary;
   const json r = Explored(o, &summary);
   EXPECT_EQ(r["stop_reason"], "aborted by the operator: test: stop now");
-  EXPECT_EQ(r["actions"]["failed"], 1);
-  EXPECT_NE(summary.find("failed: aborted: the arm is stopped"), std::string::npos) << summary;
-  EXPECT_EQ(r["actions"]["by_sensor"]["range"], 2);  // one done, the aborted one
+  EXPECT_EQ(r["actions"]["failed"], 0);
+  EXPECT_NE(summary.find("no longer holds (aborted); deciding again"), std::string::npos) << summary;
+  EXPECT_EQ(r["actions"]["by_sensor"]["range"], 1);  // the one done before
 }
 
 TEST(ExploreInterventionTest, AnOverrideBetweenChoosingAndRunningIsSeenByTheCheckBeforeTheRun) {

@@ -8,7 +8,7 @@
 #include "../modeler/shapes.h"
 #include "modeler/features.h"
 #include "modeler/mesh_export.h"
-#include "scheduler/rulebook.h"
+#include "rules/rulebook.h"
 
 namespace aex::knowledge_sources::integration {
 namespace {
@@ -18,7 +18,7 @@ using geometry::Vec3;
 
 std::unique_ptr<Blackboard> OpenWithRules() {
   BlackboardOptions options;
-  auto rules = scheduler::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
+  auto rules = rules::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
   EXPECT_TRUE(rules.ok()) << rules.status().ToString();
   EXPECT_TRUE(rules->RegisterDescriptors(&options.registry).ok());
   return Blackboard::OpenInMemory(std::move(options));

@@ -6,14 +6,14 @@
 #include <fstream>
 #include <set>
 
-#include "../blackboard/temp_dir.h"
+#include "support/temp_dir.h"
 #include "sim_cell.h"
 
 namespace aex::knowledge_sources {
 namespace {
 
-scheduler::Rulebook Rules() {
-  return *scheduler::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
+rules::Rulebook Rules() {
+  return *rules::Rulebook::LoadDirectory(std::string(AEX_SOURCE_DIR) + "/rules");
 }
 
 // The knowledge source of that name among the loaded ones.
@@ -71,7 +71,7 @@ TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
 // extract each product (Table 3.5); and every sensor-extractable descriptor of the camera, the
 // laser and the wrist, and the pad's imprint, edges and vertices, has a mechanism.
 TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
-  const scheduler::Rulebook rules = Rules();
+  const rules::Rulebook rules = Rules();
   PluginRegistry registry;
   ASSERT_TRUE(registry.LoadDirectory(AEX_PLUGIN_DIR, rules).empty());
   std::set<std::pair<std::string, std::string>> covered;
@@ -79,7 +79,7 @@ TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
     const Spec& spec = ks->spec();
     EXPECT_EQ(PluginRegistry::Check(spec, rules), "") << spec.name;
     for (const std::string& d : spec.produces) {
-      const scheduler::DescriptorRule* rule = rules.descriptor(d);
+      const rules::DescriptorRule* rule = rules.descriptor(d);
       ASSERT_NE(rule, nullptr) << d;
       for (const std::string& dep : rule->depends_on) {
         const bool needed = std::find(spec.needs.begin(), spec.needs.end(), dep) != spec.needs.end();
@@ -90,7 +90,7 @@ TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
       covered.insert({d, spec.sensor});
     }
   }
-  for (const scheduler::Extraction& e : rules.extractions()) {
+  for (const rules::Extraction& e : rules.extractions()) {
     // The pad's surface type and adjacent surfaces come later.
     if (e.sensor == "tactile" && (e.descriptor == "object.surface_type" || e.descriptor == "surface.adjacent")) continue;
     EXPECT_TRUE(covered.count({e.descriptor, e.sensor})) << "no mechanism extracts " << e.descriptor << " with " << e.sensor;
@@ -98,7 +98,7 @@ TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
 }
 
 TEST(PluginRegistryTest, ASpecMustAgreeWithTheRules) {
-  const scheduler::Rulebook rules = Rules();
+  const rules::Rulebook rules = Rules();
   EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {"object.position"}, {"surface.plane"}}, rules), "");
   EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {}, {"surface.plane"}}, rules),
             "knowledge source 'range.surface_normal' produces 'surface.plane', which depends on "

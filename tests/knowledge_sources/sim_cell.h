@@ -13,7 +13,7 @@
 #include "blackboard/blackboard.h"
 #include "drivers/sim/workcell.h"
 #include "knowledge_sources/knowledge_source.h"
-#include "scheduler/rulebook.h"
+#include "rules/rulebook.h"
 
 namespace aex::testing {
 
@@ -32,7 +32,7 @@ struct SourceList {
 
 inline const std::string kSourceDir = AEX_SOURCE_DIR;
 
-inline scheduler::Rulebook ProjectRules() { return *scheduler::Rulebook::LoadDirectory(kSourceDir + "/rules"); }
+inline rules::Rulebook ProjectRules() { return *rules::Rulebook::LoadDirectory(kSourceDir + "/rules"); }
 
 struct SimCell {
   // `scene_text` is a scene's JSON; `name` names it in messages.

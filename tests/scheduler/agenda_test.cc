@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "blackboard/blackboard.h"
-#include "rules_fixture.h"
+#include "support/rules.h"
 #include "scheduler/controller.h"
 
 namespace aex::scheduler {
@@ -289,12 +289,12 @@ TEST(ControllerTest, AnActivationOutOfReachIsDroppedAtOnceAnotherAfterTwoFailure
   for (const Activation& a : c.Rate(*b.bb->snapshot(), both).activations) (a.sensor == "range" ? range : tactile) = a;
   ASSERT_EQ(range.sensor, "range");
   ASSERT_EQ(tactile.sensor, "tactile");
-  c.Record(range, {true, "unreachable: the tool would tilt 70 deg", 0, 0.5}, *b.bb->snapshot());
-  c.Record(tactile, {true, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
+  c.Record(range, {true, FailureKind::kUnreachable, "unreachable: the tool would tilt 70 deg", 0, 0.5}, *b.bb->snapshot());
+  c.Record(tactile, {true, FailureKind::kNoReading, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
   Agenda agenda = c.Rate(*b.bb->snapshot(), both);
   ASSERT_EQ(agenda.activations.size(), 1u);
   EXPECT_EQ(agenda.activations[0].sensor, "tactile");
-  c.Record(tactile, {true, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
+  c.Record(tactile, {true, FailureKind::kNoReading, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
   agenda = c.Rate(*b.bb->snapshot(), both);
   EXPECT_TRUE(agenda.activations.empty());
   ASSERT_EQ(agenda.excluded.size(), 2u);
@@ -325,7 +325,7 @@ TEST(ControllerTest, ASensorThatKeepsFailingLeavesTheAgendaAndTheAlternateRises)
     const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
     ASSERT_EQ(choice.run->sensor, "tactile");
     // A target-specific failure does not count against the sensor; the sensor's own does.
-    c.Record(*choice.run, {true, "sensor failed: timed out: no imprint", 0, 1.0}, *b.bb->snapshot());
+    c.Record(*choice.run, {true, FailureKind::kSensorFault, "sensor failed: timed out: no imprint", 0, 1.0}, *b.bb->snapshot());
   }
   EXPECT_FALSE(c.sensors().at("tactile").usable);
   EXPECT_NE(c.degraded().at("tactile").find("failed 3 times in a row"), std::string::npos);
@@ -345,7 +345,7 @@ TEST(ControllerTest, EveryStopReason) {
     policy.max_actions = 1;
     Controller c(&b.rules, policy);
     const Choice first = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
-    c.Record(*first.run, {false, "", 1, 1.0}, *b.bb->snapshot());
+    c.Record(*first.run, {false, FailureKind::kNone, "", 1, 1.0}, *b.bb->snapshot());
     EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
               "action limit reached: 1 actions (rules/scheduling.json)");
     policy.max_actions = 400;
@@ -364,10 +364,11 @@ TEST(ControllerTest, EveryStopReason) {
     for (int i = 0; i < 2; ++i) {
       const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
       ASSERT_TRUE(choice.run.has_value());
-      c.Record(*choice.run, {false, "", 0, 1.0}, *b.bb->snapshot());  // succeeded, changed nothing
+      c.Record(*choice.run, {false, FailureKind::kNone, "", 0, 1.0}, *b.bb->snapshot());  // succeeded, changed nothing
     }
-    EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+    // Measured once what they found is settled: at the next decision, none being offered.
     EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason, "nothing applicable is left");
+    EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
   }
 }
 
@@ -380,7 +381,7 @@ TEST(ControllerTest, ProgressIsWhatTheObjectGainedNotWhatWasPosted) {
     const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
     ASSERT_TRUE(choice.run.has_value());
     b.Post(b.object, name, std::move(v), choice.run->sensor);
-    c.Record(*choice.run, {false, "", 1, 1.0}, *b.bb->snapshot());
+    c.Record(*choice.run, {false, FailureKind::kNone, "", 1, 1.0}, *b.bb->snapshot());
   };
   // A descriptor the object did not hold is progress; the same one estimated again is not,
   // though each action posted something.
@@ -389,7 +390,65 @@ TEST(ControllerTest, ProgressIsWhatTheObjectGainedNotWhatWasPosted) {
   act("object.position", geometry::Vec3(0.1, 0.1, 0.002));
   EXPECT_TRUE(c.finished_objects().empty());
   act("object.position", geometry::Vec3(0.1, 0.1, 0.003));
+  c.Decide(*b.bb->snapshot(), TwoCandidates(b));  // settles the last one
   EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+}
+
+// Given a sensing action whose finding the data integration settles, the integration runs
+// before anything else — before an operator's pending choice, in operator mode — and the
+// sensing action's progress is what the object held after the integration.
+TEST(ControllerTest, TheIntegrationSettlesASensingActionBeforeAnythingIsChosen) {
+  Board b;
+  SchedulingPolicy policy = Policy(b.rules);
+  policy.progress_window = 1;
+  Controller c(&b.rules, policy, Mode::kOperator);
+  std::vector<Candidate> offered = TwoCandidates(b);
+  Candidate fuse{"integration.fuse", "none", b.object, {"object.model"}};
+  fuse.settles = true;
+  ASSERT_TRUE(c.Choose(offered[0].knowledge_source, offered[0].target, "op", "mine").ok());
+  const Choice sensing = c.Decide(*b.bb->snapshot(), offered);
+  ASSERT_TRUE(sensing.run.has_value());
+  EXPECT_EQ(sensing.chooser, "operator");
+  // The sensing posts an estimate of something the object already holds...
+  b.Post(b.object, "object.position", geometry::Vec3(0.1, 0.1, 0.004), sensing.run->sensor);
+  c.Record(*sensing.run, {false, FailureKind::kNone, "", 1, 1.0}, *b.bb->snapshot());
+  ASSERT_TRUE(c.Choose(offered[1].knowledge_source, offered[1].target, "op", "next").ok());
+  offered.push_back(fuse);
+  const Choice settle = c.Decide(*b.bb->snapshot(), offered);
+  ASSERT_TRUE(settle.run.has_value());
+  EXPECT_EQ(settle.run->knowledge_source, "integration.fuse");
+  EXPECT_EQ(settle.chooser, "rules");
+  EXPECT_TRUE(c.choice_pending());
+  EXPECT_TRUE(c.finished_objects().empty());  // not judged before it is settled
+  c.Record(*settle.run, {false, FailureKind::kNone, "", 0, 0.0}, *b.bb->snapshot());
+  // ...so it made no progress, and the operator's choice is run next.
+  EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 1 actions");
+  EXPECT_EQ(c.actions(), 1);
+  offered.pop_back();
+  c.Decide(*b.bb->snapshot(), offered);
+  EXPECT_FALSE(c.choice_pending());
+}
+
+// The controller acts on the failure's kind, never on its words: a sensor fault worded any way
+// counts against the sensor; words that look like one on another kind do not.
+TEST(ControllerTest, TheFailureKindDecidesNotTheWords) {
+  Board b;
+  Controller c(&b.rules, Policy(b.rules));
+  const std::vector<Candidate> both = TwoCandidates(b);
+  Activation range{}, tactile{};
+  for (const Activation& a : c.Rate(*b.bb->snapshot(), both).activations) (a.sensor == "range" ? range : tactile) = a;
+  for (int i = 0; i < 3; ++i) {
+    c.Record(tactile, {true, FailureKind::kNoReading, "sensor failed: but only in words", 0, 0.5}, *b.bb->snapshot());
+    c.Record(range, {true, FailureKind::kSensorFault, "the laser's controller gave no answer", 0, 0.5}, *b.bb->snapshot());
+  }
+  EXPECT_TRUE(c.sensors().at("tactile").usable);
+  EXPECT_EQ(c.sensors().at("tactile").failures, 0);
+  EXPECT_FALSE(c.sensors().at("range").usable);
+  EXPECT_EQ(c.sensors().at("range").reason, "failed 3 times in a row; last: the laser's controller gave no answer");
+  // Words that say "unreachable" on a no-reading failure do not drop the activation at once.
+  Controller d(&b.rules, Policy(b.rules));
+  d.Record(range, {true, FailureKind::kNoReading, "unreachable: only in words", 0, 0.5}, *b.bb->snapshot());
+  EXPECT_EQ(d.Rate(*b.bb->snapshot(), both).activations.size(), 2u);
 }
 
 TEST(ControllerTest, AReloadReplacesTheRulesAndKeepsWhatTheControllerLearned) {
@@ -398,7 +457,7 @@ TEST(ControllerTest, AReloadReplacesTheRulesAndKeepsWhatTheControllerLearned) {
   ASSERT_TRUE(c.DisableSource("tactile.surface_type", true, "op", "not today").ok());
   const Choice first = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
   ASSERT_TRUE(first.run.has_value());
-  for (int i = 0; i < 3; ++i) c.Record(*first.run, {true, "sensor failed: no answer", 0, 1.0}, *b.bb->snapshot());
+  for (int i = 0; i < 3; ++i) c.Record(*first.run, {true, FailureKind::kSensorFault, "sensor failed: no answer", 0, 1.0}, *b.bb->snapshot());
   ASSERT_FALSE(c.sensors().at(first.run->sensor).usable);
   SchedulingPolicy edited = Policy(b.rules);
   edited.max_actions = 3;

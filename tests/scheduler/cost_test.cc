@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "rules_fixture.h"
+#include "support/rules.h"
 
 namespace aex::scheduler {
 namespace {

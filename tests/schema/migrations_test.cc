@@ -6,7 +6,7 @@
 #include <string>
 
 #include "blackboard/blackboard.h"
-#include "../blackboard/temp_dir.h"
+#include "support/temp_dir.h"
 
 namespace aex::schema {
 namespace {

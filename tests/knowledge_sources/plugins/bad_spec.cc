@@ -8,7 +8,7 @@ class Colour final : public aex::knowledge_sources::KnowledgeSource {
   std::vector<aex::blackboard::EntityId> Targets(const aex::blackboard::State&) const override { return {}; }
   void Run(aex::blackboard::EntityId, const aex::blackboard::State&, const aex::knowledge_sources::Devices&,
            aex::blackboard::ActionBatch* batch) override {
-    batch->Fail("never runs");
+    batch->Fail(aex::blackboard::FailureKind::kNoResult, "never runs");
   }
 
  private:

@@ -8,9 +8,12 @@
 #include <sstream>
 #include <string>
 
-#include "scheduler/rulebook.h"
+#include "rules/rulebook.h"
 
-namespace aex::scheduler::testing {
+namespace aex::testing {
+
+using rules::Rulebook;
+using rules::RulesText;
 
 inline RulesText ReadRules(const std::string& file) {
   const std::string path = std::string(AEX_SOURCE_DIR) + "/rules/" + file;
@@ -36,4 +39,4 @@ struct RulesFiles {
   Result<Rulebook> Load() const { return Rulebook::Parse(sensors, descriptors, costs); }
 };
 
-}  // namespace aex::scheduler::testing
+}  // namespace aex::testing

@@ -17,7 +17,7 @@
 #include "base/status.h"
 #include "blackboard/registry.h"
 
-namespace aex::scheduler {
+namespace aex::rules {
 
 struct SensorRule {
   std::string name;       // "range"
@@ -87,4 +87,4 @@ class Rulebook {
   std::vector<std::string> order_;
 };
 
-}  // namespace aex::scheduler
+}  // namespace aex::rules

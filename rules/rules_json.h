@@ -8,10 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "base/json_file.h"
 #include "base/status.h"
-#include "scheduler/rulebook.h"
+#include "rules/rulebook.h"
 
-namespace aex::scheduler::rules_json {
+namespace aex::rules::rules_json {
 
 using nlohmann::json;
 
@@ -31,21 +32,6 @@ inline std::string Quoted(const std::string& s) { return "'" + s + "'"; }
 
 inline std::string TypeName(const json& j) { return j.type_name(); }
 
-inline size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // "expected one of a, b, c" with the closest name first when it is close.
 inline std::string ExpectedOneOf(const std::string& got, const std::vector<std::string>& names) {
   std::string best;
@@ -63,22 +49,9 @@ inline std::string ExpectedOneOf(const std::string& got, const std::vector<std::
   return out;
 }
 
-inline Result<json> ParseJson(const RulesText& file) {
-  try {
-    return json::parse(file.text);
-  } catch (const json::parse_error& e) {
-    // Turn the byte offset into line:column.
-    size_t line = 1, column = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < file.text.size(); ++i) {
-      if (file.text[i] == '\n') ++line, column = 1; else ++column;
-    }
-    std::string what = e.what();
-    const auto pos = what.find("syntax error");
-    if (pos != std::string::npos) what = what.substr(pos);
-    return InvalidArgument(file.name + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                           ": malformed JSON (" + what + "); expected a JSON object");
-  }
-}
+// Parsed through the one JSON reader (base/json_file.h): depth, size, duplicate keys and
+// numbers out of range are refused with the file's name.
+inline Result<json> ParseJson(const RulesText& file) { return ParseJsonText(file.name, file.text); }
 
 // Checks that `j` is an object with only the allowed keys and all the required ones.
 inline Status CheckKeys(const Where& where, const json& j, const std::vector<std::string>& required,
@@ -126,4 +99,4 @@ inline Status CheckFormat(const Where& where, const json& root, const std::strin
 }
 
 
-}  // namespace aex::scheduler::rules_json
+}  // namespace aex::rules::rules_json

@@ -1,6 +1,6 @@
-#include "scheduler/rulebook.h"
+#include "rules/rulebook.h"
 
-#include "scheduler/rules_json.h"
+#include "rules/rules_json.h"
 
 #include <algorithm>
 #include <fstream>
@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-namespace aex::scheduler {
+namespace aex::rules {
 
 using nlohmann::json;
 using namespace rules_json;
@@ -272,4 +272,4 @@ Status Rulebook::RegisterDescriptors(blackboard::DescriptorRegistry* registry) c
   return Status::Ok();
 }
 
-}  // namespace aex::scheduler
+}  // namespace aex::rules

@@ -1,10 +1,10 @@
-#include "scheduler/rulebook.h"
+#include "rules/rulebook.h"
 
 #include <gtest/gtest.h>
 
-#include "rules_fixture.h"
+#include "support/rules.h"
 
-namespace aex::scheduler {
+namespace aex::rules {
 namespace {
 
 using testing::Edit;
@@ -167,4 +167,4 @@ TEST(RulebookTest, DuplicatesAndMissingFiles) {
 }
 
 }  // namespace
-}  // namespace aex::scheduler
+}  // namespace aex::rules

@@ -1,0 +1,132 @@
+#include "daemon/sim_cell.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <random>
+
+namespace aex::daemon {
+
+namespace {
+
+using geometry::Vec3;
+using nlohmann::json;
+
+// The scene's objects as the truth a report compares with.
+class SimTruth : public exploration::Truth {
+ public:
+  SimTruth(std::vector<drivers::sim::TruthObject> objects, const drivers::sim::World* world)
+      : objects_(std::move(objects)), world_(world) {}
+
+  std::vector<std::string> ids() const override {
+    std::vector<std::string> out;
+    for (const auto& t : objects_) out.push_back(t.id);
+    return out;
+  }
+
+  std::optional<int> Nearest(const Vec3& p) const override {
+    std::optional<int> best;
+    double best_d = 1e9;
+    for (size_t i = 0; i < objects_.size(); ++i) {
+      const double d = (objects_[i].centroid - p).head<2>().norm();
+      if (d < best_d) best_d = d, best = static_cast<int>(i);
+    }
+    return best;
+  }
+
+  std::string CompareJson(int index, const std::string& model_json, const std::string& imprint_json) const override {
+    const drivers::sim::TruthObject& truth = objects_.at(index);
+    const json model = json::parse(model_json);
+    json t = {{"id", truth.id},
+              {"features", {{"surfaces", truth.surfaces}, {"vertices", truth.vertices}, {"edges", truth.edges},
+                            {"parallel_pairs", truth.parallel_pairs}}}};
+    if (!model.is_null()) t["errors"] = Errors(truth, model, index);
+    const json imprint = json::parse(imprint_json);
+    if (!imprint.is_null()) {
+      // A thin object is a prism: its footprint is its volume over its height.
+      const double area = truth.volume_m3 / std::max(1e-9, truth.polyhedron.Bounds().Size().z());
+      t["footprint_m2"] = area;
+      t["errors"]["imprint_area_rel"] = std::abs(imprint["area_m2"].get<double>() - area) / area;
+    }
+    return t.dump();
+  }
+
+ private:
+  // Matched surfaces (normal angle), matched vertices (distance) and the volume overlap.
+  json Errors(const drivers::sim::TruthObject& truth, const json& model, int index) const {
+    double sum = 0, worst = 0;
+    int n = 0;
+    std::vector<geometry::Plane> planes;
+    for (const json& p : model["planes"]) {
+      const Vec3 normal(p["normal"][0], p["normal"][1], p["normal"][2]);
+      Result<geometry::Plane> plane = geometry::Plane::Create(normal.normalized(), p["offset"].get<double>());
+      if (!plane.ok()) continue;
+      planes.push_back(*plane);
+      if (p.value("status", "") == "bounding_box") continue;
+      double best = 180;
+      for (const geometry::Plane& q : truth.polyhedron.planes) best = std::min(best, plane->AngleTo(q) * 180 / M_PI);
+      sum += best;
+      worst = std::max(worst, best);
+      ++n;
+    }
+    double sq = 0;
+    int m = 0;
+    for (const json& v : model["vertices"]) {
+      const Vec3 x(v[0], v[1], v[2]);
+      double best = 1e9;
+      for (const Vec3& y : truth.polyhedron.vertices) best = std::min(best, (x - y).norm());
+      sq += best * best;
+      ++m;
+    }
+    // Volume overlap by sampling the union of both boxes (the model as its half-spaces).
+    geometry::Box3 box = truth.polyhedron.Bounds();
+    for (const json& v : model["vertices"]) box.Extend(Vec3(v[0], v[1], v[2]));
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0, 1);
+    int inter = 0, uni = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const Vec3 x = box.min() + Vec3(u(rng), u(rng), u(rng)).cwiseProduct(box.Size());
+      bool in_model = !planes.empty();
+      for (const geometry::Plane& p : planes) in_model = in_model && p.SignedDistance(x) <= 0;
+      int which = -1;
+      const bool in_truth = world_->InsideObject(x, 0.0, &which) && which == index;
+      inter += in_model && in_truth;
+      uni += in_model || in_truth;
+    }
+    return {{"normal_deg_mean", n > 0 ? sum / n : 0.0}, {"normal_deg_max", worst},
+            {"vertex_mm_rms", m > 0 ? 1000 * std::sqrt(sq / m) : 0.0},
+            {"volume_iou", uni > 0 ? static_cast<double>(inter) / uni : 0.0}};
+  }
+
+  std::vector<drivers::sim::TruthObject> objects_;
+  const drivers::sim::World* world_;
+};
+
+}  // namespace
+
+SimCell::~SimCell() = default;
+
+Result<std::unique_ptr<SimCell>> SimCell::Open(const std::string& scene_path, const std::string& profiles_path) {
+  Result<drivers::sim::ProfileKeys> keys = drivers::sim::LoadProfileKeys(profiles_path);
+  if (!keys.ok()) return keys.status();
+  Result<drivers::sim::Scene> scene = drivers::sim::LoadSceneFile(scene_path, *keys);
+  if (!scene.ok()) return scene.status();
+  Result<std::unique_ptr<drivers::sim::Workcell>> workcell = drivers::sim::Workcell::Open(*scene, profiles_path);
+  if (!workcell.ok()) return workcell.status();
+  std::unique_ptr<SimCell> cell(new SimCell());
+  cell->workcell_ = std::move(*workcell);
+  std::vector<drivers::sim::TruthObject> truths;
+  for (const drivers::sim::SceneObject& o : cell->workcell_->scene.objects) {
+    Result<drivers::sim::TruthObject> t = drivers::sim::GroundTruth(o);
+    if (!t.ok()) return t.status();
+    truths.push_back(std::move(*t));
+  }
+  cell->truth_ = std::make_unique<SimTruth>(std::move(truths), cell->workcell_->world.get());
+  return cell;
+}
+
+knowledge_sources::Devices SimCell::devices() {
+  drivers::sim::Workcell& w = *workcell_;
+  return {w.arm.get(), w.camera.get(), w.laser.get(), w.pad.get(), w.wrist.get()};
+}
+
+}  // namespace aex::daemon

@@ -1,0 +1,177 @@
+#include "exploration/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "geometry/box.h"
+#include "geometry/ray.h"
+
+namespace aex::exploration {
+
+namespace {
+
+using namespace aex::blackboard;
+using geometry::Vec3;
+using nlohmann::json;
+
+json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json NoFeatures(size_t surfaces) {
+  return {{"surfaces", surfaces}, {"vertices", 0},     {"edges", 0},
+          {"parallel_pairs", 0},  {"haptic_edges", 0}, {"haptic_edge_angles_deg", json::array()}};
+}
+
+// Edges the pad located, and the angles between consecutive ones of each face, in the order
+// traced (around the face).
+void HapticEdges(const State& s, EntityId object, json* features) {
+  int haptic = 0;
+  json angles = json::array();
+  for (EntityId surface : s.Children(object, EntityKind::kSurface)) {
+    std::vector<geometry::Segment3> traced;
+    for (EntityId e : s.Children(surface, EntityKind::kEdge)) {
+      const Descriptor* pose = s.Current(e, "edge.pose");
+      if (pose != nullptr && pose->provenance.sensor == "tactile") traced.push_back(std::get<geometry::Segment3>(pose->value));
+    }
+    haptic += static_cast<int>(traced.size());
+    for (size_t i = 0; i + 1 < traced.size() + (traced.size() > 2 ? 1 : 0); ++i) {
+      const geometry::Segment3& a = traced[i];
+      const geometry::Segment3& b = traced[(i + 1) % traced.size()];
+      // The angle between them at the vertex they share (a ends where b starts).
+      const double c = std::clamp((a.a - a.b).normalized().dot((b.b - b.a).normalized()), -1.0, 1.0);
+      angles.push_back(std::acos(c) * 180 / M_PI);
+    }
+  }
+  (*features)["haptic_edges"] = haptic;
+  (*features)["haptic_edge_angles_deg"] = angles;
+}
+
+json ObjectJson(const State& s, EntityId o) {
+  json obj;
+  obj["id"] = s.entity(o)->label;
+  const Descriptor* category = s.Current(o, "object.category");
+  obj["category"] = category ? std::get<std::string>(category->value) : "unknown";
+  const Descriptor* position = s.Current(o, "object.position");
+  obj["position"] = position ? Vec(std::get<Vec3>(position->value)) : json(nullptr);
+  if (const Descriptor* b = s.Current(o, "object.bbox")) {
+    const geometry::Box3& box = std::get<geometry::Box3>(b->value);
+    obj["bbox"] = {{"min", Vec(box.min())}, {"max", Vec(box.max())}};
+  } else {
+    obj["bbox"] = nullptr;
+  }
+  json model = nullptr;
+  if (const Descriptor* m = s.Current(o, "object.model")) {
+    const json stored = json::parse(std::get<JsonText>(m->value).text);
+    model = {{"planes", json::array()}, {"vertices", stored["vertices"]}, {"faces", json::array()}};
+    for (const json& p : stored["planes"]) {
+      model["planes"].push_back({{"normal", p["normal"]}, {"offset", p["offset"]}, {"status", p["status"]}});
+    }
+    for (const json& f : stored["faces"]) model["faces"].push_back(f["loop"]);
+    obj["features"] = NoFeatures(0);
+    for (const char* k : {"surfaces", "vertices", "edges", "parallel_pairs"}) obj["features"][k] = stored["features"][k];
+  } else {
+    obj["features"] = NoFeatures(s.Children(o, EntityKind::kSurface).size());
+  }
+  HapticEdges(s, o, &obj["features"]);
+  // A thin object is modelled by its composite tactile imprint, not a solid (spec/report.md):
+  // what the modeler closed in its box is no model of it.
+  if (obj["category"] == "thin") {
+    model = nullptr;
+    obj["features"] = NoFeatures(0);
+  }
+  obj["model"] = model;
+  obj["imprint"] = nullptr;
+  if (const Descriptor* imprint = s.Current(o, "object.imprint")) {
+    const json stored = json::parse(std::get<JsonText>(imprint->value).text);
+    obj["imprint"] = {{"outline", stored["outline"]},
+                      {"area_m2", stored["area_m2"]},
+                      {"length_m", stored["length_m"]},
+                      {"width_m", stored["width_m"]},
+                      {"image_png_base64", stored["image_png_base64"]},
+                      {"presses", stored["presses"]},
+                      {"complete", stored["complete"]}};
+  }
+  return obj;
+}
+
+}  // namespace
+
+Result<std::string> BuildReport(const State& s, SessionId session, const Truth* truth) {
+  if (session == 0) session = static_cast<SessionId>(s.session_count());
+  const Session* info = s.session(session);
+  if (info == nullptr) {
+    return NotFound("the blackboard has no session " + std::to_string(session) + " (it holds " +
+                    std::to_string(s.session_count()) + ")");
+  }
+  json report;
+  report["format"] = "aex-report/1";
+  report["scene"] = info->name;
+
+  // What was done: every action of the session but the operator's workspace.
+  std::map<std::string, int> by_sensor, by_ks;
+  std::set<std::string> sensors_used;
+  int total = 0, failed = 0;
+  double robot_s = 0;
+  for (size_t id = 1; id <= s.action_count(); ++id) {
+    const Action* a = s.action(static_cast<ActionId>(id));
+    if (a->session != session || a->knowledge_source == "operator.workspace") continue;
+    ++total;
+    ++by_ks[a->knowledge_source];
+    if (a->sensor != "none") ++by_sensor[a->sensor], sensors_used.insert(a->sensor);
+    failed += a->state == ActionState::kFailed || a->state == ActionState::kInterrupted;
+    robot_s += a->robot_time_s;
+  }
+  report["sensors_used"] = sensors_used;
+
+  report["objects"] = json::array();
+  std::set<int> matched;
+  for (EntityId o : s.EntitiesOfKind(EntityKind::kObject)) {
+    const Entity* object = s.entity(o);
+    const Entity* workspace = s.entity(object->parent);
+    const Action* found_by = workspace != nullptr ? s.action(workspace->action) : nullptr;
+    if (found_by != nullptr && found_by->session != session) continue;  // another session's
+    json obj = ObjectJson(s, o);
+    if (truth != nullptr && !obj["position"].is_null()) {
+      const json& p = obj["position"];
+      if (const std::optional<int> best = truth->Nearest(Vec3(p[0], p[1], p[2]))) {
+        obj["truth"] = json::parse(truth->CompareJson(*best, obj["model"].dump(), obj["imprint"].dump()));
+        matched.insert(*best);
+      }
+    }
+    report["objects"].push_back(obj);
+  }
+  if (truth != nullptr) {
+    report["missed_truth_objects"] = json::array();
+    const std::vector<std::string> ids = truth->ids();
+    for (size_t i = 0; i < ids.size(); ++i) {
+      if (!matched.count(static_cast<int>(i))) report["missed_truth_objects"].push_back(ids[i]);
+    }
+  }
+  report["actions"] = {{"total", total}, {"failed", failed}, {"by_sensor", by_sensor}, {"by_knowledge_source", by_ks}};
+
+  // How it ended: the last stop the session recorded (a decision that ran nothing).
+  double compute_s = 0;
+  json stop = nullptr;
+  int decisions = 0;
+  for (size_t id = 1; id <= s.decision_count(); ++id) {
+    const Decision* d = s.decision(static_cast<DecisionId>(id));
+    if (d->session != session) continue;
+    ++decisions;
+    if (!d->knowledge_source.empty()) continue;
+    const json e = json::parse(d->explanation_json, nullptr, false);
+    if (!e.is_object() || !e.contains("stop")) continue;
+    stop = e;
+    compute_s += e.value("compute_s", 0.0);
+  }
+  report["time"] = {{"robot_s", robot_s}, {"compute_s", compute_s}};
+  report["stop_reason"] = stop.is_null() ? "running" : stop["stop"];
+  report["mode"] = stop.is_null() ? "auto" : stop.value("mode", "auto");
+  report["degraded"] = stop.is_null() ? json::object() : stop.value("degraded", json::object());
+  report["decisions"] = decisions;
+  if (!stop.is_null() && !stop.value("reloads", json::array()).empty()) report["reloads"] = stop["reloads"];
+  return report.dump(2);
+}
+
+}  // namespace aex::exploration

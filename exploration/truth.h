@@ -1,0 +1,28 @@
+// Truth: the comparison of an explored object with the scene object it is, which only a
+// simulated cell can make. A report from a real cell has no truth section (spec/report.md).
+//
+// Const methods; safe to call from any thread once built.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/pose.h"
+
+namespace aex::exploration {
+
+class Truth {
+ public:
+  virtual ~Truth() = default;
+  // The scene objects' ids.
+  virtual std::vector<std::string> ids() const = 0;
+  // The index of the scene object nearest (in the table plane) to an explored position.
+  virtual std::optional<int> Nearest(const geometry::Vec3& position) const = 0;
+  // The report's "truth" object (JSON text) for scene object `index`, comparing it with the
+  // report's model (JSON text of the report's "model", or "null") and imprint ("null" or the
+  // report's "imprint").
+  virtual std::string CompareJson(int index, const std::string& model_json, const std::string& imprint_json) const = 0;
+};
+
+}  // namespace aex::exploration
