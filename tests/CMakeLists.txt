@@ -11,6 +11,9 @@ function(aex_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+aex_test(base_tests
+  SOURCES base/json_file_test.cc
+  LIBS aex_base)
 aex_test(geometry_tests
   SOURCES geometry/pose_test.cc geometry/plane_test.cc geometry/polygon_test.cc
   LIBS aex_geometry)

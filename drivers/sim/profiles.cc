@@ -4,15 +4,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "drivers/sim/profile_file.h"
+
 namespace aex::drivers::sim {
 
 Result<Profiles> Profiles::Load(const std::string& path, const Scene& scene) {
-  std::ifstream in(path);
-  if (!in) return NotFound(path + ": cannot read the sensor profiles");
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("robot") || !j.contains("sensors")) {
-    return InvalidArgument(path + ": expected a JSON object with 'robot' and 'sensors'");
-  }
+  Result<nlohmann::json> read = ReadProfiles(path);
+  if (!read.ok()) return read.status();
+  const nlohmann::json& j = *read;
   Profiles p;
   for (auto it = j["robot"].begin(); it != j["robot"].end(); ++it) {
     if (it->is_number()) p.robot_[it.key()] = it->get<double>();

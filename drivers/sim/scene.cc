@@ -3,6 +3,9 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+
+#include "base/json_file.h"
+#include "drivers/sim/profile_file.h"
 #include <sstream>
 
 #include "geometry/polygon.h"
@@ -335,13 +338,28 @@ Result<std::vector<std::vector<geometry::Plane>>> ConvexCells(const SceneObject&
   return out;
 }
 
-Result<ProfileKeys> LoadProfileKeys(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return NotFound(path + ": cannot read the sensor profiles");
-  const json j = json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("robot") || !j.contains("sensors")) {
-    return InvalidArgument(path + ": expected a JSON object with 'robot' and 'sensors'");
+Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys& keys);
+
+Result<json> ReadProfiles(const std::string& path) {
+  Result<json> j = ReadJsonFile(path, "sensor profiles file");
+  if (!j.ok()) return j.status();
+  if (!j->is_object() || !j->contains("robot") || !j->contains("sensors") || !(*j)["robot"].is_object() ||
+      !(*j)["sensors"].is_object()) {
+    return InvalidArgument(path + ": expected a JSON object with the objects 'robot' and 'sensors'");
   }
+  for (auto s = (*j)["sensors"].begin(); s != (*j)["sensors"].end(); ++s) {
+    if (!s->is_object()) {
+      return InvalidArgument(path + ": sensors." + s.key() + ": expected an object of profile keys, got " +
+                             std::string(s->type_name()));
+    }
+  }
+  return j;
+}
+
+Result<ProfileKeys> LoadProfileKeys(const std::string& path) {
+  Result<json> read = ReadProfiles(path);
+  if (!read.ok()) return read.status();
+  const json& j = *read;
   ProfileKeys keys;
   for (auto it = j["robot"].begin(); it != j["robot"].end(); ++it) {
     if (it.key() != "about") keys.robot.insert(it.key());
@@ -355,21 +373,19 @@ Result<ProfileKeys> LoadProfileKeys(const std::string& path) {
 }
 
 Result<Scene> LoadSceneFile(const std::string& path, const ProfileKeys& keys) {
-  std::ifstream in(path);
-  if (!in) return NotFound(path + ": cannot read the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseScene(text.str(), path, keys);
+  Result<json> j = ReadJsonFile(path, "scene file");
+  if (!j.ok()) return j.status();
+  return SceneFromJson(*j, path, keys);
 }
 
 Result<Scene> ParseScene(std::string_view text, const std::string& source, const ProfileKeys& keys) {
+  Result<json> j = ParseJsonText(source, std::string(text));
+  if (!j.ok()) return j.status();
+  return SceneFromJson(*j, source, keys);
+}
+
+Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys& keys) {
   const Reader r(source);
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return r.Error("", std::string("malformed JSON (") + e.what() + ")");
-  }
   AEX_RETURN_IF_ERROR(r.Keys(j, "", {"format", "name", "workspace", "objects"},
                              {"description", "lighting", "robot", "sensors", "faults", "seed"}));
   if (j["format"] != "aex-scene/1") return r.Error("format", "expected \"aex-scene/1\"");

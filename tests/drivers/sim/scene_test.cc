@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 namespace aex::drivers::sim {
@@ -120,7 +122,7 @@ TEST(SceneErrorsTest, EveryMistakeNamesItsKeyPath) {
   j = Base();
   j["format"] = "aex-scene/2";
   EXPECT_EQ(ErrorOf(j), "t.json: format: expected \"aex-scene/1\"");
-  EXPECT_NE(ParseScene("{ nope", "t.json", Keys()).status().message().find("t.json: malformed JSON"),
+  EXPECT_NE(ParseScene("{ nope", "t.json", Keys()).status().message().find("t.json:1:"),
             std::string::npos);
 }
 
@@ -183,6 +185,40 @@ TEST(SceneErrorsTest, FaultsAndOverrides) {
   EXPECT_EQ(s->robot["max_tilt_deg"], 45);
   EXPECT_EQ(s->faults[1].actions, 12);
   EXPECT_EQ(s->faults[2].shift_m, Vec3(0.01, 0, 0));
+}
+
+// Input a typo or a hostile file can give (issue: bad input): each is a clear error naming the
+// file, never a crash, a hang or a silent choice.
+TEST(SceneErrorsTest, HostileFilesAreClearErrors) {
+  const std::string scene = kSource + "/scenes/experiment-1.json";
+  std::ifstream in(scene);
+  const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A 100,000-deep array where a number belongs.
+  std::string deep = good;
+  deep.replace(deep.find("\"seed\""), 0, "\"x\": " + std::string(100000, '[') + std::string(100000, ']') + ", ");
+  EXPECT_NE(ParseScene(deep, "deep.json", Keys()).status().message().find("deep.json:"), std::string::npos);
+  EXPECT_NE(ParseScene(deep, "deep.json", Keys()).status().message().find("nested deeper than 64 levels"),
+            std::string::npos);
+  // 1e400 anywhere.
+  std::string huge = good;
+  huge.replace(huge.find("\"seed\""), 0, "\"x\": 1e400, ");
+  EXPECT_NE(ParseScene(huge, "huge.json", Keys()).status().message().find("a number is out of range"), std::string::npos);
+  // A key given twice: the last would win silently.
+  std::string twice = good;
+  twice.replace(twice.find("\"seed\""), 0, "\"seed\": 1, ");
+  EXPECT_EQ(ParseScene(twice, "twice.json", Keys()).status().message(),
+            "twice.json: key 'seed' is given twice in one object; give each key once");
+  // A directory or a FIFO as the scene.
+  EXPECT_EQ(LoadSceneFile(kSource + "/scenes", Keys()).status().message(),
+            kSource + "/scenes: is a directory; expected a scene file");
+  // Sensor profiles whose robot or a sensor is not an object.
+  const std::string profiles = ::testing::TempDir() + "/aex-bad-profiles.json";
+  std::ofstream(profiles) << R"({"robot": 3, "sensors": {}})";
+  EXPECT_EQ(LoadProfileKeys(profiles).status().message(),
+            profiles + ": expected a JSON object with the objects 'robot' and 'sensors'");
+  std::ofstream(profiles) << R"({"robot": {}, "sensors": {"range": [1, 2]}})";
+  EXPECT_EQ(LoadProfileKeys(profiles).status().message(),
+            profiles + ": sensors.range: expected an object of profile keys, got array");
 }
 
 }  // namespace
