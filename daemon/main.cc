@@ -16,12 +16,15 @@
 #include "daemon/demo.h"
 #include "daemon/explore.h"
 #include "daemon/print.h"
+#include "daemon/sim_cell.h"
 #include "daemon/sim_render.h"
+#include "exploration/report.h"
 #include "drivers/devices.h"
 #include "knowledge_sources/plugin_loader.h"
 #include "scheduler/controller.h"
 #include "scheduler/cost.h"
 #include "rules/rulebook.h"
+#include "rules/scheduling_policy.h"
 
 namespace {
 
@@ -30,6 +33,18 @@ using namespace aex;
 int Fail(const Status& status) {
   std::cerr << "aexd: " << status.ToString() << "\n";
   return 1;
+}
+
+int WriteReport(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text << "\n";
+    return 0;
+  }
+  std::ofstream out(path);
+  out << text << "\n";
+  if (!out) return Fail(Unavailable(path + ": cannot write the report"));
+  std::cerr << "report written to " << path << "\n";
+  return 0;
 }
 
 Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string& db,
@@ -47,6 +62,11 @@ Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string
 int PrintRules(const std::string& rules_dir) {
   Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
   if (!rules.ok()) return Fail(rules.status());
+  // The scheduling rules and the sensor profiles are checked too.
+  Result<rules::SchedulingPolicy> policy = rules::LoadSchedulingPolicy(rules_dir + "/scheduling.json", *rules);
+  if (!policy.ok()) return Fail(policy.status());
+  Result<drivers::sim::ProfileKeys> profiles = drivers::sim::LoadProfileKeys(rules_dir + "/sensor_profiles.json");
+  if (!profiles.ok()) return Fail(profiles.status());
   std::printf("%-30s", "descriptor (cost with deps)");
   for (const auto& s : rules->sensors()) std::printf("%10s", s.name.c_str());
   std::printf("\n");
@@ -92,6 +112,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::string rules_dir = AEX_DEFAULT_RULES_DIR;
   app.add_option("--rules", rules_dir, "directory of the rules files")->capture_default_str();
+  app.fallthrough();  // --rules may come after the subcommand too
 
   std::string db;
   bool replace = false;
@@ -130,7 +151,27 @@ int main(int argc, char** argv) {
   explore->add_option("--disable", explore_options.disabled, "sensors not to use (vision, range, force, tactile)");
   explore->add_option("--db", explore_options.db_path, "keep the blackboard in this database (default: in memory)");
   explore->add_option("--plugins", plugin_dir, "plugin directory")->capture_default_str();
+  std::string report_db, report_scene, report_out = "-";
+  auto* report = app.add_subcommand("report", "rebuild the report (spec/report.md) of the newest session from a "
+                                              "blackboard database");
+  report->add_option("--db", report_db, "blackboard database file")->required();
+  report->add_option("--scene", report_scene, "the simulated scene explored, to compare with its truth");
+  report->add_option("--report", report_out, "report file, or - for standard output")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+
+  if (app.got_subcommand("report")) {
+    Result<std::unique_ptr<blackboard::Blackboard>> bb = OpenBlackboard(report_db, rules_dir, false);
+    if (!bb.ok()) return Fail(bb.status());
+    std::unique_ptr<daemon::SimCell> cell;
+    if (!report_scene.empty()) {
+      Result<std::unique_ptr<daemon::SimCell>> c = daemon::SimCell::Open(report_scene, rules_dir + "/sensor_profiles.json");
+      if (!c.ok()) return Fail(c.status());
+      cell = std::move(*c);
+    }
+    Result<std::string> text = exploration::BuildReport(*(*bb)->snapshot(), 0, cell ? cell->truth() : nullptr);
+    if (!text.ok()) return Fail(text.status());
+    return WriteReport(report_out, *text);
+  }
 
   if (app.got_subcommand("explore")) {
     explore_options.rules_dir = rules_dir;
@@ -142,15 +183,7 @@ int main(int argc, char** argv) {
     Result<daemon::ExploreResult> r = daemon::Explore(explore_options);
     if (!r.ok()) return Fail(r.status());
     std::cerr << r->summary;
-    if (report_path == "-") {
-      std::cout << r->report_json << "\n";
-    } else {
-      std::ofstream out(report_path);
-      out << r->report_json << "\n";
-      if (!out) return Fail(Unavailable(report_path + ": cannot write the report"));
-      std::cerr << "report written to " << report_path << "\n";
-    }
-    return 0;
+    return WriteReport(report_path, r->report_json);
   }
 
   if (app.got_subcommand("rules")) return PrintRules(rules_dir);

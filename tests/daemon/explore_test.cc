@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <cstdio>
+#include <unistd.h>
 #include <map>
 #include <set>
 
@@ -167,6 +168,24 @@ TEST(ExploreTest, AutoNeedsNoMoreActionsThanTheReferenceSequenceAtEqualAccuracy)
   EXPECT_LT(auto_total, reference_total);
   std::printf("scenes 1-8: auto %d sensing actions, the reference sequence %d (ratio %.2f)\n", auto_total,
               reference_total, static_cast<double>(auto_total) / reference_total);
+}
+
+// Given the database of a finished exploration, exploring it again resumes its session: no
+// second workspace or objects, no action repeated, the same report; another scene's exploration
+// is refused on it.
+TEST(ExploreTest, ExploringAKeptDatabaseAgainResumesItsSession) {
+  ExploreOptions o = Options("experiment-1.json");
+  o.db_path = ::testing::TempDir() + "/aex-resume-" + std::to_string(::getpid()) + ".sqlite";
+  std::remove(o.db_path.c_str());
+  const nlohmann::json first = Report(o);
+  const nlohmann::json again = Report(o);
+  EXPECT_EQ(again["objects"].size(), first["objects"].size());
+  EXPECT_EQ(again["actions"], first["actions"]);
+  EXPECT_EQ(again["stop_reason"], "nothing applicable is left");
+  ExploreOptions other = Options("experiment-2.json");
+  other.db_path = o.db_path;
+  EXPECT_NE(Explore(other).status().message().find("holds the exploration of 'experiment-1'"), std::string::npos);
+  for (const char* suffix : {"", "-wal", "-shm", "-aexlock"}) std::remove((o.db_path + suffix).c_str());
 }
 
 TEST(ExploreTest, BadInputIsAClearError) {

@@ -43,6 +43,25 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
   EXPECT_EQ(spec.produces.size(), 4u);
 }
 
+// Given the same plugin twice, the second is refused with both plugins named; a built-in
+// knowledge source of a name already loaded is refused the same way.
+TEST(PluginRegistryTest, ADuplicateKnowledgeSourceNameIsRefusedWithBothPluginsNamed) {
+  aex::testing::TempDir dir;
+  namespace fs = std::filesystem;
+  const std::string d = dir.File("plugins");
+  fs::create_directories(d);
+  fs::copy_file(std::string(AEX_PLUGIN_DIR) + "/libaex_vision.so", d + "/libaex_vision.so");
+  fs::copy_file(std::string(AEX_PLUGIN_DIR) + "/libaex_vision.so", d + "/libaex_vision_copy.so");
+  PluginRegistry registry;
+  const std::vector<std::string> refused = registry.LoadDirectory(d, Rules());
+  ASSERT_EQ(refused.size(), 1u);
+  EXPECT_EQ(refused[0], d + "/libaex_vision_copy.so: refused: knowledge source 'vision.localize_objects' is already "
+                            "loaded from " + d + "/libaex_vision.so");
+  EXPECT_EQ(registry.knowledge_sources().size(), 1u);
+  EXPECT_EQ(registry.Find("vision.localize_objects"), Find(registry, "vision.localize_objects"));
+  EXPECT_EQ(registry.Find("vision.look"), nullptr);
+}
+
 TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
   aex::testing::TempDir dir;
   namespace fs = std::filesystem;
