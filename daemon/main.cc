@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <unistd.h>
 
 #include "base/heap.h"
 #include "blackboard/blackboard.h"
@@ -91,8 +92,15 @@ extern "C" void OnSignal(int signal) {
     g_reload.store(true);
     return;
   }
+  drivers::Arm* arm = g_arm.load();
+  if (arm == nullptr) {
+    // Still loading the scene, the rules or the database: nothing to save, so stop now.
+    static const char kMessage[] = "aexd: stopped by a signal before the exploration began\n";
+    (void)!::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    ::_exit(128 + signal);
+  }
   g_abort.store(true);
-  if (drivers::Arm* arm = g_arm.load()) arm->Stop();
+  arm->Stop();
 }
 
 void InterveneFromSignals(daemon::Intervention& in) {

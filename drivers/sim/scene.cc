@@ -122,6 +122,10 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
     if (!j["polygon"].is_array() || j["polygon"].size() < 3) {
       return r.Error(pp, "expected an array of three or more [x, y] points");
     }
+    if (j["polygon"].size() > SceneLimits::kPolygonPoints) {
+      return r.Error(pp, std::to_string(j["polygon"].size()) + " points; a prism's polygon may have at most " +
+                             std::to_string(SceneLimits::kPolygonPoints));
+    }
     for (size_t i = 0; i < j["polygon"].size(); ++i) {
       auto v = r.Vector<2>(j["polygon"][i], Reader::At(pp, i));
       if (!v.ok()) return v.status();
@@ -140,6 +144,10 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
     if (!j["vertices"].is_array() || j["vertices"].size() < 4) {
       return r.Error(vp, "expected an array of four or more [x, y, z] points");
     }
+    if (j["vertices"].size() > SceneLimits::kConvexVertices) {
+      return r.Error(vp, std::to_string(j["vertices"].size()) + " points; a convex shape may have at most " +
+                             std::to_string(SceneLimits::kConvexVertices));
+    }
     for (size_t i = 0; i < j["vertices"].size(); ++i) {
       auto v = r.Vector<3>(j["vertices"][i], Reader::At(vp, i));
       if (!v.ok()) return v.status();
@@ -151,6 +159,10 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
     const std::string pp = Reader::Sub(path, "planes");
     if (!j["planes"].is_array() || j["planes"].size() < 4) {
       return r.Error(pp, "expected an array of four or more [nx, ny, nz, d] planes");
+    }
+    if (j["planes"].size() > SceneLimits::kPlanes) {
+      return r.Error(pp, std::to_string(j["planes"].size()) + " planes; a halfspaces shape may have at most " +
+                             std::to_string(SceneLimits::kPlanes));
     }
     for (size_t i = 0; i < j["planes"].size(); ++i) {
       auto v = r.Vector<4>(j["planes"][i], Reader::At(pp, i));
@@ -184,6 +196,14 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
                    "unknown shape type '" + *type + "'; expected box, prism, convex, halfspaces or union");
   }
   return s;
+}
+
+// The shapes a shape is the union of (itself when it is no union).
+size_t Leaves(const Shape& s) {
+  if (s.type != Shape::Type::kUnion) return 1;
+  size_t n = 0;
+  for (const Shape& p : s.parts) n += Leaves(p);
+  return n;
 }
 
 // The hull's planes of a few points, by brute force (fine for the dozens of a scene).
@@ -340,6 +360,78 @@ Result<std::vector<std::vector<geometry::Plane>>> ConvexCells(const SceneObject&
 
 Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys& keys);
 
+const std::map<std::string, ProfileRange>& ProfileRanges() {
+  static const std::map<std::string, ProfileRange> ranges = [] {
+    std::map<std::string, ProfileRange> r;
+    const auto add = [&r](const std::string& key, double min, double max, bool integer = false) {
+      r[key] = ProfileRange{min, max, integer};
+    };
+    for (const char* axis : {"x", "y", "z"}) add(std::string("robot.shoulder_") + axis + "_m", -5, 5);
+    add("robot.reach_min_m", 0, 5);
+    add("robot.reach_max_m", 0.05, 5);
+    add("robot.max_tilt_deg", 0, 90);
+    add("robot.repeatability_m", 0, 0.01);
+    add("robot.speed_m_s", 0.001, 5);
+    add("robot.settle_s", 0, 60);
+    add("robot.tool_radius_m", 0.001, 0.2);
+    add("sensors.vision.width_px", 16, 8192, true);
+    add("sensors.vision.height_px", 16, 8192, true);
+    add("sensors.vision.focal_px", 10, 1e5);
+    add("sensors.vision.height_above_table_m", 0.05, 5);
+    add("sensors.vision.grey_noise", 0, 64);
+    add("sensors.vision.shadows", 0, 1);
+    add("sensors.range.standoff_m", 0.001, 1);
+    add("sensors.range.measuring_range_m", 0.001, 2);
+    add("sensors.range.noise_m", 0, 0.01);
+    add("sensors.range.bias_m", -0.01, 0.01);
+    add("sensors.range.quantisation_m", 0, 0.01);
+    add("sensors.range.max_incidence_deg", 0, 89);
+    add("sensors.range.dropout", 0, 1);
+    add("sensors.range.edge_zone_m", 0, 0.01);
+    add("sensors.range.sample_time_s", 1e-4, 10);
+    add("sensors.force.noise_n", 0, 10);
+    add("sensors.force.noise_nm", 0, 1);
+    for (const char* axis : {"x", "y", "z"}) add(std::string("sensors.force.scale_") + axis, 0.1, 10);
+    add("sensors.force.friction_mu", 0, 2);
+    add("sensors.force.sample_time_s", 1e-4, 10);
+    add("sensors.tactile.rows", 1, 256, true);
+    add("sensors.tactile.cols", 1, 256, true);
+    add("sensors.tactile.pitch_m", 1e-4, 0.05);
+    add("sensors.tactile.full_scale_depth_m", 1e-5, 0.01);
+    add("sensors.tactile.noise", 0, 1);
+    add("sensors.tactile.crosstalk", 0, 1);
+    add("sensors.tactile.dead_fraction", 0, 1);
+    add("sensors.tactile.press_time_s", 0.01, 60);
+    for (const char* sensor : {"vision", "range", "force", "tactile"}) {
+      add(std::string("sensors.") + sensor + ".calibration_m", 0, 0.05);
+      add(std::string("sensors.") + sensor + ".calibration_deg", 0, 10);
+    }
+    return r;
+  }();
+  return ranges;
+}
+
+// `value` at `key` ("robot.speed_m_s") within its sane range; `where` prefixes the message.
+Status CheckProfileValue(const std::string& where, const std::string& key, const json& value) {
+  const auto& ranges = ProfileRanges();
+  const auto range = ranges.find(key);
+  if (range == ranges.end()) {
+    return InvalidArgument(where + key + ": no such profile setting in the simulator");
+  }
+  const ProfileRange& r = range->second;
+  if (!value.is_number()) {
+    return InvalidArgument(where + key + ": expected a number, got " + std::string(value.type_name()) + " " +
+                           Shown(value));
+  }
+  const double x = value.get<double>();
+  std::ostringstream expected;
+  expected << (r.integer ? "an integer" : "a number") << " from " << r.min << " to " << r.max;
+  if (!std::isfinite(x) || x < r.min || x > r.max || (r.integer && x != std::floor(x))) {
+    return InvalidArgument(where + key + ": expected " + expected.str() + ", got " + Shown(value));
+  }
+  return Status::Ok();
+}
+
 Result<json> ReadProfiles(const std::string& path) {
   Result<json> j = ReadJsonFile(path, "sensor profiles file");
   if (!j.ok()) return j.status();
@@ -352,6 +444,23 @@ Result<json> ReadProfiles(const std::string& path) {
       return InvalidArgument(path + ": sensors." + s.key() + ": expected an object of profile keys, got " +
                              std::string(s->type_name()));
     }
+  }
+  // Every setting there in its range, and every one the simulator reads there.
+  std::set<std::string> present;
+  const auto check = [&](const json& section, const std::string& prefix) -> Status {
+    for (auto it = section.begin(); it != section.end(); ++it) {
+      if (it.key() == "about") continue;
+      AEX_RETURN_IF_ERROR(CheckProfileValue(path + ": ", prefix + it.key(), *it));
+      present.insert(prefix + it.key());
+    }
+    return Status::Ok();
+  };
+  AEX_RETURN_IF_ERROR(check((*j)["robot"], "robot."));
+  for (auto s = (*j)["sensors"].begin(); s != (*j)["sensors"].end(); ++s) {
+    AEX_RETURN_IF_ERROR(check(*s, "sensors." + s.key() + "."));
+  }
+  for (const auto& [key, unused] : ProfileRanges()) {
+    if (!present.count(key)) return InvalidArgument(path + ": missing setting '" + key + "'");
   }
   return j;
 }
@@ -369,6 +478,7 @@ Result<ProfileKeys> LoadProfileKeys(const std::string& path) {
       if (it.key() != "about") keys.sensors[s.key()].insert(it.key());
     }
   }
+  keys.ranges = ProfileRanges();
   return keys;
 }
 
@@ -404,6 +514,10 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
   auto hi = r.Vector<3>(j["workspace"]["max"], "workspace.max");
   if (!hi.ok()) return hi.status();
   if (((*hi - *lo).array() <= 0).any()) return r.Error("workspace", "expected min < max on every axis");
+  if ((*hi - *lo).maxCoeff() > SceneLimits::kWorkspaceSide_m) {
+    return r.Error("workspace", "a side of " + std::to_string((*hi - *lo).maxCoeff()) + " m; a workcell's is at most " +
+                                    std::to_string(SceneLimits::kWorkspaceSide_m) + " m");
+  }
   scene.workspace = geometry::Box3(*lo, *hi);
   if (j.contains("lighting")) {
     auto l = r.Number(j["lighting"], "lighting", 0, 1);
@@ -417,6 +531,10 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
     scene.seed = j["seed"].get<uint64_t>();
   }
   if (!j["objects"].is_array()) return r.Error("objects", "expected an array of objects (it may be empty)");
+  if (j["objects"].size() > SceneLimits::kObjects) {
+    return r.Error("objects", std::to_string(j["objects"].size()) + " objects; a scene may have at most " +
+                                  std::to_string(SceneLimits::kObjects));
+  }
   std::vector<std::vector<ConvexPolytope>> cells;
   for (size_t i = 0; i < j["objects"].size(); ++i) {
     const std::string path = Reader::At("objects", i);
@@ -452,10 +570,21 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
     }
     auto shape = ReadShape(r, o["shape"], path + ".shape");
     if (!shape.ok()) return shape.status();
+    if (const size_t leaves = Leaves(*shape); leaves > SceneLimits::kParts) {
+      return r.Error(path + ".shape", std::to_string(leaves) + " parts; an object may be the union of at most " +
+                                          std::to_string(SceneLimits::kParts));
+    }
     obj.shape = std::move(shape).value();
     auto pose = ReadPose(r, o["pose"], path + ".pose");
     if (!pose.ok()) return pose.status();
     obj.pose = *pose;
+    if (!scene.workspace.Inflated(0.5).Contains(pose->translation())) {
+      const Vec3 x = pose->translation();
+      std::ostringstream m;
+      m << "(" << x.x() << ", " << x.y() << ", " << x.z() << ") is more than 0.5 m outside the workspace; "
+        << "expected the object in it (workspace.min to workspace.max)";
+      return r.Error(path + ".pose.position", m.str());
+    }
 
     std::vector<ConvexPolytope> mine;
     Result<TruthObject> truth = Truth(obj, path, &mine);
@@ -486,9 +615,8 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
   if (j.contains("robot")) {
     AEX_RETURN_IF_ERROR(r.Keys(j["robot"], "robot", {}, keys.robot));
     for (auto it = j["robot"].begin(); it != j["robot"].end(); ++it) {
-      auto v = r.Number(*it, "robot." + it.key(), -1e9, 1e9);
-      if (!v.ok()) return v.status();
-      scene.robot[it.key()] = *v;
+      AEX_RETURN_IF_ERROR(CheckProfileValue(source + ": ", "robot." + it.key(), *it));
+      scene.robot[it.key()] = it->get<double>();
     }
   }
   if (j.contains("sensors")) {
@@ -499,9 +627,8 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
       const std::string path = "sensors." + s.key();
       AEX_RETURN_IF_ERROR(r.Keys(*s, path, {}, keys.sensors.at(s.key())));
       for (auto it = s->begin(); it != s->end(); ++it) {
-        auto v = r.Number(*it, path + "." + it.key(), -1e9, 1e9);
-        if (!v.ok()) return v.status();
-        scene.sensors[s.key()][it.key()] = *v;
+        AEX_RETURN_IF_ERROR(CheckProfileValue(source + ": ", path + "." + it.key(), *it));
+        scene.sensors[s.key()][it.key()] = it->get<double>();
       }
     }
   }

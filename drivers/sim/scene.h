@@ -72,13 +72,39 @@ struct Scene {
   uint64_t seed = 1;
 };
 
-// The keys a scene may override: those of rules/sensor_profiles.json.
+// What a scene may ask for: more is refused with the limit named, so that no file can make the
+// loader or the simulator run for minutes (the convex hull of a scene's points is found by brute
+// force, and every ray is cast against every face).
+struct SceneLimits {
+  static constexpr size_t kObjects = 32;          // per scene
+  static constexpr size_t kParts = 16;            // leaf shapes per object (through unions)
+  static constexpr size_t kConvexVertices = 64;   // per convex shape
+  static constexpr size_t kPlanes = 64;           // per halfspaces shape
+  static constexpr size_t kPolygonPoints = 256;   // per prism
+  static constexpr double kWorkspaceSide_m = 10;  // the workspace's longest side
+};
+
+// The sane range of a profile setting: a scene's override or the profiles file outside it is
+// refused. `integer`: a count (pixels, taxels).
+struct ProfileRange {
+  double min = 0, max = 0;
+  bool integer = false;
+};
+
+// The keys a scene may override: those of rules/sensor_profiles.json, with their sane ranges.
 struct ProfileKeys {
   std::set<std::string> robot;
   std::map<std::string, std::set<std::string>> sensors;  // vision, range, force, tactile
+  // By "robot.KEY" and "sensors.SENSOR.KEY".
+  std::map<std::string, ProfileRange> ranges;
 };
 
-// Reads the keys from a sensor profiles file.
+// The sane range of every profile key the simulator reads, by "robot.KEY" and
+// "sensors.SENSOR.KEY".
+const std::map<std::string, ProfileRange>& ProfileRanges();
+
+// Reads the keys from a sensor profiles file; every key the simulator reads must be there, a
+// number in its sane range, and no other key (but "about") may be. Errors name the key.
 Result<ProfileKeys> LoadProfileKeys(const std::string& path);
 
 // `source` names the text in messages (usually its path).

@@ -1,10 +1,14 @@
 #include "drivers/sim/scene.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+
+#include "drivers/sim/profiles.h"
 
 namespace aex::drivers::sim {
 namespace {
@@ -185,6 +189,91 @@ TEST(SceneErrorsTest, FaultsAndOverrides) {
   EXPECT_EQ(s->robot["max_tilt_deg"], 45);
   EXPECT_EQ(s->faults[1].actions, 12);
   EXPECT_EQ(s->faults[2].shift_m, Vec3(0.01, 0, 0));
+}
+
+// What a file may ask for is limited, each limit named (issue: bad input; each of these hung
+// the loader or crashed the simulator).
+TEST(SceneErrorsTest, WhatAFileMayAskForIsLimited) {
+  nlohmann::json j = Base();
+  nlohmann::json& shape = j["objects"][0]["shape"];
+  shape = {{"type", "convex"}, {"vertices", nlohmann::json::array()}};
+  for (int i = 0; i < 400; ++i) {
+    const double a = i * 0.1, z = 0.03 * (i % 7) / 6.0;
+    shape["vertices"].push_back({0.02 * std::cos(a), 0.02 * std::sin(a), z});
+  }
+  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape.vertices: 400 points; a convex shape may have at most 64");
+  shape = {{"type", "prism"}, {"polygon", nlohmann::json::array()}, {"height", 0.01}};
+  for (int i = 0; i < 1000; ++i) {
+    const double a = 2 * M_PI * i / 1000;
+    shape["polygon"].push_back({0.02 * std::cos(a), 0.02 * std::sin(a)});
+  }
+  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape.polygon: 1000 points; a prism's polygon may have at most 256");
+  shape = {{"type", "union"}, {"parts", nlohmann::json::array()}};
+  for (int i = 0; i < 17; ++i) {
+    shape["parts"].push_back({{"type", "box"}, {"size", {0.01, 0.01, 0.01}},
+                              {"pose", {{"position", {0.0, 0.0, 0.0}}, {"rpy_deg", {0, 0, 0}}}}});
+  }
+  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape: 17 parts; an object may be the union of at most 16");
+  j = Base();
+  for (int i = 0; i < 32; ++i) j["objects"].push_back(j["objects"][0]);
+  EXPECT_EQ(ErrorOf(j), "t.json: objects: 33 objects; a scene may have at most 32");
+  j = Base();
+  j["objects"][0]["pose"]["position"] = {100.0, 0.1, 0.0};
+  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].pose.position: (100, 0.1, 0) is more than 0.5 m outside the workspace; "
+                        "expected the object in it (workspace.min to workspace.max)");
+}
+
+// Every sensor and robot override within the profile's sane range; a count is an integer.
+TEST(SceneErrorsTest, OverridesOutsideTheirSaneRangeAreRefused) {
+  struct Case {
+    const char* section;
+    const char* key;
+    nlohmann::json value;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"robot", "speed_m_s", 0, "robot.speed_m_s: expected a number from 0.001 to 5, got 0"},
+      {"robot", "speed_m_s", -1, "robot.speed_m_s: expected a number from 0.001 to 5, got -1"},
+      {"robot", "repeatability_m", -0.001, "robot.repeatability_m: expected a number from 0 to 0.01, got -0.001"},
+      {"robot", "tool_radius_m", -0.02, "robot.tool_radius_m: expected a number from 0.001 to 0.2, got -0.02"},
+      {"robot", "speed_m_s", "fast", "robot.speed_m_s: expected a number, got string \"fast\""},
+      {"vision", "width_px", -5, "sensors.vision.width_px: expected an integer from 16 to 8192, got -5"},
+      {"vision", "width_px", 1e9, "sensors.vision.width_px: expected an integer from 16 to 8192, got 1000000000.0"},
+      {"vision", "focal_px", 0, "sensors.vision.focal_px: expected a number from 10 to 100000, got 0"},
+      {"tactile", "rows", 0, "sensors.tactile.rows: expected an integer from 1 to 256, got 0"},
+      {"tactile", "rows", 10.5, "sensors.tactile.rows: expected an integer from 1 to 256, got 10.5"},
+      {"tactile", "pitch_m", 0, "sensors.tactile.pitch_m: expected a number from 0.0001 to 0.05, got 0"},
+      {"range", "noise_m", -1e-5, "sensors.range.noise_m: expected a number from 0 to 0.01, got -1e-05"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json j = Base();
+    if (std::string(c.section) == "robot") {
+      j["robot"][c.key] = c.value;
+    } else {
+      j["sensors"][c.section][c.key] = c.value;
+    }
+    EXPECT_EQ(ErrorOf(j), std::string("t.json: ") + c.expected);
+  }
+}
+
+// Settings sane alone but not together, and a profiles file that lacks a setting or has a bad one.
+TEST(SceneErrorsTest, AnInvertedReachAndABadProfilesFileAreRefused) {
+  nlohmann::json j = Base();
+  j["robot"] = {{"reach_min_m", 1.2}, {"reach_max_m", 1.0}};
+  Result<Scene> scene = ParseScene(j.dump(), "t.json", Keys());
+  ASSERT_TRUE(scene.ok()) << scene.status().ToString();
+  EXPECT_EQ(Profiles::Load(kSource + "/rules/sensor_profiles.json", *scene).status().message(),
+            "t: robot.reach_min_m (1.200000 m) must be below robot.reach_max_m (1.000000 m)");
+  std::ifstream in(kSource + "/rules/sensor_profiles.json");
+  nlohmann::json profiles = nlohmann::json::parse(in);
+  const std::string path = ::testing::TempDir() + "/aex-profiles-missing.json";
+  profiles["robot"].erase("speed_m_s");
+  std::ofstream(path) << profiles.dump();
+  EXPECT_EQ(LoadProfileKeys(path).status().message(), path + ": missing setting 'robot.speed_m_s'");
+  profiles["robot"]["speed_m_s"] = "0.1";
+  std::ofstream(path) << profiles.dump();
+  EXPECT_EQ(LoadProfileKeys(path).status().message(),
+            path + ": robot.speed_m_s: expected a number, got string \"0.1\"");
 }
 
 // Input a typo or a hostile file can give (issue: bad input): each is a clear error naming the
