@@ -262,11 +262,25 @@ SqliteStore::SqliteStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 SqliteStore::~SqliteStore() = default;
 
-Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path,
+Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
                                                        const SqliteOptions& options) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  // One file, whatever the path it is reached by: the lock and the database are taken at the
+  // file's real path, so two processes reaching it through a symlink exclude each other.
+  const fs::path real = fs::weakly_canonical(given, ec);
+  const std::string path = ec ? given : real.string();
   const bool exists = fs::exists(path, ec);
+  if (!exists) {
+    const fs::path dir = fs::path(path).parent_path();
+    if (!dir.empty() && !fs::is_directory(dir, ec)) {
+      return NotFound(given + ": the directory " + dir.string() + " does not exist; create it or give another path");
+    }
+    if (options.create_if_missing && ::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0) {
+      return IoError(given + ": cannot create the database in " + dir.string() + " (" + std::strerror(errno) +
+                     "); give a writable location");
+    }
+  }
   if (!exists && !options.create_if_missing) {
     return NotFound(path + " does not exist (create_if_missing is false)");
   }

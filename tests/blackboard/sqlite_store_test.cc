@@ -415,6 +415,23 @@ TEST_F(SqliteStoreTest, AFullDiskFailsTheActionAndKeepsWhatWasCommitted) {
   EXPECT_EQ(succeeded, committed);
 }
 
+// Given one database reached by two paths (a symlink), the second open is refused as a second
+// writer; and a location that cannot hold a database says so, naming the directory.
+TEST_F(SqliteStoreTest, ASymlinkedPathIsTheSameDatabaseAndABadLocationIsNamed) {
+  Result<std::unique_ptr<SqliteStore>> first = SqliteStore::Open(path_);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  const std::string link = dir_.File("link.sqlite");
+  std::filesystem::create_symlink(path_, link);
+  Result<std::unique_ptr<SqliteStore>> second = SqliteStore::Open(link);
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().code(), StatusCode::kUnavailable);
+  EXPECT_NE(second.status().message().find("is open for writing in another aex process"), std::string::npos)
+      << second.status().message();
+  const std::string nowhere = dir_.File("no-such-dir/bb.sqlite");
+  EXPECT_EQ(SqliteStore::Open(nowhere).status().message(),
+            nowhere + ": the directory " + dir_.File("no-such-dir") + " does not exist; create it or give another path");
+}
+
 TEST_F(SqliteStoreTest, MissingFileWithoutCreateIsNotFound) {
   SqliteOptions no_create;
   no_create.create_if_missing = false;
