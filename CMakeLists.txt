@@ -12,10 +12,23 @@ endif()
 option(AEX_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(AEX_BUILD_TESTS "Build the tests" ON)
 option(AEX_BUILD_BENCH "Build the benchmarks" ON)
+option(AEX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer, -O1, assertions on" OFF)
+set(AEX_SANITIZER_TREE "" CACHE PATH
+    "A build tree made with AEX_SANITIZE=ON whose whole test suite runs as one test of this tree")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+if(AEX_SANITIZE)
+  # Optimised (the exploration tests run 10-30x slower without), assertions kept.
+  set(AEX_SANITIZER_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+      -fno-sanitize-recover=undefined)
+  string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+  string(REPLACE "-O2" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+  add_compile_options(${AEX_SANITIZER_FLAGS})
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # Every target of the project gets the same warnings.
@@ -57,6 +70,16 @@ if(AEX_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+  # The tree is formatted as .clang-format says.
+  find_program(CLANG_FORMAT clang-format)
+  if(CLANG_FORMAT)
+    add_test(NAME clang_format COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-format.sh ${CLANG_FORMAT}
+             WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  endif()
+  if(AEX_SANITIZER_TREE)
+    add_test(NAME sanitizers COMMAND ${CMAKE_CTEST_COMMAND} --test-dir ${AEX_SANITIZER_TREE} --output-on-failure)
+    set_tests_properties(sanitizers PROPERTIES TIMEOUT 2400)
+  endif()
 endif()
 if(AEX_BUILD_BENCH)
   find_package(benchmark REQUIRED)

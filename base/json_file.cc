@@ -56,7 +56,8 @@ std::string Quoted(const std::string& s) { return "'" + s + "'"; }
 
 }  // namespace
 
-Result<json> ParseJsonText(const std::string& name, const std::string& text, const JsonLimits& limits) {
+Result<json> ParseJsonText(const std::string& name, const std::string& text,
+                           const JsonLimits& limits) {
   if (text.size() > limits.max_bytes) {
     return InvalidArgument(name + ": " + std::to_string(text.size()) + " bytes is more than the " +
                            std::to_string(limits.max_bytes) + " bytes a file may have");
@@ -90,8 +91,8 @@ Result<json> ParseJsonText(const std::string& name, const std::string& text, con
     std::string what = e.what();
     const auto pos = what.find("syntax error");
     if (pos != std::string::npos) what = what.substr(pos);
-    return InvalidArgument(name + ":" + Position(text, e.byte > 0 ? e.byte - 1 : 0) + ": malformed JSON (" + what +
-                           ")");
+    return InvalidArgument(name + ":" + Position(text, e.byte > 0 ? e.byte - 1 : 0) +
+                           ": malformed JSON (" + what + ")");
   } catch (const json::out_of_range& e) {
     return InvalidArgument(name + ": a number is out of range (" + std::string(e.what()) +
                            "); expected a finite number");
@@ -100,11 +101,13 @@ Result<json> ParseJsonText(const std::string& name, const std::string& text, con
   }
 }
 
-Result<json> ReadJsonFile(const std::string& path, const std::string& what, const JsonLimits& limits) {
+Result<json> ReadJsonFile(const std::string& path, const std::string& what,
+                          const JsonLimits& limits) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) return NotFound(path + ": no such " + what);
   if (S_ISDIR(st.st_mode)) return InvalidArgument(path + ": is a directory; expected a " + what);
-  if (!S_ISREG(st.st_mode)) return InvalidArgument(path + ": is not a regular file; expected a " + what);
+  if (!S_ISREG(st.st_mode))
+    return InvalidArgument(path + ": is not a regular file; expected a " + what);
   if (static_cast<uint64_t>(st.st_size) > limits.max_bytes) {
     return InvalidArgument(path + ": " + std::to_string(st.st_size) + " bytes is more than the " +
                            std::to_string(limits.max_bytes) + " bytes a " + what + " may have");
@@ -162,7 +165,9 @@ JsonPath JsonPath::At(size_t index) const {
 
 std::string JsonPath::text() const { return path_.empty() ? file_ : file_ + ": " + path_; }
 
-Status JsonPath::Error(const std::string& what) const { return InvalidArgument(text() + ": " + what); }
+Status JsonPath::Error(const std::string& what) const {
+  return InvalidArgument(text() + ": " + what);
+}
 
 Status CheckKeys(const JsonPath& where, const json& j, const std::vector<std::string>& required,
                  const std::vector<std::string>& optional) {
@@ -176,7 +181,8 @@ Status CheckKeys(const JsonPath& where, const json& j, const std::vector<std::st
     if (std::find(all.begin(), all.end(), it.key()) == all.end()) {
       std::string known;
       for (size_t i = 0; i < all.size(); ++i) known += (i ? ", " : "") + all[i];
-      return where.Error("unknown key " + Quoted(it.key()) + DidYouMean(it.key(), all) + "; expected one of " + known);
+      return where.Error("unknown key " + Quoted(it.key()) + DidYouMean(it.key(), all) +
+                         "; expected one of " + known);
     }
   }
   return Status::Ok();
@@ -185,17 +191,20 @@ Status CheckKeys(const JsonPath& where, const json& j, const std::vector<std::st
 Result<std::string> GetString(const JsonPath& where, const json& j, const char* key) {
   if (!j.contains(key)) return where.Error("missing key " + Quoted(key));
   const json& v = j[key];
-  if (!v.is_string()) return where.At(key).Error(std::string("expected a string, got ") + v.type_name());
+  if (!v.is_string())
+    return where.At(key).Error(std::string("expected a string, got ") + v.type_name());
   std::string s = v.get<std::string>();
   if (s.empty()) return where.At(key).Error("must not be empty");
   return s;
 }
 
-Result<double> GetNumber(const JsonPath& where, const json& j, const char* key, double min, double max) {
+Result<double> GetNumber(const JsonPath& where, const json& j, const char* key, double min,
+                         double max) {
   if (!j.contains(key)) return where.Error("missing key " + Quoted(key));
   const json& v = j[key];
   if (!v.is_number()) {
-    return where.At(key).Error(std::string("expected a number, got ") + v.type_name() + " " + Shown(v));
+    return where.At(key).Error(std::string("expected a number, got ") + v.type_name() + " " +
+                               Shown(v));
   }
   const double x = v.get<double>();
   if (!std::isfinite(x) || x < min || x > max) {

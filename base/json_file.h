@@ -29,9 +29,11 @@ struct JsonLimits {
 };
 
 // Parses `text`; `name` names it in messages ("rules/costs.json").
-Result<nlohmann::json> ParseJsonText(const std::string& name, const std::string& text, const JsonLimits& limits = {});
+Result<nlohmann::json> ParseJsonText(const std::string& name, const std::string& text,
+                                     const JsonLimits& limits = {});
 // Reads and parses the file at `path`; `what` says what it is for messages ("scene file").
-Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& what, const JsonLimits& limits = {});
+Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& what,
+                                    const JsonLimits& limits = {});
 
 // A value shown in a message: its JSON text, cut at `max_chars`.
 std::string Shown(const nlohmann::json& value, size_t max_chars = 60);
@@ -55,11 +57,13 @@ class JsonPath {
 };
 
 // `j` must be an object with every required key and no key outside required and optional.
-Status CheckKeys(const JsonPath& where, const nlohmann::json& j, const std::vector<std::string>& required,
+Status CheckKeys(const JsonPath& where, const nlohmann::json& j,
+                 const std::vector<std::string>& required,
                  const std::vector<std::string>& optional);
 // The string at `key` (which must be there and not empty).
 Result<std::string> GetString(const JsonPath& where, const nlohmann::json& j, const char* key);
 // The finite number at `key`, within [min, max].
-Result<double> GetNumber(const JsonPath& where, const nlohmann::json& j, const char* key, double min, double max);
+Result<double> GetNumber(const JsonPath& where, const nlohmann::json& j, const char* key,
+                         double min, double max);
 
 }  // namespace aex

@@ -25,7 +25,7 @@ enum class StatusCode {
   kUnavailable,         // a resource is busy or locked; trying again may work
   kResourceExhausted,   // disk or database full
   kIoError,
-  kIncompatible,  // a file or plugin of a version this build does not support
+  kIncompatible,      // a file or plugin of a version this build does not support
   kDeadlineExceeded,  // a device did not answer in time
   kAborted,           // stopped on request (the operator's abort)
   kInternal,
@@ -55,7 +55,9 @@ class [[nodiscard]] Status {
   std::string message_;
 };
 
-inline Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
+inline Status InvalidArgument(std::string m) {
+  return {StatusCode::kInvalidArgument, std::move(m)};
+}
 inline Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
 inline Status FailedPrecondition(std::string m) {
   return {StatusCode::kFailedPrecondition, std::move(m)};
@@ -74,7 +76,7 @@ inline Status DeadlineExceeded(std::string m) {
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : v_(std::move(value)) {}        // NOLINT: implicit by design
   Result(Status status) : v_(std::move(status)) {  // NOLINT: implicit by design
     assert(!std::get<Status>(v_).ok() && "a Result built from a Status must be an error");
   }

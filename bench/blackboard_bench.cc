@@ -3,7 +3,8 @@
 // the practical limit of this disk: a plain loop of prepared SQLite inserts into an
 // equivalent table, one transaction per batch, same WAL and synchronous=FULL settings.
 // A third series commits while a reader thread takes snapshots without pause (on this
-// two-core machine it takes a core of its own), to show that reads do not hold writes up. Prints the ratios at the end.
+// two-core machine it takes a core of its own), to show that reads do not hold writes up. Prints
+// the ratios at the end.
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -86,7 +87,8 @@ void CommitActions(benchmark::State& state, int readers) {
         benchmark::Counter(static_cast<double>(reads.load()), benchmark::Counter::kIsRate);
   }
   f.bb.reset();
-  for (const char* suffix : {"", "-wal", "-shm", "-aexlock"}) std::filesystem::remove(path + suffix);
+  for (const char* suffix : {"", "-wal", "-shm", "-aexlock"})
+    std::filesystem::remove(path + suffix);
 }
 
 void BM_BlackboardCommit(benchmark::State& state) { CommitActions(state, 0); }
@@ -144,7 +146,9 @@ BENCHMARK(BM_BlackboardCommit)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardCommitWhileReading)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 
 void PrintRatios(const aex::bench::RecordingReporter& r) {
-  std::printf("\ndescriptors per action | plain inserts/s | blackboard/s | ratio | with a reader/s | ratio\n");
+  std::printf(
+      "\ndescriptors per action | plain inserts/s | blackboard/s | ratio | with a reader/s | "
+      "ratio\n");
   for (const char* n : {"1", "10", "1000"}) {
     const double plain = r.Rate("BM_PlainSqliteInsert/" + std::string(n) + "/real_time");
     const double store = r.Rate("BM_BlackboardCommit/" + std::string(n) + "/real_time");

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "drivers/sim/camera.h"
+#include "geometry/angles.h"
 #include "knowledge_sources/range/line_fit.h"
 #include "knowledge_sources/range/segmentation.h"
 #include "knowledge_sources/vision/localize.h"
@@ -55,10 +56,14 @@ void BM_LineFit1000(benchmark::State& state) {
   std::vector<aex::geometry::Vec2> p;
   for (int i = 0; i < 1000; ++i) {
     const double x = 0.00014 * i;
-    const double h = x < 0.04 ? 0.0 : x < 0.08 ? 0.5 * (x - 0.04) : x < 0.11 ? 0.02 : 0.02 - (x - 0.11);
+    const double h = x < 0.04   ? 0.0
+                     : x < 0.08 ? 0.5 * (x - 0.04)
+                     : x < 0.11 ? 0.02
+                                : 0.02 - (x - 0.11);
     p.emplace_back(x, std::max(0.0, h) + noise(rng));
   }
-  for (auto _ : state) benchmark::DoNotOptimize(aex::knowledge_sources::range::FitProfile(p).data());
+  for (auto _ : state)
+    benchmark::DoNotOptimize(aex::knowledge_sources::range::FitProfile(p).data());
 }
 
 // 200 x 200 readings 1 mm apart: a wedge (two faces at 30 deg), a box and a ramp on the table.
@@ -67,7 +72,7 @@ aex::knowledge_sources::range::RangeImage RangeImage200() {
   std::normal_distribution<double> noise(0.0, 0.00005);
   aex::knowledge_sources::range::RangeImage img;
   img.rows = img.cols = 200;
-  const double slope = std::tan(30 * M_PI / 180);
+  const double slope = std::tan(aex::geometry::Radians(30));
   for (int r = 0; r < 200; ++r) {
     for (int c = 0; c < 200; ++c) {
       const double x = 0.001 * c, y = 0.001 * r;
@@ -116,7 +121,9 @@ int main(int argc, char** argv) {
                 ours, otsu, otsu > 0 ? ours / otsu : 0.0);
     std::printf("line fitting of a 1,000-point profile %.3f ms\n", r.Time("BM_LineFit1000"));
     const double seg = r.Time("BM_Segment200"), filter = r.Time("BM_FilterOnly200");
-    std::printf("segmentation of a 200 x 200 range image %.3f ms, its filtering alone %.3f ms, ratio %.2f\n",
-                seg, filter, filter > 0 ? seg / filter : 0.0);
+    std::printf(
+        "segmentation of a 200 x 200 range image %.3f ms, its filtering alone %.3f ms, ratio "
+        "%.2f\n",
+        seg, filter, filter > 0 ? seg / filter : 0.0);
   });
 }

@@ -71,7 +71,10 @@ void PrintRatios(const aex::bench::RecordingReporter& r) {
     const double c = r.Time("BM_Clipping/" + std::string(n));
     const double t = r.Time("BM_TripleIntersection/" + std::string(n));
     std::printf("%5s | %10.2f | %11.2f | %14.2f |", n, q, c, q > 0 ? c / q : 0.0);
-    if (t > 0) std::printf(" %9.1f | %12.1f\n", t, t / q); else std::printf("         - |            -\n");
+    if (t > 0)
+      std::printf(" %9.1f | %12.1f\n", t, t / q);
+    else
+      std::printf("         - |            -\n");
   }
 }
 

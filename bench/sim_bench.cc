@@ -56,7 +56,8 @@ void BM_RangeGrid100(benchmark::State& state) {
   SimRange laser(c.world.get(), c.arm.get(), c.profiles);
   const Pose corner = c.Above(0.0, 0.305, 0.12, "range");
   for (auto _ : state) {
-    benchmark::DoNotOptimize(laser.Grid(corner, Vec3(0.305, 0, 0), Vec3(0, -0.305, 0), 100, 100)->data());
+    benchmark::DoNotOptimize(
+        laser.Grid(corner, Vec3(0.305, 0, 0), Vec3(0, -0.305, 0), 100, 100)->data());
   }
 }
 

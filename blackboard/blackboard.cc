@@ -179,7 +179,8 @@ Status Blackboard::InterruptRunning() {
     AEX_RETURN_IF_ERROR(store_->CommitAction(commit));
     auto next = WorkingCopy();
     next->UpdateAction(commit.action);
-    next->AddEvent({commit.action.finished_seq, EventKind::kActionFinished, a->id, a->id, a->target});
+    next->AddEvent(
+        {commit.action.finished_seq, EventKind::kActionFinished, a->id, a->id, a->target});
     Publish(std::move(next));
     interrupted_.push_back(a->id);
   }
@@ -208,8 +209,9 @@ Result<ActionId> Blackboard::BeginAction(const ActionStart& start) {
   std::lock_guard<std::mutex> lock(write_mu_);
   const Snapshot s = snapshot();
   if (start.knowledge_source.empty() || start.sensor.empty()) {
-    return InvalidArgument("an action needs a knowledge source and a sensor (\"none\" if it "
-                           "uses no sensor)");
+    return InvalidArgument(
+        "an action needs a knowledge source and a sensor (\"none\" if it "
+        "uses no sensor)");
   }
   if (start.session != 0 && s->session(start.session) == nullptr) {
     return NotFound("session " + std::to_string(start.session) + " does not exist");
@@ -235,13 +237,15 @@ Result<ActionId> Blackboard::BeginAction(const ActionStart& start) {
 }
 
 Status Blackboard::Validate(const State& s, const Action& action, const ActionBatch& batch) const {
-  const std::string act = "action " + std::to_string(action.id) + " (" + action.knowledge_source + ")";
+  const std::string act =
+      "action " + std::to_string(action.id) + " (" + action.knowledge_source + ")";
   if (batch.failed()) {
     if (batch.reason().empty()) {
       return InvalidArgument(act + " failed without a reason; say what went wrong");
     }
     if (batch.failure() == FailureKind::kNone) {
-      return InvalidArgument(act + " failed (" + batch.reason() + ") without a failure kind; give one");
+      return InvalidArgument(act + " failed (" + batch.reason() +
+                             ") without a failure kind; give one");
     }
     if (!batch.entities().empty() || !batch.posts().empty() || !batch.changes().empty()) {
       return InvalidArgument(act + " failed (" + batch.reason() + ") but carries " +
@@ -262,14 +266,16 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     if (ref.is_new()) {
       if (ref.new_index() >= before) {
         return InvalidArgument(where() + ": refers to new entity #" +
-                               std::to_string(ref.new_index()) + ", which this batch does not "
+                               std::to_string(ref.new_index()) +
+                               ", which this batch does not "
                                "create before it");
       }
       return batch.entities()[ref.new_index()].kind;
     }
     const Entity* e = s.entity(ref.existing_id());
     if (e == nullptr) {
-      return NotFound(where() + ": entity " + std::to_string(ref.existing_id()) + " does not exist");
+      return NotFound(where() + ": entity " + std::to_string(ref.existing_id()) +
+                      " does not exist");
     }
     return e->kind;
   };
@@ -300,7 +306,8 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     auto where = [&] { return act + ", descriptor '" + post.name + "'"; };
     const DescriptorSpec* spec = options_.registry.Find(post.name);
     if (spec == nullptr) {
-      return InvalidArgument(where() + ": unknown descriptor; expected one registered from the "
+      return InvalidArgument(where() +
+                             ": unknown descriptor; expected one registered from the "
                              "rules (e.g. surface.plane)");
     }
     Result<EntityKind> kind = kind_of(post.entity, batch.entities().size(), where);
@@ -327,8 +334,10 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
     if (post.options.supersedes != 0) {
       const Descriptor* old = s.descriptor(post.options.supersedes);
       const std::string which = "descriptor " + std::to_string(post.options.supersedes);
-      if (old == nullptr) return NotFound(where() + ": supersedes " + which + ", which does not exist");
-      if (post.entity.is_new() || old->entity != post.entity.existing_id() || old->name != post.name) {
+      if (old == nullptr)
+        return NotFound(where() + ": supersedes " + which + ", which does not exist");
+      if (post.entity.is_new() || old->entity != post.entity.existing_id() ||
+          old->name != post.name) {
         return InvalidArgument(where() + ": supersedes " + which + ", which is '" + old->name +
                                "' of entity " + std::to_string(old->entity) +
                                "; an estimate supersedes one of the same name and entity");
@@ -338,14 +347,16 @@ Status Blackboard::Validate(const State& s, const Action& action, const ActionBa
                                   Name(old->status));
       }
       if (!touched.insert(old->id).second) {
-        return InvalidArgument(where() + ": " + which + " is superseded or changed twice in one action");
+        return InvalidArgument(where() + ": " + which +
+                               " is superseded or changed twice in one action");
       }
     }
   }
   for (const auto& change : batch.changes()) {
     const std::string which = "descriptor " + std::to_string(change.descriptor);
     const Descriptor* d = s.descriptor(change.descriptor);
-    if (d == nullptr) return NotFound(act + ": status change of " + which + ", which does not exist");
+    if (d == nullptr)
+      return NotFound(act + ": status change of " + which + ", which does not exist");
     if (!CanChange(d->status, change.status)) {
       return FailedPrecondition(act + ": " + which + " is " + Name(d->status) +
                                 " and cannot become " + Name(change.status) +
@@ -387,8 +398,8 @@ Result<CommitReceipt> Blackboard::Commit(ActionId action_id, ActionBatch batch) 
     e.seq = ++seq;
     e.kind = spec.kind;
     e.parent = resolve(spec.parent);
-    e.label = spec.label.empty() ? std::string(Name(spec.kind)) + " " + std::to_string(e.id)
-                                 : spec.label;
+    e.label =
+        spec.label.empty() ? std::string(Name(spec.kind)) + " " + std::to_string(e.id) : spec.label;
     e.action = action_id;
     new_ids.push_back(e.id);
     events.push_back({e.seq, EventKind::kEntityCreated, e.id, action_id, e.id});
@@ -496,8 +507,8 @@ Result<DecisionId> Blackboard::RecordDecision(Decision decision) {
   decision.decided_at = Now();
   AEX_RETURN_IF_ERROR(store_->AddDecision(decision));
   auto next = WorkingCopy();
-  next->AddEvent({decision.seq, EventKind::kDecisionRecorded, decision.id, decision.action,
-                  decision.target});
+  next->AddEvent(
+      {decision.seq, EventKind::kDecisionRecorded, decision.id, decision.action, decision.target});
   next->AddDecision(decision);
   Publish(std::move(next));
   return decision.id;

@@ -84,7 +84,9 @@ class Blackboard {
   Result<DecisionId> RecordDecision(Decision decision);
 
   // The bytes of an observation. NotFound for an unknown id.
-  Result<Observation> ReadObservation(ObservationId id) const { return store_->ReadObservation(id); }
+  Result<Observation> ReadObservation(ObservationId id) const {
+    return store_->ReadObservation(id);
+  }
 
  private:
   Blackboard(std::unique_ptr<Store> store, BlackboardOptions options);
@@ -100,9 +102,9 @@ class Blackboard {
   std::unique_ptr<Store> store_;
   std::vector<ActionId> interrupted_;
 
-  std::mutex write_mu_;                  // serializes writers; held across store writes
-  mutable std::mutex state_mu_;          // guards state_ only, held for pointer copies
-  std::shared_ptr<const State> state_;   // guarded by state_mu_
+  std::mutex write_mu_;                 // serializes writers; held across store writes
+  mutable std::mutex state_mu_;         // guards state_ only, held for pointer copies
+  std::shared_ptr<const State> state_;  // guarded by state_mu_
 };
 
 }  // namespace aex::blackboard

@@ -29,10 +29,10 @@ class MemoryStore final : public Store {
   Status TakeFailure();
 
   mutable std::mutex mu_;
-  StoredData data_;                       // guarded by mu_
+  StoredData data_;                          // guarded by mu_
   std::vector<std::vector<uint8_t>> bytes_;  // observation bytes by id - 1; guarded by mu_
-  int failures_left_ = 0;                 // guarded by mu_
-  Status failure_;                        // guarded by mu_
+  int failures_left_ = 0;                    // guarded by mu_
+  Status failure_;                           // guarded by mu_
 };
 
 }  // namespace aex::blackboard

@@ -29,7 +29,7 @@ class DescriptorRegistry {
   // An empty registry.
   DescriptorRegistry() = default;
 
-  // d1..d11 of Table 3.3 under the names of DESIGN.md.
+  // d1..d11 of Table 3.3 under the names of docs/design.md (the vocabulary).
   static DescriptorRegistry Builtin();
 
   // Adds `spec`. Registering a name again with the same level and type is not an error;

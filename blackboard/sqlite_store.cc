@@ -34,24 +34,28 @@ Status SqliteError(sqlite3* db, int rc, const std::string& path, const std::stri
   switch (primary) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      return Unavailable(where + " (the database is locked by another process; close the "
-                                 "program that holds it, or try again)");
+      return Unavailable(where +
+                         " (the database is locked by another process; close the "
+                         "program that holds it, or try again)");
     case SQLITE_FULL:
       return Status(StatusCode::kResourceExhausted,
-                    where + " (free disk space or raise the size limit; what was committed "
-                            "before is intact)");
+                    where +
+                        " (free disk space or raise the size limit; what was committed "
+                        "before is intact)");
     case SQLITE_NOTADB:
     case SQLITE_CORRUPT:
-      return Corrupt(where + " (the file is damaged or not an aex blackboard; restore it from "
-                             "a backup or start a new one)");
+      return Corrupt(where +
+                     " (the file is damaged or not an aex blackboard; restore it from "
+                     "a backup or start a new one)");
     case SQLITE_IOERR:
     case SQLITE_CANTOPEN:
     case SQLITE_READONLY:
     case SQLITE_PERM:
       return IoError(where);
     case SQLITE_CONSTRAINT:
-      return Corrupt(where + " (a stored record contradicts a new one; was the database edited "
-                             "by hand?)");
+      return Corrupt(where +
+                     " (a stored record contradicts a new one; was the database edited "
+                     "by hand?)");
     default:
       return Internal(where);
   }
@@ -158,7 +162,8 @@ class Transaction {
  public:
   Transaction(sqlite3* db, const std::string& path) : db_(db), path_(path) {}
   ~Transaction() {
-    if (open_ && !sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    if (open_ && !sqlite3_get_autocommit(db_))
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
   }
   Status Begin() {
     AEX_RETURN_IF_ERROR(Exec(db_, path_, "BEGIN IMMEDIATE", "starting a write transaction"));
@@ -195,7 +200,8 @@ std::string PoseJson(const std::optional<geometry::Pose>& pose) {
   if (!pose) return {};
   const auto& q = pose->rotation();
   const auto& t = pose->translation();
-  return json{{"position", {t.x(), t.y(), t.z()}}, {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}}
+  return json{{"position", {t.x(), t.y(), t.z()}},
+              {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}}
       .dump();
 }
 
@@ -240,9 +246,9 @@ struct LockFile {
 struct SqliteStore::Impl {
   std::string path;
   LockFile lock;
-  DbPtr db;                  // the writer's connection
+  DbPtr db;  // the writer's connection
   mutable std::mutex write_mu;
-  DbPtr reader;              // read-only connection for observation bytes
+  DbPtr reader;  // read-only connection for observation bytes
   mutable std::mutex read_mu;
   int version = 0;
 
@@ -274,22 +280,25 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
   if (!exists) {
     const fs::path dir = fs::path(path).parent_path();
     if (!dir.empty() && !fs::is_directory(dir, ec)) {
-      return NotFound(given + ": the directory " + dir.string() + " does not exist; create it or give another path");
+      return NotFound(given + ": the directory " + dir.string() +
+                      " does not exist; create it or give another path");
     }
     if (options.create_if_missing && ::access(dir.empty() ? "." : dir.c_str(), W_OK) != 0) {
-      return IoError(given + ": cannot create the database in " + dir.string() + " (" + std::strerror(errno) +
-                     "); give a writable location");
+      return IoError(given + ": cannot create the database in " + dir.string() + " (" +
+                     std::strerror(errno) + "); give a writable location");
     }
   }
   if (!exists && !options.create_if_missing) {
     return NotFound(path + " does not exist (create_if_missing is false)");
   }
   if (exists) {
-    if (fs::is_directory(path, ec)) return InvalidArgument(path + " is a directory, not a database file");
+    if (fs::is_directory(path, ec))
+      return InvalidArgument(path + " is a directory, not a database file");
     bool empty = false;
     if (!FileStartsLikeSqlite(path, &empty) && !empty) {
-      return Corrupt(path + " is not an SQLite database (its header is not 'SQLite format 3'); "
-                            "expected an aex blackboard. The file was left untouched.");
+      return Corrupt(path +
+                     " is not an SQLite database (its header is not 'SQLite format 3'); "
+                     "expected an aex blackboard. The file was left untouched.");
     }
   }
 
@@ -307,8 +316,9 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
   }
 
   sqlite3* raw = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
-                                                   SQLITE_OPEN_NOMUTEX, nullptr);
+  int rc =
+      sqlite3_open_v2(path.c_str(), &raw,
+                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
   impl->db.reset(raw);
   if (rc != SQLITE_OK) return SqliteError(raw, rc, path, "opening");
   sqlite3_busy_timeout(raw, options.busy_timeout_ms);
@@ -327,7 +337,8 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
                    "left untouched.");
   }
   if (*tables > 0) {
-    Result<int64_t> v = QueryInt(raw, path, "SELECT COALESCE(MAX(version), 0) FROM aex_schema_version");
+    Result<int64_t> v =
+        QueryInt(raw, path, "SELECT COALESCE(MAX(version), 0) FROM aex_schema_version");
     if (!v.ok()) return v.status();
     if (*v > schema::LatestVersion()) {
       return Incompatible(path + " has schema version " + std::to_string(*v) +
@@ -354,8 +365,8 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
     Result<int64_t> page = QueryInt(raw, path, "PRAGMA page_size");
     if (!page.ok()) return page.status();
     const int64_t pages = std::max<int64_t>(1, options.max_size_bytes / *page);
-    AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA max_page_count = " + std::to_string(pages),
-                             "limiting the size"));
+    AEX_RETURN_IF_ERROR(
+        Exec(raw, path, "PRAGMA max_page_count = " + std::to_string(pages), "limiting the size"));
   }
   AEX_RETURN_IF_ERROR(impl->Migrate());
   AEX_RETURN_IF_ERROR(impl->PrepareStatements());
@@ -385,14 +396,13 @@ Status SqliteStore::Impl::Migrate() {
       QueryInt(raw, path, "SELECT COALESCE(MAX(version), 0) FROM aex_schema_version");
   if (!current.ok()) return current.status();
   Stmt record;
-  AEX_RETURN_IF_ERROR(record.Prepare(
-      raw, path,
-      "INSERT INTO aex_schema_version (version, name, applied_at) "
-      "VALUES (?, ?, (julianday('now') - 2440587.5) * 86400.0)"));
+  AEX_RETURN_IF_ERROR(record.Prepare(raw, path,
+                                     "INSERT INTO aex_schema_version (version, name, applied_at) "
+                                     "VALUES (?, ?, (julianday('now') - 2440587.5) * 86400.0)"));
   for (const schema::Migration& m : schema::Migrations()) {
     if (m.version <= *current) continue;
-    const std::string doing = "applying schema migration " + std::to_string(m.version) + " (" +
-                              std::string(m.name) + ")";
+    const std::string doing =
+        "applying schema migration " + std::to_string(m.version) + " (" + std::string(m.name) + ")";
     AEX_RETURN_IF_ERROR(Exec(raw, path, std::string(m.sql), doing.c_str()));
     const std::string name(m.name);
     record.Bind(1, static_cast<int64_t>(m.version)).Bind(2, name);
@@ -411,7 +421,8 @@ Status SqliteStore::Impl::Migrate() {
 Status SqliteStore::Impl::PrepareStatements() {
   sqlite3* raw = db.get();
   AEX_RETURN_IF_ERROR(insert_session.Prepare(
-      raw, path, "INSERT INTO sessions (id, seq, name, started_at, config_json) VALUES (?,?,?,?,?)"));
+      raw, path,
+      "INSERT INTO sessions (id, seq, name, started_at, config_json) VALUES (?,?,?,?,?)"));
   AEX_RETURN_IF_ERROR(insert_action.Prepare(
       raw, path,
       "INSERT INTO actions (id, seq, session_id, knowledge_source, sensor, target_id, state,"
@@ -449,31 +460,49 @@ std::string SqliteStore::Describe() const { return "sqlite:" + impl_->path; }
 
 Status SqliteStore::AddSession(const Session& s) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
-  impl_->insert_session.Bind(1, s.id).Bind(2, s.seq).Bind(3, s.name).Bind(4, s.started_at)
+  impl_->insert_session.Bind(1, s.id)
+      .Bind(2, s.seq)
+      .Bind(3, s.name)
+      .Bind(4, s.started_at)
       .Bind(5, s.config_json);
   return impl_->insert_session.Run("storing a session");
 }
 
 Status SqliteStore::StartAction(const Action& a) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
-  impl_->insert_action.Bind(1, a.id).Bind(2, a.seq).BindId(3, a.session).Bind(4, a.knowledge_source)
-      .Bind(5, a.sensor).BindId(6, a.target).Bind(7, Name(a.state))
+  impl_->insert_action.Bind(1, a.id)
+      .Bind(2, a.seq)
+      .BindId(3, a.session)
+      .Bind(4, a.knowledge_source)
+      .Bind(5, a.sensor)
+      .BindId(6, a.target)
+      .Bind(7, Name(a.state))
       .Bind(8, a.started_at);
   return impl_->insert_action.Run("storing the start of an action");
 }
 
 Status SqliteStore::Impl::InsertEntity(const Entity& e) {
-  insert_entity.Bind(1, e.id).Bind(2, e.seq).Bind(3, Name(e.kind))
-      .BindId(4, e.parent).Bind(5, e.label).BindId(6, e.action);
+  insert_entity.Bind(1, e.id)
+      .Bind(2, e.seq)
+      .Bind(3, Name(e.kind))
+      .BindId(4, e.parent)
+      .Bind(5, e.label)
+      .BindId(6, e.action);
   return insert_entity.Run("storing an entity");
 }
 
 Status SqliteStore::Impl::InsertObservation(const Observation& o) {
   const ObservationInfo& i = o.info;
-  insert_observation.Bind(1, i.id).Bind(2, i.seq).Bind(3, i.action).Bind(4, i.kind)
+  insert_observation.Bind(1, i.id)
+      .Bind(2, i.seq)
+      .Bind(3, i.action)
+      .Bind(4, i.kind)
       .Bind(5, i.sensor);
   const std::string pose = PoseJson(i.sensor_pose);
-  if (pose.empty()) insert_observation.BindNull(6); else insert_observation.Bind(6, pose);
+  if (pose.empty())
+    insert_observation.BindNull(6);
+  else
+    insert_observation.Bind(6, pose);
   insert_observation.Bind(7, i.encoding).Bind(8, i.meta_json).BindBlob(9, o.data);
   return insert_observation.Run("storing an observation");
 }
@@ -481,20 +510,37 @@ Status SqliteStore::Impl::InsertObservation(const Observation& o) {
 Status SqliteStore::Impl::InsertDescriptor(const Descriptor& d) {
   Stmt& s = insert_descriptor;
   const std::string value = ToJson(d.value);
-  s.Bind(1, d.id).Bind(2, d.seq).Bind(3, d.entity).Bind(4, d.name)
-      .Bind(5, Name(TypeOf(d.value))).Bind(6, value).Bind(7, Name(d.posted_status));
-  if (d.uncertainty.confidence) s.Bind(8, *d.uncertainty.confidence); else s.BindNull(8);
+  s.Bind(1, d.id)
+      .Bind(2, d.seq)
+      .Bind(3, d.entity)
+      .Bind(4, d.name)
+      .Bind(5, Name(TypeOf(d.value)))
+      .Bind(6, value)
+      .Bind(7, Name(d.posted_status));
+  if (d.uncertainty.confidence)
+    s.Bind(8, *d.uncertainty.confidence);
+  else
+    s.BindNull(8);
   const std::string covariance = CovarianceJson(d.uncertainty.covariance);
-  if (covariance.empty()) s.BindNull(9); else s.Bind(9, covariance);
-  s.Bind(10, d.provenance.knowledge_source).Bind(11, d.provenance.sensor)
-      .Bind(12, d.provenance.action).BindId(13, d.supersedes).Bind(14, d.time_s)
+  if (covariance.empty())
+    s.BindNull(9);
+  else
+    s.Bind(9, covariance);
+  s.Bind(10, d.provenance.knowledge_source)
+      .Bind(11, d.provenance.sensor)
+      .Bind(12, d.provenance.action)
+      .BindId(13, d.supersedes)
+      .Bind(14, d.time_s)
       .Bind(15, d.recorded_at);
   return s.Run("storing a descriptor");
 }
 
 Status SqliteStore::Impl::InsertStatus(const StatusChange& c) {
-  insert_status.Bind(1, c.seq).Bind(2, c.descriptor).Bind(3, Name(c.status))
-      .BindId(4, c.action).Bind(5, c.reason);
+  insert_status.Bind(1, c.seq)
+      .Bind(2, c.descriptor)
+      .Bind(3, Name(c.status))
+      .BindId(4, c.action)
+      .Bind(5, c.reason);
   return insert_status.Run("storing a status change");
 }
 
@@ -503,9 +549,14 @@ Status SqliteStore::CommitAction(const ActionCommit& commit) {
   Transaction txn(impl_->db.get(), impl_->path);
   AEX_RETURN_IF_ERROR(txn.Begin());
   const Action& a = commit.action;
-  impl_->finish_action.Bind(1, Name(a.state)).Bind(2, a.reason)
-      .Bind(3, a.finished_at).Bind(4, a.finished_seq).Bind(5, a.robot_time_s)
-      .Bind(6, a.descriptor_count).Bind(7, Name(a.failure)).Bind(8, a.id);
+  impl_->finish_action.Bind(1, Name(a.state))
+      .Bind(2, a.reason)
+      .Bind(3, a.finished_at)
+      .Bind(4, a.finished_seq)
+      .Bind(5, a.robot_time_s)
+      .Bind(6, a.descriptor_count)
+      .Bind(7, Name(a.failure))
+      .Bind(8, a.id);
   AEX_RETURN_IF_ERROR(impl_->finish_action.Run("storing the outcome of an action"));
   if (sqlite3_changes(impl_->db.get()) != 1) {
     return FailedPrecondition(impl_->path + ": action " + std::to_string(a.id) +
@@ -520,8 +571,14 @@ Status SqliteStore::CommitAction(const ActionCommit& commit) {
 
 Status SqliteStore::AddDecision(const Decision& d) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
-  impl_->insert_decision.Bind(1, d.id).Bind(2, d.seq).BindId(3, d.session).Bind(4, d.decided_at)
-      .Bind(5, d.chooser).Bind(6, d.knowledge_source).BindId(7, d.target).BindId(8, d.action)
+  impl_->insert_decision.Bind(1, d.id)
+      .Bind(2, d.seq)
+      .BindId(3, d.session)
+      .Bind(4, d.decided_at)
+      .Bind(5, d.chooser)
+      .Bind(6, d.knowledge_source)
+      .BindId(7, d.target)
+      .BindId(8, d.action)
       .Bind(9, d.explanation_json);
   return impl_->insert_decision.Run("storing a decision");
 }
@@ -580,8 +637,8 @@ Result<StoredData> SqliteStore::Load() {
 
   {
     Stmt s;
-    AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
-        "SELECT id, seq, name, started_at, config_json FROM sessions ORDER BY id"));
+    AEX_RETURN_IF_ERROR(s.Prepare(
+        raw, path, "SELECT id, seq, name, started_at, config_json FROM sessions ORDER BY id"));
     while (s.Next(&st, "loading sessions")) {
       Session x{s.Int(0), s.Int(1), s.Text(2), s.Real(3), s.Text(4)};
       AEX_RETURN_IF_ERROR(CheckDense(path, "sessions", x.id, out.sessions.size()));
@@ -591,10 +648,11 @@ Result<StoredData> SqliteStore::Load() {
   }
   {
     Stmt s;
-    AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
-        "SELECT id, seq, session_id, knowledge_source, sensor, target_id, state, reason,"
-        "  started_at, finished_at, finished_seq, robot_time_s, descriptor_count, failure"
-        " FROM actions ORDER BY id"));
+    AEX_RETURN_IF_ERROR(
+        s.Prepare(raw, path,
+                  "SELECT id, seq, session_id, knowledge_source, sensor, target_id, state, reason,"
+                  "  started_at, finished_at, finished_seq, robot_time_s, descriptor_count, failure"
+                  " FROM actions ORDER BY id"));
     while (s.Next(&st, "loading actions")) {
       Action a;
       a.id = s.Int(0);
@@ -604,7 +662,9 @@ Result<StoredData> SqliteStore::Load() {
       a.sensor = s.Text(4);
       a.target = s.Int(5);
       const auto state = ParseActionState(s.Text(6));
-      if (!state) return Corrupt(path + ": action " + std::to_string(a.id) + " has unknown state '" + s.Text(6) + "'");
+      if (!state)
+        return Corrupt(path + ": action " + std::to_string(a.id) + " has unknown state '" +
+                       s.Text(6) + "'");
       a.state = *state;
       a.reason = s.Text(7);
       a.started_at = s.Real(8);
@@ -614,7 +674,8 @@ Result<StoredData> SqliteStore::Load() {
       a.descriptor_count = s.Int(12);
       const auto failure = ParseFailureKind(s.Text(13));
       if (!failure) {
-        return Corrupt(path + ": action " + std::to_string(a.id) + " has unknown failure kind '" + s.Text(13) + "'");
+        return Corrupt(path + ": action " + std::to_string(a.id) + " has unknown failure kind '" +
+                       s.Text(13) + "'");
       }
       a.failure = *failure;
       AEX_RETURN_IF_ERROR(CheckDense(path, "actions", a.id, out.actions.size()));
@@ -624,8 +685,8 @@ Result<StoredData> SqliteStore::Load() {
   }
   {
     Stmt s;
-    AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
-        "SELECT id, seq, kind, parent_id, label, action_id FROM entities ORDER BY id"));
+    AEX_RETURN_IF_ERROR(s.Prepare(
+        raw, path, "SELECT id, seq, kind, parent_id, label, action_id FROM entities ORDER BY id"));
     while (s.Next(&st, "loading entities")) {
       Entity e;
       e.id = s.Int(0);
@@ -643,9 +704,10 @@ Result<StoredData> SqliteStore::Load() {
   }
   {
     Stmt s;
-    AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
-        "SELECT id, seq, action_id, kind, sensor, sensor_pose_json, encoding, meta_json,"
-        " length(data) FROM observations ORDER BY id"));
+    AEX_RETURN_IF_ERROR(
+        s.Prepare(raw, path,
+                  "SELECT id, seq, action_id, kind, sensor, sensor_pose_json, encoding, meta_json,"
+                  " length(data) FROM observations ORDER BY id"));
     while (s.Next(&st, "loading observations")) {
       ObservationInfo o;
       o.id = s.Int(0);
@@ -664,10 +726,11 @@ Result<StoredData> SqliteStore::Load() {
   }
   {
     Stmt s;
-    AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
-        "SELECT id, seq, entity_id, name, value_type, value_json, status, confidence,"
-        " covariance_json, knowledge_source, sensor, action_id, supersedes_id, time_s,"
-        " recorded_at FROM descriptors ORDER BY id"));
+    AEX_RETURN_IF_ERROR(
+        s.Prepare(raw, path,
+                  "SELECT id, seq, entity_id, name, value_type, value_json, status, confidence,"
+                  " covariance_json, knowledge_source, sensor, action_id, supersedes_id, time_s,"
+                  " recorded_at FROM descriptors ORDER BY id"));
     while (s.Next(&st, "loading descriptors")) {
       Descriptor d;
       d.id = s.Int(0);
@@ -704,13 +767,15 @@ Result<StoredData> SqliteStore::Load() {
   {
     Stmt s;
     AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
-        "SELECT seq, descriptor_id, status, action_id, reason FROM descriptor_status ORDER BY seq"));
+                                  "SELECT seq, descriptor_id, status, action_id, reason FROM "
+                                  "descriptor_status ORDER BY seq"));
     while (s.Next(&st, "loading status changes")) {
       StatusChange c;
       c.seq = s.Int(0);
       c.descriptor = s.Int(1);
       const auto status = ParseDescriptorStatus(s.Text(2));
-      if (!status) return Corrupt(path + ": a status change has unknown status '" + s.Text(2) + "'");
+      if (!status)
+        return Corrupt(path + ": a status change has unknown status '" + s.Text(2) + "'");
       c.status = *status;
       c.action = s.Int(3);
       c.reason = s.Text(4);
@@ -720,11 +785,12 @@ Result<StoredData> SqliteStore::Load() {
   }
   {
     Stmt s;
-    AEX_RETURN_IF_ERROR(s.Prepare(raw, path,
-        "SELECT id, seq, session_id, decided_at, chooser, knowledge_source, target_id,"
-        " action_id, explanation_json FROM decisions ORDER BY id"));
+    AEX_RETURN_IF_ERROR(
+        s.Prepare(raw, path,
+                  "SELECT id, seq, session_id, decided_at, chooser, knowledge_source, target_id,"
+                  " action_id, explanation_json FROM decisions ORDER BY id"));
     while (s.Next(&st, "loading decisions")) {
-      Decision d{s.Int(0), s.Int(1), s.Int(2), s.Real(3), s.Text(4),
+      Decision d{s.Int(0),  s.Int(1), s.Int(2), s.Real(3), s.Text(4),
                  s.Text(5), s.Int(6), s.Int(7), s.Text(8)};
       AEX_RETURN_IF_ERROR(CheckDense(path, "decisions", d.id, out.decisions.size()));
       out.decisions.push_back(std::move(d));

@@ -7,14 +7,22 @@ namespace aex::blackboard {
 
 const char* Name(EventKind kind) {
   switch (kind) {
-    case EventKind::kSessionStarted: return "session_started";
-    case EventKind::kActionStarted: return "action_started";
-    case EventKind::kActionFinished: return "action_finished";
-    case EventKind::kEntityCreated: return "entity_created";
-    case EventKind::kObservationStored: return "observation_stored";
-    case EventKind::kDescriptorPosted: return "descriptor_posted";
-    case EventKind::kStatusChanged: return "status_changed";
-    case EventKind::kDecisionRecorded: return "decision_recorded";
+    case EventKind::kSessionStarted:
+      return "session_started";
+    case EventKind::kActionStarted:
+      return "action_started";
+    case EventKind::kActionFinished:
+      return "action_finished";
+    case EventKind::kEntityCreated:
+      return "entity_created";
+    case EventKind::kObservationStored:
+      return "observation_stored";
+    case EventKind::kDescriptorPosted:
+      return "descriptor_posted";
+    case EventKind::kStatusChanged:
+      return "status_changed";
+    case EventKind::kDecisionRecorded:
+      return "decision_recorded";
   }
   return "?";
 }
@@ -23,9 +31,7 @@ const Session* State::session(SessionId id) const { return At(sessions_, id); }
 const Entity* State::entity(EntityId id) const { return At(entities_, id); }
 const Descriptor* State::descriptor(DescriptorId id) const { return At(descriptors_, id); }
 const Action* State::action(ActionId id) const { return At(actions_, id); }
-const ObservationInfo* State::observation(ObservationId id) const {
-  return At(observations_, id);
-}
+const ObservationInfo* State::observation(ObservationId id) const { return At(observations_, id); }
 const Decision* State::decision(DecisionId id) const { return At(decisions_, id); }
 
 std::vector<EntityId> State::Children(EntityId parent, std::optional<EntityKind> kind) const {
@@ -120,13 +126,15 @@ std::vector<Event> State::EventsSince(Seq after, size_t max) const {
   size_t lo = 0, hi = events_.size();
   while (lo < hi) {
     const size_t mid = (lo + hi) / 2;
-    if (events_[mid].seq <= after) lo = mid + 1; else hi = mid;
+    if (events_[mid].seq <= after)
+      lo = mid + 1;
+    else
+      hi = mid;
   }
   std::vector<Event> out;
   for (size_t i = lo; i < events_.size() && out.size() < max; ++i) out.push_back(events_[i]);
   return out;
 }
-
 
 void State::AddSession(Session s) {
   assert(s.id == static_cast<SessionId>(sessions_.size()) + 1);

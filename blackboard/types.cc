@@ -72,11 +72,15 @@ std::string WithArticle(EntityKind kind) {
 
 std::optional<EntityKind> ParentKind(EntityKind kind) {
   switch (kind) {
-    case EntityKind::kWorkspace: return std::nullopt;
-    case EntityKind::kObject: return EntityKind::kWorkspace;
-    case EntityKind::kSurface: return EntityKind::kObject;
+    case EntityKind::kWorkspace:
+      return std::nullopt;
+    case EntityKind::kObject:
+      return EntityKind::kWorkspace;
+    case EntityKind::kSurface:
+      return EntityKind::kObject;
     case EntityKind::kEdge:
-    case EntityKind::kVertex: return EntityKind::kSurface;
+    case EntityKind::kVertex:
+      return EntityKind::kSurface;
   }
   return std::nullopt;
 }
@@ -102,6 +106,8 @@ std::optional<ActionState> ParseActionState(std::string_view name) {
 }
 
 const char* Name(FailureKind kind) { return Lookup(kFailureKinds, kind); }
-std::optional<FailureKind> ParseFailureKind(std::string_view name) { return Parse(kFailureKinds, name); }
+std::optional<FailureKind> ParseFailureKind(std::string_view name) {
+  return Parse(kFailureKinds, name);
+}
 
 }  // namespace aex::blackboard

@@ -48,15 +48,15 @@ std::optional<ActionState> ParseActionState(std::string_view name);
 // people). kNone for an action that did not fail.
 enum class FailureKind {
   kNone,
-  kSensorFault,   // the sensor broke, answered with an error, or timed out: counts against it
-  kUnreachable,   // the arm cannot take a pose the mechanism needs: trying again will not help
-  kTargetGone,    // what the mechanism works on is no longer on the blackboard (superseded)
-  kNoReading,     // the sensor answered but read nothing usable (no return, no contact)
-  kNoResult,      // the readings came but do not give the descriptor (too few edges, no plane)
-  kAborted,       // the operator stopped the arm
-  kRefused,       // the blackboard refused what the mechanism posted
-  kInterrupted,   // the process ended while it ran
-  kCrashed,       // the knowledge source threw instead of reporting a failure
+  kSensorFault,  // the sensor broke, answered with an error, or timed out: counts against it
+  kUnreachable,  // the arm cannot take a pose the mechanism needs: trying again will not help
+  kTargetGone,   // what the mechanism works on is no longer on the blackboard (superseded)
+  kNoReading,    // the sensor answered but read nothing usable (no return, no contact)
+  kNoResult,     // the readings came but do not give the descriptor (too few edges, no plane)
+  kAborted,      // the operator stopped the arm
+  kRefused,      // the blackboard refused what the mechanism posted
+  kInterrupted,  // the process ended while it ran
+  kCrashed,      // the knowledge source threw instead of reporting a failure
 };
 
 const char* Name(FailureKind kind);

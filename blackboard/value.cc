@@ -117,8 +117,9 @@ Status Validate(const Value& value) {
     }
     case ValueType::kEntities:
       for (EntityId id : std::get<std::vector<EntityId>>(value)) {
-        if (id <= 0) return InvalidArgument(what + " lists entity id " + std::to_string(id) +
-                                            "; ids start at 1");
+        if (id <= 0)
+          return InvalidArgument(what + " lists entity id " + std::to_string(id) +
+                                 "; ids start at 1");
       }
       break;
     case ValueType::kJson:
@@ -142,7 +143,8 @@ void AppendNumber(std::string* out, double v) {
   const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
   (void)ec;
   out->append(buf, end);
-  if (std::find_if(buf, end, [](char c) { return c == '.' || c == 'e' || c == 'n' || c == 'i'; }) == end) {
+  if (std::find_if(buf, end, [](char c) { return c == '.' || c == 'e' || c == 'n' || c == 'i'; }) ==
+      end) {
     out->append(".0");
   }
 }
@@ -197,7 +199,8 @@ std::string ToJson(const Value& value) {
 Result<Value> FromJson(ValueType type, std::string_view text) {
   const json j = json::parse(text, nullptr, false);
   const std::string expected = std::string("a ") + Name(type) + " value";
-  if (j.is_discarded()) return InvalidArgument(expected + " is not valid JSON: " + std::string(text));
+  if (j.is_discarded())
+    return InvalidArgument(expected + " is not valid JSON: " + std::string(text));
   switch (type) {
     case ValueType::kCount:
       if (!j.is_number_integer()) return InvalidArgument(expected + ": expected an integer");

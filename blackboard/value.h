@@ -30,8 +30,18 @@
 
 namespace aex::blackboard {
 
-enum class ValueType { kCount, kScalar, kText, kPoint, kPoints, kBox, kPlane, kSegment, kEntities,
-                       kJson };
+enum class ValueType {
+  kCount,
+  kScalar,
+  kText,
+  kPoint,
+  kPoints,
+  kBox,
+  kPlane,
+  kSegment,
+  kEntities,
+  kJson
+};
 
 const char* Name(ValueType type);
 std::optional<ValueType> ParseValueType(std::string_view name);

@@ -1,5 +1,5 @@
 add_library(aex_daemon print.cc demo.cc sim_render.cc explore.cc sim_cell.cc)
-target_link_libraries(aex_daemon PUBLIC aex_blackboard aex_scheduler aex_sim aex_modeler aex_ks_registry aex_exploration
+target_link_libraries(aex_daemon PUBLIC aex_blackboard aex_scheduler aex_sim aex_modeler aex_ks_registry aex_exploration aex_ks_common
                       aex_ks_integration PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(aexd main.cc)

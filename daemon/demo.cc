@@ -98,7 +98,8 @@ Status WriteDemoWorkspace(Blackboard& bb) {
   Result<ActionId> a5 = Begin(bb, *session, "demo.surface_normal", "range", object);
   if (!a5.ok()) return a5.status();
   ActionBatch miss;
-  miss.Fail(FailureKind::kNoReading, "out of range: the face is 95 mm from the sensor, beyond its 80 mm range");
+  miss.Fail(FailureKind::kNoReading,
+            "out of range: the face is 95 mm from the sensor, beyond its 80 mm range");
   return bb.Commit(*a5, std::move(miss)).status();
 }
 

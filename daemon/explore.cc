@@ -9,17 +9,20 @@ namespace aex::daemon {
 
 Result<ExploreResult> Explore(const ExploreOptions& options) {
   const std::optional<scheduler::Mode> mode = scheduler::ParseMode(options.mode);
-  if (!mode) return InvalidArgument("unknown mode '" + options.mode + "'; expected auto, operator or step");
+  if (!mode)
+    return InvalidArgument("unknown mode '" + options.mode + "'; expected auto, operator or step");
   std::optional<exploration::OrderReplayer> replayer;
   if (!options.order_path.empty()) {
     Result<exploration::Order> order = exploration::LoadOrder(options.order_path);
     if (!order.ok()) return order.status();
     replayer.emplace(std::move(*order));
   } else if (*mode != scheduler::Mode::kAuto) {
-    return InvalidArgument("mode '" + options.mode + "' waits for an operator; a one-shot exploration needs --order "
+    return InvalidArgument("mode '" + options.mode +
+                           "' waits for an operator; a one-shot exploration needs --order "
                            "(or use mode auto)");
   }
-  Result<std::unique_ptr<SimCell>> cell = SimCell::Open(options.scene_path, options.rules_dir + "/sensor_profiles.json");
+  Result<std::unique_ptr<SimCell>> cell =
+      SimCell::Open(options.scene_path, options.rules_dir + "/sensor_profiles.json");
   if (!cell.ok()) return cell.status();
 
   exploration::EngineOptions engine_options;
@@ -27,8 +30,10 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   engine_options.plugin_dir = options.plugin_dir;
   engine_options.db_path = options.db_path;
   engine_options.mode = replayer ? scheduler::Mode::kOperator : scheduler::Mode::kAuto;
-  for (const std::string& s : options.disabled) engine_options.disabled.push_back({s, "disabled on the command line"});
-  Result<std::unique_ptr<exploration::Engine>> opened = exploration::Engine::Open(cell->get(), engine_options);
+  for (const std::string& s : options.disabled)
+    engine_options.disabled.push_back({s, "disabled on the command line"});
+  Result<std::unique_ptr<exploration::Engine>> opened =
+      exploration::Engine::Open(cell->get(), engine_options);
   if (!opened.ok()) {
     if (opened.status().message().rfind("unknown sensor '", 0) == 0) {
       return InvalidArgument("--disable: " + opened.status().message());
@@ -65,11 +70,13 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
     Result<exploration::StepResult> step = engine.Step();
     if (!step.ok()) return step.status();
     if (step->kind == exploration::StepResult::Kind::kStopped) stop = step->stop_reason;
-    if (step->kind == exploration::StepResult::Kind::kWaiting) stop = "waiting for an operator, and none is connected";
+    if (step->kind == exploration::StepResult::Kind::kWaiting)
+      stop = "waiting for an operator, and none is connected";
   }
   AEX_RETURN_IF_ERROR(engine.Stop(stop, replayer ? "order" : "auto"));
 
-  Result<std::string> report = exploration::BuildReport(*engine.snapshot(), engine.session(), (*cell)->truth());
+  Result<std::string> report =
+      exploration::BuildReport(*engine.snapshot(), engine.session(), (*cell)->truth());
   if (!report.ok()) return report.status();
   ExploreResult result;
   result.report_json = std::move(*report);

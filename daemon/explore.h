@@ -2,7 +2,7 @@
 // the plugins' knowledge sources offer their activations, the scheduler's controller chooses
 // (auto mode, or a fixed order replayed as the operator of experiment 7 did), the chosen one
 // runs and commits one action, the data integration re-models the touched object, and the
-// loop goes on until a stop reason; then the report of spec/report.md is written.
+// loop goes on until a stop reason; then the report of docs/report-format.md is written.
 #pragma once
 
 #include <functional>
@@ -41,9 +41,9 @@ struct ExploreOptions {
   std::string rules_dir;
   std::string plugin_dir;
   std::string mode = "auto";
-  std::string order_path;               // a fixed sequence of steps (aex-order/1), or empty
-  std::vector<std::string> disabled;    // sensors not to use
-  std::string db_path;                  // the blackboard's database; empty: in memory
+  std::string order_path;             // a fixed sequence of steps (aex-order/1), or empty
+  std::vector<std::string> disabled;  // sensors not to use
+  std::string db_path;                // the blackboard's database; empty: in memory
   std::function<void(Intervention&)> intervene;  // may be empty
 };
 

@@ -3,6 +3,8 @@
 // and prints it; `aexd show` prints a blackboard; `aexd rules` checks the rules and prints
 // Table 3.5 with each descriptor's cost including its dependencies; `aexd plugins` lists the
 // knowledge sources; `aexd sim render` writes what each simulated sensor sees.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <csignal>
@@ -10,7 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <unistd.h>
 
 #include "base/heap.h"
 #include "blackboard/blackboard.h"
@@ -19,13 +20,13 @@
 #include "daemon/print.h"
 #include "daemon/sim_cell.h"
 #include "daemon/sim_render.h"
-#include "exploration/report.h"
 #include "drivers/devices.h"
+#include "exploration/report.h"
 #include "knowledge_sources/plugin_loader.h"
-#include "scheduler/controller.h"
-#include "scheduler/cost.h"
 #include "rules/rulebook.h"
 #include "rules/scheduling_policy.h"
+#include "scheduler/controller.h"
+#include "scheduler/cost.h"
 
 namespace {
 
@@ -64,9 +65,11 @@ int PrintRules(const std::string& rules_dir) {
   Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
   if (!rules.ok()) return Fail(rules.status());
   // The scheduling rules and the sensor profiles are checked too.
-  Result<rules::SchedulingPolicy> policy = rules::LoadSchedulingPolicy(rules_dir + "/scheduling.json", *rules);
+  Result<rules::SchedulingPolicy> policy =
+      rules::LoadSchedulingPolicy(rules_dir + "/scheduling.json", *rules);
   if (!policy.ok()) return Fail(policy.status());
-  Result<drivers::sim::ProfileKeys> profiles = drivers::sim::LoadProfileKeys(rules_dir + "/sensor_profiles.json");
+  Result<drivers::sim::ProfileKeys> profiles =
+      drivers::sim::LoadProfileKeys(rules_dir + "/sensor_profiles.json");
   if (!profiles.ok()) return Fail(profiles.status());
   std::printf("%-30s", "descriptor (cost with deps)");
   for (const auto& s : rules->sensors()) std::printf("%10s", s.name.c_str());
@@ -75,7 +78,10 @@ int PrintRules(const std::string& rules_dir) {
     std::printf("%-30s", d.name.c_str());
     for (const auto& s : rules->sensors()) {
       const auto plan = scheduler::CostWithDependencies(*rules, d.name, s.name, {});
-      if (plan) std::printf("%10g", plan->total); else std::printf("%10s", "-");
+      if (plan)
+        std::printf("%10g", plan->total);
+      else
+        std::printf("%10s", "-");
     }
     std::printf("\n");
   }
@@ -124,15 +130,17 @@ int main(int argc, char** argv) {
 
   std::string db;
   bool replace = false;
-  auto* demo = app.add_subcommand("demo", "write a hand-made workspace into a blackboard and print it");
+  auto* demo =
+      app.add_subcommand("demo", "write a hand-made workspace into a blackboard and print it");
   demo->add_option("--db", db, "blackboard database file")->required();
   demo->add_flag("--replace", replace, "delete an existing database at that path first");
 
   auto* show = app.add_subcommand("show", "print what a blackboard holds");
   show->add_option("--db", db, "blackboard database file")->required();
 
-  app.add_subcommand("rules", "check the rules and print the cost of each descriptor with its "
-                              "dependencies, per sensor");
+  app.add_subcommand("rules",
+                     "check the rules and print the cost of each descriptor with its "
+                     "dependencies, per sensor");
 
   std::string plugin_dir = AEX_DEFAULT_PLUGIN_DIR;
   auto* plugins = app.add_subcommand("plugins", "load the knowledge-source plugins and list them");
@@ -142,41 +150,58 @@ int main(int argc, char** argv) {
   sim->require_subcommand(1);
   std::string scene_path, out_dir;
   int grid = 100;
-  auto* render = sim->add_subcommand("render", "write what each sensor sees of a scene as PNG files");
-  render->add_option("--scene", scene_path, "scene file (spec/scene.md)")->required();
-  render->add_option("--out", out_dir, "directory for camera.png, range.png, tactile.png")->required();
-  render->add_option("--grid", grid, "range grid size (grid x grid readings)")->capture_default_str();
+  auto* render =
+      sim->add_subcommand("render", "write what each sensor sees of a scene as PNG files");
+  render->add_option("--scene", scene_path, "scene file (docs/scene-format.md)")->required();
+  render->add_option("--out", out_dir, "directory for camera.png, range.png, tactile.png")
+      ->required();
+  render->add_option("--grid", grid, "range grid size (grid x grid readings)")
+      ->capture_default_str();
 
   daemon::ExploreOptions explore_options;
   std::string report_path;
-  auto* explore = app.add_subcommand("explore", "explore a simulated scene to the end in one process and write "
-                                                "the report (spec/report.md)");
-  explore->add_option("--scene", explore_options.scene_path, "scene file (spec/scene.md)")->required();
+  auto* explore =
+      app.add_subcommand("explore",
+                         "explore a simulated scene to the end in one process and write "
+                         "the report (docs/report-format.md)");
+  explore->add_option("--scene", explore_options.scene_path, "scene file (docs/scene-format.md)")
+      ->required();
   explore->add_option("--report", report_path, "report file, or - for standard output")->required();
-  explore->add_option("--mode", explore_options.mode, "auto (or operator/step, with --order)")->capture_default_str();
-  explore->add_option("--order", explore_options.order_path,
-                      "a fixed sequence of steps to replay (aex-order/1: knowledge source and targets each/first)");
-  explore->add_option("--disable", explore_options.disabled, "sensors not to use (vision, range, force, tactile)");
-  explore->add_option("--db", explore_options.db_path, "keep the blackboard in this database (default: in memory)");
+  explore->add_option("--mode", explore_options.mode, "auto (or operator/step, with --order)")
+      ->capture_default_str();
+  explore->add_option(
+      "--order", explore_options.order_path,
+      "a fixed sequence of steps to replay (aex-order/1: knowledge source and targets each/first)");
+  explore->add_option("--disable", explore_options.disabled,
+                      "sensors not to use (vision, range, force, tactile)");
+  explore->add_option("--db", explore_options.db_path,
+                      "keep the blackboard in this database (default: in memory)");
   explore->add_option("--plugins", plugin_dir, "plugin directory")->capture_default_str();
   std::string report_db, report_scene, report_out = "-";
-  auto* report = app.add_subcommand("report", "rebuild the report (spec/report.md) of the newest session from a "
-                                              "blackboard database");
+  auto* report =
+      app.add_subcommand("report",
+                         "rebuild the report (docs/report-format.md) of the newest session from a "
+                         "blackboard database");
   report->add_option("--db", report_db, "blackboard database file")->required();
-  report->add_option("--scene", report_scene, "the simulated scene explored, to compare with its truth");
-  report->add_option("--report", report_out, "report file, or - for standard output")->capture_default_str();
+  report->add_option("--scene", report_scene,
+                     "the simulated scene explored, to compare with its truth");
+  report->add_option("--report", report_out, "report file, or - for standard output")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   if (app.got_subcommand("report")) {
-    Result<std::unique_ptr<blackboard::Blackboard>> bb = OpenBlackboard(report_db, rules_dir, false);
+    Result<std::unique_ptr<blackboard::Blackboard>> bb =
+        OpenBlackboard(report_db, rules_dir, false);
     if (!bb.ok()) return Fail(bb.status());
     std::unique_ptr<daemon::SimCell> cell;
     if (!report_scene.empty()) {
-      Result<std::unique_ptr<daemon::SimCell>> c = daemon::SimCell::Open(report_scene, rules_dir + "/sensor_profiles.json");
+      Result<std::unique_ptr<daemon::SimCell>> c =
+          daemon::SimCell::Open(report_scene, rules_dir + "/sensor_profiles.json");
       if (!c.ok()) return Fail(c.status());
       cell = std::move(*c);
     }
-    Result<std::string> text = exploration::BuildReport(*(*bb)->snapshot(), 0, cell ? cell->truth() : nullptr);
+    Result<std::string> text =
+        exploration::BuildReport(*(*bb)->snapshot(), 0, cell ? cell->truth() : nullptr);
     if (!text.ok()) return Fail(text.status());
     return WriteReport(report_out, *text);
   }
@@ -247,7 +272,8 @@ int main(int argc, char** argv) {
   if (!bb.ok()) return Fail(bb.status());
   std::cout << daemon::DescribeBlackboard(*(*bb)->snapshot());
   for (blackboard::ActionId id : (*bb)->interrupted_at_open()) {
-    std::cout << "action " << id << " was running when the last process ended: marked interrupted\n";
+    std::cout << "action " << id
+              << " was running when the last process ended: marked interrupted\n";
   }
   return 0;
 }

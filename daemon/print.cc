@@ -15,8 +15,8 @@ void PrintEntity(const State& s, EntityId id, int depth, std::ostringstream& out
   for (const Descriptor* d : s.Descriptors(id)) {
     out << indent << "  " << d->name << " = " << ToJson(d->value) << "  [" << Name(d->status);
     if (d->uncertainty.confidence) out << ", confidence " << *d->uncertainty.confidence;
-    out << "; " << d->provenance.knowledge_source << " via " << d->provenance.sensor
-        << ", action " << d->provenance.action;
+    out << "; " << d->provenance.knowledge_source << " via " << d->provenance.sensor << ", action "
+        << d->provenance.action;
     if (d->supersedes) out << ", supersedes " << d->supersedes;
     out << "]\n";
   }
@@ -38,8 +38,8 @@ std::string DescribeBlackboard(const State& s) {
     if (a->target) out << " on entity " << a->target;
     out << ": " << Name(a->state);
     if (!a->reason.empty()) out << " (" << a->reason << ")";
-    out << ", " << a->descriptor_count << " descriptors, "
-        << s.ObservationsOf(a->id).size() << " observations\n";
+    out << ", " << a->descriptor_count << " descriptors, " << s.ObservationsOf(a->id).size()
+        << " observations\n";
   }
   return out.str();
 }

@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "geometry/angles.h"
+
 namespace aex::daemon {
 
 namespace {
@@ -33,12 +35,16 @@ class SimTruth : public exploration::Truth {
     return best;
   }
 
-  std::string CompareJson(int index, const std::string& model_json, const std::string& imprint_json) const override {
+  std::string CompareJson(int index, const std::string& model_json,
+                          const std::string& imprint_json) const override {
     const drivers::sim::TruthObject& truth = objects_.at(index);
     const json model = json::parse(model_json);
     json t = {{"id", truth.id},
-              {"features", {{"surfaces", truth.surfaces}, {"vertices", truth.vertices}, {"edges", truth.edges},
-                            {"parallel_pairs", truth.parallel_pairs}}}};
+              {"features",
+               {{"surfaces", truth.surfaces},
+                {"vertices", truth.vertices},
+                {"edges", truth.edges},
+                {"parallel_pairs", truth.parallel_pairs}}}};
     if (!model.is_null()) t["errors"] = Errors(truth, model, index);
     const json imprint = json::parse(imprint_json);
     if (!imprint.is_null()) {
@@ -58,12 +64,14 @@ class SimTruth : public exploration::Truth {
     std::vector<geometry::Plane> planes;
     for (const json& p : model["planes"]) {
       const Vec3 normal(p["normal"][0], p["normal"][1], p["normal"][2]);
-      Result<geometry::Plane> plane = geometry::Plane::Create(normal.normalized(), p["offset"].get<double>());
+      Result<geometry::Plane> plane =
+          geometry::Plane::Create(normal.normalized(), p["offset"].get<double>());
       if (!plane.ok()) continue;
       planes.push_back(*plane);
       if (p.value("status", "") == "bounding_box") continue;
       double best = 180;
-      for (const geometry::Plane& q : truth.polyhedron.planes) best = std::min(best, plane->AngleTo(q) * 180 / M_PI);
+      for (const geometry::Plane& q : truth.polyhedron.planes)
+        best = std::min(best, geometry::Degrees(plane->AngleTo(q)));
       sum += best;
       worst = std::max(worst, best);
       ++n;
@@ -92,7 +100,8 @@ class SimTruth : public exploration::Truth {
       inter += in_model && in_truth;
       uni += in_model || in_truth;
     }
-    return {{"normal_deg_mean", n > 0 ? sum / n : 0.0}, {"normal_deg_max", worst},
+    return {{"normal_deg_mean", n > 0 ? sum / n : 0.0},
+            {"normal_deg_max", worst},
             {"vertex_mm_rms", m > 0 ? 1000 * std::sqrt(sq / m) : 0.0},
             {"volume_iou", uni > 0 ? static_cast<double>(inter) / uni : 0.0}};
   }
@@ -105,12 +114,14 @@ class SimTruth : public exploration::Truth {
 
 SimCell::~SimCell() = default;
 
-Result<std::unique_ptr<SimCell>> SimCell::Open(const std::string& scene_path, const std::string& profiles_path) {
+Result<std::unique_ptr<SimCell>> SimCell::Open(const std::string& scene_path,
+                                               const std::string& profiles_path) {
   Result<drivers::sim::ProfileKeys> keys = drivers::sim::LoadProfileKeys(profiles_path);
   if (!keys.ok()) return keys.status();
   Result<drivers::sim::Scene> scene = drivers::sim::LoadSceneFile(scene_path, *keys);
   if (!scene.ok()) return scene.status();
-  Result<std::unique_ptr<drivers::sim::Workcell>> workcell = drivers::sim::Workcell::Open(*scene, profiles_path);
+  Result<std::unique_ptr<drivers::sim::Workcell>> workcell =
+      drivers::sim::Workcell::Open(*scene, profiles_path);
   if (!workcell.ok()) return workcell.status();
   std::unique_ptr<SimCell> cell(new SimCell());
   cell->workcell_ = std::move(*workcell);

@@ -16,13 +16,16 @@ class SimCell : public exploration::Cell {
  public:
   // Loads the scene file (checked against rules/sensor_profiles.json) and builds the cell.
   // Errors name the file and what is wrong with it.
-  static Result<std::unique_ptr<SimCell>> Open(const std::string& scene_path, const std::string& profiles_path);
+  static Result<std::unique_ptr<SimCell>> Open(const std::string& scene_path,
+                                               const std::string& profiles_path);
   ~SimCell() override;
 
   std::string name() const override { return workcell_->scene.name; }
   geometry::Box3 workspace() const override { return workcell_->scene.workspace; }
   knowledge_sources::Devices devices() override;
-  drivers::Health SensorHealth(const std::string& sensor) const override { return workcell_->SensorHealth(sensor); }
+  drivers::Health SensorHealth(const std::string& sensor) const override {
+    return workcell_->SensorHealth(sensor);
+  }
   const exploration::Truth* truth() const override { return truth_.get(); }
 
   drivers::sim::Workcell& workcell() { return *workcell_; }

@@ -9,6 +9,7 @@
 #include "drivers/sim/camera.h"
 #include "drivers/sim/range.h"
 #include "drivers/sim/touch.h"
+#include "knowledge_sources/common/png.h"
 #include "modeler/render.h"
 
 namespace aex::daemon {
@@ -19,7 +20,7 @@ using namespace aex::drivers;
 using namespace aex::drivers::sim;
 
 Status WritePng(const std::string& path, const std::vector<uint8_t>& grey, int w, int h) {
-  const std::vector<uint8_t> png = modeler::EncodePngGrey(grey, w, h);
+  const std::vector<uint8_t> png = knowledge_sources::EncodePngGrey(grey, w, h);
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
   if (!out) return IoError(path + ": cannot write the image");
@@ -87,7 +88,8 @@ Result<RenderSummary> RenderScene(const std::string& scene_path, const std::stri
     const geometry::Box3 b = truth->polyhedron.Bounds();
     SimTactilePad pad(&*world, &arm, *profiles);
     const Vec3 offset = down.Rotate(arm.TrueMount("tactile").translation());
-    const Pose at(down.rotation(), Vec3(b.Center().x(), b.Center().y(), b.max().z() + 0.002) - offset);
+    const Pose at(down.rotation(),
+                  Vec3(b.Center().x(), b.Center().y(), b.max().z() + 0.002) - offset);
     Result<TactileImprint> imprint = pad.Press(at, 10.0);
     if (imprint.ok()) {
       const int scale = 16;
@@ -95,11 +97,14 @@ Result<RenderSummary> RenderScene(const std::string& scene_path, const std::stri
       for (int y = 0; y < imprint->rows * scale; ++y) {
         for (int x = 0; x < imprint->cols * scale; ++x) {
           const float p = imprint->pressure[(y / scale) * imprint->cols + x / scale];
-          img[static_cast<size_t>(y) * imprint->cols * scale + x] = static_cast<uint8_t>(255 - 255 * p);
+          img[static_cast<size_t>(y) * imprint->cols * scale + x] =
+              static_cast<uint8_t>(255 - 255 * p);
         }
       }
-      AEX_RETURN_IF_ERROR(WritePng(out_dir + "/tactile.png", img, imprint->cols * scale, imprint->rows * scale));
-      text << "  tactile.png: the pad on " << scene->objects[0].id << " with " << imprint->force_n << " N\n";
+      AEX_RETURN_IF_ERROR(
+          WritePng(out_dir + "/tactile.png", img, imprint->cols * scale, imprint->rows * scale));
+      text << "  tactile.png: the pad on " << scene->objects[0].id << " with " << imprint->force_n
+           << " N\n";
     } else {
       text << "  tactile.png not written: " << imprint.status().message() << "\n";
     }

@@ -39,9 +39,9 @@ struct Motion {
 struct GuardedMotion {
   Pose reached;
   double time_s = 0;
-  bool contact = false;          // stopped because the wrist force passed the limit
+  bool contact = false;  // stopped because the wrist force passed the limit
   double travelled_m = 0;
-  Vec3 force_n = Vec3::Zero();   // wrist force at the stop, robot frame
+  Vec3 force_n = Vec3::Zero();  // wrist force at the stop, robot frame
 };
 
 class Arm {
@@ -145,7 +145,7 @@ class TactilePad {
 // --- The wrist force/torque sensor -----------------------------------------------------------
 
 struct Wrench {
-  Vec3 force_n = Vec3::Zero();    // in the sensor frame, uncalibrated scale factors applied
+  Vec3 force_n = Vec3::Zero();  // in the sensor frame, uncalibrated scale factors applied
   Vec3 torque_nm = Vec3::Zero();
 };
 

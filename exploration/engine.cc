@@ -18,7 +18,8 @@ using nlohmann::json;
 double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 std::string HealthText(const drivers::Health& h) {
-  return "the device reports " + std::string(drivers::Name(h.state)) + (h.reason.empty() ? "" : ": " + h.reason);
+  return "the device reports " + std::string(drivers::Name(h.state)) +
+         (h.reason.empty() ? "" : ": " + h.reason);
 }
 
 bool Unusable(const drivers::Health& h) {
@@ -46,12 +47,13 @@ Result<std::unique_ptr<Engine>> Engine::Open(Cell* cell, const EngineOptions& op
     }
   }
 
-  for (const std::string& refusal : e->registry_.LoadDirectory(options.plugin_dir, *e->rules_)) e->log_.push_back(refusal);
+  for (const std::string& refusal : e->registry_.LoadDirectory(options.plugin_dir, *e->rules_))
+    e->log_.push_back(refusal);
   if (e->registry_.knowledge_sources().empty()) {
     return FailedPrecondition(options.plugin_dir + ": no knowledge-source plugins loaded");
   }
-  if (std::string refused = e->registry_.Add(knowledge_sources::integration::MakeIntegrationSource(), "aexd",
-                                             *e->rules_);
+  if (std::string refused = e->registry_.Add(
+          knowledge_sources::integration::MakeIntegrationSource(), "aexd", *e->rules_);
       !refused.empty()) {
     return FailedPrecondition(refused);
   }
@@ -61,7 +63,8 @@ Result<std::unique_ptr<Engine>> Engine::Open(Cell* cell, const EngineOptions& op
   if (options.db_path.empty()) {
     e->bb_ = Blackboard::OpenInMemory(std::move(bb_options));
   } else {
-    Result<std::unique_ptr<Blackboard>> bb = Blackboard::OpenFile(options.db_path, std::move(bb_options));
+    Result<std::unique_ptr<Blackboard>> bb =
+        Blackboard::OpenFile(options.db_path, std::move(bb_options));
     if (!bb.ok()) return bb.status();
     e->bb_ = std::move(*bb);
   }
@@ -72,7 +75,8 @@ Result<std::unique_ptr<Engine>> Engine::Open(Cell* cell, const EngineOptions& op
     const drivers::Health h = cell->SensorHealth(s.name);
     if (Unusable(h)) e->controller_->SetSensorUsable(s.name, false, HealthText(h));
   }
-  for (const auto& [sensor, why] : options.disabled) e->controller_->SetSensorUsable(sensor, false, why);
+  for (const auto& [sensor, why] : options.disabled)
+    e->controller_->SetSensorUsable(sensor, false, why);
   return e;
 }
 
@@ -82,8 +86,9 @@ Status Engine::StartOrResume() {
   if (s->session_count() > 0) {
     const Session* last = s->session(static_cast<SessionId>(s->session_count()));
     if (last->name != cell_->name()) {
-      return FailedPrecondition(options_.db_path + ": the database holds the exploration of '" + last->name +
-                                "', not of '" + cell_->name() + "'; give another database or remove this one");
+      return FailedPrecondition(options_.db_path + ": the database holds the exploration of '" +
+                                last->name + "', not of '" + cell_->name() +
+                                "'; give another database or remove this one");
     }
     session_ = last->id;
     resumed_ = true;
@@ -94,9 +99,11 @@ Status Engine::StartOrResume() {
       controller_->Replay(*a);
       redone += a->state == ActionState::kInterrupted;
     }
-    log_.push_back("resumed session " + std::to_string(session_) + " (" + last->name + "): " +
-                   std::to_string(s->action_count()) + " actions on the blackboard" +
-                   (redone > 0 ? ", " + std::to_string(redone) + " interrupted (redone when still offered)" : ""));
+    log_.push_back("resumed session " + std::to_string(session_) + " (" + last->name +
+                   "): " + std::to_string(s->action_count()) + " actions on the blackboard" +
+                   (redone > 0
+                        ? ", " + std::to_string(redone) + " interrupted (redone when still offered)"
+                        : ""));
     return Status::Ok();
   }
   Result<SessionId> session = bb_->StartSession(cell_->name());
@@ -111,7 +118,9 @@ Status Engine::StartOrResume() {
   return r.ok() ? Status::Ok() : r.status();
 }
 
-knowledge_sources::KnowledgeSource* Engine::Source(const std::string& name) const { return registry_.Find(name); }
+knowledge_sources::KnowledgeSource* Engine::Source(const std::string& name) const {
+  return registry_.Find(name);
+}
 
 std::vector<scheduler::Candidate> Engine::Offered(const State& at) const {
   // The sensors on the arm cannot work on an object the arm cannot get over: checked with the
@@ -167,7 +176,8 @@ void Engine::ApplyAbort() {
 }
 
 Status Engine::ReloadRules(const std::string& who) {
-  Result<rules::SchedulingPolicy> again = rules::LoadSchedulingPolicy(options_.rules_dir + "/scheduling.json", *rules_);
+  Result<rules::SchedulingPolicy> again =
+      rules::LoadSchedulingPolicy(options_.rules_dir + "/scheduling.json", *rules_);
   json entry = {{"after_actions", controller_->actions()}, {"ok", again.ok()}};
   if (!again.ok()) {
     entry["error"] = again.status().message();
@@ -185,15 +195,16 @@ void Engine::PollHealth() {
   for (const scheduler::SensorRule& sr : rules_->sensors()) {
     const drivers::Health h = cell_->SensorHealth(sr.name);
     if (Unusable(h)) {
-      if (controller_->sensors().at(sr.name).usable) controller_->SetSensorUsable(sr.name, false, HealthText(h));
+      if (controller_->sensors().at(sr.name).usable)
+        controller_->SetSensorUsable(sr.name, false, HealthText(h));
     } else if (h.state == drivers::HealthState::kDegraded) {
       controller_->NoteSensorDegraded(sr.name, HealthText(h));
     }
   }
 }
 
-Result<StepResult> Engine::RunAndCommit(const scheduler::Activation& a, const scheduler::Choice& choice,
-                                        const Snapshot& state) {
+Result<StepResult> Engine::RunAndCommit(const scheduler::Activation& a,
+                                        const scheduler::Choice& choice, const Snapshot& state) {
   knowledge_sources::KnowledgeSource* ks = Source(a.knowledge_source);
   Result<ActionId> action = bb_->BeginAction({session_, a.knowledge_source, a.sensor, a.target});
   if (!action.ok()) return action.status();
@@ -214,18 +225,21 @@ Result<StepResult> Engine::RunAndCommit(const scheduler::Activation& a, const sc
     batch.Fail(FailureKind::kCrashed, "the knowledge source threw: " + std::string(e.what()));
   } catch (...) {
     batch = ActionBatch();
-    batch.Fail(FailureKind::kCrashed, "the knowledge source threw something that is not an exception");
+    batch.Fail(FailureKind::kCrashed,
+               "the knowledge source threw something that is not an exception");
   }
   StepResult r;
   r.kind = StepResult::Kind::kRan;
   r.activation = a;
   r.chooser = choice.chooser;
   r.action = *action;
-  r.outcome = {batch.failed(), batch.failure(), batch.reason(), batch.posts().size(), batch.robot_time_s()};
+  r.outcome = {batch.failed(), batch.failure(), batch.reason(), batch.posts().size(),
+               batch.robot_time_s()};
   Result<CommitReceipt> committed = bb_->Commit(*action, std::move(batch));
   if (!committed.ok()) {
     // What the knowledge source posted is refused: the action fails, never left running.
-    r.outcome = {true, FailureKind::kRefused, "refused by the blackboard: " + committed.status().message(), 0,
+    r.outcome = {true, FailureKind::kRefused,
+                 "refused by the blackboard: " + committed.status().message(), 0,
                  r.outcome.robot_time_s};
     ActionBatch fail;
     fail.Fail(FailureKind::kRefused, r.outcome.reason);
@@ -235,8 +249,9 @@ Result<StepResult> Engine::RunAndCommit(const scheduler::Activation& a, const sc
   controller_->Record(a, r.outcome, *bb_->snapshot());
   PollHealth();
   std::ostringstream line;
-  line << controller_->actions() << ". " << a.knowledge_source << " on " << a.target << " (" << choice.chooser
-       << ", rating " << a.rating << "): " << (r.outcome.failed ? "failed: " + r.outcome.reason : "ok");
+  line << controller_->actions() << ". " << a.knowledge_source << " on " << a.target << " ("
+       << choice.chooser << ", rating " << a.rating
+       << "): " << (r.outcome.failed ? "failed: " + r.outcome.reason : "ok");
   log_.push_back(line.str());
   return r;
 }
@@ -268,8 +283,8 @@ Result<StepResult> Engine::Step() {
     r.kind = StepResult::Kind::kRecheck;
     r.activation = a;
     r.why = why;
-    log_.push_back("   " + a.knowledge_source + " on " + std::to_string(a.target) + " no longer holds (" + why +
-                   "); deciding again");
+    log_.push_back("   " + a.knowledge_source + " on " + std::to_string(a.target) +
+                   " no longer holds (" + why + "); deciding again");
     return r;
   }
   return RunAndCommit(a, choice, now);
@@ -304,12 +319,14 @@ Status Engine::Stop(const std::string& reason, const std::string& mode) {
   d.session = session_;
   d.chooser = "rules";
   d.knowledge_source = "";  // a decision to stop runs nothing
-  d.explanation_json = json{{"stop", reason},
-                            {"mode", mode.empty() ? std::string(scheduler::Name(controller_->mode())) : mode},
-                            {"degraded", degraded},
-                            {"reloads", reloads},
-                            {"compute_s", CpuSeconds() - cpu_start_s_}}
-                           .dump();
+  d.explanation_json = json{
+      {"stop", reason},
+      {"mode", mode.empty() ? std::string(scheduler::Name(controller_->mode())) : mode},
+      {"degraded", degraded},
+      {"reloads", reloads},
+      {"compute_s",
+       CpuSeconds() -
+           cpu_start_s_}}.dump();
   log_.push_back("stopped: " + reason);
   Result<DecisionId> rec = bb_->RecordDecision(d);
   return rec.ok() ? Status::Ok() : rec.status();

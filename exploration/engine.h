@@ -50,10 +50,10 @@ struct EngineOptions {
 // What one Step() did.
 struct StepResult {
   enum class Kind {
-    kRan,       // an activation ran and its action was committed
-    kRecheck,   // the chosen activation no longer held just before the run; decide again
-    kWaiting,   // nothing to run until the operator chooses (operator mode, or paused)
-    kStopped,   // the exploration is over: stop_reason says why
+    kRan,      // an activation ran and its action was committed
+    kRecheck,  // the chosen activation no longer held just before the run; decide again
+    kWaiting,  // nothing to run until the operator chooses (operator mode, or paused)
+    kStopped,  // the exploration is over: stop_reason says why
   };
   Kind kind = Kind::kStopped;
   std::optional<scheduler::Activation> activation;  // kRan, kRecheck
@@ -78,8 +78,8 @@ class Engine {
   // The agenda now.
   scheduler::Agenda Offer() const;
   // The operator's choice for the next step. Errors: an empty name.
-  Status Choose(const std::string& knowledge_source, blackboard::EntityId target, const std::string& who,
-                const std::string& why);
+  Status Choose(const std::string& knowledge_source, blackboard::EntityId target,
+                const std::string& who, const std::string& why);
   // One step (see the top). Errors: only the blackboard's (a database that cannot be written);
   // a knowledge source's failure, or its exception, is the action's failure, not an error.
   Result<StepResult> Step();
@@ -103,7 +103,9 @@ class Engine {
   // Called by Step() between choosing an activation (not a settling one) and the check just
   // before its run, on the exploration thread: what it changes (an override, an abort) is seen
   // by that check. May be empty.
-  void set_before_run(std::function<void(const scheduler::Activation&)> hook) { before_run_ = std::move(hook); }
+  void set_before_run(std::function<void(const scheduler::Activation&)> hook) {
+    before_run_ = std::move(hook);
+  }
 
   // Safe from any thread.
   blackboard::Snapshot snapshot() const { return bb_->snapshot(); }

@@ -1,7 +1,7 @@
 #include "exploration/order.h"
 
-#include "exploration/engine.h"
 #include "base/json_file.h"
+#include "exploration/engine.h"
 
 namespace aex::exploration {
 
@@ -9,7 +9,8 @@ Result<Order> LoadOrder(const std::string& path) {
   Result<nlohmann::json> j = ReadJsonFile(path, "order file");
   if (!j.ok()) return j.status();
   const JsonPath root(path);
-  if (!j->is_object() || j->value("format", "") != "aex-order/1" || !j->contains("steps") || !(*j)["steps"].is_array()) {
+  if (!j->is_object() || j->value("format", "") != "aex-order/1" || !j->contains("steps") ||
+      !(*j)["steps"].is_array()) {
     return root.Error("expected {\"format\": \"aex-order/1\", \"steps\": [...]}");
   }
   Order order{path, {}};
@@ -20,9 +21,11 @@ Result<Order> LoadOrder(const std::string& path) {
     AEX_RETURN_IF_ERROR(CheckKeys(where, s, {"knowledge_source"}, {"targets"}));
     Result<std::string> name = GetString(where, s, "knowledge_source");
     if (!name.ok()) return name.status();
-    const std::string targets = s.contains("targets") && s["targets"].is_string() ? s["targets"].get<std::string>() : "?";
+    const std::string targets =
+        s.contains("targets") && s["targets"].is_string() ? s["targets"].get<std::string>() : "?";
     if (s.contains("targets") && targets != "each" && targets != "first") {
-      return where.At("targets").Error("expected \"each\" or \"first\", got " + Shown(s["targets"]));
+      return where.At("targets").Error("expected \"each\" or \"first\", got " +
+                                       Shown(s["targets"]));
     }
     order.steps.push_back({*name, !s.contains("targets") || targets == "each"});
   }
@@ -35,8 +38,9 @@ Status OrderReplayer::Check(const Engine& engine) const {
     if (engine.plugins().Find(name) == nullptr) {
       std::vector<std::string> names;
       for (const auto& ks : engine.plugins().knowledge_sources()) names.push_back(ks->spec().name);
-      return InvalidArgument(order_.path + ": steps[" + std::to_string(i) + "]: unknown knowledge source '" + name +
-                             "'" + DidYouMean(name, names));
+      return InvalidArgument(order_.path + ": steps[" + std::to_string(i) +
+                             "]: unknown knowledge source '" + name + "'" +
+                             DidYouMean(name, names));
     }
   }
   return Status::Ok();

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "geometry/angles.h"
 #include "geometry/box.h"
 #include "geometry/ray.h"
 
@@ -33,15 +34,17 @@ void HapticEdges(const State& s, EntityId object, json* features) {
     std::vector<geometry::Segment3> traced;
     for (EntityId e : s.Children(surface, EntityKind::kEdge)) {
       const Descriptor* pose = s.Current(e, "edge.pose");
-      if (pose != nullptr && pose->provenance.sensor == "tactile") traced.push_back(std::get<geometry::Segment3>(pose->value));
+      if (pose != nullptr && pose->provenance.sensor == "tactile")
+        traced.push_back(std::get<geometry::Segment3>(pose->value));
     }
     haptic += static_cast<int>(traced.size());
     for (size_t i = 0; i + 1 < traced.size() + (traced.size() > 2 ? 1 : 0); ++i) {
       const geometry::Segment3& a = traced[i];
       const geometry::Segment3& b = traced[(i + 1) % traced.size()];
       // The angle between them at the vertex they share (a ends where b starts).
-      const double c = std::clamp((a.a - a.b).normalized().dot((b.b - b.a).normalized()), -1.0, 1.0);
-      angles.push_back(std::acos(c) * 180 / M_PI);
+      const double c =
+          std::clamp((a.a - a.b).normalized().dot((b.b - b.a).normalized()), -1.0, 1.0);
+      angles.push_back(geometry::Degrees(std::acos(c)));
     }
   }
   (*features)["haptic_edges"] = haptic;
@@ -66,17 +69,19 @@ json ObjectJson(const State& s, EntityId o) {
     const json stored = json::parse(std::get<JsonText>(m->value).text);
     model = {{"planes", json::array()}, {"vertices", stored["vertices"]}, {"faces", json::array()}};
     for (const json& p : stored["planes"]) {
-      model["planes"].push_back({{"normal", p["normal"]}, {"offset", p["offset"]}, {"status", p["status"]}});
+      model["planes"].push_back(
+          {{"normal", p["normal"]}, {"offset", p["offset"]}, {"status", p["status"]}});
     }
     for (const json& f : stored["faces"]) model["faces"].push_back(f["loop"]);
     obj["features"] = NoFeatures(0);
-    for (const char* k : {"surfaces", "vertices", "edges", "parallel_pairs"}) obj["features"][k] = stored["features"][k];
+    for (const char* k : {"surfaces", "vertices", "edges", "parallel_pairs"})
+      obj["features"][k] = stored["features"][k];
   } else {
     obj["features"] = NoFeatures(s.Children(o, EntityKind::kSurface).size());
   }
   HapticEdges(s, o, &obj["features"]);
-  // A thin object is modelled by its composite tactile imprint, not a solid (spec/report.md):
-  // what the modeler closed in its box is no model of it.
+  // A thin object is modelled by its composite tactile imprint, not a solid
+  // (docs/report-format.md): what the modeler closed in its box is no model of it.
   if (obj["category"] == "thin") {
     model = nullptr;
     obj["features"] = NoFeatures(0);
@@ -136,7 +141,8 @@ Result<std::string> BuildReport(const State& s, SessionId session, const Truth* 
     if (truth != nullptr && !obj["position"].is_null()) {
       const json& p = obj["position"];
       if (const std::optional<int> best = truth->Nearest(Vec3(p[0], p[1], p[2]))) {
-        obj["truth"] = json::parse(truth->CompareJson(*best, obj["model"].dump(), obj["imprint"].dump()));
+        obj["truth"] =
+            json::parse(truth->CompareJson(*best, obj["model"].dump(), obj["imprint"].dump()));
         matched.insert(*best);
       }
     }
@@ -149,7 +155,10 @@ Result<std::string> BuildReport(const State& s, SessionId session, const Truth* 
       if (!matched.count(static_cast<int>(i))) report["missed_truth_objects"].push_back(ids[i]);
     }
   }
-  report["actions"] = {{"total", total}, {"failed", failed}, {"by_sensor", by_sensor}, {"by_knowledge_source", by_ks}};
+  report["actions"] = {{"total", total},
+                       {"failed", failed},
+                       {"by_sensor", by_sensor},
+                       {"by_knowledge_source", by_ks}};
 
   // How it ended: the last stop the session recorded (a decision that ran nothing).
   double compute_s = 0;
@@ -170,7 +179,8 @@ Result<std::string> BuildReport(const State& s, SessionId session, const Truth* 
   report["mode"] = stop.is_null() ? "auto" : stop.value("mode", "auto");
   report["degraded"] = stop.is_null() ? json::object() : stop.value("degraded", json::object());
   report["decisions"] = decisions;
-  if (!stop.is_null() && !stop.value("reloads", json::array()).empty()) report["reloads"] = stop["reloads"];
+  if (!stop.is_null() && !stop.value("reloads", json::array()).empty())
+    report["reloads"] = stop["reloads"];
   return report.dump(2);
 }
 

@@ -1,4 +1,4 @@
-// The report of an exploration session (spec/report.md, aex-report/1), built from the
+// The report of an exploration session (docs/report-format.md, aex-report/1), built from the
 // blackboard alone — so it can be rebuilt from a database at any time (`aexd report --db`) —
 // and, when a Truth is given (a simulated cell), with each object compared to the scene
 // object it is. A report from a real cell has no truth section.
@@ -17,6 +17,7 @@ namespace aex::exploration {
 // `session`: 0 for the newest. The stop reason, mode, degraded sensors and reloads are those
 // the last Engine::Stop of the session recorded ("running" as the stop reason when none has).
 // Errors: a database without that session.
-Result<std::string> BuildReport(const blackboard::State& state, blackboard::SessionId session, const Truth* truth);
+Result<std::string> BuildReport(const blackboard::State& state, blackboard::SessionId session,
+                                const Truth* truth);
 
 }  // namespace aex::exploration

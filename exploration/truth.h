@@ -1,5 +1,5 @@
 // Truth: the comparison of an explored object with the scene object it is, which only a
-// simulated cell can make. A report from a real cell has no truth section (spec/report.md).
+// simulated cell can make. A report from a real cell has no truth section (docs/report-format.md).
 //
 // Const methods; safe to call from any thread once built.
 #pragma once
@@ -22,7 +22,8 @@ class Truth {
   // The report's "truth" object (JSON text) for scene object `index`, comparing it with the
   // report's model (JSON text of the report's "model", or "null") and imprint ("null" or the
   // report's "imprint").
-  virtual std::string CompareJson(int index, const std::string& model_json, const std::string& imprint_json) const = 0;
+  virtual std::string CompareJson(int index, const std::string& model_json,
+                                  const std::string& imprint_json) const = 0;
 };
 
 }  // namespace aex::exploration

@@ -4,10 +4,9 @@
 // Value types; thread-compatible.
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <limits>
-
-#include <Eigen/Core>
 
 namespace aex::geometry {
 

@@ -61,8 +61,9 @@ Result<Plane> Plane::FromPoints(std::span<const Vec3> points) {
   // |n| is twice the projected area; compare it with the square of the points' spread so the
   // test does not depend on units.
   if (extent == 0.0 || n.norm() < 1e-9 * extent * extent) {
-    return InvalidArgument("the points are collinear or coincident; expected three or more "
-                           "points spanning a plane");
+    return InvalidArgument(
+        "the points are collinear or coincident; expected three or more "
+        "points spanning a plane");
   }
   const Vec3 unit = n.normalized();
   return Plane(unit, unit.dot(centroid));

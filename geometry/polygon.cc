@@ -176,9 +176,10 @@ Polygon2 Polygon2::Reversed() const {
   return Polygon2(std::move(v));
 }
 
-
 std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
-  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
   p.erase(std::unique(p.begin(), p.end()), p.end());
   if (p.size() < 3) return p;
   // Andrew's monotone chain: the lower hull left to right, then the upper one back.

@@ -5,6 +5,8 @@
 #include <map>
 #include <set>
 
+#include "geometry/angles.h"
+
 namespace aex::geometry {
 
 std::vector<int> Polyhedron::SurfacePlanes() const {
@@ -87,7 +89,7 @@ int Polyhedron::EulerPoincare() const {
 
 int Polyhedron::ParallelPairs(double tolerance_deg) const {
   const std::vector<int> surfaces = SurfacePlanes();
-  const double limit = std::cos(tolerance_deg * M_PI / 180.0);
+  const double limit = std::cos(Radians(tolerance_deg));
   int pairs = 0;
   for (size_t i = 0; i < surfaces.size(); ++i) {
     for (size_t j = i + 1; j < surfaces.size(); ++j) {

@@ -1,7 +1,7 @@
-// Polyhedron: a solid's boundary (a B-rep) as the modeler and the simulator build it — vertices, and faces that are loops
-// of vertex indices, counter-clockwise seen from outside, each on one of the input planes. A
-// concave object's plane may carry several loops (list each), and a face with a hole has the
-// hole as a loop of its own that runs clockwise seen from outside (is_hole).
+// Polyhedron: a solid's boundary (a B-rep) as the modeler and the simulator build it — vertices,
+// and faces that are loops of vertex indices, counter-clockwise seen from outside, each on one of
+// the input planes. A concave object's plane may carry several loops (list each), and a face with a
+// hole has the hole as a loop of its own that runs clockwise seen from outside (is_hole).
 //
 // Also the derived structure a caller asks of a model: edges with the faces on each side, the
 // surface adjacency graph (Figure 3.4 of the reference), the completeness check of section 3.5
@@ -22,13 +22,13 @@ namespace aex::geometry {
 double SixfoldConeVolume(const std::vector<Vec3>& vertices, const std::vector<int>& loop);
 
 struct PolyFace {
-  int plane = -1;          // index of the input plane the face lies on
-  std::vector<int> loop;   // vertex indices
+  int plane = -1;         // index of the input plane the face lies on
+  std::vector<int> loop;  // vertex indices
   bool is_hole = false;
 };
 
 struct Edge {
-  std::array<int, 2> vertices{};     // a < b
+  std::array<int, 2> vertices{};      // a < b
   std::array<int, 2> planes{-1, -1};  // the planes of the faces on either side
 };
 

@@ -1,10 +1,10 @@
 #include "geometry/polytope.h"
 
-#include "geometry/polyhedron.h"
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+
+#include "geometry/polyhedron.h"
 
 namespace aex::geometry {
 
@@ -42,7 +42,8 @@ ConvexPolytope ConvexPolytope::FromBox(const Box3& box) {
       {{0, 0, -1}, -lo.z(), {0, 2, 3, 1}}, {{0, 0, 1}, hi.z(), {4, 5, 7, 6}},
   };
   for (int i = 0; i < 6; ++i) {
-    p.faces_.push_back(Face{kBoxFaceBase - i, *Plane::Create(sides[i].n, sides[i].d), sides[i].loop});
+    p.faces_.push_back(
+        Face{kBoxFaceBase - i, *Plane::Create(sides[i].n, sides[i].d), sides[i].loop});
   }
   p.live_faces_ = 6;
   p.alive_.assign(8, 1);
@@ -198,8 +199,8 @@ bool ConvexPolytope::Clip(const Plane& plane, int id, double eps) {
   std::vector<std::pair<uint64_t, int>>& cut = scratch_cut_;
   cut.clear();
   auto cut_vertex = [&](int a, int b) {
-    const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) |
-                         static_cast<uint32_t>(std::max(a, b));
+    const uint64_t key =
+        (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
     for (const auto& [k, v] : cut) {
       if (k == key) return v;
     }
@@ -263,7 +264,8 @@ bool ConvexPolytope::Clip(const Plane& plane, int id, double eps) {
     for (int v : cap) c += vertices_[v];
     c /= static_cast<double>(cap.size());
     const Vec3& nrm = plane.normal();
-    const Vec3 u = (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
+    const Vec3 u =
+        (std::abs(nrm.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(nrm).normalized();
     const Vec3 w = nrm.cross(u);
     std::vector<std::pair<double, int>>& by_angle = scratch_angle_;
     by_angle.clear();

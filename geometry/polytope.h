@@ -49,7 +49,10 @@ class SmallIntList {
       if (data[i] != x) data[kept++] = data[i];
     }
     if (size_ > kInline && kept <= kInline) std::copy(heap_.begin(), heap_.begin() + kept, inline_);
-    if (kept > kInline) heap_.resize(kept); else heap_.clear();
+    if (kept > kInline)
+      heap_.resize(kept);
+    else
+      heap_.clear();
     size_ = kept;
   }
 
@@ -66,9 +69,9 @@ class ConvexPolytope {
   static constexpr int kBoxFaceBase = -1;
 
   struct Face {
-    int id = 0;              // the plane id given to Clip, or a box face (negative)
-    Plane plane;             // outward
-    std::vector<int> loop;   // vertex indices, counter-clockwise seen from outside
+    int id = 0;             // the plane id given to Clip, or a box face (negative)
+    Plane plane;            // outward
+    std::vector<int> loop;  // vertex indices, counter-clockwise seen from outside
   };
 
   // The empty polytope.
@@ -112,7 +115,7 @@ class ConvexPolytope {
 
   std::vector<Vec3> vertices_;
   std::vector<Face> faces_;
-  std::vector<char> alive_;                 // per vertex: used by a face
+  std::vector<char> alive_;             // per vertex: used by a face
   std::vector<SmallIntList> incident_;  // per vertex: the faces that use it
   size_t live_faces_ = 0;
   size_t unused_ = 0;      // vertices dropped since the last Compact()

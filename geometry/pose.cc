@@ -46,9 +46,7 @@ Vec3 Pose::rpy() const {
   return Vec3(roll, pitch, yaw);
 }
 
-Pose Pose::operator*(const Pose& other) const {
-  return Pose(q_ * other.q_, q_ * other.t_ + t_);
-}
+Pose Pose::operator*(const Pose& other) const { return Pose(q_ * other.q_, q_ * other.t_ + t_); }
 
 Pose Pose::Inverse() const {
   const Eigen::Quaterniond qi = q_.conjugate();

@@ -24,7 +24,8 @@ bool InsideConvex(const Poly2& poly, const Vec2& p) {
 // Makes a convex polygon counter-clockwise.
 void MakeCcw(Poly2* poly) {
   double area = 0.0;
-  for (size_t i = 0; i < poly->size(); ++i) area += Cross2((*poly)[i], (*poly)[(i + 1) % poly->size()]);
+  for (size_t i = 0; i < poly->size(); ++i)
+    area += Cross2((*poly)[i], (*poly)[(i + 1) % poly->size()]);
   if (area < 0) std::reverse(poly->begin(), poly->end());
 }
 
@@ -68,7 +69,8 @@ std::vector<Poly2> RegionLoops(const std::vector<Poly2>& add, const std::vector<
       // Endpoints of j on segment i (covers touching and collinear overlaps).
       for (const Vec2& q : {edges[j].a, edges[j].b}) {
         const double t = (q - a).dot(d) / len2;
-        if (t > 0 && t < 1 && std::abs(Cross2(d, q - a)) / std::sqrt(len2) <= tol) cuts.push_back(t);
+        if (t > 0 && t < 1 && std::abs(Cross2(d, q - a)) / std::sqrt(len2) <= tol)
+          cuts.push_back(t);
       }
       if (std::abs(denom) > 1e-15 * std::sqrt(len2 * e.squaredNorm())) {
         const double t = Cross2(c - a, e) / denom;
@@ -111,7 +113,10 @@ std::vector<Poly2> RegionLoops(const std::vector<Poly2>& add, const std::vector<
     const Vec2 mid = 0.5 * (s.a + s.b);
     const bool l = inside(mid + probe * left), r = inside(mid - probe * left);
     if (l == r) continue;
-    if (l) directed[{ia, ib}] = true; else directed[{ib, ia}] = true;
+    if (l)
+      directed[{ia, ib}] = true;
+    else
+      directed[{ib, ia}] = true;
   }
   // Chain into loops; at a vertex with several ways on, take the sharpest left turn so that
   // loops that touch at a point stay apart.
@@ -220,7 +225,8 @@ Result<Polyhedron> UnionBoundary(std::span<const ConvexPolytope> cells, double t
       int plane = -1, side = 1;
       for (size_t p = 0; p < planes.size() && plane < 0; ++p) {
         const double dot = planes[p].normal().dot(f.plane.normal());
-        if (dot > cos_tol && std::abs(planes[p].offset() - f.plane.offset()) <= tol) plane = static_cast<int>(p);
+        if (dot > cos_tol && std::abs(planes[p].offset() - f.plane.offset()) <= tol)
+          plane = static_cast<int>(p);
         if (dot < -cos_tol && std::abs(planes[p].offset() + f.plane.offset()) <= tol) {
           plane = static_cast<int>(p);
           side = -1;
@@ -272,7 +278,8 @@ Result<Polyhedron> UnionBoundary(std::span<const ConvexPolytope> cells, double t
       bool used = false;
       for (const Poly2& loop : RegionLoops(add, sub, tol)) {
         double area = 0.0;
-        for (size_t i = 0; i < loop.size(); ++i) area += Cross2(loop[i], loop[(i + 1) % loop.size()]);
+        for (size_t i = 0; i < loop.size(); ++i)
+          area += Cross2(loop[i], loop[(i + 1) % loop.size()]);
         PolyFace face;
         face.plane = plane_index;
         face.is_hole = area < 0;

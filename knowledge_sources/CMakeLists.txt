@@ -3,13 +3,15 @@ target_link_libraries(aex_ks_integration
   PUBLIC aex_blackboard aex_modeler aex_drivers
   PRIVATE nlohmann_json::nlohmann_json)
 
-# What several modalities' knowledge sources share.
-add_library(aex_ks_common common/post_objects.cc common/flange.cc)
-target_link_libraries(aex_ks_common PUBLIC aex_blackboard aex_geometry PRIVATE nlohmann_json::nlohmann_json)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-add_library(aex_ks_vision vision/dynamic_threshold.cc vision/localize.cc)
-target_link_libraries(aex_ks_vision PUBLIC aex_drivers PRIVATE ${OpenCV_LIBS})
+# What several modalities' knowledge sources share.
+add_library(aex_ks_common common/post_objects.cc common/flange.cc common/png.cc)
+target_link_libraries(aex_ks_common PUBLIC aex_blackboard aex_geometry
+                      PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_include_directories(aex_ks_common PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_library(aex_ks_vision vision/dynamic_threshold.cc vision/localize.cc vision/sources.cc)
+target_link_libraries(aex_ks_vision PUBLIC aex_drivers aex_blackboard PRIVATE aex_ks_common nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 target_include_directories(aex_ks_vision PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_library(aex_ks_range
@@ -39,7 +41,7 @@ function(aex_plugin target)
   target_link_options(${target} PRIVATE -Wl,--exclude-libs,ALL)
 endfunction()
 add_library(aex_vision_plugin MODULE vision/plugin.cc)
-target_link_libraries(aex_vision_plugin PRIVATE aex_ks_vision aex_ks_common aex_blackboard nlohmann_json::nlohmann_json)
+target_link_libraries(aex_vision_plugin PRIVATE aex_ks_vision)
 aex_plugin(aex_vision_plugin)
 set_target_properties(aex_vision_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_vision PREFIX lib)

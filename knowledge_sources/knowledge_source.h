@@ -47,8 +47,8 @@ class KnowledgeSource {
   virtual std::vector<blackboard::EntityId> Targets(const blackboard::State& state) const = 0;
   // Runs on `target`; the batch it fills is committed as one action. It reports failures in
   // the batch; should it throw, the engine catches it and the action fails (kCrashed).
-  virtual void Run(blackboard::EntityId target, const blackboard::State& state, const Devices& devices,
-                   blackboard::ActionBatch* batch) = 0;
+  virtual void Run(blackboard::EntityId target, const blackboard::State& state,
+                   const Devices& devices, blackboard::ActionBatch* batch) = 0;
 };
 
 using KnowledgeSourceList = std::vector<std::unique_ptr<KnowledgeSource>>;
@@ -77,15 +77,17 @@ inline constexpr int kPluginCreateThrew = 2;
 // knowledge_sources/CMakeLists.txt), so plugins never clash with aexd or with each other.
 #define AEX_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
 
-#define AEX_DEFINE_PLUGIN(fill)                                                             \
-  AEX_PLUGIN_EXPORT int aex_plugin_api_version() { return ::aex::knowledge_sources::kPluginApiVersion; } \
-  AEX_PLUGIN_EXPORT int aex_plugin_create(void* out) {                                      \
-    auto* list = static_cast<::aex::knowledge_sources::KnowledgeSourceList*>(out);          \
-    try {                                                                                   \
-      fill(list);                                                                           \
-    } catch (...) {                                                                         \
-      list->clear();                                                                        \
-      return ::aex::knowledge_sources::kPluginCreateThrew;                                  \
-    }                                                                                       \
-    return 0;                                                                               \
+#define AEX_DEFINE_PLUGIN(fill)                                                    \
+  AEX_PLUGIN_EXPORT int aex_plugin_api_version() {                                 \
+    return ::aex::knowledge_sources::kPluginApiVersion;                            \
+  }                                                                                \
+  AEX_PLUGIN_EXPORT int aex_plugin_create(void* out) {                             \
+    auto* list = static_cast<::aex::knowledge_sources::KnowledgeSourceList*>(out); \
+    try {                                                                          \
+      fill(list);                                                                  \
+    } catch (...) {                                                                \
+      list->clear();                                                               \
+      return ::aex::knowledge_sources::kPluginCreateThrew;                         \
+    }                                                                              \
+    return 0;                                                                      \
   }

@@ -39,7 +39,8 @@ std::string PluginRegistry::Check(const Spec& spec, const rules::Rulebook& rules
   std::set<std::string> needs(spec.needs.begin(), spec.needs.end());
   for (const std::string& d : spec.produces) {
     for (const std::string& dep : rules.descriptor(d)->depends_on) {
-      if (!needs.count(dep) && std::find(spec.produces.begin(), spec.produces.end(), dep) == spec.produces.end()) {
+      if (!needs.count(dep) &&
+          std::find(spec.produces.begin(), spec.produces.end(), dep) == spec.produces.end()) {
         return who + " produces '" + d + "', which depends on '" + dep +
                "' (rules/descriptors.json), but does not declare that it needs it";
       }
@@ -55,7 +56,8 @@ std::vector<std::string> PluginRegistry::LoadDirectory(const std::string& direct
   std::vector<std::filesystem::path> files;
   for (const auto& e : std::filesystem::directory_iterator(directory, ec)) {
     const std::string name = e.path().filename().string();
-    if (e.is_regular_file() && name.rfind("lib", 0) == 0 && e.path().extension() == ".so") files.push_back(e.path());
+    if (e.is_regular_file() && name.rfind("lib", 0) == 0 && e.path().extension() == ".so")
+      files.push_back(e.path());
   }
   if (ec) return {directory + ": cannot list the plugin directory: " + ec.message()};
   std::sort(files.begin(), files.end());
@@ -69,20 +71,23 @@ std::vector<std::string> PluginRegistry::LoadDirectory(const std::string& direct
     auto version = reinterpret_cast<int (*)()>(dlsym(handle, "aex_plugin_api_version"));
     auto create = reinterpret_cast<int (*)(void*)>(dlsym(handle, "aex_plugin_create"));
     if (version == nullptr || create == nullptr) {
-      refused.push_back(p + ": refused: not an aex plugin (no aex_plugin_api_version or aex_plugin_create)");
+      refused.push_back(
+          p + ": refused: not an aex plugin (no aex_plugin_api_version or aex_plugin_create)");
       dlclose(handle);
       continue;
     }
     if (version() != kPluginApiVersion) {
       refused.push_back(p + ": refused: built for plugin API version " + std::to_string(version()) +
-                        ", this aexd speaks version " + std::to_string(kPluginApiVersion) + "; rebuild it");
+                        ", this aexd speaks version " + std::to_string(kPluginApiVersion) +
+                        "; rebuild it");
       dlclose(handle);
       continue;
     }
     KnowledgeSourceList list;
     if (const int code = create(&list); code != 0) {
       refused.push_back(p + ": refused: its aex_plugin_create failed" +
-                        (code == kPluginCreateThrew ? std::string(" (it threw)") : " (code " + std::to_string(code) + ")"));
+                        (code == kPluginCreateThrew ? std::string(" (it threw)")
+                                                    : " (code " + std::to_string(code) + ")"));
       list.clear();
       dlclose(handle);
       continue;

@@ -31,10 +31,12 @@ class PluginRegistry {
   // A plugin is refused whole when one of its knowledge sources disagrees with the rules or has
   // the name of one already loaded (the message names both plugins), or when its entry point
   // throws.
-  std::vector<std::string> LoadDirectory(const std::string& directory, const rules::Rulebook& rules);
+  std::vector<std::string> LoadDirectory(const std::string& directory,
+                                         const rules::Rulebook& rules);
   // Adds a knowledge source built into aexd (the data integration), checked as a plugin's is;
   // `origin` names it in messages. An empty string when added, else why it was refused.
-  std::string Add(std::unique_ptr<KnowledgeSource> source, const std::string& origin, const rules::Rulebook& rules);
+  std::string Add(std::unique_ptr<KnowledgeSource> source, const std::string& origin,
+                  const rules::Rulebook& rules);
   // The knowledge source of that name; nullptr when none is loaded.
   KnowledgeSource* Find(const std::string& name) const;
 

@@ -40,7 +40,8 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
 
   // The arrangement's cells inside the bounds.
   std::vector<Cell> cells;
-  cells.push_back({ConvexPolytope::FromBox(options.model.bounds->Inflated(options.model.bounds_margin_m)), {}});
+  cells.push_back(
+      {ConvexPolytope::FromBox(options.model.bounds->Inflated(options.model.bounds_margin_m)), {}});
   for (size_t i = 0; i < planes.size(); ++i) {
     std::vector<Cell> next;
     for (Cell& c : cells) {
@@ -74,7 +75,8 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
   // Which cells are material.
   std::vector<Vec3> seeds;
   for (size_t i = 0; i < planes.size() && i < evidence.patches.size(); ++i) {
-    for (const Vec3& q : evidence.patches[i]) seeds.push_back(q - options.patch_depth_m * planes[i].normal());
+    for (const Vec3& q : evidence.patches[i])
+      seeds.push_back(q - options.patch_depth_m * planes[i].normal());
   }
   std::vector<ConvexPolytope> material;
   for (const Cell& c : cells) {
@@ -84,9 +86,11 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
       }
       return true;
     };
-    bool is_material = std::all_of(c.side.begin(), c.side.end(), [](signed char s) { return s < 0; });
+    bool is_material =
+        std::all_of(c.side.begin(), c.side.end(), [](signed char s) { return s < 0; });
     for (const Vec3& seed : seeds) is_material |= contains(seed, 0.0);
-    for (const Vec3& r : evidence.rejected_vertices) is_material &= !contains(r, options.vertex_match_m);
+    for (const Vec3& r : evidence.rejected_vertices)
+      is_material &= !contains(r, options.vertex_match_m);
     if (is_material) material.push_back(c.solid);
   }
   out.material_cells = static_cast<int>(material.size());
@@ -104,8 +108,9 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
   out.model.polyhedron = std::move(boundary).value();
   for (size_t v = 0; v < out.model.polyhedron.vertices.size(); ++v) {
     const Vec3& x = out.model.polyhedron.vertices[v];
-    const bool seen = std::any_of(evidence.confirmed_vertices.begin(), evidence.confirmed_vertices.end(),
-                                  [&](const Vec3& c) { return (c - x).norm() <= options.vertex_match_m; });
+    const bool seen =
+        std::any_of(evidence.confirmed_vertices.begin(), evidence.confirmed_vertices.end(),
+                    [&](const Vec3& c) { return (c - x).norm() <= options.vertex_match_m; });
     if (!seen) out.unconfirmed.push_back(static_cast<int>(v));
   }
   return out;

@@ -29,16 +29,16 @@ struct Evidence {
 };
 
 struct EvidenceOptions {
-  ModelOptions model;           // `bounds` is required
+  ModelOptions model;             // `bounds` is required
   double patch_depth_m = 0.001;   // how far inside its face a measured point is material
   double vertex_match_m = 0.004;  // a sensed vertex this close to a model vertex is that vertex
 };
 
 struct EvidenceModel {
-  Model model;                    // planes of the boundary, as BuildUnion returns them
-  int cells = 0;                  // arrangement cells inside the bounds
+  Model model;    // planes of the boundary, as BuildUnion returns them
+  int cells = 0;  // arrangement cells inside the bounds
   int material_cells = 0;
-  std::vector<int> unconfirmed;   // model vertices no sensing has confirmed
+  std::vector<int> unconfirmed;  // model vertices no sensing has confirmed
 };
 
 EvidenceModel BuildFromEvidence(std::span<const SensedPlane> planes, const Evidence& evidence,

@@ -4,13 +4,14 @@
 #include <cmath>
 #include <map>
 
+#include "geometry/angles.h"
+
 namespace aex::modeler {
 
 namespace {
-constexpr double kDeg = 180.0 / M_PI;
 
 bool Parallel(const Vec3& a, const Vec3& b, double tolerance_deg) {
-  return std::abs(a.dot(b)) >= std::cos(tolerance_deg / kDeg);
+  return std::abs(a.dot(b)) >= std::cos(geometry::Radians(tolerance_deg));
 }
 }  // namespace
 
@@ -24,7 +25,8 @@ Features ComputeFeatures(const Polyhedron& p, double parallel_tolerance_deg) {
   return f;
 }
 
-Features SensedFeatures(const Polyhedron& p, const std::vector<bool>& sensed_planes, double parallel_tolerance_deg) {
+Features SensedFeatures(const Polyhedron& p, const std::vector<bool>& sensed_planes,
+                        double parallel_tolerance_deg) {
   const auto sensed = [&](int plane) {
     return plane >= 0 && static_cast<size_t>(plane) < sensed_planes.size() && sensed_planes[plane];
   };
@@ -45,7 +47,8 @@ Features SensedFeatures(const Polyhedron& p, const std::vector<bool>& sensed_pla
   for (const Edge& e : p.Edges()) f.edges += sensed(e.planes[0]) && sensed(e.planes[1]) ? 1 : 0;
   for (size_t i = 0; i < surfaces.size(); ++i) {
     for (size_t j = i + 1; j < surfaces.size(); ++j) {
-      f.parallel_pairs += Parallel(p.planes[surfaces[i]].normal(), p.planes[surfaces[j]].normal(), parallel_tolerance_deg);
+      f.parallel_pairs += Parallel(p.planes[surfaces[i]].normal(), p.planes[surfaces[j]].normal(),
+                                   parallel_tolerance_deg);
     }
   }
   f.volume_m3 = p.Volume();
@@ -53,7 +56,7 @@ Features SensedFeatures(const Polyhedron& p, const std::vector<bool>& sensed_pla
 }
 
 double AngleBetweenSurfacesDeg(const Polyhedron& p, int a, int b) {
-  return p.planes[a].AngleTo(p.planes[b]) * kDeg;
+  return geometry::Degrees(p.planes[a].AngleTo(p.planes[b]));
 }
 
 double DistanceBetweenSurfaces(const Polyhedron& p, int a, int b, double tolerance_deg) {
@@ -71,7 +74,7 @@ double DistanceBetweenVertices(const Polyhedron& p, int a, int b) {
 double AngleBetweenEdgesDeg(const Polyhedron& p, const Edge& a, const Edge& b) {
   const Vec3 da = (p.vertices[a.vertices[1]] - p.vertices[a.vertices[0]]).normalized();
   const Vec3 db = (p.vertices[b.vertices[1]] - p.vertices[b.vertices[0]]).normalized();
-  return std::acos(std::clamp(std::abs(da.dot(db)), 0.0, 1.0)) * kDeg;
+  return geometry::Degrees(std::acos(std::clamp(std::abs(da.dot(db)), 0.0, 1.0)));
 }
 
 }  // namespace aex::modeler

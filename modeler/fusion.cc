@@ -36,8 +36,8 @@ SensedPlane Combine(std::span<const SensedPlane> all, const std::vector<int>& me
 bool SameSurface(const SensedPlane& a, const SensedPlane& b, const FusionOptions& o) {
   const double cos_angle = std::clamp(a.normal.dot(b.normal), -1.0, 1.0);
   const double angle = std::acos(cos_angle);
-  const double angle_gate = std::max(
-      o.min_angle_rad, o.gate_sigmas * std::hypot(a.sigma_normal_rad, b.sigma_normal_rad));
+  const double angle_gate =
+      std::max(o.min_angle_rad, o.gate_sigmas * std::hypot(a.sigma_normal_rad, b.sigma_normal_rad));
   const double offset_gate =
       std::max(o.min_offset_m, o.gate_sigmas * std::hypot(a.sigma_offset_m, b.sigma_offset_m));
   const Vec3& r = o.reference_point;

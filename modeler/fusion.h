@@ -28,8 +28,8 @@ struct FusionOptions {
 };
 
 struct FusedPlane {
-  SensedPlane plane;            // the weighted estimate, with its (smaller) sigmas
-  std::vector<int> members;     // indices of the estimates it fuses, ascending
+  SensedPlane plane;         // the weighted estimate, with its (smaller) sigmas
+  std::vector<int> members;  // indices of the estimates it fuses, ascending
 };
 
 // True when the two estimates are the same surface.

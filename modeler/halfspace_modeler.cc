@@ -6,6 +6,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "geometry/angles.h"
 #include "geometry/polytope.h"
 #include "geometry/union_boundary.h"
 
@@ -36,9 +37,11 @@ Model Fail(ModelStatus status, std::string message, std::vector<int> planes = {}
 
 // Checks the input; on success fills `out` with the planes.
 // Inside a bounding box one plane is enough (the box closes the rest); without, four.
-std::optional<Model> CheckInput(std::span<const SensedPlane> in, bool bounded, std::vector<Plane>* out) {
+std::optional<Model> CheckInput(std::span<const SensedPlane> in, bool bounded,
+                                std::vector<Plane>* out) {
   if (bounded && in.empty()) {
-    return Fail(ModelStatus::kInsufficient, "a solid inside a bounding box needs at least one plane, got 0");
+    return Fail(ModelStatus::kInsufficient,
+                "a solid inside a bounding box needs at least one plane, got 0");
   }
   if (!bounded && in.size() < 4) {
     return Fail(ModelStatus::kInsufficient,
@@ -91,8 +94,8 @@ class Resolution {
       if (i < 0 || static_cast<size_t>(i) >= in_.size()) continue;  // a box face: exact
       const SensedPlane& p = in_[i];
       const double r = (x - centres_[i]).norm();
-      const double var = p.sigma_offset_m * p.sigma_offset_m +
-                         p.sigma_normal_rad * p.sigma_normal_rad * r * r;
+      const double var =
+          p.sigma_offset_m * p.sigma_offset_m + p.sigma_normal_rad * p.sigma_normal_rad * r * r;
       if (var <= 0) return Eigen::Matrix3d::Zero();  // an exact plane pins it
       info += p.normal * p.normal.transpose() / var;
     }
@@ -134,7 +137,7 @@ Model Contradiction(std::span<const Plane> planes, int emptied_by) {
   double worst = 0.0;
   for (size_t i = 0; i < planes.size(); ++i) {
     for (size_t j = i + 1; j < planes.size(); ++j) {
-      if (planes[i].normal().dot(planes[j].normal()) > -std::cos(2.0 * M_PI / 180.0)) continue;
+      if (planes[i].normal().dot(planes[j].normal()) > -std::cos(geometry::Radians(2.0))) continue;
       const double gap = planes[i].offset() + planes[j].offset();  // room between them
       if (gap < worst) worst = gap, best_i = static_cast<int>(i), best_j = static_cast<int>(j);
     }
@@ -142,8 +145,8 @@ Model Contradiction(std::span<const Plane> planes, int emptied_by) {
   if (best_i >= 0) {
     return Fail(ModelStatus::kEmpty,
                 "planes " + std::to_string(best_i) + " and " + std::to_string(best_j) +
-                    " contradict each other: they face opposite ways and overlap by " +
-                    Mm(-worst) + ", leaving no room for a solid between them",
+                    " contradict each other: they face opposite ways and overlap by " + Mm(-worst) +
+                    ", leaving no room for a solid between them",
                 {best_i, best_j});
   }
   return Fail(ModelStatus::kEmpty,
@@ -180,11 +183,16 @@ void FillRedundant(Model* m, size_t input_count) {
 
 const char* Name(ModelStatus status) {
   switch (status) {
-    case ModelStatus::kOk: return "ok";
-    case ModelStatus::kInsufficient: return "insufficient";
-    case ModelStatus::kInvalid: return "invalid";
-    case ModelStatus::kUnbounded: return "unbounded";
-    case ModelStatus::kEmpty: return "empty";
+    case ModelStatus::kOk:
+      return "ok";
+    case ModelStatus::kInsufficient:
+      return "insufficient";
+    case ModelStatus::kInvalid:
+      return "invalid";
+    case ModelStatus::kUnbounded:
+      return "unbounded";
+    case ModelStatus::kEmpty:
+      return "empty";
   }
   return "?";
 }
@@ -200,9 +208,9 @@ Model BuildByClipping(std::span<const SensedPlane> in, const ModelOptions& optio
   if (auto bad = CheckInput(in, options.bounds.has_value(), &planes)) return *bad;
   const double scale = Scale(planes, options);
   const double eps = 1e-10 * scale;
-  const Box3 start = options.bounds ? options.bounds->Inflated(options.bounds_margin_m)
-                                    : Box3(Vec3::Constant(-100.0 * scale),
-                                           Vec3::Constant(100.0 * scale));
+  const Box3 start = options.bounds
+                         ? options.bounds->Inflated(options.bounds_margin_m)
+                         : Box3(Vec3::Constant(-100.0 * scale), Vec3::Constant(100.0 * scale));
   ConvexPolytope solid = ConvexPolytope::FromBox(start);
   for (size_t i = 0; i < planes.size(); ++i) {
     solid.Clip(planes[i], static_cast<int>(i), eps);
@@ -217,9 +225,8 @@ Model BuildByClipping(std::span<const SensedPlane> in, const ModelOptions& optio
   if (!box_faces.empty() && !options.bounds) {
     std::string open;
     for (int id : box_faces) open += std::string(open.empty() ? "" : ", ") + kBoxSideNames[-1 - id];
-    return Fail(ModelStatus::kUnbounded,
-                "the planes leave the solid open toward " + open +
-                    "; sense a surface there or give a bounding box");
+    return Fail(ModelStatus::kUnbounded, "the planes leave the solid open toward " + open +
+                                             "; sense a surface there or give a bounding box");
   }
   // Merge the vertices that the planes' uncertainty cannot tell apart.
   std::vector<Vec3> centres(planes.size(), Vec3::Zero());
@@ -396,8 +403,9 @@ Model BuildByTripleIntersection(std::span<const SensedPlane> in, const ModelOpti
   if (!p.IsClosed()) {
     if (options.bounds) {
       m.status = ModelStatus::kUnbounded;
-      m.message = "the vertices inside the bounding box do not close a solid; some surface has "
-                  "not been sensed";
+      m.message =
+          "the vertices inside the bounding box do not close a solid; some surface has "
+          "not been sensed";
     } else {
       return Fail(ModelStatus::kUnbounded,
                   "the planes do not close a solid; sense the missing surfaces or give a "

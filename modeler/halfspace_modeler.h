@@ -56,9 +56,9 @@ struct ModelOptions {
 
 struct Model {
   ModelStatus status = ModelStatus::kOk;
-  std::string message;      // for a status other than kOk: what is wrong, naming planes
-  std::vector<int> planes;  // the planes a message names
-  Polyhedron polyhedron;    // its planes are the inputs, in order
+  std::string message;                // for a status other than kOk: what is wrong, naming planes
+  std::vector<int> planes;            // the planes a message names
+  Polyhedron polyhedron;              // its planes are the inputs, in order
   std::vector<int> redundant_planes;  // inputs that bound no face
   // Sides of the bounding box that close the model where no sensed plane does (-1..-6 for
   // -x, +x, -y, +y, -z, +z); empty for a model bounded by its planes alone.

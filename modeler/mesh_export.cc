@@ -51,7 +51,8 @@ void EarClip(std::vector<int> poly, const std::vector<Vec2>& pts, int plane,
       size_t flat = 0;
       double best = 1e300;
       for (size_t i = 0; i < n; ++i) {
-        const double area = std::abs(Cross(pts[poly[(i + n - 1) % n]], pts[poly[i]], pts[poly[(i + 1) % n]]));
+        const double area =
+            std::abs(Cross(pts[poly[(i + n - 1) % n]], pts[poly[i]], pts[poly[(i + 1) % n]]));
         if (area < best) best = area, flat = i;
       }
       poly.erase(poly.begin() + static_cast<long>(flat));
@@ -100,7 +101,8 @@ std::vector<Triangle> Triangulate(const Polyhedron& p) {
             bool clear = true;
             for (const PolyFace* f : loops) {
               for (size_t k = 0; k < f->loop.size() && clear; ++k) {
-                clear = !SegmentsCross(a, b, pts[f->loop[k]], pts[f->loop[(k + 1) % f->loop.size()]]);
+                clear =
+                    !SegmentsCross(a, b, pts[f->loop[k]], pts[f->loop[(k + 1) % f->loop.size()]]);
               }
             }
             if (clear) best_d = d, best_i = static_cast<int>(i), best_j = static_cast<int>(j);
@@ -132,7 +134,8 @@ std::string ToObj(const Polyhedron& p, const std::string& name) {
   for (const Vec3& v : p.vertices) out << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
   if (HasHoles(p)) {
     for (const Triangle& t : Triangulate(p)) {
-      out << "f " << t.vertices[0] + 1 << " " << t.vertices[1] + 1 << " " << t.vertices[2] + 1 << "\n";
+      out << "f " << t.vertices[0] + 1 << " " << t.vertices[1] + 1 << " " << t.vertices[2] + 1
+          << "\n";
     }
   } else {
     for (const PolyFace& f : p.faces) {
@@ -147,7 +150,8 @@ std::string ToObj(const Polyhedron& p, const std::string& name) {
 std::string ToPly(const Polyhedron& p) {
   std::vector<std::vector<int>> faces;
   if (HasHoles(p)) {
-    for (const Triangle& t : Triangulate(p)) faces.push_back({t.vertices.begin(), t.vertices.end()});
+    for (const Triangle& t : Triangulate(p))
+      faces.push_back({t.vertices.begin(), t.vertices.end()});
   } else {
     for (const PolyFace& f : p.faces) faces.push_back(f.loop);
   }
@@ -155,7 +159,8 @@ std::string ToPly(const Polyhedron& p) {
   out.precision(9);
   out << "ply\nformat ascii 1.0\ncomment aex half-space model, metres\nelement vertex "
       << p.vertices.size() << "\nproperty double x\nproperty double y\nproperty double z\n"
-      << "element face " << faces.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+      << "element face " << faces.size()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
   for (const Vec3& v : p.vertices) out << v.x() << " " << v.y() << " " << v.z() << "\n";
   for (const auto& f : faces) {
     out << f.size();

@@ -1,88 +1,19 @@
 #include "modeler/render.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 
+#include "geometry/angles.h"
 #include "modeler/mesh_export.h"
 
 namespace aex::modeler {
-
-namespace {
-
-uint32_t Crc32(const uint8_t* data, size_t n, uint32_t crc = 0) {
-  static const std::array<uint32_t, 256> table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  for (size_t i = 0; i < n; ++i) crc = table[(crc ^ data[i]) & 0xff] ^ (crc >> 8);
-  return ~crc;
-}
-
-void Put32(std::vector<uint8_t>* out, uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) out->push_back(static_cast<uint8_t>(v >> s));
-}
-
-void Chunk(std::vector<uint8_t>* out, const char type[4], const std::vector<uint8_t>& data) {
-  Put32(out, static_cast<uint32_t>(data.size()));
-  std::vector<uint8_t> body(type, type + 4);
-  body.insert(body.end(), data.begin(), data.end());
-  out->insert(out->end(), body.begin(), body.end());
-  Put32(out, Crc32(body.data(), body.size()));
-}
-
-}  // namespace
-
-std::vector<uint8_t> EncodePngGrey(const std::vector<uint8_t>& pixels, int width, int height) {
-  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  std::vector<uint8_t> header;
-  Put32(&header, static_cast<uint32_t>(width));
-  Put32(&header, static_cast<uint32_t>(height));
-  header.insert(header.end(), {8, 0, 0, 0, 0});  // 8-bit grey, deflate, no filter, no interlace
-  Chunk(&png, "IHDR", header);
-  // The raw scanlines, each with filter byte 0.
-  std::vector<uint8_t> raw;
-  raw.reserve(static_cast<size_t>(height) * (width + 1));
-  for (int y = 0; y < height; ++y) {
-    raw.push_back(0);
-    raw.insert(raw.end(), pixels.begin() + static_cast<long>(y) * width,
-               pixels.begin() + static_cast<long>(y + 1) * width);
-  }
-  // zlib stream of stored blocks.
-  std::vector<uint8_t> z = {0x78, 0x01};
-  uint32_t a = 1, b = 0;
-  for (uint8_t c : raw) {
-    a = (a + c) % 65521;
-    b = (b + a) % 65521;
-  }
-  for (size_t at = 0; at < raw.size() || raw.empty(); at += 65535) {
-    const size_t n = std::min<size_t>(65535, raw.size() - at);
-    z.push_back(at + n >= raw.size() ? 1 : 0);
-    z.push_back(static_cast<uint8_t>(n & 0xff));
-    z.push_back(static_cast<uint8_t>(n >> 8));
-    z.push_back(static_cast<uint8_t>(~n & 0xff));
-    z.push_back(static_cast<uint8_t>((~n >> 8) & 0xff));
-    z.insert(z.end(), raw.begin() + static_cast<long>(at), raw.begin() + static_cast<long>(at + n));
-    if (raw.empty()) break;
-  }
-  Put32(&z, (b << 16) | a);
-  Chunk(&png, "IDAT", z);
-  Chunk(&png, "IEND", {});
-  return png;
-}
 
 std::vector<uint8_t> RenderGrey(const Polyhedron& p, const View& view) {
   const int w = view.width, h = view.height;
   std::vector<uint8_t> image(static_cast<size_t>(w) * h, 255);
   if (p.faces.empty()) return image;
-  const double az = view.azimuth_deg * M_PI / 180, el = view.elevation_deg * M_PI / 180;
+  const double az = geometry::Radians(view.azimuth_deg), el = geometry::Radians(view.elevation_deg);
   // Camera axes: `back` points from the scene toward the viewer.
   const Vec3 back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
   const Vec3 right = Vec3::UnitZ().cross(back).normalized();
@@ -142,10 +73,6 @@ std::vector<uint8_t> RenderGrey(const Polyhedron& p, const View& view) {
     }
   }
   return image;
-}
-
-std::vector<uint8_t> RenderPng(const Polyhedron& p, const View& view) {
-  return EncodePngGrey(RenderGrey(p, view), view.width, view.height);
 }
 
 }  // namespace aex::modeler

@@ -1,5 +1,6 @@
 // A picture of a model: flat-shaded faces and dark edges, seen from a chosen direction with an
-// orthographic camera, encoded as an 8-bit grey PNG so that reports and clients can show it.
+// orthographic camera, as 8-bit grey levels (knowledge_sources/common/png.h encodes them as a
+// PNG for reports and clients).
 //
 // Pure functions; thread-safe.
 #pragma once
@@ -22,10 +23,5 @@ struct View {
 // Grey levels, row by row from the top: background 255, faces 60-230 by how squarely they
 // face the light, edges 20.
 std::vector<uint8_t> RenderGrey(const Polyhedron& p, const View& view);
-
-// A PNG file's bytes for a grey image (stored, uncompressed deflate blocks: no zlib needed).
-std::vector<uint8_t> EncodePngGrey(const std::vector<uint8_t>& pixels, int width, int height);
-
-std::vector<uint8_t> RenderPng(const Polyhedron& p, const View& view = {});
 
 }  // namespace aex::modeler

@@ -1,13 +1,13 @@
 #include "rules/rulebook.h"
 
-#include "rules/rules_json.h"
-
 #include <algorithm>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+
+#include "rules/rules_json.h"
 
 namespace aex::rules {
 
@@ -18,7 +18,8 @@ Result<Rulebook> Rulebook::LoadDirectory(const std::string& directory) {
   auto read = [&](const char* file) -> Result<RulesText> {
     const std::string path = directory + "/" + file;
     std::ifstream in(path);
-    if (!in) return NotFound(path + ": cannot read the rules file (does the directory hold the rules?)");
+    if (!in)
+      return NotFound(path + ": cannot read the rules file (does the directory hold the rules?)");
     std::ostringstream text;
     text << in.rdbuf();
     return RulesText{path, text.str()};
@@ -63,7 +64,8 @@ Result<Rulebook> Rulebook::Parse(const RulesText& sensors_file, const RulesText&
         if (!list[i]["contact"].is_boolean()) return at.Error("'contact' must be true or false");
         s.contact = list[i]["contact"].get<bool>();
       }
-      if (book.sensor_index_.count(s.name)) return at.Error("sensor " + Quoted(s.name) + " is listed twice");
+      if (book.sensor_index_.count(s.name))
+        return at.Error("sensor " + Quoted(s.name) + " is listed twice");
       book.sensor_index_[s.name] = book.sensors_.size();
       book.sensors_.push_back(std::move(s));
     }
@@ -94,8 +96,9 @@ Result<Rulebook> Rulebook::Parse(const RulesText& sensors_file, const RulesText&
       if (!level.ok()) return level.status();
       const auto kind = blackboard::ParseEntityKind(*level);
       if (!kind) {
-        return at.Error("unknown level " + Quoted(*level) + "; " +
-                        ExpectedOneOf(*level, {"workspace", "object", "surface", "edge", "vertex"}));
+        return at.Error(
+            "unknown level " + Quoted(*level) + "; " +
+            ExpectedOneOf(*level, {"workspace", "object", "surface", "edge", "vertex"}));
       }
       d.level = *kind;
       Result<std::string> value = GetString(at, list[i], "value");
@@ -116,7 +119,8 @@ Result<Rulebook> Rulebook::Parse(const RulesText& sensors_file, const RulesText&
       const json& deps = list[i]["depends_on"];
       if (!deps.is_array()) return at.Error("'depends_on' must be an array of descriptor names");
       for (const json& dep : deps) {
-        if (!dep.is_string()) return at.Error("'depends_on' must hold descriptor names, got " + TypeName(dep));
+        if (!dep.is_string())
+          return at.Error("'depends_on' must hold descriptor names, got " + TypeName(dep));
         d.depends_on.push_back(dep.get<std::string>());
       }
       if (book.descriptor_index_.count(d.name)) {
@@ -194,10 +198,9 @@ Result<Rulebook> Rulebook::Parse(const RulesText& sensors_file, const RulesText&
       if (!extracts.is_array()) return at.Error("'extracts' must be an array");
       for (size_t k = 0; k < extracts.size(); ++k) {
         Where cell = at.At("extracts[" + std::to_string(k) + "]");
-        AEX_RETURN_IF_ERROR(CheckKeys(cell, extracts[k],
-                                      {"descriptor", "cost", "reliability", "accuracy",
-                                       "complexity_s"},
-                                      {"about"}));
+        AEX_RETURN_IF_ERROR(CheckKeys(
+            cell, extracts[k], {"descriptor", "cost", "reliability", "accuracy", "complexity_s"},
+            {"about"}));
         Extraction x;
         x.sensor = *sensor;
         Result<std::string> descriptor = GetString(cell, extracts[k], "descriptor");
@@ -226,8 +229,9 @@ Result<Rulebook> Rulebook::Parse(const RulesText& sensors_file, const RulesText&
                             "where the sensor cannot extract it)");
         }
         if (x.cost == 0) {
-          return cell.Error("cost 0 means the sensor cannot extract the descriptor; leave the "
-                            "entry out instead");
+          return cell.Error(
+              "cost 0 means the sensor cannot extract the descriptor; leave the "
+              "entry out instead");
         }
         if (!(x.reliability > 0 && x.reliability <= 1)) {
           return cell.Error("reliability must be a probability in (0, 1]");

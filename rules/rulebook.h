@@ -23,7 +23,7 @@ struct SensorRule {
   std::string name;       // "range"
   std::string reference;  // "s2"
   std::string title;
-  bool contact = false;   // touches the object (force, tactile)
+  bool contact = false;  // touches the object (force, tactile)
 };
 
 struct DescriptorRule {
@@ -32,7 +32,7 @@ struct DescriptorRule {
   std::string title;
   blackboard::EntityKind level = blackboard::EntityKind::kObject;
   blackboard::ValueType type = blackboard::ValueType::kJson;
-  std::string unit;  // of the accuracy measure
+  std::string unit;                     // of the accuracy measure
   std::vector<std::string> depends_on;  // direct dependencies, as Table 3.4 lists them
 };
 
@@ -40,10 +40,10 @@ struct DescriptorRule {
 struct Extraction {
   std::string descriptor;
   std::string sensor;
-  double cost = 0;           // the normalized cost; > 0
-  double reliability = 1;    // probability that one attempt succeeds, (0, 1]
-  double accuracy = 0;       // expected error, in the descriptor's unit; >= 0
-  double complexity_s = 0;   // expected sensing and computing time; >= 0
+  double cost = 0;          // the normalized cost; > 0
+  double reliability = 1;   // probability that one attempt succeeds, (0, 1]
+  double accuracy = 0;      // expected error, in the descriptor's unit; >= 0
+  double complexity_s = 0;  // expected sensing and computing time; >= 0
 };
 
 // The text of one rules file and the name to use for it in messages.

@@ -55,7 +55,7 @@ inline Result<json> ParseJson(const RulesText& file) { return ParseJsonText(file
 
 // Checks that `j` is an object with only the allowed keys and all the required ones.
 inline Status CheckKeys(const Where& where, const json& j, const std::vector<std::string>& required,
-                 const std::vector<std::string>& optional) {
+                        const std::vector<std::string>& optional) {
   if (!j.is_object()) return where.Error("expected an object, got " + TypeName(j));
   for (const auto& key : required) {
     if (!j.contains(key)) return where.Error("missing key " + Quoted(key));
@@ -73,7 +73,7 @@ inline Status CheckKeys(const Where& where, const json& j, const std::vector<std
 }
 
 inline Result<std::string> GetString(const Where& where, const json& j, const char* key,
-                              bool allow_empty = false) {
+                                     bool allow_empty = false) {
   if (!j.contains(key)) return std::string();
   const json& v = j[key];
   if (!v.is_string()) {
@@ -97,6 +97,5 @@ inline Status CheckFormat(const Where& where, const json& root, const std::strin
   }
   return Status::Ok();
 }
-
 
 }  // namespace aex::rules::rules_json

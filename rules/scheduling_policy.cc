@@ -30,7 +30,8 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
   SchedulingPolicy policy;
   if (root->contains("weights")) {
     const Where w = where.At("weights");
-    AEX_RETURN_IF_ERROR(CheckKeys(w, (*root)["weights"], {}, {"complexity_per_s", "accuracy_exponent"}));
+    AEX_RETURN_IF_ERROR(
+        CheckKeys(w, (*root)["weights"], {}, {"complexity_per_s", "accuracy_exponent"}));
     if ((*root)["weights"].contains("accuracy_exponent")) {
       Result<double> v = GetNumber(w, (*root)["weights"], "accuracy_exponent");
       if (!v.ok()) return v.status();
@@ -48,12 +49,13 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
     const Where w = where.At("stop");
     const json& stop = (*root)["stop"];
     AEX_RETURN_IF_ERROR(CheckKeys(w, stop, {},
-                                  {"progress_window", "failures_to_drop", "sensor_failures_to_disable", "max_actions",
-                                   "min_progress"}));
+                                  {"progress_window", "failures_to_drop",
+                                   "sensor_failures_to_disable", "max_actions", "min_progress"}));
     if (stop.contains("min_progress")) {
       Result<double> v = GetNumber(w, stop, "min_progress");
       if (!v.ok()) return v.status();
-      if (!(*v >= 0 && *v < 1)) return w.Error("'min_progress' must be a fraction in [0, 1), got " + Number(*v));
+      if (!(*v >= 0 && *v < 1))
+        return w.Error("'min_progress' must be a fraction in [0, 1), got " + Number(*v));
       policy.min_progress = *v;
     }
     for (auto [key, field] : std::initializer_list<std::pair<const char*, int*>>{
@@ -64,7 +66,8 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
       if (!stop.contains(key)) continue;
       Result<double> v = GetNumber(w, stop, key);
       if (!v.ok()) return v.status();
-      if (*v < 1 || *v != static_cast<int>(*v)) return w.Error(Quoted(key) + " must be a whole number >= 1, got " + Number(*v));
+      if (*v < 1 || *v != static_cast<int>(*v))
+        return w.Error(Quoted(key) + " must be a whole number >= 1, got " + Number(*v));
       *field = static_cast<int>(*v);
     }
   }
@@ -94,16 +97,20 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
       if (*m <= 0) return w.Error("'multiply' must be > 0, got " + Number(*m));
       rule.multiply = *m;
     } else {
-      if (!r["exclude"].is_boolean() || !r["exclude"].get<bool>()) return w.Error("'exclude' must be true");
+      if (!r["exclude"].is_boolean() || !r["exclude"].get<bool>())
+        return w.Error("'exclude' must be true");
       rule.exclude = true;
     }
     if (r.contains("when")) {
       const Where c = w.At("when");
       const json& when = r["when"];
-      AEX_RETURN_IF_ERROR(CheckKeys(c, when, {}, {"knowledge_source", "sensor", "target_kind", "descriptors",
-                                                   "hypothesis_pending"}));
+      AEX_RETURN_IF_ERROR(CheckKeys(
+          c, when, {},
+          {"knowledge_source", "sensor", "target_kind", "descriptors", "hypothesis_pending"}));
       for (auto [key, field] : std::initializer_list<std::pair<const char*, std::string*>>{
-               {"knowledge_source", &rule.knowledge_source}, {"sensor", &rule.sensor}, {"target_kind", &rule.target_kind}}) {
+               {"knowledge_source", &rule.knowledge_source},
+               {"sensor", &rule.sensor},
+               {"target_kind", &rule.target_kind}}) {
         Result<std::string> v = GetString(c, when, key);
         if (!v.ok()) return v.status();
         *field = *v;
@@ -111,14 +118,18 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
       if (!rule.sensor.empty() && rule.sensor != "none" && rules.sensor(rule.sensor) == nullptr) {
         std::vector<std::string> all;
         for (const auto& s : rules.sensors()) all.push_back(s.name);
-        return c.Error("unknown sensor " + Quoted(rule.sensor) + "; " + ExpectedOneOf(rule.sensor, all));
+        return c.Error("unknown sensor " + Quoted(rule.sensor) + "; " +
+                       ExpectedOneOf(rule.sensor, all));
       }
-      if (!rule.target_kind.empty() && std::find(kinds.begin(), kinds.end(), rule.target_kind) == kinds.end()) {
-        return c.Error("unknown target_kind " + Quoted(rule.target_kind) + "; " + ExpectedOneOf(rule.target_kind, kinds));
+      if (!rule.target_kind.empty() &&
+          std::find(kinds.begin(), kinds.end(), rule.target_kind) == kinds.end()) {
+        return c.Error("unknown target_kind " + Quoted(rule.target_kind) + "; " +
+                       ExpectedOneOf(rule.target_kind, kinds));
       }
       if (when.contains("descriptors")) {
         const json& d = when["descriptors"];
-        if (!d.is_object()) return c.Error("'descriptors' must be an object of name: value, got " + TypeName(d));
+        if (!d.is_object())
+          return c.Error("'descriptors' must be an object of name: value, got " + TypeName(d));
         for (auto it = d.begin(); it != d.end(); ++it) {
           const std::string n = it.key()[0] == '!' ? it.key().substr(1) : it.key();
           if (rules.descriptor(n) == nullptr) {
@@ -126,12 +137,15 @@ Result<SchedulingPolicy> ParseSchedulingPolicy(const RulesText& file, const Rule
             for (const auto& x : rules.descriptors()) all.push_back(x.name);
             return c.Error("unknown descriptor " + Quoted(n) + "; " + ExpectedOneOf(n, all));
           }
-          if (!it->is_string()) return c.Error("descriptor " + Quoted(it.key()) + " must name a text value (\"\" for any)");
+          if (!it->is_string())
+            return c.Error("descriptor " + Quoted(it.key()) +
+                           " must name a text value (\"\" for any)");
           rule.descriptors[it.key()] = it->get<std::string>();
         }
       }
       if (when.contains("hypothesis_pending")) {
-        if (!when["hypothesis_pending"].is_boolean()) return c.Error("'hypothesis_pending' must be true or false");
+        if (!when["hypothesis_pending"].is_boolean())
+          return c.Error("'hypothesis_pending' must be true or false");
         rule.hypothesis_pending = when["hypothesis_pending"].get<bool>();
       }
     }

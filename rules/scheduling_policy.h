@@ -21,7 +21,7 @@ struct SchedulingRule {
   // Conditions; empty means any.
   std::string knowledge_source;  // a name, or a prefix ending in '*' ("tactile.*")
   std::string sensor;
-  std::string target_kind;       // "workspace", "object", "surface", "edge", "vertex"
+  std::string target_kind;  // "workspace", "object", "surface", "edge", "vertex"
   // Descriptor conditions on the target or its object: name -> required text value ("" means
   // present with any value); a name with a leading '!' must be absent.
   std::map<std::string, std::string> descriptors;
@@ -35,11 +35,11 @@ struct SchedulingPolicy {
   double accuracy_exponent = 0.5;
   std::vector<SchedulingRule> rules;
   // Stop criteria.
-  int progress_window = 4;        // actions on an object that changed nothing before it is done
+  int progress_window = 4;  // actions on an object that changed nothing before it is done
   // An action changed an object when it gave it a descriptor (or an entity) it did not hold,
   // changed its model's feature counts, or moved its model's volume by at least this fraction.
   double min_progress = 0.01;
-  int failures_to_drop = 2;       // failures of one activation before it leaves the agenda
+  int failures_to_drop = 2;            // failures of one activation before it leaves the agenda
   int sensor_failures_to_disable = 3;  // consecutive failures before a sensor is unusable
   int max_actions = 400;
 };

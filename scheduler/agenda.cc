@@ -1,8 +1,7 @@
 #include "scheduler/agenda.h"
 
-#include <cmath>
-
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -31,7 +30,8 @@ bool NameMatches(const std::string& pattern, const std::string& name) {
 
 // The descriptor on the target, or on its nearest ancestor that has it.
 const Descriptor* Lookup(const State& state, EntityId target, const std::string& name) {
-  for (const blackboard::Entity* e = state.entity(target); e != nullptr; e = state.entity(e->parent)) {
+  for (const blackboard::Entity* e = state.entity(target); e != nullptr;
+       e = state.entity(e->parent)) {
     if (const Descriptor* d = state.Current(e->id, name)) return d;
     if (e->parent == 0) break;
   }
@@ -47,7 +47,8 @@ bool RuleHolds(const SchedulingRule& rule, const State& state, const Candidate& 
   if (!NameMatches(rule.knowledge_source, c.knowledge_source)) return false;
   if (!rule.sensor.empty() && rule.sensor != c.sensor) return false;
   const blackboard::Entity* target = state.entity(c.target);
-  if (!rule.target_kind.empty() && (target == nullptr || blackboard::Name(target->kind) != rule.target_kind)) {
+  if (!rule.target_kind.empty() &&
+      (target == nullptr || blackboard::Name(target->kind) != rule.target_kind)) {
     return false;
   }
   for (const auto& [name, value] : rule.descriptors) {
@@ -62,7 +63,8 @@ bool RuleHolds(const SchedulingRule& rule, const State& state, const Candidate& 
     bool pending = false;
     for (const std::string& p : c.produces) {
       const Descriptor* d = state.Current(c.target, p);
-      pending = pending || (d != nullptr && d->status == blackboard::DescriptorStatus::kHypothesized);
+      pending =
+          pending || (d != nullptr && d->status == blackboard::DescriptorStatus::kHypothesized);
     }
     if (!pending) return false;
   }
@@ -73,7 +75,8 @@ bool RuleHolds(const SchedulingRule& rule, const State& state, const Candidate& 
 
 std::set<std::string> KnownFor(const State& state, EntityId target) {
   std::set<std::string> known;
-  for (const blackboard::Entity* e = state.entity(target); e != nullptr; e = state.entity(e->parent)) {
+  for (const blackboard::Entity* e = state.entity(target); e != nullptr;
+       e = state.entity(e->parent)) {
     for (const Descriptor* d : state.Descriptors(e->id)) known.insert(d->name);
     if (e->parent == 0) break;
   }
@@ -122,7 +125,8 @@ Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, con
       const bool own_level = target != nullptr && rule->level == target->kind;
       const Descriptor* have = own_level ? state.Current(c.target, p) : nullptr;
       if (!c.settles) {
-        if (have != nullptr && have->status != blackboard::DescriptorStatus::kHypothesized) continue;
+        if (have != nullptr && have->status != blackboard::DescriptorStatus::kHypothesized)
+          continue;
         if (have != nullptr && c.sensor == have->provenance.sensor) continue;  // it made that one
       }
       CostQuery q = query;
@@ -150,27 +154,37 @@ Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, con
     a.settles = c.settles;
     double rating = best->total;
     std::string plan_text;
-    for (const PlanStep& s : best->steps) plan_text += (plan_text.empty() ? "" : ", ") + s.descriptor + "/" + s.sensor;
-    a.contributions.push_back({"cost", "C(" + best_descriptor + ", " + c.sensor + ") with missing dependencies: " + plan_text,
-                               best->total});
+    for (const PlanStep& s : best->steps)
+      plan_text += (plan_text.empty() ? "" : ", ") + s.descriptor + "/" + s.sensor;
+    a.contributions.push_back(
+        {"cost",
+         "C(" + best_descriptor + ", " + c.sensor + ") with missing dependencies: " + plan_text,
+         best->total});
     if (const Extraction* e = rules.extraction(best_descriptor, c.sensor)) {
-      a.contributions.push_back({"reliability", "divided by the chance one attempt succeeds", 1.0 / e->reliability});
+      a.contributions.push_back(
+          {"reliability", "divided by the chance one attempt succeeds", 1.0 / e->reliability});
       rating /= e->reliability;
       // The least expected error any sensor reaches for this descriptor.
       double best_error = e->accuracy;
       for (const Extraction& x : rules.extractions()) {
-        if (x.descriptor == best_descriptor && x.cost > 0 && x.accuracy > 0) best_error = std::min(best_error, x.accuracy);
+        if (x.descriptor == best_descriptor && x.cost > 0 && x.accuracy > 0)
+          best_error = std::min(best_error, x.accuracy);
       }
-      if (policy.accuracy_exponent > 0 && e->accuracy > 0 && best_error > 0 && e->accuracy > best_error) {
+      if (policy.accuracy_exponent > 0 && e->accuracy > 0 && best_error > 0 &&
+          e->accuracy > best_error) {
         const double f = std::pow(e->accuracy / best_error, policy.accuracy_exponent);
-        a.contributions.push_back({"accuracy", "expected error " + Number(e->accuracy) + " against the best sensor's " +
-                                                   Number(best_error) + ", to the power " +
-                                                   Number(policy.accuracy_exponent), f});
+        a.contributions.push_back({"accuracy",
+                                   "expected error " + Number(e->accuracy) +
+                                       " against the best sensor's " + Number(best_error) +
+                                       ", to the power " + Number(policy.accuracy_exponent),
+                                   f});
         rating *= f;
       }
       const double t = policy.complexity_weight_per_s * e->complexity_s;
-      a.contributions.push_back({"complexity", Number(e->complexity_s) + " s expected, weighted " +
-                                                   Number(policy.complexity_weight_per_s) + " per s", t});
+      a.contributions.push_back({"complexity",
+                                 Number(e->complexity_s) + " s expected, weighted " +
+                                     Number(policy.complexity_weight_per_s) + " per s",
+                                 t});
       rating += t;
     }
     bool excluded = false;

@@ -51,7 +51,7 @@ struct Control {
 struct Contribution {
   std::string source;  // "cost", "reliability", "complexity", "rule:<name>", "operator"
   std::string detail;
-  double value = 0;    // additive for cost/complexity, a factor otherwise
+  double value = 0;  // additive for cost/complexity, a factor otherwise
 };
 
 struct Activation {
@@ -60,7 +60,7 @@ struct Activation {
   blackboard::EntityId target = 0;
   std::string descriptor;  // the missing product its rating is for
   double rating = 0;
-  bool settles = false;    // as its candidate
+  bool settles = false;  // as its candidate
   std::vector<Contribution> contributions;
 };
 

@@ -11,9 +11,12 @@ using nlohmann::json;
 
 const char* Name(Mode mode) {
   switch (mode) {
-    case Mode::kAuto: return "auto";
-    case Mode::kOperator: return "operator";
-    case Mode::kStep: return "step";
+    case Mode::kAuto:
+      return "auto";
+    case Mode::kOperator:
+      return "operator";
+    case Mode::kStep:
+      return "step";
   }
   return "?";
 }
@@ -33,9 +36,14 @@ double WallNow() {
 
 json ActivationJson(const Activation& a) {
   json c = json::array();
-  for (const Contribution& x : a.contributions) c.push_back({{"source", x.source}, {"detail", x.detail}, {"value", x.value}});
-  return {{"knowledge_source", a.knowledge_source}, {"sensor", a.sensor}, {"target", a.target},
-          {"descriptor", a.descriptor}, {"rating", a.rating}, {"contributions", c}};
+  for (const Contribution& x : a.contributions)
+    c.push_back({{"source", x.source}, {"detail", x.detail}, {"value", x.value}});
+  return {{"knowledge_source", a.knowledge_source},
+          {"sensor", a.sensor},
+          {"target", a.target},
+          {"descriptor", a.descriptor},
+          {"rating", a.rating},
+          {"contributions", c}};
 }
 
 // The object an entity belongs to (itself when it is one); 0 for the workspace.
@@ -53,8 +61,9 @@ Controller::Held Controller::HeldBy(const State& state, EntityId object) {
     const EntityId e = open.back();
     open.pop_back();
     for (const blackboard::Descriptor* d : state.Descriptors(e)) h.descriptors.insert({e, d->name});
-    for (const blackboard::EntityKind kind : {blackboard::EntityKind::kSurface, blackboard::EntityKind::kEdge,
-                                              blackboard::EntityKind::kVertex}) {
+    for (const blackboard::EntityKind kind :
+         {blackboard::EntityKind::kSurface, blackboard::EntityKind::kEdge,
+          blackboard::EntityKind::kVertex}) {
       for (EntityId c : state.Children(e, kind)) open.push_back(c);
     }
   }
@@ -87,15 +96,17 @@ void Controller::Log(const std::string& who, const std::string& why, const std::
   overrides_.push_back({who, why, what, WallNow()});
 }
 
-std::vector<Candidate> Controller::Filter(const State& state, const std::vector<Candidate>& candidates,
+std::vector<Candidate> Controller::Filter(const State& state,
+                                          const std::vector<Candidate>& candidates,
                                           std::vector<Excluded>* dropped) const {
   std::vector<Candidate> out;
   for (const Candidate& c : candidates) {
     auto f = failures_.find({c.knowledge_source, c.target});
     if (f != failures_.end() && (f->second.final || f->second.count >= policy_.failures_to_drop)) {
-      dropped->push_back({c, f->second.final ? "out of the arm's reach: " + f->second.last
-                                             : "failed " + std::to_string(f->second.count) +
-                                                   " times on this target; last: " + f->second.last});
+      dropped->push_back({c, f->second.final
+                                 ? "out of the arm's reach: " + f->second.last
+                                 : "failed " + std::to_string(f->second.count) +
+                                       " times on this target; last: " + f->second.last});
       continue;
     }
     auto done = finished_.find(ObjectOf(state, c.target));
@@ -116,20 +127,22 @@ Agenda Controller::Rate(const State& state, const std::vector<Candidate>& candid
   return agenda;
 }
 
-bool Controller::StillHolds(const Activation& chosen, const State& state, const std::vector<Candidate>& candidates,
-                            std::string* why) const {
+bool Controller::StillHolds(const Activation& chosen, const State& state,
+                            const std::vector<Candidate>& candidates, std::string* why) const {
   const Agenda agenda = Rate(state, candidates);
   for (const Activation& a : agenda.activations) {
     if (a.knowledge_source == chosen.knowledge_source && a.target == chosen.target) return true;
   }
   for (const Excluded& e : agenda.excluded) {
-    if (e.candidate.knowledge_source == chosen.knowledge_source && e.candidate.target == chosen.target) {
+    if (e.candidate.knowledge_source == chosen.knowledge_source &&
+        e.candidate.target == chosen.target) {
       *why = e.reason;
       return false;
     }
   }
-  *why = state.entity(chosen.target) == nullptr ? "its target is gone"
-                                                : "the knowledge source no longer offers it (its inputs changed)";
+  *why = state.entity(chosen.target) == nullptr
+             ? "its target is gone"
+             : "the knowledge source no longer offers it (its inputs changed)";
   return false;
 }
 
@@ -151,8 +164,9 @@ bool Controller::GoalReached(const State& state, std::string* why) const {
       }
     }
   }
-  *why = goal_.kind == Goal::Kind::kRecognition ? "goal reached: every object is explored down to its surfaces"
-                                                : "goal reached: every object has the requested descriptors";
+  *why = goal_.kind == Goal::Kind::kRecognition
+             ? "goal reached: every object is explored down to its surfaces"
+             : "goal reached: every object has the requested descriptors";
   return true;
 }
 
@@ -161,9 +175,9 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   // What earlier actions found and nothing will settle any more is measured now.
   for (auto it = unsettled_.begin(); it != unsettled_.end();) {
     const EntityId object = (it++)->first;
-    const bool settling = std::any_of(candidates.begin(), candidates.end(), [&](const Candidate& c) {
-      return c.settles && ObjectOf(state, c.target) == object;
-    });
+    const bool settling = std::any_of(
+        candidates.begin(), candidates.end(),
+        [&](const Candidate& c) { return c.settles && ObjectOf(state, c.target) == object; });
     if (!settling) Settle(object, state);
   }
   const Agenda agenda = Rate(state, candidates);
@@ -174,7 +188,8 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   explanation["candidates"] = list;
   json excluded = json::array();
   for (const Excluded& e : agenda.excluded) {
-    excluded.push_back({{"knowledge_source", e.candidate.knowledge_source}, {"target", e.candidate.target},
+    excluded.push_back({{"knowledge_source", e.candidate.knowledge_source},
+                        {"target", e.candidate.target},
                         {"reason", e.reason}});
   }
   explanation["excluded"] = excluded;
@@ -185,7 +200,8 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   } else if (GoalReached(state, &why)) {
     choice.stop_reason = why;
   } else if (actions_ >= policy_.max_actions) {
-    choice.stop_reason = "action limit reached: " + std::to_string(actions_) + " actions (rules/scheduling.json)";
+    choice.stop_reason =
+        "action limit reached: " + std::to_string(actions_) + " actions (rules/scheduling.json)";
   } else if (agenda.activations.empty() && !chosen_) {
     choice.stop_reason = "nothing applicable is left";
   }
@@ -199,7 +215,8 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   if (settle != agenda.activations.end()) {
     choice.run = *settle;
     choice.chooser = "rules";
-    explanation["settles"] = "what sensing found on its target is integrated before anything else is chosen";
+    explanation["settles"] =
+        "what sensing found on its target is integrated before anything else is chosen";
     explanation["winner"] = ActivationJson(*choice.run);
     explanation["chooser"] = choice.chooser;
     choice.explanation_json = explanation.dump();
@@ -242,8 +259,9 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   return choice;
 }
 
-void Controller::CountFailure(const std::string& knowledge_source, const std::string& sensor, EntityId target,
-                              blackboard::FailureKind failure, const std::string& reason) {
+void Controller::CountFailure(const std::string& knowledge_source, const std::string& sensor,
+                              EntityId target, blackboard::FailureKind failure,
+                              const std::string& reason) {
   if (sensor != "none") {
     SensorState& s = sensors_[sensor];
     // Failures that are the sensor's (not the target's or the arm's reach) count against it.
@@ -251,7 +269,8 @@ void Controller::CountFailure(const std::string& knowledge_source, const std::st
       ++s.failures;
       if (++s.consecutive_failures >= policy_.sensor_failures_to_disable && s.usable) {
         s.usable = false;
-        s.reason = "failed " + std::to_string(s.consecutive_failures) + " times in a row; last: " + reason;
+        s.reason =
+            "failed " + std::to_string(s.consecutive_failures) + " times in a row; last: " + reason;
         degraded_[sensor] = s.reason;
       }
     } else if (failure == blackboard::FailureKind::kNone) {
@@ -293,7 +312,8 @@ void Controller::Record(const Activation& ran, const Outcome& outcome, const Sta
   }
   const std::vector<bool>& p = progress_[object];
   const int w = policy_.progress_window;
-  if (static_cast<int>(p.size()) >= w && std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
+  if (static_cast<int>(p.size()) >= w &&
+      std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
     finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
   }
 }
@@ -317,7 +337,8 @@ void Controller::Settle(EntityId object, const State& now) {
   std::vector<bool>& p = progress_[object];
   p.push_back(changed);
   const int w = policy_.progress_window;
-  if (static_cast<int>(p.size()) >= w && std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
+  if (static_cast<int>(p.size()) >= w &&
+      std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
     finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
   }
 }
@@ -329,11 +350,13 @@ void Controller::Replay(const blackboard::Action& action) {
   // An interrupted action is redone: it counts against nothing.
   if (action.state == blackboard::ActionState::kInterrupted) return;
   CountFailure(action.knowledge_source, action.sensor, action.target,
-               action.state == blackboard::ActionState::kFailed ? action.failure : blackboard::FailureKind::kNone,
+               action.state == blackboard::ActionState::kFailed ? action.failure
+                                                                : blackboard::FailureKind::kNone,
                action.reason);
 }
 
-Status Controller::Choose(const std::string& ks, EntityId target, const std::string& who, const std::string& why) {
+Status Controller::Choose(const std::string& ks, EntityId target, const std::string& who,
+                          const std::string& why) {
   if (ks.empty()) return InvalidArgument("choose: name a knowledge source");
   chosen_ = std::make_pair(ks, target);
   chosen_by_ = who + ": " + why;
@@ -341,8 +364,11 @@ Status Controller::Choose(const std::string& ks, EntityId target, const std::str
   return Status::Ok();
 }
 
-Status Controller::BanSensor(const std::string& sensor, bool banned, const std::string& who, const std::string& why) {
-  if (rules_->sensor(sensor) == nullptr) return InvalidArgument("ban: unknown sensor '" + sensor + "'; expected one of rules/sensors.json");
+Status Controller::BanSensor(const std::string& sensor, bool banned, const std::string& who,
+                             const std::string& why) {
+  if (rules_->sensor(sensor) == nullptr)
+    return InvalidArgument("ban: unknown sensor '" + sensor +
+                           "'; expected one of rules/sensors.json");
   if (banned) {
     control_.banned_sensors.insert(sensor);
   } else {
@@ -352,15 +378,20 @@ Status Controller::BanSensor(const std::string& sensor, bool banned, const std::
   return Status::Ok();
 }
 
-Status Controller::PreferSensor(const std::string& sensor, double factor, const std::string& who, const std::string& why) {
-  if (rules_->sensor(sensor) == nullptr) return InvalidArgument("prefer: unknown sensor '" + sensor + "'; expected one of rules/sensors.json");
-  if (!(factor > 0)) return InvalidArgument("prefer: the factor must be > 0 (below 1 prefers, above 1 avoids)");
+Status Controller::PreferSensor(const std::string& sensor, double factor, const std::string& who,
+                                const std::string& why) {
+  if (rules_->sensor(sensor) == nullptr)
+    return InvalidArgument("prefer: unknown sensor '" + sensor +
+                           "'; expected one of rules/sensors.json");
+  if (!(factor > 0))
+    return InvalidArgument("prefer: the factor must be > 0 (below 1 prefers, above 1 avoids)");
   control_.sensor_preference[sensor] = factor;
   Log(who, why, "prefer sensor " + sensor + " by factor " + std::to_string(factor));
   return Status::Ok();
 }
 
-Status Controller::DisableSource(const std::string& ks, bool disabled, const std::string& who, const std::string& why) {
+Status Controller::DisableSource(const std::string& ks, bool disabled, const std::string& who,
+                                 const std::string& why) {
   if (ks.empty()) return InvalidArgument("disable: name a knowledge source");
   if (disabled) {
     control_.disabled_sources.insert(ks);
@@ -371,10 +402,13 @@ Status Controller::DisableSource(const std::string& ks, bool disabled, const std
   return Status::Ok();
 }
 
-Status Controller::SetRuleWeight(const std::string& rule, double factor, const std::string& who, const std::string& why) {
+Status Controller::SetRuleWeight(const std::string& rule, double factor, const std::string& who,
+                                 const std::string& why) {
   const bool known = std::any_of(policy_.rules.begin(), policy_.rules.end(),
                                  [&](const SchedulingRule& r) { return r.name == rule; });
-  if (!known) return InvalidArgument("weight: no scheduling rule named '" + rule + "' in rules/scheduling.json");
+  if (!known)
+    return InvalidArgument("weight: no scheduling rule named '" + rule +
+                           "' in rules/scheduling.json");
   if (!(factor > 0)) return InvalidArgument("weight: the factor must be > 0");
   control_.rule_weight[rule] = factor;
   Log(who, why, "rule " + rule + " weight " + std::to_string(factor));
@@ -407,7 +441,8 @@ void Controller::Reload(SchedulingPolicy policy, const std::string& who) {
   Log(who, "rules reloaded", "reload rules");
 }
 
-void Controller::SetSensorUsable(const std::string& sensor, bool usable, const std::string& reason) {
+void Controller::SetSensorUsable(const std::string& sensor, bool usable,
+                                 const std::string& reason) {
   SensorState& s = sensors_[sensor];
   s.usable = usable;
   s.reason = usable ? "" : reason;

@@ -49,8 +49,8 @@ struct SensorState {
 struct Outcome {
   bool failed = false;
   blackboard::FailureKind failure = blackboard::FailureKind::kNone;  // the kind, when failed
-  std::string reason;  // for people
-  size_t descriptors = 0;  // posted
+  std::string reason;                                                // for people
+  size_t descriptors = 0;                                            // posted
   double robot_time_s = 0;
 };
 
@@ -64,7 +64,8 @@ struct Choice {
 
 class Controller {
  public:
-  Controller(const Rulebook* rules, SchedulingPolicy policy, Mode mode = Mode::kAuto, Goal goal = {});
+  Controller(const Rulebook* rules, SchedulingPolicy policy, Mode mode = Mode::kAuto,
+             Goal goal = {});
 
   // Chooses the next step from the candidates on this state. An activation that settles what
   // an earlier one found (Candidate::settles: the data integration) runs first, in every mode
@@ -95,12 +96,16 @@ class Controller {
   // --- Overrides: each is recorded with who, why and when; errors name what is wrong. ---
   // Run this activation next (it must still be on the agenda when the next decision is made,
   // or that decision reports that it no longer holds).
-  Status Choose(const std::string& knowledge_source, blackboard::EntityId target, const std::string& who,
-                const std::string& why);
-  Status BanSensor(const std::string& sensor, bool banned, const std::string& who, const std::string& why);
-  Status PreferSensor(const std::string& sensor, double factor, const std::string& who, const std::string& why);
-  Status DisableSource(const std::string& knowledge_source, bool disabled, const std::string& who, const std::string& why);
-  Status SetRuleWeight(const std::string& rule, double factor, const std::string& who, const std::string& why);
+  Status Choose(const std::string& knowledge_source, blackboard::EntityId target,
+                const std::string& who, const std::string& why);
+  Status BanSensor(const std::string& sensor, bool banned, const std::string& who,
+                   const std::string& why);
+  Status PreferSensor(const std::string& sensor, double factor, const std::string& who,
+                      const std::string& why);
+  Status DisableSource(const std::string& knowledge_source, bool disabled, const std::string& who,
+                       const std::string& why);
+  Status SetRuleWeight(const std::string& rule, double factor, const std::string& who,
+                       const std::string& why);
   void SetMode(Mode mode, const std::string& who, const std::string& why);
   void Pause(const std::string& who, const std::string& why);
   void Resume(const std::string& who, const std::string& why);
@@ -132,7 +137,8 @@ class Controller {
   static Held HeldBy(const blackboard::State& state, blackboard::EntityId object);
   void Log(const std::string& who, const std::string& why, const std::string& what);
   bool GoalReached(const blackboard::State& state, std::string* why) const;
-  std::vector<Candidate> Filter(const blackboard::State& state, const std::vector<Candidate>& candidates,
+  std::vector<Candidate> Filter(const blackboard::State& state,
+                                const std::vector<Candidate>& candidates,
                                 std::vector<Excluded>* dropped) const;
 
   const Rulebook* rules_;
@@ -168,8 +174,9 @@ class Controller {
     bool posted = false;         // the actions posted something
   };
   std::map<blackboard::EntityId, Unsettled> unsettled_;
-  void CountFailure(const std::string& knowledge_source, const std::string& sensor, blackboard::EntityId target,
-                    blackboard::FailureKind failure, const std::string& reason);
+  void CountFailure(const std::string& knowledge_source, const std::string& sensor,
+                    blackboard::EntityId target, blackboard::FailureKind failure,
+                    const std::string& reason);
   // Measures the object's progress over its unsettled actions, on `now`.
   void Settle(blackboard::EntityId object, const blackboard::State& now);
   std::map<blackboard::EntityId, std::string> finished_;

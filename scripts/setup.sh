@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev
   libspdlog-dev
+  clang-format
 )
 
 missing=()

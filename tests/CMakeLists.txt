@@ -26,7 +26,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 aex_test(modeler_tests
   SOURCES modeler/halfspace_modeler_test.cc modeler/qhull_oracle_test.cc modeler/export_test.cc
           modeler/fusion_test.cc modeler/evidence_model_test.cc
-  LIBS aex_modeler aex_test_qhull ${OpenCV_LIBS})
+  LIBS aex_modeler aex_ks_common aex_test_qhull ${OpenCV_LIBS})
 aex_test(blackboard_tests
   SOURCES blackboard/value_test.cc blackboard/blackboard_test.cc blackboard/sqlite_store_test.cc
           blackboard/crash_test.cc
@@ -44,7 +44,7 @@ aex_test(knowledge_sources_tests
           knowledge_sources/segmentation_test.cc knowledge_sources/range_sources_test.cc
           knowledge_sources/outline_test.cc knowledge_sources/force_sources_test.cc
           knowledge_sources/composite_test.cc knowledge_sources/tactile_sources_test.cc
-          knowledge_sources/edges_test.cc
+          knowledge_sources/edges_test.cc knowledge_sources/vision_sources_test.cc
   LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_ks_force aex_ks_tactile aex_sim aex_scheduler
        nlohmann_json::nlohmann_json)
 # Plugins that must be refused, built into a directory of their own.

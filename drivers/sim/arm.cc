@@ -3,11 +3,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "geometry/angles.h"
+
 namespace aex::drivers::sim {
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kRigidStiffness = 2e5;  // N/m: a rigid object under the tool
 
 // A fixed calibration error: `metres` and `degrees` in random directions.
@@ -15,7 +16,7 @@ Pose CalibrationError(std::mt19937_64& rng, double metres, double degrees) {
   std::normal_distribution<double> g(0.0, 1.0);
   const Vec3 shift = Vec3(g(rng), g(rng), g(rng)).normalized() * metres;
   const Vec3 axis = Vec3(g(rng), g(rng), g(rng)).normalized();
-  return Pose(Eigen::Quaterniond(Eigen::AngleAxisd(degrees * kDeg, axis)), shift);
+  return Pose(Eigen::Quaterniond(Eigen::AngleAxisd(geometry::Radians(degrees), axis)), shift);
 }
 
 }  // namespace
@@ -25,7 +26,7 @@ SimArm::SimArm(World* world, const Profiles& p)
       shoulder_(p.robot("shoulder_x_m"), p.robot("shoulder_y_m"), p.robot("shoulder_z_m")),
       reach_min_(p.robot("reach_min_m")),
       reach_max_(p.robot("reach_max_m")),
-      max_tilt_rad_(p.robot("max_tilt_deg") * kDeg),
+      max_tilt_rad_(geometry::Radians(p.robot("max_tilt_deg"))),
       repeatability_(p.robot("repeatability_m")),
       default_speed_(p.robot("speed_m_s")),
       settle_s_(p.robot("settle_s")),
@@ -39,7 +40,8 @@ SimArm::SimArm(World* world, const Profiles& p)
   true_mounts_["tactile"] = Pose::Translation(Vec3(0, 0, 0.05));
   true_mounts_["force"] = Pose::Translation(Vec3(0, 0, -0.03));  // in the wrist, above the flange
   for (const char* s : {"range", "tactile", "force"}) {
-    const Pose error = CalibrationError(rng_, p.sensor(s, "calibration_m"), p.sensor(s, "calibration_deg"));
+    const Pose error =
+        CalibrationError(rng_, p.sensor(s, "calibration_m"), p.sensor(s, "calibration_deg"));
     reported_mounts_[s] = true_mounts_[s] * error;
   }
   // Start above the middle of the workspace, tool down.
@@ -66,10 +68,12 @@ bool SimArm::Reachable(const Pose& target, std::string* why) const {
     if (why) *why = s.str();
     return false;
   }
-  const double tilt = std::acos(std::clamp(target.Rotate(Vec3::UnitZ()).dot(-Vec3::UnitZ()), -1.0, 1.0));
+  const double tilt =
+      std::acos(std::clamp(target.Rotate(Vec3::UnitZ()).dot(-Vec3::UnitZ()), -1.0, 1.0));
   if (tilt > max_tilt_rad_) {
-    s << "unreachable: the tool would tilt " << tilt / kDeg << " deg from vertical, beyond the "
-      << max_tilt_rad_ / kDeg << " deg the wrist allows";
+    s << "unreachable: the tool would tilt " << geometry::Degrees(tilt)
+      << " deg from vertical, beyond the " << geometry::Degrees(max_tilt_rad_)
+      << " deg the wrist allows";
     if (why) *why = s.str();
     return false;
   }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/angles.h"
+
 namespace aex::drivers::sim {
 
 namespace {
@@ -25,15 +27,18 @@ SimCamera::SimCamera(const World* world, const Profiles& p, double* robot_time_s
   intrinsics_.cx = intrinsics_.width / 2.0;
   intrinsics_.cy = intrinsics_.height / 2.0;
   const auto& ws = world->scene().workspace;
-  const Vec3 at(ws.Center().x(), ws.Center().y(), ws.min().z() + p.sensor("vision", "height_above_table_m"));
+  const Vec3 at(ws.Center().x(), ws.Center().y(),
+                ws.min().z() + p.sensor("vision", "height_above_table_m"));
   // Camera +z down the optical axis, +x along the robot's +x, +y along the robot's -y.
   true_pose_ = Pose::FromRpy(at, M_PI, 0, 0);
   std::normal_distribution<double> g(0.0, 1.0);
   const Vec3 axis = Vec3(g(rng_), g(rng_), g(rng_)).normalized();
-  const Vec3 shift = Vec3(g(rng_), g(rng_), g(rng_)).normalized() * p.sensor("vision", "calibration_m");
-  reported_pose_ = true_pose_ * Pose(Eigen::Quaterniond(Eigen::AngleAxisd(
-                                         p.sensor("vision", "calibration_deg") * M_PI / 180, axis)),
-                                     shift);
+  const Vec3 shift =
+      Vec3(g(rng_), g(rng_), g(rng_)).normalized() * p.sensor("vision", "calibration_m");
+  reported_pose_ =
+      true_pose_ * Pose(Eigen::Quaterniond(Eigen::AngleAxisd(
+                            geometry::Radians(p.sensor("vision", "calibration_deg")), axis)),
+                        shift);
 }
 
 Result<CameraFrame> SimCamera::Capture() {
@@ -88,14 +93,16 @@ Result<CameraFrame> SimCamera::Capture() {
       candidates.clear();
       for (size_t k = 0; k < rects.size(); ++k) {
         const Rect& r = rects[k];
-        if (x >= r.x0 && x <= r.x1 && y >= r.y0 && y <= r.y1) candidates.push_back(static_cast<int>(k));
+        if (x >= r.x0 && x <= r.x1 && y >= r.y0 && y <= r.y1)
+          candidates.push_back(static_cast<int>(k));
       }
       const Vec3 dir_cam((x + 0.5 - intrinsics_.cx) / intrinsics_.fx,
                          (y + 0.5 - intrinsics_.cy) / intrinsics_.fy, 1.0);
       const geometry::Ray ray(origin, true_pose_.Rotate(dir_cam));
       double grey = 0;
       if (auto hit = world_->Cast(ray, 10.0, &candidates)) {
-        const double albedo = hit->object >= 0 ? world_->scene().objects[hit->object].albedo : kTableAlbedo;
+        const double albedo =
+            hit->object >= 0 ? world_->scene().objects[hit->object].albedo : kTableAlbedo;
         double light = std::max(0.0, hit->normal.dot(light_));
         if (shadows_ && light > 0) {
           const geometry::Ray to_light(hit->point + 1e-6 * hit->normal, light_);

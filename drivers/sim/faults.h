@@ -1,4 +1,4 @@
-// The injected faults of one simulated device (spec/scene.md "faults"), and its health.
+// The injected faults of one simulated device (docs/scene-format.md "faults"), and its health.
 #pragma once
 
 #include <cmath>
@@ -27,7 +27,8 @@ class DeviceFaults {
   // Called at the start of every call to the device: counts the use and fails it when the
   // device is unavailable, has failed, or times out this time.
   Status Use(std::mt19937_64& rng) {
-    if (unavailable_) return Unavailable(sensor_ + " is unavailable (it reported itself unusable at start)");
+    if (unavailable_)
+      return Unavailable(sensor_ + " is unavailable (it reported itself unusable at start)");
     if (fails_after_ >= 0 && uses_ >= fails_after_) {
       failed_ = true;
       return Unavailable(sensor_ + " has failed after " + std::to_string(uses_) + " uses");
@@ -56,10 +57,11 @@ class DeviceFaults {
       h.reason = "failed after " + std::to_string(uses_) + " uses";
     } else if (timeouts_ > 0 || dropout_ > 0 || dead_fraction_ > 0) {
       h.state = HealthState::kDegraded;
-      h.reason = timeouts_ > 0   ? std::to_string(timeouts_) + " timeouts"
-                 : dropout_ > 0 ? "readings drop out"
-                                : std::to_string(static_cast<int>(std::lround(dead_fraction_ * 100))) +
-                                      " % of the taxels are dead";
+      h.reason = timeouts_ > 0 ? std::to_string(timeouts_) + " timeouts"
+                 : dropout_ > 0
+                     ? "readings drop out"
+                     : std::to_string(static_cast<int>(std::lround(dead_fraction_ * 100))) +
+                           " % of the taxels are dead";
     }
     return h;
   }

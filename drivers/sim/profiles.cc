@@ -27,8 +27,9 @@ Result<Profiles> Profiles::Load(const std::string& path, const Scene& scene) {
   }
   // Settings that are sane alone but not together.
   if (p.robot_["reach_min_m"] >= p.robot_["reach_max_m"]) {
-    return InvalidArgument(scene.name + ": robot.reach_min_m (" + std::to_string(p.robot_["reach_min_m"]) +
-                           " m) must be below robot.reach_max_m (" + std::to_string(p.robot_["reach_max_m"]) + " m)");
+    return InvalidArgument(
+        scene.name + ": robot.reach_min_m (" + std::to_string(p.robot_["reach_min_m"]) +
+        " m) must be below robot.reach_max_m (" + std::to_string(p.robot_["reach_max_m"]) + " m)");
   }
   return p;
 }

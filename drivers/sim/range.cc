@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "geometry/angles.h"
+
 namespace aex::drivers::sim {
 
 SimRange::SimRange(const World* world, SimArm* arm, const Profiles& p)
@@ -13,7 +15,7 @@ SimRange::SimRange(const World* world, SimArm* arm, const Profiles& p)
       noise_(p.sensor("range", "noise_m")),
       bias_(p.sensor("range", "bias_m")),
       quantum_(p.sensor("range", "quantisation_m")),
-      max_incidence_rad_(p.sensor("range", "max_incidence_deg") * M_PI / 180),
+      max_incidence_rad_(geometry::Radians(p.sensor("range", "max_incidence_deg"))),
       dropout_(p.sensor("range", "dropout")),
       edge_zone_(p.sensor("range", "edge_zone_m")),
       sample_time_(p.sensor("range", "sample_time_s")),
@@ -38,8 +40,8 @@ RangeReading SimRange::Read(const Pose& flange_pose) {
   } else {
     const double incidence = std::acos(std::clamp(-hit->normal.dot(beam.direction()), -1.0, 1.0));
     if (incidence > max_incidence_rad_) {
-      why << "grazing incidence: " << incidence * 180 / M_PI << " deg from the normal, beyond "
-          << max_incidence_rad_ * 180 / M_PI << " deg";
+      why << "grazing incidence: " << geometry::Degrees(incidence)
+          << " deg from the normal, beyond " << geometry::Degrees(max_incidence_rad_) << " deg";
     } else if (hit->edge_distance_m < edge_zone_ && u(rng_) < 0.5) {
       why << "dropout at an edge";
       r.transient = true;
@@ -99,8 +101,9 @@ Result<std::vector<RangeReading>> SimRange::Grid(const Pose& corner, const Vec3&
   out.reserve(static_cast<size_t>(rows) * cols);
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
-      const Vec3 offset = (cols > 1 ? along_row * (static_cast<double>(c) / (cols - 1)) : Vec3(Vec3::Zero())) +
-                          (rows > 1 ? along_col * (static_cast<double>(r) / (rows - 1)) : Vec3(Vec3::Zero()));
+      const Vec3 offset =
+          (cols > 1 ? along_row * (static_cast<double>(c) / (cols - 1)) : Vec3(Vec3::Zero())) +
+          (rows > 1 ? along_col * (static_cast<double>(r) / (rows - 1)) : Vec3(Vec3::Zero()));
       const Pose at(corner.rotation(), corner.translation() + offset);
       std::string why;
       if (!arm_->Reachable(at, &why)) return FailedPrecondition(why);

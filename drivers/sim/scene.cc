@@ -3,11 +3,11 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "base/json_file.h"
 #include "drivers/sim/profile_file.h"
-#include <sstream>
-
+#include "geometry/angles.h"
 #include "geometry/polygon.h"
 #include "geometry/polytope.h"
 #include "geometry/union_boundary.h"
@@ -20,8 +20,6 @@ using geometry::ConvexPolytope;
 using geometry::Plane;
 using geometry::Pose;
 using nlohmann::json;
-
-constexpr double kDeg = M_PI / 180.0;
 
 std::string Join(const std::set<std::string>& names) {
   std::string out;
@@ -87,7 +85,9 @@ class Reader {
   static std::string Sub(const std::string& path, const std::string& key) {
     return path.empty() ? key : path + "." + key;
   }
-  static std::string At(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+  static std::string At(const std::string& path, size_t i) {
+    return path + "[" + std::to_string(i) + "]";
+  }
 
  private:
   std::string source_;
@@ -99,12 +99,14 @@ Result<Pose> ReadPose(const Reader& r, const json& j, const std::string& path) {
   if (!p.ok()) return p.status();
   auto a = r.Vector<3>(j["rpy_deg"], Reader::Sub(path, "rpy_deg"));
   if (!a.ok()) return a.status();
-  return Pose::FromRpy(*p, (*a)[0] * kDeg, (*a)[1] * kDeg, (*a)[2] * kDeg);
+  return Pose::FromRpy(*p, geometry::Radians((*a)[0]), geometry::Radians((*a)[1]),
+                       geometry::Radians((*a)[2]));
 }
 
 Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path) {
   if (!j.is_object() || !j.contains("type")) {
-    return r.Error(path, "expected a shape object with a 'type' (box, prism, convex, halfspaces, union)");
+    return r.Error(path,
+                   "expected a shape object with a 'type' (box, prism, convex, halfspaces, union)");
   }
   Result<std::string> type = r.String(j["type"], Reader::Sub(path, "type"));
   if (!type.ok()) return type.status();
@@ -113,7 +115,8 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
     AEX_RETURN_IF_ERROR(r.Keys(j, path, {"type", "size"}, {}));
     auto size = r.Vector<3>(j["size"], Reader::Sub(path, "size"));
     if (!size.ok()) return size.status();
-    if (size->minCoeff() <= 0) return r.Error(Reader::Sub(path, "size"), "expected three positive sizes");
+    if (size->minCoeff() <= 0)
+      return r.Error(Reader::Sub(path, "size"), "expected three positive sizes");
     s.type = Shape::Type::kBox;
     s.size = *size;
   } else if (*type == "prism") {
@@ -123,7 +126,8 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
       return r.Error(pp, "expected an array of three or more [x, y] points");
     }
     if (j["polygon"].size() > SceneLimits::kPolygonPoints) {
-      return r.Error(pp, std::to_string(j["polygon"].size()) + " points; a prism's polygon may have at most " +
+      return r.Error(pp, std::to_string(j["polygon"].size()) +
+                             " points; a prism's polygon may have at most " +
                              std::to_string(SceneLimits::kPolygonPoints));
     }
     for (size_t i = 0; i < j["polygon"].size(); ++i) {
@@ -132,8 +136,10 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
       s.polygon.push_back(*v);
     }
     const geometry::Polygon2 poly(s.polygon);
-    if (!poly.IsSimple()) return r.Error(pp, "the polygon crosses itself or is degenerate; expected a simple polygon");
-    if (!poly.IsCounterClockwise()) return r.Error(pp, "the polygon runs clockwise; expected counter-clockwise");
+    if (!poly.IsSimple())
+      return r.Error(pp, "the polygon crosses itself or is degenerate; expected a simple polygon");
+    if (!poly.IsCounterClockwise())
+      return r.Error(pp, "the polygon runs clockwise; expected counter-clockwise");
     auto h = r.Number(j["height"], Reader::Sub(path, "height"), 1e-6, 10);
     if (!h.ok()) return h.status();
     s.type = Shape::Type::kPrism;
@@ -145,7 +151,8 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
       return r.Error(vp, "expected an array of four or more [x, y, z] points");
     }
     if (j["vertices"].size() > SceneLimits::kConvexVertices) {
-      return r.Error(vp, std::to_string(j["vertices"].size()) + " points; a convex shape may have at most " +
+      return r.Error(vp, std::to_string(j["vertices"].size()) +
+                             " points; a convex shape may have at most " +
                              std::to_string(SceneLimits::kConvexVertices));
     }
     for (size_t i = 0; i < j["vertices"].size(); ++i) {
@@ -161,7 +168,8 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
       return r.Error(pp, "expected an array of four or more [nx, ny, nz, d] planes");
     }
     if (j["planes"].size() > SceneLimits::kPlanes) {
-      return r.Error(pp, std::to_string(j["planes"].size()) + " planes; a halfspaces shape may have at most " +
+      return r.Error(pp, std::to_string(j["planes"].size()) +
+                             " planes; a halfspaces shape may have at most " +
                              std::to_string(SceneLimits::kPlanes));
     }
     for (size_t i = 0; i < j["planes"].size(); ++i) {
@@ -175,7 +183,8 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
   } else if (*type == "union") {
     AEX_RETURN_IF_ERROR(r.Keys(j, path, {"type", "parts"}, {}));
     const std::string pp = Reader::Sub(path, "parts");
-    if (!j["parts"].is_array() || j["parts"].empty()) return r.Error(pp, "expected a non-empty array of shapes");
+    if (!j["parts"].is_array() || j["parts"].empty())
+      return r.Error(pp, "expected a non-empty array of shapes");
     for (size_t i = 0; i < j["parts"].size(); ++i) {
       json part = j["parts"][i];
       Pose pose;
@@ -192,8 +201,9 @@ Result<Shape> ReadShape(const Reader& r, const json& j, const std::string& path)
     }
     s.type = Shape::Type::kUnion;
   } else {
-    return r.Error(Reader::Sub(path, "type"),
-                   "unknown shape type '" + *type + "'; expected box, prism, convex, halfspaces or union");
+    return r.Error(
+        Reader::Sub(path, "type"),
+        "unknown shape type '" + *type + "'; expected box, prism, convex, halfspaces or union");
   }
   return s;
 }
@@ -228,7 +238,8 @@ std::vector<Plane> HullPlanes(const std::vector<Vec3>& pts) {
         if (above) n = -n;
         const Plane plane = *Plane::FromPointNormal(pts[i], n);
         bool dup = false;
-        for (const Plane& q : planes) dup |= q.normal().dot(n) > 1 - 1e-9 && std::abs(q.offset() - plane.offset()) < eps;
+        for (const Plane& q : planes)
+          dup |= q.normal().dot(n) > 1 - 1e-9 && std::abs(q.offset() - plane.offset()) < eps;
         if (!dup) planes.push_back(plane);
       }
     }
@@ -237,17 +248,20 @@ std::vector<Plane> HullPlanes(const std::vector<Vec3>& pts) {
 }
 
 // The convex cells of a shape, in the frame of `pose`'s parent.
-Status Cells(const Shape& s, const Pose& pose, const std::string& path, std::vector<ConvexPolytope>* out) {
+Status Cells(const Shape& s, const Pose& pose, const std::string& path,
+             std::vector<ConvexPolytope>* out) {
   const geometry::Box3 huge(Vec3::Constant(-100), Vec3::Constant(100));
   auto cell = [&](const std::vector<Plane>& local, bool check_bounded) -> Status {
     ConvexPolytope p = ConvexPolytope::FromBox(huge);
-    for (size_t i = 0; i < local.size(); ++i) p.Clip(local[i].Transformed(pose), static_cast<int>(i), 1e-12);
+    for (size_t i = 0; i < local.size(); ++i)
+      p.Clip(local[i].Transformed(pose), static_cast<int>(i), 1e-12);
     p.Compact();
     if (p.empty() || p.Volume() < 1e-15) {
       return InvalidArgument(path + ": the shape has no volume (its half-spaces do not overlap)");
     }
     if (check_bounded && p.TouchesBox()) {
-      return InvalidArgument(path + ": the half-spaces leave the shape unbounded; expected them to enclose a solid");
+      return InvalidArgument(
+          path + ": the half-spaces leave the shape unbounded; expected them to enclose a solid");
     }
     out->push_back(std::move(p));
     return Status::Ok();
@@ -257,21 +271,26 @@ Status Cells(const Shape& s, const Pose& pose, const std::string& path, std::vec
       const Vec3 h = s.size / 2;
       return cell({*Plane::Create({-1, 0, 0}, h.x()), *Plane::Create({1, 0, 0}, h.x()),
                    *Plane::Create({0, -1, 0}, h.y()), *Plane::Create({0, 1, 0}, h.y()),
-                   *Plane::Create({0, 0, -1}, 0), *Plane::Create({0, 0, 1}, s.size.z())}, false);
+                   *Plane::Create({0, 0, -1}, 0), *Plane::Create({0, 0, 1}, s.size.z())},
+                  false);
     }
     case Shape::Type::kPrism: {
       const geometry::Polygon2 poly(s.polygon);
       auto prism = [&](const std::vector<Vec2>& outline) {
-        std::vector<Plane> planes = {*Plane::Create({0, 0, -1}, 0), *Plane::Create({0, 0, 1}, s.height)};
+        std::vector<Plane> planes = {*Plane::Create({0, 0, -1}, 0),
+                                     *Plane::Create({0, 0, 1}, s.height)};
         for (size_t i = 0; i < outline.size(); ++i) {
           const Vec2 a = outline[i], b = outline[(i + 1) % outline.size()];
-          planes.push_back(*Plane::FromPointNormal(Vec3(a.x(), a.y(), 0), Vec3(b.y() - a.y(), a.x() - b.x(), 0)));
+          planes.push_back(*Plane::FromPointNormal(Vec3(a.x(), a.y(), 0),
+                                                   Vec3(b.y() - a.y(), a.x() - b.x(), 0)));
         }
         return cell(planes, false);
       };
       if (poly.IsConvex()) return prism(s.polygon);
       const auto triangles = poly.Triangulate();
-      if (triangles.empty()) return InvalidArgument(path + ".polygon: cannot be split into triangles (collinear points?)");
+      if (triangles.empty())
+        return InvalidArgument(path +
+                               ".polygon: cannot be split into triangles (collinear points?)");
       for (const auto& t : triangles) {
         AEX_RETURN_IF_ERROR(prism({s.polygon[t[0]], s.polygon[t[1]], s.polygon[t[2]]}));
       }
@@ -279,21 +298,24 @@ Status Cells(const Shape& s, const Pose& pose, const std::string& path, std::vec
     }
     case Shape::Type::kConvex: {
       const std::vector<Plane> planes = HullPlanes(s.vertices);
-      if (planes.size() < 4) return InvalidArgument(path + ".vertices: the points are coplanar; expected a solid");
+      if (planes.size() < 4)
+        return InvalidArgument(path + ".vertices: the points are coplanar; expected a solid");
       return cell(planes, false);
     }
     case Shape::Type::kHalfspaces:
       return cell(s.planes, true);
     case Shape::Type::kUnion:
       for (size_t i = 0; i < s.parts.size(); ++i) {
-        AEX_RETURN_IF_ERROR(Cells(s.parts[i], pose * s.part_poses[i], path + ".parts[" + std::to_string(i) + "]", out));
+        AEX_RETURN_IF_ERROR(Cells(s.parts[i], pose * s.part_poses[i],
+                                  path + ".parts[" + std::to_string(i) + "]", out));
       }
       return Status::Ok();
   }
   return Status::Ok();
 }
 
-Result<TruthObject> Truth(const SceneObject& o, const std::string& path, std::vector<ConvexPolytope>* cells) {
+Result<TruthObject> Truth(const SceneObject& o, const std::string& path,
+                          std::vector<ConvexPolytope>* cells) {
   AEX_RETURN_IF_ERROR(Cells(o.shape, o.pose, path + ".shape", cells));
   Result<geometry::Polyhedron> p = geometry::UnionBoundary(*cells, 1e-9);
   if (!p.ok()) return p.status().WithContext(path);
@@ -366,7 +388,8 @@ const std::map<std::string, ProfileRange>& ProfileRanges() {
     const auto add = [&r](const std::string& key, double min, double max, bool integer = false) {
       r[key] = ProfileRange{min, max, integer};
     };
-    for (const char* axis : {"x", "y", "z"}) add(std::string("robot.shoulder_") + axis + "_m", -5, 5);
+    for (const char* axis : {"x", "y", "z"})
+      add(std::string("robot.shoulder_") + axis + "_m", -5, 5);
     add("robot.reach_min_m", 0, 5);
     add("robot.reach_max_m", 0.05, 5);
     add("robot.max_tilt_deg", 0, 90);
@@ -391,7 +414,8 @@ const std::map<std::string, ProfileRange>& ProfileRanges() {
     add("sensors.range.sample_time_s", 1e-4, 10);
     add("sensors.force.noise_n", 0, 10);
     add("sensors.force.noise_nm", 0, 1);
-    for (const char* axis : {"x", "y", "z"}) add(std::string("sensors.force.scale_") + axis, 0.1, 10);
+    for (const char* axis : {"x", "y", "z"})
+      add(std::string("sensors.force.scale_") + axis, 0.1, 10);
     add("sensors.force.friction_mu", 0, 2);
     add("sensors.force.sample_time_s", 1e-4, 10);
     add("sensors.tactile.rows", 1, 256, true);
@@ -420,8 +444,8 @@ Status CheckProfileValue(const std::string& where, const std::string& key, const
   }
   const ProfileRange& r = range->second;
   if (!value.is_number()) {
-    return InvalidArgument(where + key + ": expected a number, got " + std::string(value.type_name()) + " " +
-                           Shown(value));
+    return InvalidArgument(where + key + ": expected a number, got " +
+                           std::string(value.type_name()) + " " + Shown(value));
   }
   const double x = value.get<double>();
   std::ostringstream expected;
@@ -435,13 +459,15 @@ Status CheckProfileValue(const std::string& where, const std::string& key, const
 Result<json> ReadProfiles(const std::string& path) {
   Result<json> j = ReadJsonFile(path, "sensor profiles file");
   if (!j.ok()) return j.status();
-  if (!j->is_object() || !j->contains("robot") || !j->contains("sensors") || !(*j)["robot"].is_object() ||
-      !(*j)["sensors"].is_object()) {
-    return InvalidArgument(path + ": expected a JSON object with the objects 'robot' and 'sensors'");
+  if (!j->is_object() || !j->contains("robot") || !j->contains("sensors") ||
+      !(*j)["robot"].is_object() || !(*j)["sensors"].is_object()) {
+    return InvalidArgument(path +
+                           ": expected a JSON object with the objects 'robot' and 'sensors'");
   }
   for (auto s = (*j)["sensors"].begin(); s != (*j)["sensors"].end(); ++s) {
     if (!s->is_object()) {
-      return InvalidArgument(path + ": sensors." + s.key() + ": expected an object of profile keys, got " +
+      return InvalidArgument(path + ": sensors." + s.key() +
+                             ": expected an object of profile keys, got " +
                              std::string(s->type_name()));
     }
   }
@@ -488,7 +514,8 @@ Result<Scene> LoadSceneFile(const std::string& path, const ProfileKeys& keys) {
   return SceneFromJson(*j, path, keys);
 }
 
-Result<Scene> ParseScene(std::string_view text, const std::string& source, const ProfileKeys& keys) {
+Result<Scene> ParseScene(std::string_view text, const std::string& source,
+                         const ProfileKeys& keys) {
   Result<json> j = ParseJsonText(source, std::string(text));
   if (!j.ok()) return j.status();
   return SceneFromJson(*j, source, keys);
@@ -513,9 +540,11 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
   if (!lo.ok()) return lo.status();
   auto hi = r.Vector<3>(j["workspace"]["max"], "workspace.max");
   if (!hi.ok()) return hi.status();
-  if (((*hi - *lo).array() <= 0).any()) return r.Error("workspace", "expected min < max on every axis");
+  if (((*hi - *lo).array() <= 0).any())
+    return r.Error("workspace", "expected min < max on every axis");
   if ((*hi - *lo).maxCoeff() > SceneLimits::kWorkspaceSide_m) {
-    return r.Error("workspace", "a side of " + std::to_string((*hi - *lo).maxCoeff()) + " m; a workcell's is at most " +
+    return r.Error("workspace", "a side of " + std::to_string((*hi - *lo).maxCoeff()) +
+                                    " m; a workcell's is at most " +
                                     std::to_string(SceneLimits::kWorkspaceSide_m) + " m");
   }
   scene.workspace = geometry::Box3(*lo, *hi);
@@ -530,35 +559,40 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
     }
     scene.seed = j["seed"].get<uint64_t>();
   }
-  if (!j["objects"].is_array()) return r.Error("objects", "expected an array of objects (it may be empty)");
+  if (!j["objects"].is_array())
+    return r.Error("objects", "expected an array of objects (it may be empty)");
   if (j["objects"].size() > SceneLimits::kObjects) {
-    return r.Error("objects", std::to_string(j["objects"].size()) + " objects; a scene may have at most " +
+    return r.Error("objects", std::to_string(j["objects"].size()) +
+                                  " objects; a scene may have at most " +
                                   std::to_string(SceneLimits::kObjects));
   }
   std::vector<std::vector<ConvexPolytope>> cells;
   for (size_t i = 0; i < j["objects"].size(); ++i) {
     const std::string path = Reader::At("objects", i);
     const json& o = j["objects"][i];
-    AEX_RETURN_IF_ERROR(r.Keys(o, path, {"id", "shape", "pose"},
-                               {"material", "stiffness_n_per_m", "albedo"}));
+    AEX_RETURN_IF_ERROR(
+        r.Keys(o, path, {"id", "shape", "pose"}, {"material", "stiffness_n_per_m", "albedo"}));
     SceneObject obj;
     auto id = r.String(o["id"], path + ".id");
     if (!id.ok()) return id.status();
     if (id->empty()) return r.Error(path + ".id", "expected a non-empty id");
     for (const auto& other : scene.objects) {
-      if (other.id == *id) return r.Error(path + ".id", "'" + *id + "' is used twice; ids must be unique");
+      if (other.id == *id)
+        return r.Error(path + ".id", "'" + *id + "' is used twice; ids must be unique");
     }
     obj.id = *id;
     if (o.contains("material")) {
       auto m = r.String(o["material"], path + ".material");
       if (!m.ok()) return m.status();
       if (*m != "rigid" && *m != "compliant") {
-        return r.Error(path + ".material", "expected \"rigid\" or \"compliant\", got \"" + *m + "\"");
+        return r.Error(path + ".material",
+                       "expected \"rigid\" or \"compliant\", got \"" + *m + "\"");
       }
       obj.compliant = *m == "compliant";
     }
     if (o.contains("stiffness_n_per_m")) {
-      if (!obj.compliant) return r.Error(path + ".stiffness_n_per_m", "only a compliant object has a stiffness");
+      if (!obj.compliant)
+        return r.Error(path + ".stiffness_n_per_m", "only a compliant object has a stiffness");
       auto k = r.Number(o["stiffness_n_per_m"], path + ".stiffness_n_per_m", 1e-3, 1e9);
       if (!k.ok()) return k.status();
       obj.stiffness_n_per_m = *k;
@@ -571,7 +605,8 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
     auto shape = ReadShape(r, o["shape"], path + ".shape");
     if (!shape.ok()) return shape.status();
     if (const size_t leaves = Leaves(*shape); leaves > SceneLimits::kParts) {
-      return r.Error(path + ".shape", std::to_string(leaves) + " parts; an object may be the union of at most " +
+      return r.Error(path + ".shape", std::to_string(leaves) +
+                                          " parts; an object may be the union of at most " +
                                           std::to_string(SceneLimits::kParts));
     }
     obj.shape = std::move(shape).value();
@@ -581,7 +616,8 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
     if (!scene.workspace.Inflated(0.5).Contains(pose->translation())) {
       const Vec3 x = pose->translation();
       std::ostringstream m;
-      m << "(" << x.x() << ", " << x.y() << ", " << x.z() << ") is more than 0.5 m outside the workspace; "
+      m << "(" << x.x() << ", " << x.y() << ", " << x.z()
+        << ") is more than 0.5 m outside the workspace; "
         << "expected the object in it (workspace.min to workspace.max)";
       return r.Error(path + ".pose.position", m.str());
     }
@@ -600,7 +636,8 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
       return r.Error(path, "does not rest on the table: its lowest point is " +
                                std::to_string((b.min().z() - table) * 1000) + " mm above it");
     }
-    if (!scene.workspace.Inflated(1e-3).Contains(b.min()) || !scene.workspace.Inflated(1e-3).Contains(b.max())) {
+    if (!scene.workspace.Inflated(1e-3).Contains(b.min()) ||
+        !scene.workspace.Inflated(1e-3).Contains(b.max())) {
       return r.Error(path, "reaches outside the workspace");
     }
     for (size_t k = 0; k < cells.size(); ++k) {
@@ -639,7 +676,8 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
     for (size_t i = 0; i < j["faults"].size(); ++i) {
       const std::string path = Reader::At("faults", i);
       const json& f = j["faults"][i];
-      if (!f.is_object() || !f.contains("mode")) return r.Error(path, "expected an object with a 'mode'");
+      if (!f.is_object() || !f.contains("mode"))
+        return r.Error(path, "expected an object with a 'mode'");
       Fault fault;
       auto mode = r.String(f["mode"], path + ".mode");
       if (!mode.ok()) return mode.status();
@@ -647,7 +685,9 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
       auto sensor = [&]() -> Status {
         auto s = r.String(f["sensor"], path + ".sensor");
         if (!s.ok()) return s.status();
-        if (!sensors.count(*s)) return r.Error(path + ".sensor", "unknown sensor '" + *s + "'; expected one of " + Join(sensors));
+        if (!sensors.count(*s))
+          return r.Error(path + ".sensor",
+                         "unknown sensor '" + *s + "'; expected one of " + Join(sensors));
         fault.sensor = *s;
         return Status::Ok();
       };
@@ -670,7 +710,8 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
       } else if (fault.mode == "dead_taxels") {
         AEX_RETURN_IF_ERROR(r.Keys(f, path, {"sensor", "mode", "fraction"}, {}));
         AEX_RETURN_IF_ERROR(sensor());
-        if (fault.sensor != "tactile") return r.Error(path + ".sensor", "dead_taxels applies to \"tactile\" only");
+        if (fault.sensor != "tactile")
+          return r.Error(path + ".sensor", "dead_taxels applies to \"tactile\" only");
         auto p = r.Number(f["fraction"], path + ".fraction", 0, 1);
         if (!p.ok()) return p.status();
         fault.fraction = *p;
@@ -687,11 +728,14 @@ Result<Scene> SceneFromJson(json j, const std::string& source, const ProfileKeys
         fault.force_n = *force;
         auto shift = r.Vector<3>(f["shift_m"], path + ".shift_m");
         if (!shift.ok()) return shift.status();
-        if (std::abs((*shift)[2]) > 1e-12) return r.Error(path + ".shift_m", "expected [dx, dy, 0]: objects slide on the table");
+        if (std::abs((*shift)[2]) > 1e-12)
+          return r.Error(path + ".shift_m", "expected [dx, dy, 0]: objects slide on the table");
         fault.shift_m = *shift;
       } else {
-        return r.Error(path + ".mode", "unknown fault mode '" + fault.mode +
-                                           "'; expected unavailable, fails_after, dropout, timeout, dead_taxels or dislodge");
+        return r.Error(
+            path + ".mode",
+            "unknown fault mode '" + fault.mode +
+                "'; expected unavailable, fails_after, dropout, timeout, dead_taxels or dislodge");
       }
       scene.faults.push_back(std::move(fault));
     }

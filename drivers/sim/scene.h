@@ -1,5 +1,5 @@
-// Scene files (spec/scene.md, "aex-scene/1"): the simulated workcell's workspace, objects with
-// their true shapes, poses and materials, sensor overrides, faults and seed. Only the
+// Scene files (docs/scene-format.md, "aex-scene/1"): the simulated workcell's workspace, objects
+// with their true shapes, poses and materials, sensor overrides, faults and seed. Only the
 // simulator and evaluation code read them.
 //
 // Parsing follows the spec exactly: unknown keys are errors, and every error names the key
@@ -31,12 +31,12 @@ using geometry::Vec3;
 struct Shape {
   enum class Type { kBox, kPrism, kConvex, kHalfspaces, kUnion };
   Type type = Type::kBox;
-  Vec3 size = Vec3::Zero();            // box: centred in x and y, z from 0 to size.z
-  std::vector<Vec2> polygon;           // prism: counter-clockwise, extruded 0..height
+  Vec3 size = Vec3::Zero();   // box: centred in x and y, z from 0 to size.z
+  std::vector<Vec2> polygon;  // prism: counter-clockwise, extruded 0..height
   double height = 0;
-  std::vector<Vec3> vertices;          // convex: hull of these
-  std::vector<geometry::Plane> planes; // halfspaces: n·x <= d
-  std::vector<Shape> parts;            // union
+  std::vector<Vec3> vertices;              // convex: hull of these
+  std::vector<geometry::Plane> planes;     // halfspaces: n·x <= d
+  std::vector<Shape> parts;                // union
   std::vector<geometry::Pose> part_poses;  // each part's pose in the object frame
 };
 
@@ -66,8 +66,8 @@ struct Scene {
   geometry::Box3 workspace;
   double lighting = 1.0;
   std::vector<SceneObject> objects;
-  std::map<std::string, double> robot;                             // overrides
-  std::map<std::string, std::map<std::string, double>> sensors;    // overrides per sensor
+  std::map<std::string, double> robot;                           // overrides
+  std::map<std::string, std::map<std::string, double>> sensors;  // overrides per sensor
   std::vector<Fault> faults;
   uint64_t seed = 1;
 };

@@ -40,7 +40,8 @@ Result<TactileImprint> SimTactilePad::Press(const Pose& flange_pose, double forc
   std::vector<double> gap(n, 1e9), stiffness(n, kTaxelStiffness);
   for (int r = 0; r < rows_; ++r) {
     for (int c = 0; c < cols_; ++c) {
-      const Vec3 at = pad * Vec3((c - (cols_ - 1) / 2.0) * pitch_, (r - (rows_ - 1) / 2.0) * pitch_, 0);
+      const Vec3 at =
+          pad * Vec3((c - (cols_ - 1) / 2.0) * pitch_, (r - (rows_ - 1) / 2.0) * pitch_, 0);
       auto hit = world_->Cast(geometry::Ray(at, normal), 0.05);
       if (!hit) continue;
       const int i = r * cols_ + c;
@@ -104,7 +105,8 @@ Result<TactileImprint> SimTactilePad::Press(const Pose& flange_pose, double forc
 SimForceTorque::SimForceTorque(const World* world, const SimArm* arm, const Profiles& p)
     : world_(world),
       arm_(arm),
-      scale_(p.sensor("force", "scale_x"), p.sensor("force", "scale_y"), p.sensor("force", "scale_z")),
+      scale_(p.sensor("force", "scale_x"), p.sensor("force", "scale_y"),
+             p.sensor("force", "scale_z")),
       noise_n_(p.sensor("force", "noise_n")),
       noise_nm_(p.sensor("force", "noise_nm")),
       mu_(p.sensor("force", "friction_mu")),

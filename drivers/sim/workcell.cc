@@ -2,7 +2,8 @@
 
 namespace aex::drivers::sim {
 
-Result<std::unique_ptr<Workcell>> Workcell::Open(const Scene& scene, const std::string& profiles_path) {
+Result<std::unique_ptr<Workcell>> Workcell::Open(const Scene& scene,
+                                                 const std::string& profiles_path) {
   auto cell = std::make_unique<Workcell>();
   cell->scene = scene;
   Result<World> world = World::Create(cell->scene);
@@ -15,7 +16,8 @@ Result<std::unique_ptr<Workcell>> Workcell::Open(const Scene& scene, const std::
   cell->camera = std::make_unique<SimCamera>(cell->world.get(), cell->profiles, nullptr);
   cell->laser = std::make_unique<SimRange>(cell->world.get(), cell->arm.get(), cell->profiles);
   cell->pad = std::make_unique<SimTactilePad>(cell->world.get(), cell->arm.get(), cell->profiles);
-  cell->wrist = std::make_unique<SimForceTorque>(cell->world.get(), cell->arm.get(), cell->profiles);
+  cell->wrist =
+      std::make_unique<SimForceTorque>(cell->world.get(), cell->arm.get(), cell->profiles);
   return cell;
 }
 

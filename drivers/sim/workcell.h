@@ -16,7 +16,8 @@ namespace aex::drivers::sim {
 struct Workcell {
   // `profiles_path` is rules/sensor_profiles.json. Errors: a scene whose objects cannot be
   // built, or profiles that do not load.
-  static Result<std::unique_ptr<Workcell>> Open(const Scene& scene, const std::string& profiles_path);
+  static Result<std::unique_ptr<Workcell>> Open(const Scene& scene,
+                                                const std::string& profiles_path);
 
   // The health the sensor of that name reports ("vision", "range", "tactile", "force").
   Health SensorHealth(const std::string& sensor) const;

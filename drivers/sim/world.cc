@@ -88,17 +88,20 @@ bool World::CastCell(const Cell& cell, const Vec3& shift, const geometry::Ray& r
 }
 
 geometry::Box3 World::ObjectBounds(int k) const {
-  return geometry::Box3(objects_[k].bounds.min() + offsets_[k], objects_[k].bounds.max() + offsets_[k]);
+  return geometry::Box3(objects_[k].bounds.min() + offsets_[k],
+                        objects_[k].bounds.max() + offsets_[k]);
 }
 
-std::optional<Hit> World::Cast(const geometry::Ray& ray, double max_t, const std::vector<int>* only) const {
+std::optional<Hit> World::Cast(const geometry::Ray& ray, double max_t,
+                               const std::vector<int>* only) const {
   Hit best;
   best.t = max_t;
   bool found = false;
   const size_t count = only ? only->size() : objects_.size();
   for (size_t n = 0; n < count; ++n) {
     const size_t k = only ? static_cast<size_t>((*only)[n]) : n;
-    const geometry::Box3 b(objects_[k].bounds.min() + offsets_[k], objects_[k].bounds.max() + offsets_[k]);
+    const geometry::Box3 b(objects_[k].bounds.min() + offsets_[k],
+                           objects_[k].bounds.max() + offsets_[k]);
     if (!RayBox(ray, b, best.t)) continue;
     for (const Cell& c : objects_[k].cells) {
       Hit h;
@@ -121,8 +124,8 @@ std::optional<Hit> World::Cast(const geometry::Ray& ray, double max_t, const std
       best.point = x;
       best.normal = Vec3::UnitZ();
       best.object = -1;
-      best.edge_distance_m = std::min({x.x() - ws.min().x(), ws.max().x() - x.x(),
-                                       x.y() - ws.min().y(), ws.max().y() - x.y()});
+      best.edge_distance_m = std::min(
+          {x.x() - ws.min().x(), ws.max().x() - x.x(), x.y() - ws.min().y(), ws.max().y() - x.y()});
       found = true;
     }
   }

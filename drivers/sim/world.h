@@ -17,7 +17,7 @@
 namespace aex::drivers::sim {
 
 struct Hit {
-  double t = 0;                  // along the ray
+  double t = 0;  // along the ray
   Vec3 point = Vec3::Zero();
   Vec3 normal = Vec3::UnitZ();   // outward normal of the face hit
   int object = -1;               // index into the scene's objects; -1 for the table

@@ -24,21 +24,25 @@ struct Mounted {
   geometry::Pose mount;
   double start_time = 0;
   // The robot time the action has taken so far, into the batch.
-  void SetTime(blackboard::ActionBatch* batch) const { batch->set_robot_time_s(arm->RobotTimeS() - start_time); }
+  void SetTime(blackboard::ActionBatch* batch) const {
+    batch->set_robot_time_s(arm->RobotTimeS() - start_time);
+  }
 };
 
 // Fails the batch ("sensor failed: no <what> in this cell", or the mount's error) when the
 // sensor or the arm is missing.
 template <typename Sensor>
-bool OpenMounted(Sensor* sensor, drivers::Arm* arm, const std::string& mount_name, const std::string& what,
-                 blackboard::ActionBatch* batch, Mounted<Sensor>* out) {
+bool OpenMounted(Sensor* sensor, drivers::Arm* arm, const std::string& mount_name,
+                 const std::string& what, blackboard::ActionBatch* batch, Mounted<Sensor>* out) {
   if (sensor == nullptr || arm == nullptr) {
-    batch->Fail(blackboard::FailureKind::kSensorFault, "sensor failed: no " + what + " in this cell");
+    batch->Fail(blackboard::FailureKind::kSensorFault,
+                "sensor failed: no " + what + " in this cell");
     return false;
   }
   Result<geometry::Pose> mount = arm->Mount(mount_name);
   if (!mount.ok()) {
-    batch->Fail(blackboard::FailureKind::kSensorFault, "sensor failed: " + mount.status().message());
+    batch->Fail(blackboard::FailureKind::kSensorFault,
+                "sensor failed: " + mount.status().message());
     return false;
   }
   *out = Mounted<Sensor>{sensor, arm, *mount, arm->RobotTimeS()};

@@ -9,7 +9,8 @@
 
 namespace aex::knowledge_sources {
 
-inline blackboard::Observation JsonObservation(std::string kind, std::string sensor, std::string meta_json,
+inline blackboard::Observation JsonObservation(std::string kind, std::string sensor,
+                                               std::string meta_json,
                                                const std::string& data = "") {
   blackboard::Observation o;
   o.info.kind = std::move(kind);

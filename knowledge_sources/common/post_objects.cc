@@ -12,17 +12,18 @@ double TableZ(const blackboard::State& state, blackboard::EntityId entity) {
   return b != nullptr ? std::get<geometry::Box3>(b->value).min().z() : 0.0;
 }
 
-
 void PostFoundObjects(blackboard::EntityId workspace, const std::vector<FoundEntity>& found,
                       const std::vector<double>& position_covariance, double count_confidence,
                       blackboard::ActionBatch* batch) {
   using namespace aex::blackboard;
   PostOptions count;
   count.uncertainty.confidence = count_confidence;
-  batch->PostDescriptor(workspace, "workspace.object_count", static_cast<int64_t>(found.size()), count);
+  batch->PostDescriptor(workspace, "workspace.object_count", static_cast<int64_t>(found.size()),
+                        count);
   nlohmann::json relative = nlohmann::json::array();
   for (size_t i = 0; i < found.size(); ++i) {
-    EntityRef object = batch->NewEntity(EntityKind::kObject, workspace, "o" + std::to_string(i + 1));
+    EntityRef object =
+        batch->NewEntity(EntityKind::kObject, workspace, "o" + std::to_string(i + 1));
     PostOptions position;
     position.uncertainty.covariance = position_covariance;
     batch->PostDescriptor(object, "object.position", found[i].position, position);

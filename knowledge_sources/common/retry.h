@@ -16,7 +16,9 @@ inline constexpr int kDeviceAttempts = 3;
 template <typename Call>
 auto RetryOnTimeout(Call&& call, int attempts = kDeviceAttempts) -> decltype(call()) {
   auto result = call();
-  for (int i = 1; i < attempts && !result.ok() && result.status().code() == StatusCode::kDeadlineExceeded; ++i) {
+  for (int i = 1;
+       i < attempts && !result.ok() && result.status().code() == StatusCode::kDeadlineExceeded;
+       ++i) {
     result = call();
   }
   return result;
@@ -30,12 +32,16 @@ auto RetryOnTimeout(Call&& call, int attempts = kDeviceAttempts) -> decltype(cal
 inline blackboard::Failure FailureOf(const Status& status) {
   using blackboard::FailureKind;
   switch (status.code()) {
-    case StatusCode::kFailedPrecondition: return {FailureKind::kUnreachable, "unreachable: " + status.message()};
+    case StatusCode::kFailedPrecondition:
+      return {FailureKind::kUnreachable, "unreachable: " + status.message()};
     case StatusCode::kDeadlineExceeded:
       return {FailureKind::kSensorFault, "sensor failed: timed out: " + status.message()};
-    case StatusCode::kAborted: return {FailureKind::kAborted, "aborted: " + status.message()};
-    case StatusCode::kNotFound: return {FailureKind::kNoReading, status.message()};
-    default: return {FailureKind::kSensorFault, "sensor failed: " + status.message()};
+    case StatusCode::kAborted:
+      return {FailureKind::kAborted, "aborted: " + status.message()};
+    case StatusCode::kNotFound:
+      return {FailureKind::kNoReading, status.message()};
+    default:
+      return {FailureKind::kSensorFault, "sensor failed: " + status.message()};
   }
 }
 

@@ -39,8 +39,8 @@ bool OpenProbe(const Devices& devices, ActionBatch* batch, Probe* probe) {
 Pose Down(const Vec3& tip) { return Pose::FromRpy(tip, M_PI, 0, 0); }
 
 struct Touch {
-  Vec3 point;                   // the tool tip where the force passed the limit
-  Vec3 force = Vec3::Zero();    // what the wrist read there (its own frame, its own scale)
+  Vec3 point;                 // the tool tip where the force passed the limit
+  Vec3 force = Vec3::Zero();  // what the wrist read there (its own frame, its own scale)
 };
 
 // From above `at`, down until the force passes `limit_n`, but not onto the table (1 mm above
@@ -97,18 +97,19 @@ double StartZ(const Box3& box, double table_z) {
   return box.Size().z() > 0 ? box.max().z() + kApproachM : table_z + kUnknownTopM;
 }
 
-bool ReadObject(const State& state, EntityId object, ActionBatch* batch, Vec3* position, Box3* box) {
+bool ReadObject(const State& state, EntityId object, ActionBatch* batch, Vec3* position,
+                Box3* box) {
   const Descriptor* p = state.Current(object, "object.position");
   const Descriptor* b = state.Current(object, "object.bbox");
   if (p == nullptr || b == nullptr) {
-    batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no position or box any more");
+    batch->Fail(FailureKind::kTargetGone,
+                "target vanished: the object has no position or box any more");
     return false;
   }
   *position = std::get<Vec3>(p->value);
   *box = std::get<Box3>(b->value);
   return true;
 }
-
 
 // --- force.compliance ----------------------------------------------------------------------
 
@@ -124,7 +125,8 @@ class ComplianceSource final : public KnowledgeSource {
     return out;
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Probe probe;
     Vec3 at;
     Box3 box;
@@ -137,15 +139,18 @@ class ComplianceSource final : public KnowledgeSource {
     }
     // From the first contact, on down until the firm force, but not through to the table.
     const double room = std::max(0.0, light->point.z() - table - 0.001);
-    Result<drivers::GuardedMotion> press = probe.arm->GuardedMove(-Vec3::UnitZ(), std::min(0.02, room), kPressN, 0);
+    Result<drivers::GuardedMotion> press =
+        probe.arm->GuardedMove(-Vec3::UnitZ(), std::min(0.02, room), kPressN, 0);
     Result<drivers::Wrench> firm = press.ok() ? RetryOnTimeout([&] { return probe.sensor->Read(); })
                                               : Result<drivers::Wrench>(press.status());
     Lift(probe, start);
     probe.SetTime(batch);
     if (!firm.ok()) return batch->Fail(FailureOf(firm.status()));
     if (!press->contact) {
-      return batch->Fail(FailureKind::kNoReading, "no firm contact: the object gave way " + std::to_string(press->travelled_m * 1000) +
-                         " mm without carrying " + std::to_string(kPressN) + " N");
+      return batch->Fail(FailureKind::kNoReading, "no firm contact: the object gave way " +
+                                                      std::to_string(press->travelled_m * 1000) +
+                                                      " mm without carrying " +
+                                                      std::to_string(kPressN) + " N");
     }
     const double depth = light->point.z() - press->reached.translation().z();
     const double gained = firm->force_n.norm() - light->force.norm();
@@ -154,9 +159,11 @@ class ComplianceSource final : public KnowledgeSource {
     const double step = 0.0002;
     const bool rigid = depth <= 1.5 * step;
     const double k = gained / std::max(depth, step);
-    batch->AddObservation(Readings("force_press", {{"touch", Json(light->point)}, {"touch_force", Json(light->force)},
+    batch->AddObservation(Readings("force_press", {{"touch", Json(light->point)},
+                                                   {"touch_force", Json(light->force)},
                                                    {"press", Json(press->reached.translation())},
-                                                   {"press_force", Json(firm->force_n)}, {"depth_m", depth},
+                                                   {"press_force", Json(firm->force_n)},
+                                                   {"depth_m", depth},
                                                    {"rigid", rigid}}));
     PostOptions p;
     // The wrist's scale is not calibrated (a few per cent); the depth is known to a step.
@@ -166,7 +173,8 @@ class ComplianceSource final : public KnowledgeSource {
   }
 
  private:
-  Spec spec_{"force.compliance", "force", {"object.position", "object.bbox"}, {"object.compliance"}};
+  Spec spec_{
+      "force.compliance", "force", {"object.position", "object.bbox"}, {"object.compliance"}};
 };
 
 // --- force.surface_normal ------------------------------------------------------------------
@@ -185,7 +193,8 @@ class SurfaceNormalSource final : public KnowledgeSource {
     return out;
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Probe probe;
     Vec3 at;
     Box3 box;
@@ -216,17 +225,21 @@ class SurfaceNormalSource final : public KnowledgeSource {
     std::vector<Vec3> points;
     for (const Touch& t : touches) points.push_back(t.point);
     Result<Plane> plane = Plane::FromPoints(points);
-    if (!plane.ok()) return batch->Fail(FailureKind::kNoResult, "no plane: " + plane.status().message());
+    if (!plane.ok())
+      return batch->Fail(FailureKind::kNoResult, "no plane: " + plane.status().message());
     // The four touches must lie on one plane: one that reached past an edge onto a lower face
     // (or the table) would not.
     double worst = 0;
     for (const Vec3& p : points) worst = std::max(worst, std::abs(plane->SignedDistance(p)));
     if (worst > 0.001) {
-      return batch->Fail(FailureKind::kNoResult, "no plane: the four touches are not on one face (" + std::to_string(worst * 1000) +
-                         " mm off); the object is smaller than the square or its top is not flat");
+      return batch->Fail(
+          FailureKind::kNoResult,
+          "no plane: the four touches are not on one face (" + std::to_string(worst * 1000) +
+              " mm off); the object is smaller than the square or its top is not flat");
     }
     nlohmann::json meta{{"square_m", d}, {"touches", nlohmann::json::array()}};
-    for (const Touch& t : touches) meta["touches"].push_back({{"point", Json(t.point)}, {"force", Json(t.force)}});
+    for (const Touch& t : touches)
+      meta["touches"].push_back({{"point", Json(t.point)}, {"force", Json(t.force)}});
     batch->AddObservation(Readings("force_touches", meta));
     EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "top");
     PostOptions p = PostOptions::WithStatus(DescriptorStatus::kHypothesized);
@@ -239,7 +252,10 @@ class SurfaceNormalSource final : public KnowledgeSource {
   }
 
  private:
-  Spec spec_{"force.surface_normal", "force", {"object.position", "object.bbox"}, {"surface.plane", "surface.points"}};
+  Spec spec_{"force.surface_normal",
+             "force",
+             {"object.position", "object.bbox"},
+             {"surface.plane", "surface.points"}};
 };
 
 }  // namespace

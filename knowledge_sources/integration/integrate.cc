@@ -23,7 +23,8 @@ struct Estimate {
 
 modeler::SensedPlane ToSensed(const Descriptor& d, const Options& o) {
   const auto& p = std::get<geometry::Plane>(d.value);
-  modeler::SensedPlane s{p.normal(), p.offset(), o.default_sigma_normal_rad, o.default_sigma_offset_m};
+  modeler::SensedPlane s{p.normal(), p.offset(), o.default_sigma_normal_rad,
+                         o.default_sigma_offset_m};
   const auto& c = d.uncertainty.covariance;
   if (c.size() == 4 && c[0] >= 0 && c[3] >= 0) {
     s.sigma_normal_rad = std::sqrt(c[0]);
@@ -47,8 +48,10 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
   }
   // The height: the box's, or for a flat box (a camera's) the model's.
   double height = 0;
-  if (const Descriptor* b = s.Current(object, "object.bbox")) height = std::get<geometry::Box3>(b->value).Size().z();
-  if (height <= 0 && model != nullptr && model->ok()) height = model->polyhedron.Bounds().Size().z();
+  if (const Descriptor* b = s.Current(object, "object.bbox"))
+    height = std::get<geometry::Box3>(b->value).Size().z();
+  if (height <= 0 && model != nullptr && model->ok())
+    height = model->polyhedron.Bounds().Size().z();
   if (height > 0 && height < o.thin_height_m) return "thin";
   if (model == nullptr || !model->ok()) return "unknown";
   return concave_evidence ? "concave" : "convex";
@@ -56,7 +59,8 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
 
 }  // namespace
 
-Outcome Integrate(const State& state, EntityId object, const Options& options, ActionBatch* out_batch) {
+Outcome Integrate(const State& state, EntityId object, const Options& options,
+                  ActionBatch* out_batch) {
   const State* s = &state;
   ActionBatch& batch = *out_batch;
   Outcome out;
@@ -85,7 +89,8 @@ Outcome Integrate(const State& state, EntityId object, const Options& options, A
     }
   }
   std::stable_sort(estimates.begin(), estimates.end(), [](const Estimate& a, const Estimate& b) {
-    return (a.plane->status == DescriptorStatus::kVerified) > (b.plane->status == DescriptorStatus::kVerified);
+    return (a.plane->status == DescriptorStatus::kVerified) >
+           (b.plane->status == DescriptorStatus::kVerified);
   });
   out.estimates = static_cast<int>(estimates.size());
   modeler::FusionOptions fusion = options.fusion;
@@ -105,14 +110,16 @@ Outcome Integrate(const State& state, EntityId object, const Options& options, A
     const Estimate& first = estimates[groups[g].members.front()];
     survivor[g] = first.surface;
     bool verified = false;
-    for (int m : groups[g].members) verified |= estimates[m].plane->status == DescriptorStatus::kVerified;
+    for (int m : groups[g].members)
+      verified |= estimates[m].plane->status == DescriptorStatus::kVerified;
     status[g] = verified ? DescriptorStatus::kVerified : DescriptorStatus::kHypothesized;
     if (groups[g].members.size() < 2) continue;
     const modeler::SensedPlane& f = groups[g].plane;
     PostOptions post = Posted(status[g], first.plane);
     post.uncertainty.covariance = {f.sigma_normal_rad * f.sigma_normal_rad, 0, 0,
                                    f.sigma_offset_m * f.sigma_offset_m};
-    batch.PostDescriptor(first.surface, "surface.plane", *geometry::Plane::Create(f.normal, f.offset), post);
+    batch.PostDescriptor(first.surface, "surface.plane",
+                         *geometry::Plane::Create(f.normal, f.offset), post);
     for (size_t k = 1; k < groups[g].members.size(); ++k) {
       const Estimate& e = estimates[groups[g].members[k]];
       batch.ChangeStatus(e.plane->id, DescriptorStatus::kSuperseded,
@@ -226,16 +233,19 @@ Outcome Integrate(const State& state, EntityId object, const Options& options, A
     for (const Vec3& v : poly.vertices) j["vertices"].push_back(Vec(v));
     j["faces"] = json::array();
     for (const auto& f : poly.faces) j["faces"].push_back({{"plane", f.plane}, {"loop", f.loop}});
-    j["features"] = {{"surfaces", features.surfaces}, {"vertices", features.vertices},
-                     {"edges", features.edges}, {"parallel_pairs", features.parallel_pairs},
+    j["features"] = {{"surfaces", features.surfaces},
+                     {"vertices", features.vertices},
+                     {"edges", features.edges},
+                     {"parallel_pairs", features.parallel_pairs},
                      {"volume_m3", features.volume_m3}};
     j["complete"] = model->box_faces.empty() && poly.SurfacesWithFewerThanTwoNeighbours().empty();
     const std::string text = j.dump();
     const Descriptor* old = s->Current(object, "object.model");
     if (old == nullptr || std::get<JsonText>(old->value).text != text || out.merged > 0) {
-      batch.PostDescriptor(object, "object.model", JsonText{text},
-                           Posted(all_verified ? DescriptorStatus::kVerified
-                                               : DescriptorStatus::kHypothesized, old));
+      batch.PostDescriptor(
+          object, "object.model", JsonText{text},
+          Posted(all_verified ? DescriptorStatus::kVerified : DescriptorStatus::kHypothesized,
+                 old));
       out.model_posted = true;
     }
     out.vertices = features.vertices;
@@ -249,8 +259,9 @@ Outcome Integrate(const State& state, EntityId object, const Options& options, A
       if (std::any_of(confirmed.begin(), confirmed.end(), near)) continue;
       if (std::any_of(rejected.begin(), rejected.end(), near)) continue;
       ++out.unconfirmed;
-      const auto pending = std::find_if(pending_vertices.begin(), pending_vertices.end(),
-                                        [&](const Descriptor* d) { return near(std::get<Vec3>(d->value)); });
+      const auto pending =
+          std::find_if(pending_vertices.begin(), pending_vertices.end(),
+                       [&](const Descriptor* d) { return near(std::get<Vec3>(d->value)); });
       if (pending != pending_vertices.end()) {
         requests.push_back({{"location", Vec(x)}});
         continue;
@@ -301,7 +312,8 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
   const Snapshot s = bb.snapshot();
   const Entity* obj = s->entity(object);
   if (obj == nullptr || obj->kind != EntityKind::kObject) {
-    return NotFound("integration: entity " + std::to_string(object) + " is not an object on the "
+    return NotFound("integration: entity " + std::to_string(object) +
+                    " is not an object on the "
                     "blackboard");
   }
   Result<ActionId> action = bb.BeginAction({session, kName, "none", object});
@@ -314,7 +326,8 @@ Result<Outcome> IntegrateObject(Blackboard& bb, SessionId session, EntityId obje
     // Never left running: the refusal is the action's failure.
     ActionBatch refused;
     refused.Fail(FailureKind::kRefused, "refused by the blackboard: " + receipt.status().message());
-    if (Result<CommitReceipt> f = bb.Commit(*action, std::move(refused)); !f.ok()) return f.status();
+    if (Result<CommitReceipt> f = bb.Commit(*action, std::move(refused)); !f.ok())
+      return f.status();
     return receipt.status();
   }
   return out;

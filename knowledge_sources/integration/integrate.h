@@ -7,8 +7,8 @@
 //  2. re-run the half-space modeler on the fused planes, inside the object's bounding box,
 //     and post the model (object.model) when it changed;
 //     When sensing touched material outside that model, or rejected one of its vertices, the
-//     object is concave: the model is rebuilt from the planes' arrangement with the points measured on each surface
-//     (surface.points) as evidence (modeler/evidence_model.h);
+//     object is concave: the model is rebuilt from the planes' arrangement with the points measured
+//     on each surface (surface.points) as evidence (modeler/evidence_model.h);
 //  3. set the object's category (object.category): compliant from the force mechanism's
 //     stiffness, thin when the object is too low for a solid model, concave when sensing
 //     contradicts the convex model, convex otherwise (unknown without a model);
@@ -47,25 +47,25 @@ struct Options {
 
 struct Outcome {
   blackboard::ActionId action = 0;
-  int estimates = 0;        // live plane estimates before
-  int surfaces = 0;         // distinct surfaces after fusion
-  int merged = 0;           // estimates folded into another surface
+  int estimates = 0;  // live plane estimates before
+  int surfaces = 0;   // distinct surfaces after fusion
+  int merged = 0;     // estimates folded into another surface
   modeler::ModelStatus model_status = modeler::ModelStatus::kInsufficient;
   std::string model_message;
   bool model_posted = false;
   bool concave_evidence = false;  // sensing contradicts the convex model of the planes
   bool concave_model = false;     // so the model was rebuilt from evidence
-  std::string category;     // "convex", "concave", "thin", "compliant", "unknown"
-  int vertices = 0;         // of the model
-  int unconfirmed = 0;      // model vertices awaiting verification
-  int requests_posted = 0;  // new vertex hypotheses this run
+  std::string category;           // "convex", "concave", "thin", "compliant", "unknown"
+  int vertices = 0;               // of the model
+  int unconfirmed = 0;            // model vertices awaiting verification
+  int requests_posted = 0;        // new vertex hypotheses this run
 };
 
 // The integration of `object` on `state`, into `batch` (which the caller commits as one
 // action of kName, sensor "none"). A target that is not an object fails the batch
 // (kTargetGone).
-Outcome Integrate(const blackboard::State& state, blackboard::EntityId object, const Options& options,
-                  blackboard::ActionBatch* batch);
+Outcome Integrate(const blackboard::State& state, blackboard::EntityId object,
+                  const Options& options, blackboard::ActionBatch* batch);
 
 // Integrate as one action of its own on `bb`. Errors: `object` is not an object on the
 // blackboard; the blackboard refuses the commit (the action is then committed as failed,

@@ -17,7 +17,10 @@ class IntegrationSource : public KnowledgeSource {
  public:
   explicit IntegrationSource(const Options& options)
       : options_(options),
-        spec_{kName, "none", {"object.bbox", "surface.plane"}, {"object.model", "object.category", "object.verification"}} {}
+        spec_{kName,
+              "none",
+              {"object.bbox", "surface.plane"},
+              {"object.model", "object.category", "object.verification"}} {}
 
   const Spec& spec() const override { return spec_; }
 
@@ -25,8 +28,9 @@ class IntegrationSource : public KnowledgeSource {
     std::vector<EntityId> out;
     for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
       const std::vector<EntityId> surfaces = state.Children(o, EntityKind::kSurface);
-      const bool planes = std::any_of(surfaces.begin(), surfaces.end(),
-                                      [&](EntityId s) { return state.Current(s, "surface.plane") != nullptr; });
+      const bool planes = std::any_of(surfaces.begin(), surfaces.end(), [&](EntityId s) {
+        return state.Current(s, "surface.plane") != nullptr;
+      });
       if (planes && EvidenceChanged(state, o)) out.push_back(o);
     }
     return out;
@@ -48,7 +52,8 @@ bool EvidenceChanged(const State& state, EntityId object) {
   Seq integrated = 0;
   for (size_t id = state.action_count(); id >= 1; --id) {
     const Action* a = state.action(static_cast<ActionId>(id));
-    if (a->knowledge_source == kName && a->target == object && a->state == ActionState::kSucceeded) {
+    if (a->knowledge_source == kName && a->target == object &&
+        a->state == ActionState::kSucceeded) {
       integrated = a->finished_seq;
       break;
     }

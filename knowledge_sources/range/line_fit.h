@@ -16,15 +16,15 @@
 namespace aex::knowledge_sources::range {
 
 struct LineFitOptions {
-  double turn_threshold_rad = 0.12;    // ~7 deg
+  double turn_threshold_rad = 0.12;      // ~7 deg
   double residual_threshold_m = 0.0003;  // 6 sigma of the laser's 0.05 mm noise
-  int min_points = 4;                  // step 5
-  int short_line_points = 14;          // lines this short may be part of a curve (step 6)
-  double curve_turn_rad = 0.6;         // consecutive short lines turning less than this
+  int min_points = 4;                    // step 5
+  int short_line_points = 14;            // lines this short may be part of a curve (step 6)
+  double curve_turn_rad = 0.6;           // consecutive short lines turning less than this
 };
 
 struct ProfileSurface {
-  std::string type;  // "planar" or "curved"
+  std::string type;         // "planar" or "curved"
   int first = 0, last = 0;  // point indices
   double angle_rad = 0;     // direction of the line (planar), of its chord (curved)
   int lines = 1;            // fitted lines it is made of

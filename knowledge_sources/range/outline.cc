@@ -4,18 +4,21 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/angles.h"
+
 namespace aex::knowledge_sources::range {
 
 using geometry::Vec2;
 
-std::vector<OutlineSide> OutlineSides(const std::vector<Vec2>& hull, double min_length_m, double max_turn_deg) {
+std::vector<OutlineSide> OutlineSides(const std::vector<Vec2>& hull, double min_length_m,
+                                      double max_turn_deg) {
   std::vector<OutlineSide> out;
   const size_t n = hull.size();
   if (n < 3) return out;
   const auto dir = [&](size_t i) { return Vec2((hull[(i + 1) % n] - hull[i]).normalized()); };
   const auto turn = [&](size_t i) {  // at vertex i+1, from edge i to edge i+1, degrees
     const Vec2 u = dir(i), v = dir((i + 1) % n);
-    return std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)) * 180.0 / M_PI;
+    return geometry::Degrees(std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)));
   };
   // Start the runs at the sharpest corner, so that no run wraps around the start.
   size_t start = 0;
@@ -26,7 +29,7 @@ std::vector<OutlineSide> OutlineSides(const std::vector<Vec2>& hull, double min_
   // An edge joins the run when it keeps within `max_turn_deg` of the run's direction so far
   // (its edges summed, so long edges weigh more); an edge shorter than 3 mm has no direction
   // to speak of and always joins.
-  const double cos_limit = std::cos(max_turn_deg * M_PI / 180.0);
+  const double cos_limit = std::cos(geometry::Radians(max_turn_deg));
   std::vector<std::vector<size_t>> runs = {{start}};
   Vec2 heading = hull[(start + 1) % n] - hull[start];
   for (size_t k = 1; k < n; ++k) {

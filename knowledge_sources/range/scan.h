@@ -17,9 +17,6 @@
 
 namespace aex::knowledge_sources::range {
 
-
-
-
 // The raw readings as a "range_scan" observation (JSON: one [x, y, z] or null per reading).
 blackboard::Observation ScanObservation(const std::vector<drivers::RangeReading>& readings,
                                         const std::string& kind, const std::string& meta_json);

@@ -1,13 +1,13 @@
 #include "knowledge_sources/range/segmentation.h"
 
 #include <cmath>
-#include <vector>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace aex::knowledge_sources::range {
 
-
-Segmentation SegmentRangeImage(const RangeImage& image, double table_z, const SegmentationOptions& o) {
+Segmentation SegmentRangeImage(const RangeImage& image, double table_z,
+                               const SegmentationOptions& o) {
   Segmentation out;
   const int rows = image.rows, cols = image.cols;
   out.labels.assign(static_cast<size_t>(rows) * cols, 0);
@@ -30,12 +30,18 @@ Segmentation SegmentRangeImage(const RangeImage& image, double table_z, const Se
     // Fill forward then backward.
     for (int c = 0; c < cols; ++c) {
       float& v = z.at<float>(r, c);
-      if (std::isfinite(v)) last = v; else if (std::isfinite(last)) v = last;
+      if (std::isfinite(v))
+        last = v;
+      else if (std::isfinite(last))
+        v = last;
     }
     last = std::numeric_limits<float>::quiet_NaN();
     for (int c = cols - 1; c >= 0; --c) {
       float& v = z.at<float>(r, c);
-      if (std::isfinite(v)) last = v; else v = std::isfinite(last) ? last : static_cast<float>(table_z);
+      if (std::isfinite(v))
+        last = v;
+      else
+        v = std::isfinite(last) ? last : static_cast<float>(table_z);
     }
   }
   cv::Mat smooth, dx, dy;
@@ -116,15 +122,16 @@ Segmentation SegmentRangeImage(const RangeImage& image, double table_z, const Se
   for (int r = 1; r + 1 < rows; ++r) {
     for (int c = 1; c + 1 < cols; ++c) {
       const int i = r * cols + c, l = provisional[i];
-      if (l != 0 && provisional[i - 1] == l && provisional[i + 1] == l && provisional[i - cols] == l &&
-          provisional[i + cols] == l) {
+      if (l != 0 && provisional[i - 1] == l && provisional[i + 1] == l &&
+          provisional[i - cols] == l && provisional[i + cols] == l) {
         ++core[l];
       }
     }
   }
   std::vector<int> renumber(grown.size() + 1, 0);
   for (SurfaceRegion& g : grown) {
-    if (g.pixels < o.min_pixels || core[g.label] * 3 < g.pixels || 2 * core[g.label] < o.min_pixels) continue;
+    if (g.pixels < o.min_pixels || core[g.label] * 3 < g.pixels || 2 * core[g.label] < o.min_pixels)
+      continue;
     g.background = std::abs(g.mean_z - table_z) < o.table_band_m && g.slope.norm() < o.level_slope;
     renumber[g.label] = static_cast<int>(out.regions.size()) + 1;
     g.label = renumber[g.label];

@@ -33,13 +33,13 @@ struct SegmentationOptions {
 };
 
 struct SurfaceRegion {
-  int label = 0;      // 1, 2, ... in the label image
+  int label = 0;  // 1, 2, ... in the label image
   int pixels = 0;
   bool background = false;
   double mean_z = 0;
   geometry::Vec2 slope = geometry::Vec2::Zero();  // mean (dz/dx, dz/dy)
   geometry::Vec3 normal = geometry::Vec3::UnitZ();
-  std::vector<geometry::Vec3> points;   // the region's pixels in the robot frame
+  std::vector<geometry::Vec3> points;  // the region's pixels in the robot frame
 };
 
 struct Segmentation {
@@ -47,6 +47,7 @@ struct Segmentation {
   std::vector<SurfaceRegion> regions;
 };
 
-Segmentation SegmentRangeImage(const RangeImage& image, double table_z, const SegmentationOptions& options = {});
+Segmentation SegmentRangeImage(const RangeImage& image, double table_z,
+                               const SegmentationOptions& options = {});
 
 }  // namespace aex::knowledge_sources::range

@@ -6,6 +6,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "geometry/angles.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/range/outline.h"
@@ -57,7 +58,8 @@ std::vector<EntityId> ObjectsWithout(const State& state, const std::vector<std::
 }
 
 // The object's box and the height to look down from; false (batch failed) when it is gone.
-bool ObjectBox(const State& state, EntityId object, ActionBatch* batch, Box3* box, double* table_z) {
+bool ObjectBox(const State& state, EntityId object, ActionBatch* batch, Box3* box,
+               double* table_z) {
   const Descriptor* b = state.Current(object, "object.bbox");
   if (b == nullptr) {
     batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no box any more");
@@ -98,7 +100,8 @@ std::vector<Vec3> Subsample(const std::vector<Vec3>& points, size_t n) {
   return out;
 }
 
-PostOptions PlaneOptions(double baseline_m, DescriptorStatus status = DescriptorStatus::kHypothesized) {
+PostOptions PlaneOptions(double baseline_m,
+                         DescriptorStatus status = DescriptorStatus::kHypothesized) {
   PostOptions p = PostOptions::WithStatus(status);
   // Tilt from a patch `baseline_m` across with ~0.1 mm of noise, calibration and bias each.
   const double sigma_n = std::max(0.002, 1.5e-4 / baseline_m);
@@ -116,14 +119,16 @@ struct Patch {
   std::vector<drivers::RangeReading> readings;
   double baseline_m = 0;
 };
-Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam, const Vec3& t1, const Vec3& t2,
-                           double r) {
+Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam, const Vec3& t1,
+                           const Vec3& t2, double r) {
   std::string why = "no return";
   Patch out;
   for (int attempt = 0; attempt < 4; ++attempt, r *= 0.5) {
     std::vector<Vec3> points;
-    for (const Vec3& offset : {Vec3(r * t1), Vec3(r * t2), Vec3(-r * t1), Vec3(-r * t2), Vec3(Vec3::Zero())}) {
-      Result<drivers::RangeReading> reading = ReadPoint(laser, FlangeFor(laser.mount, aim + offset - 0.09 * beam, beam));
+    for (const Vec3& offset :
+         {Vec3(r * t1), Vec3(r * t2), Vec3(-r * t1), Vec3(-r * t2), Vec3(Vec3::Zero())}) {
+      Result<drivers::RangeReading> reading =
+          ReadPoint(laser, FlangeFor(laser.mount, aim + offset - 0.09 * beam, beam));
       if (!reading.ok()) return reading.status();
       out.readings.push_back(*reading);
       if (!reading->valid) {
@@ -133,7 +138,8 @@ Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam
       points.push_back(reading->point);
     }
     if (points.size() < 5) continue;
-    Result<Plane> plane = NormalFromPoints(std::span<const Vec3>(points.data(), 4), aim - 0.09 * beam);
+    Result<Plane> plane =
+        NormalFromPoints(std::span<const Vec3>(points.data(), 4), aim - 0.09 * beam);
     if (!plane.ok()) {
       why = plane.status().message();
       continue;
@@ -148,13 +154,14 @@ Result<Patch> MeasurePatch(const Laser& laser, const Vec3& aim, const Vec3& beam
     out.baseline_m = 2 * r;
     return out;
   }
-  return NotFound("no plane: " + why + " down to " + std::to_string(r * 2000) + " mm around the aim point");
+  return NotFound("no plane: " + why + " down to " + std::to_string(r * 2000) +
+                  " mm around the aim point");
 }
 
 // A range image of `region` (x, y) with the beam down, `step_m` apart, kept as an observation;
 // nullopt (the batch failed) when the scan fails or every reading of the `what` is missing.
-std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& region, double step_m, double window_z,
-                                    const std::string& what, ActionBatch* batch) {
+std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& region, double step_m,
+                                    double window_z, const std::string& what, ActionBatch* batch) {
   const Vec2 size = region.Size();
   const int cols = std::max(2, static_cast<int>(std::ceil(size.x() / step_m)) + 1);
   const int rows = std::max(2, static_cast<int>(std::ceil(size.y() / step_m)) + 1);
@@ -164,23 +171,28 @@ std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& re
   image.step_x_m = size.x() / (cols - 1);
   image.step_y_m = size.y() / (rows - 1);
   image.origin = region.min();
-  const Pose corner = FlangeFor(laser.mount, Vec3(region.min().x(), region.min().y(), window_z), -Vec3::UnitZ());
-  Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout(
-      [&] { return laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols); });
+  const Pose corner =
+      FlangeFor(laser.mount, Vec3(region.min().x(), region.min().y(), window_z), -Vec3::UnitZ());
+  Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout([&] {
+    return laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols);
+  });
   laser.SetTime(batch);
   if (!r.ok()) {
     batch->Fail(FailureOf(r.status()));
     return std::nullopt;
   }
-  batch->AddObservation(ScanObservation(*r, "range_image", nlohmann::json{{"rows", rows}, {"cols", cols}}.dump()));
+  batch->AddObservation(
+      ScanObservation(*r, "range_image", nlohmann::json{{"rows", rows}, {"cols", cols}}.dump()));
   image.z.reserve(r->size());
   bool any = false;
   for (const drivers::RangeReading& reading : *r) {
-    image.z.push_back(reading.valid ? static_cast<float>(reading.point.z()) : std::numeric_limits<float>::quiet_NaN());
+    image.z.push_back(reading.valid ? static_cast<float>(reading.point.z())
+                                    : std::numeric_limits<float>::quiet_NaN());
     any = any || reading.valid;
   }
   if (!any) {
-    batch->Fail(FailureKind::kNoReading, "no return: every reading of the " + what + " was missing");
+    batch->Fail(FailureKind::kNoReading,
+                "no return: every reading of the " + what + " was missing");
     return std::nullopt;
   }
   return image;
@@ -202,15 +214,19 @@ class CentroidHeightSource final : public KnowledgeSource {
     return out;
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* seen = state.Current(object, "object.position");
-    if (seen == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no position any more");
+    if (seen == nullptr)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the object has no position any more");
     const Vec3 at = std::get<Vec3>(seen->value);
     const double table = TableZ(state, object);
-    Result<drivers::RangeReading> r =
-        ReadPoint(laser, FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
+    Result<drivers::RangeReading> r = ReadPoint(
+        laser,
+        FlangeFor(laser.mount, Vec3(at.x(), at.y(), WindowHeight(table, table)), -Vec3::UnitZ()));
     laser.SetTime(batch);
     if (!r.ok()) return batch->Fail(FailureOf(r.status()));
     batch->AddObservation(ScanObservation({*r}, "range_point", "{}"));
@@ -235,11 +251,13 @@ class SurfaceTypeSource final : public KnowledgeSource {
     return ObjectsWithout(state, {"object.position", "object.bbox"}, "object.surface_type");
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
+      return;
     // One profile through the box's centre along its longer side, 8 mm beyond it each way,
     // a reading every millimetre.
     const Vec3 c = box.Center(), size = box.Size();
@@ -247,14 +265,18 @@ class SurfaceTypeSource final : public KnowledgeSource {
     const double half = 0.5 * std::max(size.x(), size.y()) + 0.008;
     const Vec2 a = c.head<2>() - half * axis, b = c.head<2>() + half * axis;
     const int samples = static_cast<int>(std::round(2 * half / 0.001)) + 1;
-    Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, WindowHeight(table, box.max().z()), samples);
+    Result<Profile> profile =
+        ScanDown(*laser.sensor, laser.mount, a, b, WindowHeight(table, box.max().z()), samples);
     laser.SetTime(batch);
     if (!profile.ok()) return batch->Fail(FailureOf(profile.status()));
     batch->AddObservation(ScanObservation(profile->readings, "range_profile", "{}"));
-    if (profile->Heights().size() < 4) return batch->Fail(FailureKind::kNoReading, "no return: every reading of the profile was missing");
+    if (profile->Heights().size() < 4)
+      return batch->Fail(FailureKind::kNoReading,
+                         "no return: every reading of the profile was missing");
     const LineCount count = CountLineSurfaces(profile->Heights(), profile->Points(), 0.001, table);
     if (count.pieces.empty() && count.steps == 0) {
-      return batch->Fail(FailureKind::kTargetGone, "target vanished: the profile found nothing above the table");
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the profile found nothing above the table");
     }
     bool planar = false, curved = false;
     for (const ScanPiece& p : count.pieces) (p.surface.type == "curved" ? curved : planar) = true;
@@ -268,7 +290,8 @@ class SurfaceTypeSource final : public KnowledgeSource {
   }
 
  private:
-  Spec spec_{"range.surface_type", "range", {"object.position", "object.bbox"}, {"object.surface_type"}};
+  Spec spec_{
+      "range.surface_type", "range", {"object.position", "object.bbox"}, {"object.surface_type"}};
 };
 
 // --- range.surface_count -------------------------------------------------------------------
@@ -281,11 +304,13 @@ class SurfaceCountSource final : public KnowledgeSource {
     return ObjectsWithout(state, {"object.position", "object.bbox"}, "object.surface_count");
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
+      return;
     const double margin = 0.006, spacing = 0.25 * kInch, step = 0.001;
     const double window = WindowHeight(table, box.max().z());
     std::vector<int> counts[2];
@@ -309,7 +334,8 @@ class SurfaceCountSource final : public KnowledgeSource {
           laser.SetTime(batch);
           return batch->Fail(FailureOf(profile.status()));
         }
-        const LineCount line = CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
+        const LineCount line =
+            CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
         counts[axis].push_back(line.surfaces);
         for (const ScanPiece& p : line.pieces) {
           for (const Vec3& q : p.points) seen.Extend(q);
@@ -317,15 +343,19 @@ class SurfaceCountSource final : public KnowledgeSource {
         pieces.insert(pieces.end(), line.pieces.begin(), line.pieces.end());
         all.insert(all.end(), profile->readings.begin(), profile->readings.end());
       }
-      nlohmann::json meta{{"direction", axis == 0 ? "x" : "y"}, {"lines", counts[axis].size()},
-                          {"samples_per_line", samples}, {"at_m", positions},
+      nlohmann::json meta{{"direction", axis == 0 ? "x" : "y"},
+                          {"lines", counts[axis].size()},
+                          {"samples_per_line", samples},
+                          {"at_m", positions},
                           {"surfaces_per_line", counts[axis]}};
       batch->AddObservation(ScanObservation(all, "range_scans", meta.dump()));
     }
     laser.SetTime(batch);
     const double estimate = EstimateSurfaceCount(counts[0], counts[1]);
     if (estimate == 0 || seen.empty()) {
-      return batch->Fail(FailureKind::kTargetGone, "target vanished: no scan line found anything above the table in the object's box");
+      return batch->Fail(
+          FailureKind::kTargetGone,
+          "target vanished: no scan line found anything above the table in the object's box");
     }
     PostOptions count;
     count.uncertainty.confidence = 0.6;  // an approximation, to be verified (section 4.2.2)
@@ -333,7 +363,8 @@ class SurfaceCountSource final : public KnowledgeSource {
 
     // The 3-D box: the camera's outline (which sees steep sides the beam cannot) and what the
     // scans measured, from the table up to the highest reading.
-    Box3 bbox(Vec3(box.min().x(), box.min().y(), table), Vec3(box.max().x(), box.max().y(), seen.max().z()));
+    Box3 bbox(Vec3(box.min().x(), box.min().y(), table),
+              Vec3(box.max().x(), box.max().y(), seen.max().z()));
     bbox.Extend(Vec3(seen.min().x(), seen.min().y(), table));
     bbox.Extend(Vec3(seen.max().x(), seen.max().y(), seen.max().z()));
     PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
@@ -369,7 +400,8 @@ class SurfaceCountSource final : public KnowledgeSource {
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
     // A piece's end readings may lie on the next face (where the fit gave way): trimmed.
     for (ScanPiece& p : pieces) {
-      if (p.points.size() >= 6) p.points = std::vector<Vec3>(p.points.begin() + 1, p.points.end() - 1);
+      if (p.points.size() >= 6)
+        p.points = std::vector<Vec3>(p.points.begin() + 1, p.points.end() - 1);
     }
     for (const PieceGroup& g : GroupPieces(pieces)) {
       // A face crossed by one line only is too narrow to aim three points at.
@@ -380,7 +412,9 @@ class SurfaceCountSource final : public KnowledgeSource {
   }
 
  private:
-  Spec spec_{"range.surface_count", "range", {"object.position", "object.bbox"},
+  Spec spec_{"range.surface_count",
+             "range",
+             {"object.position", "object.bbox"},
              {"object.surface_count", "object.bbox", "object.position", "surface.points"}};
 };
 
@@ -394,20 +428,26 @@ class SurfaceNormalSource final : public KnowledgeSource {
     std::vector<EntityId> out;
     for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
       // A surface whose plane was folded into another's by the data integration has been measured.
-      if (state.Current(s, "surface.points") != nullptr && state.History(s, "surface.plane").empty()) {
+      if (state.Current(s, "surface.points") != nullptr &&
+          state.History(s, "surface.plane").empty()) {
         out.push_back(s);
       }
     }
     return out;
   }
 
-  void Run(EntityId surface, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId surface, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* pts = state.Current(surface, "surface.points");
-    if (pts == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no measured points any more");
+    if (pts == nullptr)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the surface has no measured points any more");
     const std::vector<Vec3>& points = std::get<std::vector<Vec3>>(pts->value);
-    if (points.empty()) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no measured points");
+    if (points.empty())
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the surface has no measured points");
     // The aim: the measured point nearest their centre; the other two along the points'
     // principal directions, at most 0.5 in away and inside their spread.
     Vec2 mean = Vec2::Zero();
@@ -419,7 +459,8 @@ class SurfaceNormalSource final : public KnowledgeSource {
     }
     Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
     for (const Vec3& p : points) scatter += (p.head<2>() - mean) * (p.head<2>() - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter / static_cast<double>(points.size()));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter /
+                                                       static_cast<double>(points.size()));
     const Vec2 u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
     const Vec3 t1(u.x(), u.y(), 0), t2(v.x(), v.y(), 0);
     Result<Patch> patch = MeasurePatch(laser, aim, -Vec3::UnitZ(), t1, t2, 0.5 * kInch);
@@ -428,12 +469,15 @@ class SurfaceNormalSource final : public KnowledgeSource {
     const AlignmentAngles angles = Alignment(patch->plane.normal());
     batch->AddObservation(ScanObservation(
         patch->readings, "range_points",
-        nlohmann::json{{"baseline_m", patch->baseline_m}, {"d_deg", angles.d_deg}, {"e_deg", angles.e_deg}}.dump()));
+        nlohmann::json{
+            {"baseline_m", patch->baseline_m}, {"d_deg", angles.d_deg}, {"e_deg", angles.e_deg}}
+            .dump()));
     batch->PostDescriptor(surface, "surface.plane", patch->plane, PlaneOptions(patch->baseline_m));
   }
 
  private:
-  Spec spec_{"range.surface_normal", "range", {"object.position", "surface.points"}, {"surface.plane"}};
+  Spec spec_{
+      "range.surface_normal", "range", {"object.position", "surface.points"}, {"surface.plane"}};
 };
 
 // --- range.verify_surface ------------------------------------------------------------------
@@ -448,19 +492,22 @@ class VerifySurfaceSource final : public KnowledgeSource {
     for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
       const Descriptor* p = state.Current(s, "surface.plane");
       // The beam cannot look up at a face turned down (a base).
-      if (p != nullptr && p->status == DescriptorStatus::kHypothesized && p->provenance.sensor != "range" &&
-          std::get<Plane>(p->value).normal().z() > -0.5) {
+      if (p != nullptr && p->status == DescriptorStatus::kHypothesized &&
+          p->provenance.sensor != "range" && std::get<Plane>(p->value).normal().z() > -0.5) {
         out.push_back(s);
       }
     }
     return out;
   }
 
-  void Run(EntityId surface, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId surface, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* hyp = state.Current(surface, "surface.plane");
-    if (hyp == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no plane any more");
+    if (hyp == nullptr)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the surface has no plane any more");
     const Plane h = std::get<Plane>(hyp->value);
     const Entity* object = state.AncestorOfKind(surface, EntityKind::kObject);
     // The aim: the surface's measured points' centre, else the object's centre on the plane.
@@ -472,13 +519,14 @@ class VerifySurfaceSource final : public KnowledgeSource {
     } else if (object != nullptr && state.Current(object->id, "object.bbox") != nullptr) {
       aim = h.Project(std::get<Box3>(state.Current(object->id, "object.bbox")->value).Center());
     } else {
-      return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface's object has no box");
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the surface's object has no box");
     }
     aim = h.Project(aim);
     // The beam into the surface along its normal, tilted at most 55 deg from straight down
     // (the wrist's limit is 60).
     Vec3 beam = -h.normal();
-    const double max_tilt = 55.0 * M_PI / 180.0;
+    const double max_tilt = geometry::Radians(55.0);
     const double tilt = std::acos(std::clamp(-beam.z(), -1.0, 1.0));
     if (tilt > max_tilt) {
       Vec3 horizontal(beam.x(), beam.y(), 0);
@@ -492,16 +540,18 @@ class VerifySurfaceSource final : public KnowledgeSource {
     Result<Patch> patch = MeasurePatch(laser, aim, beam, t1, t2, 0.5 * kInch);
     laser.SetTime(batch);
     if (!patch.ok()) return batch->Fail(FailureOf(patch.status()));
-    batch->AddObservation(
-        ScanObservation(patch->readings, "range_points", nlohmann::json{{"baseline_m", patch->baseline_m}}.dump()));
+    batch->AddObservation(ScanObservation(
+        patch->readings, "range_points", nlohmann::json{{"baseline_m", patch->baseline_m}}.dump()));
     const Plane* measured = &patch->plane;
-    const double angle_deg = measured->AngleTo(h) * 180.0 / M_PI;
+    const double angle_deg = geometry::Degrees(measured->AngleTo(h));
     const double offset_m = std::abs(h.SignedDistance(measured->Project(aim)));
     const bool agrees = angle_deg < 3.0 && offset_m < 0.002;
-    batch->AddObservation(ScanObservation({}, "verification",
-                                          nlohmann::json{{"verdict", agrees ? "verified" : "corrected"},
-                                                         {"angle_deg", angle_deg},
-                                                         {"offset_m", offset_m}}.dump()));
+    batch->AddObservation(
+        ScanObservation({}, "verification",
+                        nlohmann::json{{"verdict", agrees ? "verified" : "corrected"},
+                                       {"angle_deg", angle_deg},
+                                       {"offset_m", offset_m}}
+                            .dump()));
     PostOptions p = PlaneOptions(patch->baseline_m, DescriptorStatus::kVerified);
     p.supersedes = hyp->id;
     batch->PostDescriptor(surface, "surface.plane", *measured, p);
@@ -514,7 +564,9 @@ class VerifySurfaceSource final : public KnowledgeSource {
   }
 
  private:
-  Spec spec_{"range.verify_surface", "range", {"object.position", "object.bbox", "surface.plane"},
+  Spec spec_{"range.verify_surface",
+             "range",
+             {"object.position", "object.bbox", "surface.plane"},
              {"surface.plane", "surface.adjacent"}};
 };
 
@@ -537,18 +589,21 @@ class SideSurfacesSource final : public KnowledgeSource {
       if (std::get<Box3>(state.Current(o, "object.bbox")->value).Size().z() < kMinHeight) continue;
       bool planes = false;
       for (EntityId s : state.Children(o, EntityKind::kSurface)) {
-        planes = planes || (state.Current(s, "surface.plane") != nullptr && state.Current(s, "surface.points") != nullptr);
+        planes = planes || (state.Current(s, "surface.plane") != nullptr &&
+                            state.Current(s, "surface.points") != nullptr);
       }
       if (planes) out.push_back(o);
     }
     return out;
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
+      return;
     std::vector<Vec3> points;
     for (EntityId s : state.Children(object, EntityKind::kSurface)) {
       if (const Descriptor* p = state.Current(s, "surface.points")) {
@@ -559,14 +614,17 @@ class SideSurfacesSource final : public KnowledgeSource {
     std::vector<Vec2> flat;
     for (const Vec3& p : points) flat.push_back(p.head<2>());
     const std::vector<Vec2> hull = geometry::ConvexHull(flat);
-    if (hull.size() < 3) return batch->Fail(FailureKind::kTargetGone, "target vanished: too few points measured on the object for an outline");
-    const double deg = M_PI / 180.0;
+    if (hull.size() < 3)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: too few points measured on the object for an outline");
+    constexpr double deg = geometry::Radians(1);  // radians per degree
     nlohmann::json sides = nlohmann::json::array();
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
     int measured = 0;
     std::vector<Plane> found;  // the faces measured, and those the object already had
     for (EntityId e : state.Children(object, EntityKind::kSurface)) {
-      if (const Descriptor* p = state.Current(e, "surface.plane")) found.push_back(std::get<Plane>(p->value));
+      if (const Descriptor* p = state.Current(e, "surface.plane"))
+        found.push_back(std::get<Plane>(p->value));
     }
     for (const OutlineSide& side : OutlineSides(hull)) {
       nlohmann::json j{{"from", {side.a.x(), side.a.y()}}, {"to", {side.b.x(), side.b.y()}}};
@@ -575,7 +633,8 @@ class SideSurfacesSource final : public KnowledgeSource {
       for (const Vec3& p : points) {
         const Vec2 q = p.head<2>() - side.a;
         const double along = q.dot(side.direction), across = q.dot(side.outward);
-        if (along > -0.003 && along < side.length_m + 0.003 && across > -0.006) top = std::max(top, p.z());
+        if (along > -0.003 && along < side.length_m + 0.003 && across > -0.006)
+          top = std::max(top, p.z());
       }
       const double height = top - table;
       if (height < kMinHeight) {
@@ -584,14 +643,16 @@ class SideSurfacesSource final : public KnowledgeSource {
         sides.push_back(j);
         continue;
       }
-      const Vec3 out(side.outward.x(), side.outward.y(), 0), along(side.direction.x(), side.direction.y(), 0);
+      const Vec3 out(side.outward.x(), side.outward.y(), 0),
+          along(side.direction.x(), side.direction.y(), 0);
       const Vec2 m = side.Middle() + 0.0015 * side.outward;
       const Vec3 aim(m.x(), m.y(), table + 0.5 * height);
       const Vec3 beam = -std::sin(55 * deg) * out - std::cos(55 * deg) * Vec3::UnitZ();
       const double r = std::min({0.5 * kInch, 0.35 * height, 0.35 * side.length_m});
       Result<Patch> patch = MeasurePatch(laser, aim, beam, along, Vec3::UnitZ(), r);
       if (!patch.ok()) {
-        if (patch.status().code() == StatusCode::kAborted || patch.status().code() == StatusCode::kDeadlineExceeded ||
+        if (patch.status().code() == StatusCode::kAborted ||
+            patch.status().code() == StatusCode::kDeadlineExceeded ||
             patch.status().code() == StatusCode::kUnavailable) {
           laser.SetTime(batch);
           return batch->Fail(FailureOf(patch.status()));
@@ -606,13 +667,15 @@ class SideSurfacesSource final : public KnowledgeSource {
       const double off_m = std::abs(plane.SignedDistance(Vec3(m.x(), m.y(), aim.z())));
       if (off_deg > 40 || off_m > 0.008) {
         j["measured"] = false;
-        j["why"] = "the beam met something else: a plane " + std::to_string(off_deg) + " deg from facing out, " +
-                   std::to_string(off_m * 1000) + " mm from the side";
+        j["why"] = "the beam met something else: a plane " + std::to_string(off_deg) +
+                   " deg from facing out, " + std::to_string(off_m * 1000) + " mm from the side";
         sides.push_back(j);
         continue;
       }
       // Two sides of the outline can lie on one face (the hull bends along a long edge).
-      const auto same = [&](const Plane& q) { return q.AngleTo(plane) < 3 * deg && std::abs(q.offset() - plane.offset()) < 0.002; };
+      const auto same = [&](const Plane& q) {
+        return q.AngleTo(plane) < 3 * deg && std::abs(q.offset() - plane.offset()) < 0.002;
+      };
       if (std::any_of(found.begin(), found.end(), same)) {
         j["measured"] = true;
         j["same_face_as_another_side"] = true;
@@ -620,11 +683,13 @@ class SideSurfacesSource final : public KnowledgeSource {
         continue;
       }
       found.push_back(plane);
-      batch->AddObservation(ScanObservation(patch->readings, "range_points",
-                                            nlohmann::json{{"baseline_m", patch->baseline_m}, {"side", j}}.dump()));
+      batch->AddObservation(
+          ScanObservation(patch->readings, "range_points",
+                          nlohmann::json{{"baseline_m", patch->baseline_m}, {"side", j}}.dump()));
       std::vector<Vec3> on;
       for (const drivers::RangeReading& reading : patch->readings) {
-        if (reading.valid && std::abs(plane.SignedDistance(reading.point)) < 0.00025) on.push_back(reading.point);
+        if (reading.valid && std::abs(plane.SignedDistance(reading.point)) < 0.00025)
+          on.push_back(reading.point);
       }
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
       batch->PostDescriptor(s, "surface.plane", plane, PlaneOptions(patch->baseline_m));
@@ -642,7 +707,9 @@ class SideSurfacesSource final : public KnowledgeSource {
       p.uncertainty.covariance = {std::pow(0.2 * deg, 2), 0, 0, 0.0003 * 0.0003};
       batch->PostDescriptor(base, "surface.plane", *Plane::Create(-Vec3::UnitZ(), -table), p);
     }
-    nlohmann::json outline{{"table_z", table}, {"hull", nlohmann::json::array()}, {"sides", sides},
+    nlohmann::json outline{{"table_z", table},
+                           {"hull", nlohmann::json::array()},
+                           {"sides", sides},
                            {"sides_measured", measured}};
     for (const Vec2& v : hull) outline["hull"].push_back({v.x(), v.y()});
     batch->PostDescriptor(object, "object.outline", JsonText{outline.dump()});
@@ -662,7 +729,9 @@ class SideSurfacesSource final : public KnowledgeSource {
     return false;
   }
 
-  Spec spec_{"range.side_surfaces", "range", {"object.position", "object.bbox", "surface.plane"},
+  Spec spec_{"range.side_surfaces",
+             "range",
+             {"object.position", "object.bbox", "surface.plane"},
              {"object.outline", "surface.plane", "surface.points"}};
 };
 
@@ -681,12 +750,15 @@ class SegmentImageSource final : public KnowledgeSource {
     return out;
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table)) return;
-    const geometry::Box2 region = geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.004);
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
+      return;
+    const geometry::Box2 region =
+        geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.004);
     const std::optional<RangeImage> image =
         ImageDown(laser, region, 0.002, WindowHeight(table, box.max().z()), "range image", batch);
     if (!image) return;
@@ -699,11 +771,14 @@ class SegmentImageSource final : public KnowledgeSource {
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
       batch->PostDescriptor(s, "surface.points", Subsample(r.points, 40));
     }
-    if (found == 0) return batch->Fail(FailureKind::kTargetGone, "target vanished: the range image shows no surface above the table");
+    if (found == 0)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the range image shows no surface above the table");
   }
 
  private:
-  Spec spec_{"range.segment_image", "range", {"object.position", "object.bbox"}, {"surface.points"}};
+  Spec spec_{
+      "range.segment_image", "range", {"object.position", "object.bbox"}, {"surface.points"}};
 };
 
 // --- range.scan_workspace ------------------------------------------------------------------
@@ -715,22 +790,26 @@ class ScanWorkspaceSource final : public KnowledgeSource {
   std::vector<EntityId> Targets(const State& state) const override {
     std::vector<EntityId> out;
     for (EntityId w : state.EntitiesOfKind(EntityKind::kWorkspace)) {
-      if (state.Current(w, "workspace.bounds") != nullptr && state.Current(w, "workspace.object_count") == nullptr) {
+      if (state.Current(w, "workspace.bounds") != nullptr &&
+          state.Current(w, "workspace.object_count") == nullptr) {
         out.push_back(w);
       }
     }
     return out;
   }
 
-  void Run(EntityId workspace, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId workspace, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Laser laser;
     if (!OpenLaser(devices, batch, &laser)) return;
     const Descriptor* bounds = state.Current(workspace, "workspace.bounds");
-    if (bounds == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the workspace has no bounds");
+    if (bounds == nullptr)
+      return batch->Fail(FailureKind::kTargetGone, "target vanished: the workspace has no bounds");
     const Box3 cell = std::get<Box3>(bounds->value);
     const double table = cell.min().z();
     // A reading every 5 mm over the table, 5 mm in from its edges.
-    const geometry::Box2 region = geometry::Box2(cell.min().head<2>(), cell.max().head<2>()).Inflated(-0.005);
+    const geometry::Box2 region =
+        geometry::Box2(cell.min().head<2>(), cell.max().head<2>()).Inflated(-0.005);
     const std::optional<RangeImage> image =
         ImageDown(laser, region, 0.005, WindowHeight(table, table), "workspace scan", batch);
     if (!image) return;
@@ -741,8 +820,11 @@ class ScanWorkspaceSource final : public KnowledgeSource {
   }
 
  private:
-  Spec spec_{"range.scan_workspace", "range", {},
-             {"workspace.object_count", "workspace.relative_positions", "object.position", "object.bbox"}};
+  Spec spec_{
+      "range.scan_workspace",
+      "range",
+      {},
+      {"workspace.object_count", "workspace.relative_positions", "object.position", "object.bbox"}};
 };
 
 }  // namespace

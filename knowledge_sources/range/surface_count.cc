@@ -28,7 +28,8 @@ LineCount CountLineSurfaces(const std::vector<Vec2>& heights, const std::vector<
                        (heights[i].x() - heights[i - 1].x() > options.gap_samples * spacing_m &&
                         std::abs(heights[i].y() - heights[i - 1].y()) > options.step_m);
     if (!split) continue;
-    const std::vector<Vec2> run(heights.begin() + static_cast<long>(start), heights.begin() + static_cast<long>(i));
+    const std::vector<Vec2> run(heights.begin() + static_cast<long>(start),
+                                heights.begin() + static_cast<long>(i));
     for (ProfileSurface s : FitProfile(run, options.fit)) {
       s.first += static_cast<int>(start);
       s.last += static_cast<int>(start);
@@ -107,7 +108,8 @@ Result<PlaneFit> FitPlane(const std::vector<Vec3>& points) {
     fit.worst_m = std::max(fit.worst_m, d);
   }
   fit.rms_m = std::sqrt(sum / static_cast<double>(points.size()));
-  fit.spread_m = std::sqrt(std::max(0.0, eig.eigenvalues()(1)) / static_cast<double>(points.size()));
+  fit.spread_m =
+      std::sqrt(std::max(0.0, eig.eigenvalues()(1)) / static_cast<double>(points.size()));
   return fit;
 }
 
@@ -123,7 +125,8 @@ std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces, double
       joined.insert(joined.end(), piece.points.begin(), piece.points.end());
       Result<PlaneFit> fit = FitPlane(joined);
       // Collinear points fit any plane through their line: only a spread-out fit counts.
-      if (fit.ok() && fit->spread_m >= 0.0015 && fit->rms_m <= best_rms && fit->worst_m <= worst_limit_m) {
+      if (fit.ok() && fit->spread_m >= 0.0015 && fit->rms_m <= best_rms &&
+          fit->worst_m <= worst_limit_m) {
         best = static_cast<int>(g);
         best_rms = fit->rms_m;
       }
@@ -131,7 +134,8 @@ std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces, double
     if (best < 0) {
       groups.push_back(PieceGroup{piece.points, 1});
     } else {
-      groups[best].points.insert(groups[best].points.end(), piece.points.begin(), piece.points.end());
+      groups[best].points.insert(groups[best].points.end(), piece.points.begin(),
+                                 piece.points.end());
       ++groups[best].pieces;
     }
   }

@@ -31,16 +31,16 @@ struct ScanPiece {
 };
 
 struct LineCount {
-  int surfaces = 0;                 // fitted surfaces above the table + steps
-  int steps = 0;                    // of those, steps between pieces
-  std::vector<ScanPiece> pieces;    // the fitted surfaces above the table
+  int surfaces = 0;               // fitted surfaces above the table + steps
+  int steps = 0;                  // of those, steps between pieces
+  std::vector<ScanPiece> pieces;  // the fitted surfaces above the table
 };
 
 // `heights`: (distance along the line, z) of the valid readings, in order; `points` the same
 // readings in the robot frame; `spacing_m` the sample spacing.
 LineCount CountLineSurfaces(const std::vector<geometry::Vec2>& heights,
-                            const std::vector<geometry::Vec3>& points, double spacing_m, double table_z,
-                            const SurfaceCountOptions& options = {});
+                            const std::vector<geometry::Vec3>& points, double spacing_m,
+                            double table_z, const SurfaceCountOptions& options = {});
 
 // The count found most often among the non-zero counts (ties: the smaller); 0 when none.
 int ModeOfCounts(const std::vector<int>& counts);
@@ -50,14 +50,14 @@ double EstimateSurfaceCount(const std::vector<int>& along_x, const std::vector<i
 
 // Planar pieces grouped into surfaces: two groups join when one least-squares plane fits all
 // their points (rms and worst residual within the limits) and the points spread at least
-// 1.5 mm across it (collinear points fit any plane through their line). Groups made of one scan direction
-// only are kept (small faces), with their points.
+// 1.5 mm across it (collinear points fit any plane through their line). Groups made of one scan
+// direction only are kept (small faces), with their points.
 struct PieceGroup {
   std::vector<geometry::Vec3> points;
   int pieces = 0;
 };
-std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces, double rms_limit_m = 0.0004,
-                                    double worst_limit_m = 0.0012);
+std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces,
+                                    double rms_limit_m = 0.0004, double worst_limit_m = 0.0012);
 
 // Least-squares plane through points: the plane, its rms and worst residuals, and how far the
 // points spread in the plane's second direction (0 for collinear points).

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "geometry/angles.h"
+
 namespace aex::knowledge_sources::range {
 
 Result<geometry::Plane> NormalFromPoints(std::span<const geometry::Vec3> points,
@@ -13,12 +15,11 @@ Result<geometry::Plane> NormalFromPoints(std::span<const geometry::Vec3> points,
 }
 
 AlignmentAngles Alignment(const geometry::Vec3& n) {
-  constexpr double kDeg = 180.0 / M_PI;
   const double nxy = std::hypot(n.x(), n.y());
   AlignmentAngles a;
-  a.d_deg = nxy > 1e-12 ? 90.0 + std::atan(n.z() / nxy) * kDeg : 180.0;
+  a.d_deg = nxy > 1e-12 ? 90.0 + geometry::Degrees(std::atan(n.z() / nxy)) : 180.0;
   if (std::abs(n.x()) > 1e-12) {
-    a.e_deg = std::atan(n.y() / n.x()) * kDeg;
+    a.e_deg = geometry::Degrees(std::atan(n.y() / n.x()));
   } else if (std::abs(n.y()) > 1e-12) {
     a.e_deg = n.y() > 0 ? -90.0 : 90.0;
   } else {

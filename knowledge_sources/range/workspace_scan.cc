@@ -6,7 +6,8 @@
 
 namespace aex::knowledge_sources::range {
 
-std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z, const WorkspaceScanOptions& o) {
+std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z,
+                                     const WorkspaceScanOptions& o) {
   std::vector<FoundObject> out;
   if (image.rows < 1 || image.cols < 1 ||
       image.z.size() != static_cast<size_t>(image.rows) * image.cols) {
@@ -27,7 +28,8 @@ std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z, co
       for (int dr = -1; dr <= 1; ++dr) {
         for (int dc = -1; dc <= 1; ++dc) {
           const int rr = r + dr, cc = c + dc;
-          if (rr >= 0 && rr < image.rows && cc >= 0 && cc < image.cols && mask.at<uint8_t>(rr, cc)) {
+          if (rr >= 0 && rr < image.rows && cc >= 0 && cc < image.cols &&
+              mask.at<uint8_t>(rr, cc)) {
             grown.at<uint8_t>(r, c) = 255;
           }
         }
@@ -45,7 +47,8 @@ std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z, co
     for (int r = y0; r < y0 + h; ++r) {
       for (int c = x0; c < x0 + w; ++c) {
         const float z = image.at(r, c);
-        if (labels.at<int>(r, c) == l && std::isfinite(z)) top = std::max(top, static_cast<double>(z));
+        if (labels.at<int>(r, c) == l && std::isfinite(z))
+          top = std::max(top, static_cast<double>(z));
       }
     }
     FoundObject f;
@@ -57,18 +60,20 @@ std::vector<FoundObject> FindObjects(const RangeImage& image, double table_z, co
       for (int c = x0; c < x0 + w; ++c) {
         const float z = image.at(r, c);
         const double d = (c - cx) * (c - cx) + (r - cy) * (r - cy);
-        if (labels.at<int>(r, c) == l && std::isfinite(z) && z - table_z > o.min_height_m && d < best) {
+        if (labels.at<int>(r, c) == l && std::isfinite(z) && z - table_z > o.min_height_m &&
+            d < best) {
           best = d;
           z_at = z;
         }
       }
     }
-    f.position = geometry::Vec3(image.origin.x() + cx * image.step_x_m, image.origin.y() + cy * image.step_y_m, z_at);
-    f.bbox = geometry::Box3(
-        geometry::Vec3(image.origin.x() + (x0 - 0.5) * image.step_x_m, image.origin.y() + (y0 - 0.5) * image.step_y_m,
-                       table_z),
-        geometry::Vec3(image.origin.x() + (x0 + w - 0.5) * image.step_x_m,
-                       image.origin.y() + (y0 + h - 0.5) * image.step_y_m, top));
+    f.position = geometry::Vec3(image.origin.x() + cx * image.step_x_m,
+                                image.origin.y() + cy * image.step_y_m, z_at);
+    f.bbox =
+        geometry::Box3(geometry::Vec3(image.origin.x() + (x0 - 0.5) * image.step_x_m,
+                                      image.origin.y() + (y0 - 0.5) * image.step_y_m, table_z),
+                       geometry::Vec3(image.origin.x() + (x0 + w - 0.5) * image.step_x_m,
+                                      image.origin.y() + (y0 + h - 0.5) * image.step_y_m, top));
     out.push_back(f);
   }
   return out;

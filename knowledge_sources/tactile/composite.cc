@@ -33,7 +33,8 @@ std::vector<int> NextDirections(const drivers::TactileImprint& imprint) {
   for (int r = 0; r < rows; ++r) right |= on(r, cols - 1), left |= on(r, 0);
   std::vector<int> out;
   // 0 N, 1 NW, 2 W, 3 SW, 4 S, 5 SE, 6 E, 7 NE.
-  const bool reach[8] = {top, top && left, left, bottom && left, bottom, bottom && right, right, top && right};
+  const bool reach[8] = {top,    top && left,     left,  bottom && left,
+                         bottom, bottom && right, right, top && right};
   for (int d = 7; d >= 0; --d) {
     if (reach[d]) out.push_back(d);
   }
@@ -48,16 +49,17 @@ Composite::Composite(const geometry::Box2& region, double pitch_m)
       value_(static_cast<size_t>(rows_) * cols_, 0.0f),
       seen_(static_cast<size_t>(rows_) * cols_, 0) {}
 
-bool Composite::CellOf(const drivers::TactileImprint& imprint, int r, int c, std::pair<int, int> shift, int* row,
-                       int* col) const {
+bool Composite::CellOf(const drivers::TactileImprint& imprint, int r, int c,
+                       std::pair<int, int> shift, int* row, int* col) const {
   const Vec3 at = imprint.base_T_pad * Vec3((c - (imprint.cols - 1) / 2.0) * imprint.pitch_m,
-                                           (r - (imprint.rows - 1) / 2.0) * imprint.pitch_m, 0);
+                                            (r - (imprint.rows - 1) / 2.0) * imprint.pitch_m, 0);
   *col = static_cast<int>(std::floor((at.x() - origin_.x()) / pitch_)) + shift.first;
   *row = static_cast<int>(std::floor((at.y() - origin_.y()) / pitch_)) + shift.second;
   return *row >= 0 && *col >= 0 && *row < rows_ && *col < cols_;
 }
 
-std::pair<int, int> Composite::BestShift(const drivers::TactileImprint& imprint, int max_shift) const {
+std::pair<int, int> Composite::BestShift(const drivers::TactileImprint& imprint,
+                                         int max_shift) const {
   // The least-squared error of the imprint shifted by (dx, dy); infinite without object taxels
   // in the overlap.
   const auto lse = [&](int dx, int dy) {
@@ -124,7 +126,9 @@ std::vector<Vec2> Composite::ContactCells() const {
 std::vector<uint8_t> Composite::Grey() const {
   std::vector<uint8_t> out(value_.size());
   for (size_t i = 0; i < value_.size(); ++i) {
-    out[i] = seen_[i] ? static_cast<uint8_t>(40 + std::lround(215 * std::clamp(value_[i], 0.0f, 1.0f))) : 0;
+    out[i] = seen_[i]
+                 ? static_cast<uint8_t>(40 + std::lround(215 * std::clamp(value_[i], 0.0f, 1.0f)))
+                 : 0;
   }
   return out;
 }
@@ -137,7 +141,8 @@ ImprintShape ShapeOf(const Composite& composite) {
   s.area_m2 = cells.size() * composite.pitch_m() * composite.pitch_m();
   std::vector<Vec2> corners;
   for (const Vec2& c : cells) {
-    for (const Vec2& d : {Vec2(-h, -h), Vec2(h, -h), Vec2(h, h), Vec2(-h, h)}) corners.push_back(c + d);
+    for (const Vec2& d : {Vec2(-h, -h), Vec2(h, -h), Vec2(h, h), Vec2(-h, h)})
+      corners.push_back(c + d);
   }
   s.outline = geometry::ConvexHull(corners);
   // Principal axes of the contact cells; the extents along them, a cell wide at each end.

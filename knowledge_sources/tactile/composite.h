@@ -64,8 +64,8 @@ class Composite {
 
  private:
   // Where the imprint's taxel (r, c) lands: grid cell (row, col), or false outside.
-  bool CellOf(const drivers::TactileImprint& imprint, int r, int c, std::pair<int, int> shift, int* row,
-              int* col) const;
+  bool CellOf(const drivers::TactileImprint& imprint, int r, int c, std::pair<int, int> shift,
+              int* row, int* col) const;
 
   geometry::Vec2 origin_;
   double pitch_;
@@ -75,7 +75,7 @@ class Composite {
   int presses_ = 0;
 };
 
-// What the report gives of a thin object's imprint (spec/report.md): the outline (the convex
+// What the report gives of a thin object's imprint (docs/report-format.md): the outline (the convex
 // hull of the contact cells, grown by half a cell), its area (contact cells), and the length and
 // width along the principal axes.
 struct ImprintShape {

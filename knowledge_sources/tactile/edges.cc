@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 
+#include "geometry/angles.h"
 #include "knowledge_sources/tactile/composite.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -25,7 +26,8 @@ FaceFrame FaceFrame::Of(const geometry::Plane& plane, const Vec3& near) {
 std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const FaceFrame& face) {
   const auto on = [&](int r, int c) { return t.pressure[r * t.cols + c] > kContact; };
   const auto at = [&](double r, double c) {
-    return face.ToFace(t.base_T_pad * Vec3((c - (t.cols - 1) / 2.0) * t.pitch_m, (r - (t.rows - 1) / 2.0) * t.pitch_m, 0));
+    return face.ToFace(t.base_T_pad * Vec3((c - (t.cols - 1) / 2.0) * t.pitch_m,
+                                           (r - (t.rows - 1) / 2.0) * t.pitch_m, 0));
   };
   std::vector<Vec2> points, outward;  // each boundary point, and the step from it out of contact
   for (int r = 0; r < t.rows; ++r) {
@@ -37,7 +39,9 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
         // little (the far side of a slightly tilted pad).
         // And not in the pad's outermost rows and columns: an edge that only clips the pad's
         // border would look like the border (the next step comes closer).
-        if (rr <= 0 || cc <= 0 || rr >= t.rows - 1 || cc >= t.cols - 1 || t.pressure[rr * t.cols + cc] >= 0.25f) continue;
+        if (rr <= 0 || cc <= 0 || rr >= t.rows - 1 || cc >= t.cols - 1 ||
+            t.pressure[rr * t.cols + cc] >= 0.25f)
+          continue;
         points.push_back(at(r + 0.5 * dr, c + 0.5 * dc));  // between the two taxels
         outward.push_back(at(rr, cc) - at(r, c));
       }
@@ -60,7 +64,8 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
   }
   // Fine: the minimum squared error line through the points near it, twice (the second time
   // through the points near the first fit).
-  Vec2 normal(std::cos(best_theta), std::sin(best_theta)), along(-normal.y(), normal.x()), mean = Vec2::Zero();
+  Vec2 normal(std::cos(best_theta), std::sin(best_theta)), along(-normal.y(), normal.x()),
+      mean = Vec2::Zero();
   double offset = best_rho;
   const std::vector<Vec2> all = points, all_outward = outward;
   Vec2 out = Vec2::Zero();  // the inliers' steps out of contact, summed
@@ -111,7 +116,8 @@ FacePolygon PolygonOf(const std::vector<EdgeLine>& lines) {
     if (used[i]) continue;
     std::vector<size_t> side;
     for (size_t j = 0; j < lines.size(); ++j) {
-      if (!used[j] && lines[j].normal.dot(lines[i].normal) > std::cos(25 * M_PI / 180)) side.push_back(j);
+      if (!used[j] && lines[j].normal.dot(lines[i].normal) > std::cos(geometry::Radians(25)))
+        side.push_back(j);
     }
     size_t best = side.front();
     for (size_t j : side) {
@@ -124,7 +130,9 @@ FacePolygon PolygonOf(const std::vector<EdgeLine>& lines) {
     for (size_t j : side) {
       used[j] = true;
       const EdgeLine& l = lines[j];
-      if (l.normal.dot(lines[best].normal) < std::cos(8 * M_PI / 180) || std::abs(l.offset - lines[best].offset) > 0.003) continue;
+      if (l.normal.dot(lines[best].normal) < std::cos(geometry::Radians(8)) ||
+          std::abs(l.offset - lines[best].offset) > 0.003)
+        continue;
       normal += l.points * l.normal;
       offset += l.points * l.offset;
       weight += l.points;
@@ -143,7 +151,7 @@ FacePolygon PolygonOf(const std::vector<EdgeLine>& lines) {
     const EdgeLine& a = merged[i];
     const EdgeLine& b = merged[(i + 1) % merged.size()];
     const double det = a.normal.x() * b.normal.y() - a.normal.y() * b.normal.x();
-    if (merged.size() < 2 || std::abs(det) < std::sin(20 * M_PI / 180)) {
+    if (merged.size() < 2 || std::abs(det) < std::sin(geometry::Radians(20))) {
       out.vertices.push_back(std::nullopt);
       continue;
     }

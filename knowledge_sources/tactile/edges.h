@@ -22,7 +22,9 @@ namespace aex::knowledge_sources::tactile {
 struct FaceFrame {
   geometry::Vec3 origin, u, v, n;
   static FaceFrame Of(const geometry::Plane& plane, const geometry::Vec3& near);
-  geometry::Vec2 ToFace(const geometry::Vec3& x) const { return {(x - origin).dot(u), (x - origin).dot(v)}; }
+  geometry::Vec2 ToFace(const geometry::Vec3& x) const {
+    return {(x - origin).dot(u), (x - origin).dot(v)};
+  }
   geometry::Vec3 ToWorld(const geometry::Vec2& p) const { return origin + p.x() * u + p.y() * v; }
 };
 
@@ -38,7 +40,8 @@ struct EdgeLine {
 // The edge an imprint shows (readings 1 for contact, 0 for none, anything between for a taxel
 // that touched a little: no edge lies next to it), or nothing: fewer than 4 points on the line,
 // spread less than 3 taxels along it, or an rms distance from it over 0.6 taxel.
-std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& imprint, const FaceFrame& face);
+std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& imprint,
+                                      const FaceFrame& face);
 
 struct FacePolygon {
   std::vector<EdgeLine> edges;  // in order around the face (counter-clockwise)

@@ -7,6 +7,7 @@
 
 #include "knowledge_sources/common/flange.h"
 #include "knowledge_sources/common/observation.h"
+#include "knowledge_sources/common/png.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/tactile/composite.h"
@@ -33,7 +34,8 @@ std::string Base64(const std::vector<uint8_t>& bytes) {
   static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   for (size_t i = 0; i < bytes.size(); i += 3) {
-    const uint32_t n = (uint32_t{bytes[i]} << 16) | (i + 1 < bytes.size() ? uint32_t{bytes[i + 1]} << 8 : 0) |
+    const uint32_t n = (uint32_t{bytes[i]} << 16) |
+                       (i + 1 < bytes.size() ? uint32_t{bytes[i + 1]} << 8 : 0) |
                        (i + 2 < bytes.size() ? uint32_t{bytes[i + 2]} : 0);
     out += table[(n >> 18) & 63];
     out += table[(n >> 12) & 63];
@@ -56,15 +58,17 @@ std::string Base64(const std::vector<uint8_t>& bytes) {
 struct FlatPress {
   drivers::TactileImprint imprint;  // Normalized
   drivers::TactileImprint raw;      // as read
-  double first_contact_m = -1;  // of the light press
+  double first_contact_m = -1;      // of the light press
   double pitch_m = 0;
 };
-Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double room_m, double max_n,
-                            double farthest_m) {
-  Result<drivers::TactileImprint> light = RetryOnTimeout([&] { return pad.Press(flange, kPressN); });
+Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double room_m,
+                            double max_n, double farthest_m) {
+  Result<drivers::TactileImprint> light =
+      RetryOnTimeout([&] { return pad.Press(flange, kPressN); });
   if (!light.ok()) return light.status();
   FlatPress out{Normalized(*light), *light, light->first_contact_m, light->pitch_m};
-  if (light->first_contact_m < 0 || light->first_contact_m > farthest_m) return out;  // not on what it is after
+  if (light->first_contact_m < 0 || light->first_contact_m > farthest_m)
+    return out;    // not on what it is after
   double sum = 0;  // every reading: every taxel that touched carries some of the force
   int n = 0;
   for (size_t i = 0; i < light->pressure.size(); ++i) {
@@ -73,7 +77,8 @@ Result<FlatPress> PressFlat(drivers::TactilePad& pad, const Pose& flange, double
   }
   const double squeeze = std::min(1.5 * light->full_scale_m, room_m - 0.0005);
   if (n == 0 || sum <= 0 || light->full_scale_m <= 0 || squeeze <= light->full_scale_m) return out;
-  const double firm_n = std::min(max_n, light->force_n / sum * (squeeze / light->full_scale_m) * 1.5 * n);
+  const double firm_n =
+      std::min(max_n, light->force_n / sum * (squeeze / light->full_scale_m) * 1.5 * n);
   if (firm_n <= light->force_n) return out;
   Result<drivers::TactileImprint> firm = RetryOnTimeout([&] { return pad.Press(flange, firm_n); });
   if (!firm.ok()) return firm.status();
@@ -104,20 +109,25 @@ class CompositeImprintSource final : public KnowledgeSource {
   std::vector<EntityId> Targets(const State& state) const override {
     std::vector<EntityId> out;
     for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
-      if (state.Current(o, "object.position") == nullptr || state.Current(o, "object.bbox") == nullptr) continue;
+      if (state.Current(o, "object.position") == nullptr ||
+          state.Current(o, "object.bbox") == nullptr)
+        continue;
       if (state.Current(o, "object.imprint") == nullptr && Thin(state, o)) out.push_back(o);
     }
     return out;
   }
 
-  void Run(EntityId object, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Pad pad;
     if (!OpenPad(devices, batch, &pad)) return;
     const auto set_time = [&] { pad.SetTime(batch); };
     const Pose* mount = &pad.mount;
     const Descriptor* p = state.Current(object, "object.position");
     const Descriptor* b = state.Current(object, "object.bbox");
-    if (p == nullptr || b == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the object has no position or box any more");
+    if (p == nullptr || b == nullptr)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the object has no position or box any more");
     const Vec3 at = std::get<Vec3>(p->value);
     const Box3 box = std::get<Box3>(b->value);
     const double table = TableZ(state, object);
@@ -134,7 +144,8 @@ class CompositeImprintSource final : public KnowledgeSource {
       if (top <= table) top = table + kThinM;
     }
     // The composite's grid covers the box and a pad's half-length around it.
-    const geometry::Box2 region = geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.03);
+    const geometry::Box2 region =
+        geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.03);
     std::optional<Composite> composite;
     // The places form a lattice half a pad apart along the pad's axes (50 % overlap: 8 columns
     // along its x, 5 rows along its y), from the object's position; each is pressed once.
@@ -152,11 +163,13 @@ class CompositeImprintSource final : public KnowledgeSource {
       if (!pressed.insert(ij).second) continue;
       const Vec2 centre = place(ij.first, ij.second, pitch);
       if (!region.Contains(centre)) continue;
-      const Pose flange = FlangeFor(*mount, Vec3(centre.x(), centre.y(), top + kWindowM), -Vec3::UnitZ());
+      const Pose flange =
+          FlangeFor(*mount, Vec3(centre.x(), centre.y(), top + kWindowM), -Vec3::UnitZ());
       // The object's top is kWindowM under the pad; a first contact half its thickness farther
       // is on the bare table beside it — then nothing of the object is under the pad.
       const double table_beyond_m = kWindowM + 0.5 * (top - table);
-      Result<FlatPress> press = PressFlat(*pad.sensor, flange, top - table, kMaxPressN, table_beyond_m);
+      Result<FlatPress> press =
+          PressFlat(*pad.sensor, flange, top - table, kMaxPressN, table_beyond_m);
       if (!press.ok()) {
         set_time();
         return batch->Fail(FailureOf(press.status()));
@@ -172,21 +185,25 @@ class CompositeImprintSource final : public KnowledgeSource {
       if (contact == 0) {
         if (composite->presses() == 0 && ij == std::make_pair(0, 0)) {
           set_time();
-          return batch->Fail(FailureKind::kNoReading, "no contact: the pad found nothing at the object's position");
+          return batch->Fail(FailureKind::kNoReading,
+                             "no contact: the pad found nothing at the object's position");
         }
         continue;
       }
-      const std::pair<int, int> shift = composite->presses() > 0 ? composite->BestShift(*imprint, 2) : std::make_pair(0, 0);
+      const std::pair<int, int> shift =
+          composite->presses() > 0 ? composite->BestShift(*imprint, 2) : std::make_pair(0, 0);
       presses.back()["shift_cells"] = {shift.first, shift.second};
       composite->Add(*imprint, shift);
       // Half a pad on, wherever the object runs off this imprint.
       for (int d : NextDirections(*imprint)) {
         const Vec2 dir = Direction(d);
-        stack.push_back({ij.first + static_cast<int>(std::lround(dir.x())), ij.second + static_cast<int>(std::lround(dir.y()))});
+        stack.push_back({ij.first + static_cast<int>(std::lround(dir.x())),
+                         ij.second + static_cast<int>(std::lround(dir.y()))});
       }
     }
     set_time();
-    if (!composite || composite->ContactCells().empty()) return batch->Fail(FailureKind::kNoReading, "no contact: the pad found nothing");
+    if (!composite || composite->ContactCells().empty())
+      return batch->Fail(FailureKind::kNoReading, "no contact: the pad found nothing");
     const ImprintShape shape = ShapeOf(*composite);
     nlohmann::json j;
     j["outline"] = nlohmann::json::array();
@@ -200,15 +217,19 @@ class CompositeImprintSource final : public KnowledgeSource {
     j["cols"] = composite->cols();
     j["presses"] = composite->presses();
     j["complete"] = stack.empty();  // false: the press limit stopped the exploration
-    j["image_png_base64"] = Base64(modeler::EncodePngGrey(composite->Grey(), composite->cols(), composite->rows()));
-    batch->AddObservation(JsonObservation("tactile_composite", "tactile", nlohmann::json{{"presses", presses}}.dump()));
+    j["image_png_base64"] =
+        Base64(EncodePngGrey(composite->Grey(), composite->cols(), composite->rows()));
+    batch->AddObservation(JsonObservation("tactile_composite", "tactile",
+                                          nlohmann::json{{"presses", presses}}.dump()));
     batch->PostDescriptor(object, "object.imprint", JsonText{j.dump()});
   }
 
  private:
-  Spec spec_{"tactile.composite_imprint", "tactile", {"object.position", "object.bbox"}, {"object.imprint"}};
+  Spec spec_{"tactile.composite_imprint",
+             "tactile",
+             {"object.position", "object.bbox"},
+             {"object.imprint"}};
 };
-
 
 // --- tactile.trace_edges -------------------------------------------------------------------
 
@@ -237,14 +258,17 @@ class TraceEdgesSource final : public KnowledgeSource {
     return out;
   }
 
-  void Run(EntityId surface, const State& state, const Devices& devices, ActionBatch* batch) override {
+  void Run(EntityId surface, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
     Pad pad;
     if (!OpenPad(devices, batch, &pad)) return;
     const auto set_time = [&] { pad.SetTime(batch); };
     const Pose* mount = &pad.mount;
     const Descriptor* plane_d = state.Current(surface, "surface.plane");
     const Descriptor* points_d = state.Current(surface, "surface.points");
-    if (plane_d == nullptr || points_d == nullptr) return batch->Fail(FailureKind::kTargetGone, "target vanished: the surface has no plane any more");
+    if (plane_d == nullptr || points_d == nullptr)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the surface has no plane any more");
     const geometry::Plane plane = std::get<geometry::Plane>(plane_d->value);
     Vec3 middle = Vec3::Zero();
     const auto& pts = std::get<std::vector<Vec3>>(points_d->value);
@@ -291,10 +315,13 @@ class TraceEdgesSource final : public KnowledgeSource {
     set_time();
     const FacePolygon polygon = PolygonOf(lines);
     batch->AddObservation(
-        JsonObservation("tactile_edges", "tactile", nlohmann::json{{"presses", presses}, {"probes", probes}}.dump()));
+        JsonObservation("tactile_edges", "tactile",
+                        nlohmann::json{{"presses", presses}, {"probes", probes}}.dump()));
     const size_t n = polygon.edges.size();
     if (n < 3) {
-      return batch->Fail(FailureKind::kNoResult, "found " + std::to_string(n) + " edges of the face; a face needs three or more");
+      return batch->Fail(
+          FailureKind::kNoResult,
+          "found " + std::to_string(n) + " edges of the face; a face needs three or more");
     }
     // Vertices where consecutive edges meet; each edge between its two.
     PostOptions measured = PostOptions::WithStatus(DescriptorStatus::kVerified);
@@ -323,7 +350,9 @@ class TraceEdgesSource final : public KnowledgeSource {
   // Each edge is seen from two or three directions, so that one seen wrongly (a corner under
   // the pad) is outvoted.
   static constexpr int kDirections = 16;
-  Spec spec_{"tactile.trace_edges", "tactile", {"object.position", "surface.plane"},
+  Spec spec_{"tactile.trace_edges",
+             "tactile",
+             {"object.position", "surface.plane"},
              {"edge.pose", "edge.length", "vertex.location"}};
 };
 

@@ -57,7 +57,8 @@ HistogramFeatures DynamicThresholds(const Histogram& h, const ThresholdOptions& 
     }
     if (lowest < 0) continue;
     const double depth = options.min_depth * std::min(f.smoothed[left], f.smoothed[right]);
-    if (f.smoothed[left] - f.smoothed[lowest] >= depth && f.smoothed[right] - f.smoothed[lowest] >= depth) {
+    if (f.smoothed[left] - f.smoothed[lowest] >= depth &&
+        f.smoothed[right] - f.smoothed[lowest] >= depth) {
       f.thresholds.push_back(lowest);
     }
   }

@@ -22,8 +22,8 @@ namespace aex::knowledge_sources::vision {
 using Histogram = std::array<double, 256>;
 
 struct ThresholdOptions {
-  int min_peak_separation = 20;  // grey levels between the two peaks around a valley
-  double min_depth = 0.2;        // the valley's depth below each peak, over the lower peak
+  int min_peak_separation = 20;      // grey levels between the two peaks around a valley
+  double min_depth = 0.2;            // the valley's depth below each peak, over the lower peak
   double min_peak_fraction = 0.005;  // of the highest peak, for a peak to count in step 4
 };
 
@@ -36,6 +36,7 @@ struct HistogramFeatures {
 
 Histogram HistogramOf(const std::vector<uint8_t>& pixels);
 
-HistogramFeatures DynamicThresholds(const Histogram& histogram, const ThresholdOptions& options = {});
+HistogramFeatures DynamicThresholds(const Histogram& histogram,
+                                    const ThresholdOptions& options = {});
 
 }  // namespace aex::knowledge_sources::vision

@@ -13,7 +13,8 @@ using geometry::Vec3;
 
 // Where the line of sight through pixel (u, v) meets the plane z = table_z.
 std::optional<Vec3> OnTable(const drivers::CameraFrame& f, double u, double v, double table_z) {
-  const Vec3 dir_cam((u - f.intrinsics.cx) / f.intrinsics.fx, (v - f.intrinsics.cy) / f.intrinsics.fy, 1.0);
+  const Vec3 dir_cam((u - f.intrinsics.cx) / f.intrinsics.fx,
+                     (v - f.intrinsics.cy) / f.intrinsics.fy, 1.0);
   const geometry::Ray ray(f.base_T_camera.translation(), f.base_T_camera.Rotate(dir_cam));
   auto t = ray.Intersect(*geometry::Plane::Create(Vec3::UnitZ(), table_z));
   if (!t) return std::nullopt;
@@ -25,18 +26,21 @@ std::optional<Vec3> OnTable(const drivers::CameraFrame& f, double u, double v, d
 Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double table_z,
                                      const LocalizeOptions& options) {
   const auto& img = frame.image;
-  if (img.width <= 0 || img.height <= 0 || img.pixels.size() != static_cast<size_t>(img.width) * img.height) {
+  if (img.width <= 0 || img.height <= 0 ||
+      img.pixels.size() != static_cast<size_t>(img.width) * img.height) {
     return InvalidArgument("the camera image is empty or malformed");
   }
   Localization out;
   out.histogram = DynamicThresholds(HistogramOf(img.pixels), options.thresholds);
   const auto& thresholds = out.histogram.thresholds;
   if (thresholds.empty()) {
-    return FailedPrecondition("the image has a single grey-level mode (too dark, saturated, or "
-                              "nothing on the table): no threshold separates objects");
+    return FailedPrecondition(
+        "the image has a single grey-level mode (too dark, saturated, or "
+        "nothing on the table): no threshold separates objects");
   }
   auto class_of = [&](int grey) {
-    return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), grey - 1) - thresholds.begin());
+    return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), grey - 1) -
+                            thresholds.begin());
   };
   // The table: the class of the highest histogram peak.
   int top = 0;
@@ -64,11 +68,13 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     if (area < options.min_region_px || border) continue;
     Region r;
     r.pixels = area;
-    r.centroid_px = geometry::Vec2(centroids.at<double>(k, 0) + 0.5, centroids.at<double>(k, 1) + 0.5);
+    r.centroid_px =
+        geometry::Vec2(centroids.at<double>(k, 0) + 0.5, centroids.at<double>(k, 1) + 0.5);
     auto c = OnTable(frame, r.centroid_px.x(), r.centroid_px.y(), table_z);
     if (!c) continue;
     r.position = *c;
-    for (auto [u, v] : {std::pair{x, y}, std::pair{x + w, y}, std::pair{x, y + h}, std::pair{x + w, y + h}}) {
+    for (auto [u, v] :
+         {std::pair{x, y}, std::pair{x + w, y}, std::pair{x, y + h}, std::pair{x + w, y + h}}) {
       if (auto q = OnTable(frame, u, v, table_z)) r.bbox.Extend(*q);
     }
     keep[k] = 1;
@@ -76,10 +82,12 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   }
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
-      if (keep[labels.at<int>(y, x)]) out.thresholded.pixels[static_cast<size_t>(y) * img.width + x] = 255;
+      if (keep[labels.at<int>(y, x)])
+        out.thresholded.pixels[static_cast<size_t>(y) * img.width + x] = 255;
     }
   }
-  std::sort(out.regions.begin(), out.regions.end(), [](const Region& a, const Region& b) { return a.pixels > b.pixels; });
+  std::sort(out.regions.begin(), out.regions.end(),
+            [](const Region& a, const Region& b) { return a.pixels > b.pixels; });
   return out;
 }
 

@@ -24,8 +24,10 @@ TEST(BlackboardTest, ANewEstimateSupersedesTheOldOneWithoutOverwritingIt) {
 
   // When a second range measurement of the top face supersedes the first,
   ActionBatch b;
-  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.051), PostOptions::Superseding(cell.plane));
-  CommitReceipt r = RunAction(*bb, cell.session, "range.surface_normal", "range", cell.surface, std::move(b));
+  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.051),
+                   PostOptions::Superseding(cell.plane));
+  CommitReceipt r =
+      RunAction(*bb, cell.session, "range.surface_normal", "range", cell.surface, std::move(b));
 
   // then the current plane is the new one, the old one is kept as superseded,
   Snapshot s = bb->snapshot();
@@ -84,7 +86,8 @@ TEST(BlackboardTest, EveryChangeAppendsAnEventInSequence) {
   auto bb = Blackboard::OpenInMemory();
   Cell cell = MakeCell(*bb);
   ActionBatch b;
-  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.049), PostOptions::Superseding(cell.plane));
+  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.049),
+                   PostOptions::Superseding(cell.plane));
   Observation o;
   o.info.kind = "range_scan";
   o.info.encoding = "f64le";
@@ -102,8 +105,8 @@ TEST(BlackboardTest, EveryChangeAppendsAnEventInSequence) {
   const std::vector<std::string> expected = {
       "session_started",
       // the setup action
-      "action_started", "entity_created", "entity_created", "entity_created",
-      "descriptor_posted", "descriptor_posted", "action_finished",
+      "action_started", "entity_created", "entity_created", "entity_created", "descriptor_posted",
+      "descriptor_posted", "action_finished",
       // the superseding action
       "action_started", "observation_stored", "descriptor_posted", "status_changed",
       "action_finished"};
@@ -120,7 +123,8 @@ TEST(BlackboardTest, SnapshotsStayUnchangedWhileWritesGoOn) {
   Snapshot before = bb->snapshot();
 
   ActionBatch b;
-  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.06), PostOptions::Superseding(cell.plane));
+  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.06),
+                   PostOptions::Superseding(cell.plane));
   EntityRef second = b.NewEntity(EntityKind::kSurface, cell.object, "side");
   b.PostDescriptor(second, "surface.plane", *geometry::Plane::Create({1, 0, 0}, 0.12));
   RunAction(*bb, cell.session, "range.surface_normal", "range", cell.object, std::move(b));
@@ -159,7 +163,8 @@ TEST(BlackboardTest, ReadersSeeOnlyWholeActionsWhileAWriterWorks) {
   // Let the reader look between writes even on a loaded machine (bounded waits only).
   auto let_reader_look = [&](int at_least) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-    while (looks.load() < at_least && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    while (looks.load() < at_least && std::chrono::steady_clock::now() < until)
+      std::this_thread::yield();
   };
   for (int i = 0; i < 200; ++i) {
     if (i % 20 == 0) let_reader_look(looks.load() + 1);
@@ -188,7 +193,8 @@ TEST(BlackboardTest, ObservationsAreStoredWithTheirActionAndTraceable) {
   scan.data = {9, 8, 7, 6};
   b.AddObservation(std::move(scan));
   b.PostDescriptor(cell.object, "object.bbox", geometry::Box3(Vec3(0, 0, 0), Vec3(0.1, 0.1, 0.05)));
-  CommitReceipt r = RunAction(*bb, cell.session, "range.bounding_box", "range", cell.object, std::move(b));
+  CommitReceipt r =
+      RunAction(*bb, cell.session, "range.bounding_box", "range", cell.object, std::move(b));
 
   // From the descriptor back to its raw data:
   Snapshot s = bb->snapshot();
@@ -220,7 +226,9 @@ class RefusedBatchTest : public ::testing::Test {
     EXPECT_EQ(bb_->snapshot()->last_seq(), before_->last_seq());
     EXPECT_EQ(bb_->snapshot()->action(action_)->state, ActionState::kRunning);
   }
-  std::string Act() const { return "action " + std::to_string(action_) + " (range.surface_normal)"; }
+  std::string Act() const {
+    return "action " + std::to_string(action_) + " (range.surface_normal)";
+  }
 
   std::unique_ptr<Blackboard> bb_;
   Cell cell_;
@@ -231,43 +239,49 @@ class RefusedBatchTest : public ::testing::Test {
 TEST_F(RefusedBatchTest, UnknownDescriptor) {
   ActionBatch b;
   b.PostDescriptor(cell_.surface, "surface.colour", std::string("red"));
-  ExpectRefused(std::move(b), Act() + ", descriptor 'surface.colour': unknown descriptor; "
-                              "expected one registered from the rules (e.g. surface.plane)");
+  ExpectRefused(std::move(b), Act() +
+                                  ", descriptor 'surface.colour': unknown descriptor; "
+                                  "expected one registered from the rules (e.g. surface.plane)");
 }
 
 TEST_F(RefusedBatchTest, DescriptorOnTheWrongLevel) {
   ActionBatch b;
   b.PostDescriptor(cell_.object, "surface.plane", PlaneZ(0.0));
-  ExpectRefused(std::move(b), Act() + ", descriptor 'surface.plane': describes a surface, but "
-                              "was posted on an object");
+  ExpectRefused(std::move(b), Act() +
+                                  ", descriptor 'surface.plane': describes a surface, but "
+                                  "was posted on an object");
 }
 
 TEST_F(RefusedBatchTest, ValueOfTheWrongType) {
   ActionBatch b;
   b.PostDescriptor(cell_.surface, "surface.plane", Vec3(0, 0, 1));
-  ExpectRefused(std::move(b), Act() + ", descriptor 'surface.plane': expected a plane value, "
-                              "got a point");
+  ExpectRefused(std::move(b), Act() +
+                                  ", descriptor 'surface.plane': expected a plane value, "
+                                  "got a point");
 }
 
 TEST_F(RefusedBatchTest, NonFiniteValueAndBadConfidence) {
   ActionBatch nan;
   nan.PostDescriptor(cell_.object, "object.position", Vec3(0, NAN, 0));
-  ExpectRefused(std::move(nan), Act() + ", descriptor 'object.position': a point value is not finite");
+  ExpectRefused(std::move(nan),
+                Act() + ", descriptor 'object.position': a point value is not finite");
   ActionBatch conf;
   PostOptions sure;
   sure.uncertainty.confidence = 1.5;
   conf.PostDescriptor(cell_.object, "object.position", Vec3(0, 0, 0), sure);
-  ExpectRefused(std::move(conf), Act() + ", descriptor 'object.position': confidence 1.500000 is "
-                                 "outside [0, 1]");
+  ExpectRefused(std::move(conf), Act() +
+                                     ", descriptor 'object.position': confidence 1.500000 is "
+                                     "outside [0, 1]");
 }
 
 TEST_F(RefusedBatchTest, FailedRunWithDescriptors) {
   ActionBatch b;
   b.PostDescriptor(cell_.surface, "surface.plane", PlaneZ(0.0));
   b.Fail(FailureKind::kNoReading, "no return: the beam missed the face");
-  ExpectRefused(std::move(b), Act() + " failed (no return: the beam missed the face) but "
-                              "carries 1 descriptor, 0 new entities and 0 status changes; a "
-                              "failed run writes none of them");
+  ExpectRefused(std::move(b), Act() +
+                                  " failed (no return: the beam missed the face) but "
+                                  "carries 1 descriptor, 0 new entities and 0 status changes; a "
+                                  "failed run writes none of them");
   // A failed run with only its observation is fine, and is kept.
   ActionBatch ok;
   ok.Fail(FailureKind::kNoReading, "no return: the beam missed the face");
@@ -294,14 +308,16 @@ TEST_F(RefusedBatchTest, SupersedingSomethingElse) {
   ActionBatch other;
   other.PostDescriptor(cell_.object, "object.position", Vec3(0, 0, 0),
                        PostOptions::Superseding(cell_.plane));
-  ExpectRefused(std::move(other),
-                Act() + ", descriptor 'object.position': supersedes descriptor " +
-                    std::to_string(cell_.plane) + ", which is 'surface.plane' of entity " +
-                    std::to_string(cell_.surface) +
-                    "; an estimate supersedes one of the same name and entity");
+  ExpectRefused(std::move(other), Act() + ", descriptor 'object.position': supersedes descriptor " +
+                                      std::to_string(cell_.plane) +
+                                      ", which is 'surface.plane' of entity " +
+                                      std::to_string(cell_.surface) +
+                                      "; an estimate supersedes one of the same name and entity");
   ActionBatch twice;
-  twice.PostDescriptor(cell_.surface, "surface.plane", PlaneZ(0.1), PostOptions::Superseding(cell_.plane));
-  twice.PostDescriptor(cell_.surface, "surface.plane", PlaneZ(0.2), PostOptions::Superseding(cell_.plane));
+  twice.PostDescriptor(cell_.surface, "surface.plane", PlaneZ(0.1),
+                       PostOptions::Superseding(cell_.plane));
+  twice.PostDescriptor(cell_.surface, "surface.plane", PlaneZ(0.2),
+                       PostOptions::Superseding(cell_.plane));
   ExpectRefused(std::move(twice), Act() + ", descriptor 'surface.plane': descriptor " +
                                       std::to_string(cell_.plane) +
                                       " is superseded or changed twice in one action");
@@ -310,13 +326,15 @@ TEST_F(RefusedBatchTest, SupersedingSomethingElse) {
 TEST_F(RefusedBatchTest, EntityUnderTheWrongParent) {
   ActionBatch b;
   b.NewEntity(EntityKind::kEdge, cell_.object, "e1");
-  ExpectRefused(std::move(b), Act() + ", new edge 'e1': its parent must be a surface, not an object");
+  ExpectRefused(std::move(b),
+                Act() + ", new edge 'e1': its parent must be a surface, not an object");
   ActionBatch orphan;
   orphan.NewEntity(EntityKind::kObject, {}, "o9");
   ExpectRefused(std::move(orphan), Act() + ", new object 'o9': needs a parent workspace");
   ActionBatch missing;
   missing.PostDescriptor(EntityId{999}, "object.position", Vec3(0, 0, 0));
-  ExpectRefused(std::move(missing), Act() + ", descriptor 'object.position': entity 999 does not exist");
+  ExpectRefused(std::move(missing),
+                Act() + ", descriptor 'object.position': entity 999 does not exist");
 }
 
 TEST(BlackboardTest, ActionsMustBeRunningToCommit) {
@@ -342,7 +360,8 @@ TEST(BlackboardTest, AStoreThatRefusesAWriteLeavesMemoryUnchanged) {
   // When the disk is full,
   raw->FailNextWrites(1, Status(StatusCode::kResourceExhausted, "disk full"));
   ActionBatch b;
-  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.07), PostOptions::Superseding(cell.plane));
+  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.07),
+                   PostOptions::Superseding(cell.plane));
   ActionBatch copy = b;
   Result<CommitReceipt> r = bb->Commit(a, std::move(b));
   // then the commit fails with the store's error and nothing changes in memory,
@@ -386,10 +405,10 @@ TEST(RegistryTest, BuiltinHasTheElevenDescriptorsOfTable33) {
   // More can be registered; a conflicting definition cannot.
   EXPECT_TRUE(r.Register({"object.category", EntityKind::kObject, ValueType::kText, "", ""}).ok());
   EXPECT_TRUE(r.Register({"object.category", EntityKind::kObject, ValueType::kText, "", ""}).ok());
-  EXPECT_EQ(r.Register({"object.category", EntityKind::kSurface, ValueType::kText, "", ""})
-                .message(),
-            "descriptor 'object.category' is already registered as a text of an object, not a "
-            "text of a surface");
+  EXPECT_EQ(
+      r.Register({"object.category", EntityKind::kSurface, ValueType::kText, "", ""}).message(),
+      "descriptor 'object.category' is already registered as a text of an object, not a "
+      "text of a surface");
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ inline geometry::Plane PlaneZ(double offset) { return *geometry::Plane::Create({
 
 // Runs one action that commits `batch`; fails the test on error.
 inline CommitReceipt RunAction(Blackboard& bb, SessionId session, const std::string& ks,
-                         const std::string& sensor, EntityId target, ActionBatch batch) {
+                               const std::string& sensor, EntityId target, ActionBatch batch) {
   Result<ActionId> a = bb.BeginAction({session, ks, sensor, target});
   EXPECT_TRUE(a.ok()) << a.status().ToString();
   Result<CommitReceipt> r = bb.Commit(*a, std::move(batch));

@@ -2,19 +2,18 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <thread>
 #include <sstream>
+#include <thread>
 
 #include "blackboard/blackboard.h"
-#include "schema/migrations.h"
 #include "fixtures.h"
+#include "schema/migrations.h"
 #include "support/temp_dir.h"
 
 namespace aex::blackboard {
@@ -82,8 +81,9 @@ TEST_F(SqliteStoreTest, EverythingComesBackAfterReopening) {
     o.info.meta_json = R"({"points": 3})";
     o.data = {0, 255, 7};
     b.AddObservation(std::move(o));
-    second_plane = RunAction(*bb, cell.session, "range.surface_normal", "range", cell.surface,
-                       std::move(b)).descriptors[0];
+    second_plane =
+        RunAction(*bb, cell.session, "range.surface_normal", "range", cell.surface, std::move(b))
+            .descriptors[0];
     Decision d;
     d.session = cell.session;
     d.chooser = "operator";
@@ -132,8 +132,8 @@ TEST_F(SqliteStoreTest, AReopenedBlackboardGoesOnWhereItStopped) {
   ActionBatch b;
   EntityRef obj = b.NewEntity(EntityKind::kObject, cell.workspace, "o2");
   b.PostDescriptor(obj, "object.position", Vec3(0.2, 0.2, 0));
-  CommitReceipt r = RunAction(*bb, cell.session, "vision.localize_objects", "vision", cell.workspace,
-                        std::move(b));
+  CommitReceipt r = RunAction(*bb, cell.session, "vision.localize_objects", "vision",
+                              cell.workspace, std::move(b));
   EXPECT_EQ(r.entities[0], 4);
   EXPECT_EQ(r.descriptors[0], 3);
   EXPECT_EQ(bb->snapshot()->Children(cell.workspace).size(), 2u);
@@ -146,7 +146,8 @@ TEST_F(SqliteStoreTest, AFailedActionKeepsItsFailureKindAcrossReopening) {
     Cell cell = MakeCell(*bb);
     failed = *bb->BeginAction({cell.session, "range.side_surfaces", "range", cell.object});
     ActionBatch b;
-    b.Fail(FailureKind::kUnreachable, "unreachable: the tool would tilt 70 deg, past its 60 deg limit");
+    b.Fail(FailureKind::kUnreachable,
+           "unreachable: the tool would tilt 70 deg, past its 60 deg limit");
     ASSERT_TRUE(bb->Commit(failed, std::move(b)).ok());
   }
   auto bb = *Blackboard::OpenFile(path_);
@@ -167,19 +168,27 @@ TEST_F(SqliteStoreTest, AVersionOneDatabaseGetsTheFailureKindsOfItsActions) {
     const std::string v1(schema::Migrations()[0].sql);
     ASSERT_EQ(sqlite3_exec(db, v1.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
     const std::string rows =
-        "CREATE TABLE aex_schema_version (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at REAL NOT NULL);"
+        "CREATE TABLE aex_schema_version (version INTEGER PRIMARY KEY, name TEXT NOT NULL, "
+        "applied_at REAL NOT NULL);"
         "INSERT INTO aex_schema_version VALUES (1, 'initial', 0);"
-        "PRAGMA application_id = " + std::to_string(SqliteStore::kApplicationId) + "; PRAGMA user_version = 1;"
+        "PRAGMA application_id = " +
+        std::to_string(SqliteStore::kApplicationId) +
+        "; PRAGMA user_version = 1;"
         "INSERT INTO sessions VALUES (1, 1, 's', 0, '{}');"
-        "INSERT INTO actions (id, seq, session_id, knowledge_source, sensor, state, reason, started_at, finished_at,"
+        "INSERT INTO actions (id, seq, session_id, knowledge_source, sensor, state, reason, "
+        "started_at, finished_at,"
         " finished_seq) VALUES"
-        " (1, 2, 1, 'range.surface_normal', 'range', 'failed', 'sensor failed: timed out', 0, 1, 3),"
+        " (1, 2, 1, 'range.surface_normal', 'range', 'failed', 'sensor failed: timed out', 0, 1, "
+        "3),"
         " (2, 4, 1, 'range.side_surfaces', 'range', 'failed', 'unreachable: too far', 0, 1, 5),"
-        " (3, 6, 1, 'range.surface_type', 'range', 'failed', 'no return: every reading was missing', 0, 1, 7),"
-        " (4, 8, 1, 'tactile.trace_edges', 'tactile', 'failed', 'found 2 edges of the face', 0, 1, 9),"
+        " (3, 6, 1, 'range.surface_type', 'range', 'failed', 'no return: every reading was "
+        "missing', 0, 1, 7),"
+        " (4, 8, 1, 'tactile.trace_edges', 'tactile', 'failed', 'found 2 edges of the face', 0, 1, "
+        "9),"
         " (5, 10, 1, 'force.compliance', 'force', 'succeeded', '', 0, 1, 11);";
     char* err = nullptr;
-    ASSERT_EQ(sqlite3_exec(db, rows.c_str(), nullptr, nullptr, &err), SQLITE_OK) << (err ? err : "");
+    ASSERT_EQ(sqlite3_exec(db, rows.c_str(), nullptr, nullptr, &err), SQLITE_OK)
+        << (err ? err : "");
     sqlite3_close(db);
   }
   Result<std::unique_ptr<Blackboard>> bb = Blackboard::OpenFile(path_);
@@ -204,7 +213,8 @@ TEST_F(SqliteStoreTest, AnActionRunningWhenTheProcessStoppedIsMarkedInterrupted)
   EXPECT_EQ(bb->interrupted_at_open(), std::vector<ActionId>{running});
   const Action* a = bb->snapshot()->action(running);
   EXPECT_EQ(a->state, ActionState::kInterrupted);
-  EXPECT_EQ(a->reason, "the process ended while this action was running; nothing it found was kept");
+  EXPECT_EQ(a->reason,
+            "the process ended while this action was running; nothing it found was kept");
   EXPECT_EQ(a->failure, FailureKind::kInterrupted);
   EXPECT_EQ(bb->snapshot()->EventsSince(0).back().kind, EventKind::kActionFinished);
   EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions WHERE state = 'interrupted'"), 1);
@@ -220,25 +230,31 @@ TEST_F(SqliteStoreTest, RefusesAFileThatIsNotADatabaseAndLeavesItUntouched) {
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), StatusCode::kCorrupt);
   EXPECT_EQ(s.status().message(),
-            path_ + " is not an SQLite database (its header is not 'SQLite format 3'); expected "
-                    "an aex blackboard. The file was left untouched.");
+            path_ +
+                " is not an SQLite database (its header is not 'SQLite format 3'); expected "
+                "an aex blackboard. The file was left untouched.");
   EXPECT_EQ(ReadFile(path_), before);
 }
 
 TEST_F(SqliteStoreTest, RefusesAnotherApplicationsDatabase) {
-  RawExec(path_, "CREATE TABLE customers (id INTEGER PRIMARY KEY, name TEXT);"
-                 "INSERT INTO customers VALUES (1, 'Ada');");
+  RawExec(path_,
+          "CREATE TABLE customers (id INTEGER PRIMARY KEY, name TEXT);"
+          "INSERT INTO customers VALUES (1, 'Ada');");
   const std::string before = ReadFile(path_);
   Result<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().message(),
-            path_ + " is an SQLite database of another application (it has 1 tables but no aex "
-                    "schema); expected an aex blackboard. The file was left untouched.");
+            path_ +
+                " is an SQLite database of another application (it has 1 tables but no aex "
+                "schema); expected an aex blackboard. The file was left untouched.");
   EXPECT_EQ(ReadFile(path_), before);
 }
 
 TEST_F(SqliteStoreTest, RefusesADatabaseOfANewerSchema) {
-  { auto bb = *Blackboard::OpenFile(path_); MakeCell(*bb); }
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    MakeCell(*bb);
+  }
   RawExec(path_, "INSERT INTO aex_schema_version VALUES (99, 'from the future', 0)");
   Result<std::unique_ptr<SqliteStore>> s = SqliteStore::Open(path_);
   ASSERT_FALSE(s.ok());
@@ -261,13 +277,15 @@ TEST_F(SqliteStoreTest, RefusesADamagedDatabase) {
       for (int k = 0; k < 50; ++k) {
         b.PostDescriptor(cell.object, "object.position", Vec3(0.001 * k, 0.002 * i, 0));
       }
-      RunAction(*bb, cell.session, "vision.localize_objects", "vision", cell.workspace, std::move(b));
+      RunAction(*bb, cell.session, "vision.localize_objects", "vision", cell.workspace,
+                std::move(b));
     }
   }
   // Scribble over pages in the middle of the file (the WAL was checkpointed at close).
   std::string bytes = ReadFile(path_);
   ASSERT_GT(bytes.size(), 40000u);
-  for (size_t i = 12 * 4096; i < 20 * 4096 && i < bytes.size(); ++i) bytes[i] = static_cast<char>(i * 31);
+  for (size_t i = 12 * 4096; i < 20 * 4096 && i < bytes.size(); ++i)
+    bytes[i] = static_cast<char>(i * 31);
   { std::ofstream(path_, std::ios::binary | std::ios::trunc) << bytes; }
   Result<std::unique_ptr<Blackboard>> bb = Blackboard::OpenFile(path_);
   ASSERT_FALSE(bb.ok());
@@ -330,7 +348,8 @@ TEST_F(SqliteStoreTest, ALockHeldByAnotherProcessIsAClearErrorAndLosesNothing) {
   // Given another process that holds the write lock,
   LockingProcess other(path_);
   ActionBatch b;
-  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.052), PostOptions::Superseding(cell.plane));
+  b.PostDescriptor(cell.surface, "surface.plane", PlaneZ(0.052),
+                   PostOptions::Superseding(cell.plane));
   ActionBatch copy = b;
   // when the action commits, it fails with a message that says what to do,
   Result<CommitReceipt> r = bb->Commit(a, std::move(b));
@@ -338,7 +357,8 @@ TEST_F(SqliteStoreTest, ALockHeldByAnotherProcessIsAClearErrorAndLosesNothing) {
   EXPECT_EQ(r.status().code(), StatusCode::kUnavailable);
   EXPECT_NE(r.status().message().find("the database is locked by another process; close the "
                                       "program that holds it, or try again"),
-            std::string::npos) << r.status().message();
+            std::string::npos)
+      << r.status().message();
   EXPECT_EQ(bb->snapshot()->Current(cell.surface, "surface.plane")->id, cell.plane);
   // and once the other process lets go, the same action commits and nothing was lost.
   other.Release();
@@ -374,7 +394,8 @@ TEST_F(SqliteStoreTest, AFullDiskFailsTheActionAndKeepsWhatWasCommitted) {
     cell = MakeCell(*bb);
     Status last;
     for (int i = 0; i < 100 && last.ok(); ++i) {
-      Result<ActionId> a = bb->BeginAction({cell.session, "vision.localize_objects", "vision", cell.workspace});
+      Result<ActionId> a =
+          bb->BeginAction({cell.session, "vision.localize_objects", "vision", cell.workspace});
       if (!a.ok()) {
         last = a.status();
         break;
@@ -425,11 +446,13 @@ TEST_F(SqliteStoreTest, ASymlinkedPathIsTheSameDatabaseAndABadLocationIsNamed) {
   Result<std::unique_ptr<SqliteStore>> second = SqliteStore::Open(link);
   ASSERT_FALSE(second.ok());
   EXPECT_EQ(second.status().code(), StatusCode::kUnavailable);
-  EXPECT_NE(second.status().message().find("is open for writing in another aex process"), std::string::npos)
+  EXPECT_NE(second.status().message().find("is open for writing in another aex process"),
+            std::string::npos)
       << second.status().message();
   const std::string nowhere = dir_.File("no-such-dir/bb.sqlite");
   EXPECT_EQ(SqliteStore::Open(nowhere).status().message(),
-            nowhere + ": the directory " + dir_.File("no-such-dir") + " does not exist; create it or give another path");
+            nowhere + ": the directory " + dir_.File("no-such-dir") +
+                " does not exist; create it or give another path");
 }
 
 TEST_F(SqliteStoreTest, MissingFileWithoutCreateIsNotFound) {

@@ -33,7 +33,8 @@ TEST(DemoTest, WritesPrintsAndEveryViewHasRows) {
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("workspace 1 'workcell'"), std::string::npos) << out;
   EXPECT_NE(out.find("surface.plane = {\"normal\":[0.0,0.0,1.0],\"offset\":0.05}  [verified"),
-            std::string::npos) << out;
+            std::string::npos)
+      << out;
   EXPECT_NE(out.find("failed (out of range"), std::string::npos) << out;
 
   sqlite3* h = nullptr;
@@ -41,8 +42,10 @@ TEST(DemoTest, WritesPrintsAndEveryViewHasRows) {
   for (const char* view : {"current_descriptors", "objects_summary", "surfaces_planes",
                            "actions_outcomes", "decisions_log", "events"}) {
     sqlite3_stmt* st = nullptr;
-    ASSERT_EQ(sqlite3_prepare_v2(h, (std::string("SELECT * FROM ") + view).c_str(), -1, &st,
-                                 nullptr), SQLITE_OK) << view;
+    ASSERT_EQ(
+        sqlite3_prepare_v2(h, (std::string("SELECT * FROM ") + view).c_str(), -1, &st, nullptr),
+        SQLITE_OK)
+        << view;
     int rows = 0;
     bool has_null_row = false;
     while (sqlite3_step(st) == SQLITE_ROW) {
@@ -59,8 +62,9 @@ TEST(DemoTest, WritesPrintsAndEveryViewHasRows) {
   }
   // The surface's current plane is the verified second estimate.
   sqlite3_stmt* st = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT nz, offset, status FROM surfaces_planes", -1, &st, nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_prepare_v2(h, "SELECT nz, offset, status FROM surfaces_planes", -1, &st, nullptr),
+      SQLITE_OK);
   ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
   EXPECT_DOUBLE_EQ(sqlite3_column_double(st, 0), 1.0);
   EXPECT_DOUBLE_EQ(sqlite3_column_double(st, 1), 0.05);
@@ -76,8 +80,8 @@ TEST(DemoTest, WritesPrintsAndEveryViewHasRows) {
     EXPECT_EQ(rc, 0) << view << ": " << rows;
     EXPECT_GT(std::count(rows.begin(), rows.end(), '\n'), 0) << view;
   }
-  const std::string planes =
-      RunCommand("sqlite3 -readonly " + db + " 'select label, nz, status from surfaces_planes'", &rc);
+  const std::string planes = RunCommand(
+      "sqlite3 -readonly " + db + " 'select label, nz, status from surfaces_planes'", &rc);
   EXPECT_EQ(planes, "top|1.0|verified\n");
 
   // Run twice on the same file: refused unless --replace.
@@ -99,8 +103,11 @@ std::pair<int, int> PngSize(const std::string& path) {
   unsigned char head[24] = {};
   const size_t n = fread(head, 1, sizeof head, f);
   fclose(f);
-  if (n < 24 || head[0] != 0x89 || head[1] != 'P' || head[2] != 'N' || head[3] != 'G') return {0, 0};
-  auto be32 = [&](int at) { return (head[at] << 24) | (head[at + 1] << 16) | (head[at + 2] << 8) | head[at + 3]; };
+  if (n < 24 || head[0] != 0x89 || head[1] != 'P' || head[2] != 'N' || head[3] != 'G')
+    return {0, 0};
+  auto be32 = [&](int at) {
+    return (head[at] << 24) | (head[at + 1] << 16) | (head[at + 2] << 8) | head[at + 3];
+  };
   return {be32(16), be32(20)};
 }
 
@@ -118,7 +125,11 @@ TEST(SimRenderTest, WritesWhatEachSensorSeesOfScene6) {
   EXPECT_EQ(PngSize(out + "/tactile.png"), std::make_pair(16 * 16, 10 * 16));
   // A scene file with a mistake: the error names it.
   const std::string bad = dir.File("bad.json");
-  { FILE* f = fopen(bad.c_str(), "w"); fputs("{\"format\": \"aex-scene/1\"}", f); fclose(f); }
+  {
+    FILE* f = fopen(bad.c_str(), "w");
+    fputs("{\"format\": \"aex-scene/1\"}", f);
+    fclose(f);
+  }
   const std::string err = RunCommand(kAexd + " sim render --scene " + bad + " --out " + out, &rc);
   EXPECT_EQ(rc, 1);
   EXPECT_NE(err.find(bad + ": missing required key 'name'"), std::string::npos) << err;
@@ -128,20 +139,31 @@ TEST(PluginsCommandTest, ListsWhatIsLoadedAndWhatIsRefused) {
   int rc = -1;
   const std::string out = RunCommand(kAexd + " plugins", &rc);
   EXPECT_EQ(rc, 0);
-  EXPECT_NE(out.find("vision.localize_objects (vision): needs nothing; produces workspace.object_count"),
-            std::string::npos) << out;
-  EXPECT_NE(out.find("range.centroid_height (range): needs object.position; produces object.position"),
-            std::string::npos) << out;
+  EXPECT_NE(
+      out.find("vision.localize_objects (vision): needs nothing; produces workspace.object_count"),
+      std::string::npos)
+      << out;
+  EXPECT_NE(
+      out.find("range.centroid_height (range): needs object.position; produces object.position"),
+      std::string::npos)
+      << out;
   EXPECT_NE(out.find("4 plugins, 13 knowledge sources loaded"), std::string::npos) << out;
-  const std::string bad = RunCommand(kAexd + " plugins --plugins " + std::string(AEX_BINARY_DIR) + "/test_plugins", &rc);
+  const std::string bad = RunCommand(
+      kAexd + " plugins --plugins " + std::string(AEX_BINARY_DIR) + "/test_plugins", &rc);
   EXPECT_EQ(rc, 0);  // a refused plugin is reported; the rest go on
-  EXPECT_NE(bad.find("libold_version.so: refused: built for plugin API version 0"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("libold_version.so: refused: built for plugin API version 0"),
+            std::string::npos)
+      << bad;
 }
 
 TEST(DemoTest, BadDatabaseFileIsAClearError) {
   aex::testing::TempDir dir;
   const std::string db = dir.File("notes.txt");
-  { FILE* f = fopen(db.c_str(), "w"); fputs("not a database", f); fclose(f); }
+  {
+    FILE* f = fopen(db.c_str(), "w");
+    fputs("not a database", f);
+    fclose(f);
+  }
   int rc = -1;
   const std::string out = RunCommand(kAexd + " show --db " + db, &rc);
   EXPECT_EQ(rc, 1);

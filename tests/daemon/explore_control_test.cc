@@ -6,8 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "daemon/explore.h"
@@ -66,7 +66,8 @@ TEST(ExploreDegradationTest, FaultFreeBaseline) {
 }
 
 TEST(ExploreDegradationTest, AnUnavailableLaserLeavesVisionAndTheWristToFindAndTouchEveryObject) {
-  const json r = Explored(WithFaults({{{"sensor", "range"}, {"mode", "unavailable"}}}, "range-unavailable"));
+  const json r =
+      Explored(WithFaults({{{"sensor", "range"}, {"mode", "unavailable"}}}, "range-unavailable"));
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
   EXPECT_EQ(r["degraded"]["range"], "the device reports unavailable: unavailable from the start");
   EXPECT_EQ(r["actions"]["by_sensor"].value("range", 0), 0);
@@ -97,7 +98,9 @@ TEST(ExploreDegradationTest, AnUnavailableLaserLeavesVisionAndTheWristToFindAndT
 TEST(ExploreDegradationTest, ALaserThatFailsAfterSixUsesIsUnusableAtOnceAndTheRestGoesOn) {
   std::string summary;
   const json r =
-      Explored(WithFaults({{{"sensor", "range"}, {"mode", "fails_after"}, {"actions", 6}}}, "range-fails-after"), &summary);
+      Explored(WithFaults({{{"sensor", "range"}, {"mode", "fails_after"}, {"actions", 6}}},
+                          "range-fails-after"),
+               &summary);
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left") << summary;
   EXPECT_EQ(r["degraded"]["range"], "the device reports failed: failed after 6 uses");
   // The first surface count makes more than six line scans: it fails, and the device's own
@@ -109,23 +112,28 @@ TEST(ExploreDegradationTest, ALaserThatFailsAfterSixUsesIsUnusableAtOnceAndTheRe
 
 TEST(ExploreDegradationTest, OccasionalTimeoutsAreRetriedAndTheExplorationCompletes) {
   std::string summary;
-  const json r = Explored(WithFaults({{{"sensor", "range"}, {"mode", "timeout"}, {"probability", 0.2}}}, "range-timeouts"),
-                     &summary);
+  const json r =
+      Explored(WithFaults({{{"sensor", "range"}, {"mode", "timeout"}, {"probability", 0.2}}},
+                          "range-timeouts"),
+               &summary);
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left") << summary;
   const std::string why = r["degraded"].value("range", "");
   EXPECT_NE(why.find("timeouts"), std::string::npos) << why;
   EXPECT_EQ(Count(r, "range.surface_count"), 4) << summary;
   EXPECT_EQ(Found(r), kAll);
   int modelled = 0, imprinted = 0;
-  for (const json& o : r["objects"]) modelled += !o["model"].is_null(), imprinted += !o["imprint"].is_null();
-  EXPECT_EQ(modelled, 3) << summary;  // the blocks and the foam
+  for (const json& o : r["objects"])
+    modelled += !o["model"].is_null(), imprinted += !o["imprint"].is_null();
+  EXPECT_EQ(modelled, 3) << summary;   // the blocks and the foam
   EXPECT_EQ(imprinted, 1) << summary;  // the key
 }
 
 TEST(ExploreDegradationTest, ALaserThatNeverAnswersIsDroppedAfterThreeFailedActions) {
   std::string summary;
-  const json r = Explored(WithFaults({{{"sensor", "range"}, {"mode", "timeout"}, {"probability", 1.0}}}, "range-silent"),
-                     &summary);
+  const json r =
+      Explored(WithFaults({{{"sensor", "range"}, {"mode", "timeout"}, {"probability", 1.0}}},
+                          "range-silent"),
+               &summary);
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left") << summary;
   const std::string why = r["degraded"].value("range", "");
   EXPECT_EQ(why.rfind("failed 3 times in a row; last: sensor failed: timed out", 0), 0u) << why;
@@ -136,8 +144,10 @@ TEST(ExploreDegradationTest, ALaserThatNeverAnswersIsDroppedAfterThreeFailedActi
 
 TEST(ExploreDegradationTest, DropoutsLeaveTheLaserUsableAndReported) {
   std::string summary;
-  const json r = Explored(WithFaults({{{"sensor", "range"}, {"mode", "dropout"}, {"probability", 0.3}}}, "range-dropout"),
-                     &summary);
+  const json r =
+      Explored(WithFaults({{{"sensor", "range"}, {"mode", "dropout"}, {"probability", 0.3}}},
+                          "range-dropout"),
+               &summary);
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left") << summary;
   EXPECT_EQ(r["degraded"].value("range", ""), "the device reports degraded: readings drop out");
   EXPECT_EQ(Found(r), kAll);
@@ -149,11 +159,13 @@ TEST(ExploreDegradationTest, DropoutsLeaveTheLaserUsableAndReported) {
     EXPECT_LT(o["truth"]["errors"]["normal_deg_max"].get<double>(), 3.0) << o["truth"]["id"];
     EXPECT_GT(o["truth"]["errors"]["volume_iou"].get<double>(), 0.9) << o["truth"]["id"];
   }
-  std::cout << "dropout 0.3: " << r["actions"]["total"] << " actions, " << r["actions"]["failed"] << " failed\n";
+  std::cout << "dropout 0.3: " << r["actions"]["total"] << " actions, " << r["actions"]["failed"]
+            << " failed\n";
 }
 
 TEST(ExploreDegradationTest, AFailingCameraGivesWayToTheWorkspaceScan) {
-  const json r = Explored(WithFaults({{{"sensor", "vision"}, {"mode", "fails_after"}, {"actions", 0}}}, "vision-fails"));
+  const json r = Explored(WithFaults(
+      {{{"sensor", "vision"}, {"mode", "fails_after"}, {"actions", 0}}}, "vision-fails"));
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
   EXPECT_EQ(r["degraded"]["vision"], "the device reports failed: failed after 0 uses");
   EXPECT_EQ(Count(r, "range.scan_workspace"), 1);
@@ -161,9 +173,11 @@ TEST(ExploreDegradationTest, AFailingCameraGivesWayToTheWorkspaceScan) {
 }
 
 TEST(ExploreDegradationTest, DeadTaxelsLeaveTheKeysImprintWhole) {
-  const json r = Explored(WithFaults({{{"sensor", "tactile"}, {"mode", "dead_taxels"}, {"fraction", 0.15}}}, "dead-taxels"));
+  const json r = Explored(WithFaults(
+      {{{"sensor", "tactile"}, {"mode", "dead_taxels"}, {"fraction", 0.15}}}, "dead-taxels"));
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
-  EXPECT_EQ(r["degraded"].value("tactile", ""), "the device reports degraded: 15 % of the taxels are dead");
+  EXPECT_EQ(r["degraded"].value("tactile", ""),
+            "the device reports degraded: 15 % of the taxels are dead");
   // Half a pad of overlap reads most places twice: the holes of one press are filled by the next.
   for (const json& o : r["objects"]) {
     if (o["truth"]["id"] != "key") continue;
@@ -193,7 +207,8 @@ TEST(ExploreInterventionTest, AnAbortBeforeTheRunStopsTheExplorationWithoutRunni
   const json r = Explored(o, &summary);
   EXPECT_EQ(r["stop_reason"], "aborted by the operator: test: stop now");
   EXPECT_EQ(r["actions"]["failed"], 0);
-  EXPECT_NE(summary.find("no longer holds (aborted); deciding again"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("no longer holds (aborted); deciding again"), std::string::npos)
+      << summary;
   EXPECT_EQ(r["actions"]["by_sensor"]["range"], 1);  // the one done before
 }
 
@@ -209,7 +224,8 @@ TEST(ExploreInterventionTest, AnOverrideBetweenChoosingAndRunningIsSeenByTheChec
   std::string summary;
   const json r = Explored(o, &summary);
   EXPECT_EQ(banned_at, 1);  // right after the camera's look
-  EXPECT_NE(summary.find("no longer holds (the operator banned sensor range"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("no longer holds (the operator banned sensor range"), std::string::npos)
+      << summary;
   EXPECT_EQ(r["actions"]["by_sensor"].value("range", 0), 0);
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
 }
@@ -232,8 +248,10 @@ TEST(ExploreInterventionTest, ARulesReloadOnRequestAppliesTheNewRulesAndABadFile
     if (i.chosen != nullptr) return;
     if (i.actions == 1) {  // after the camera: no surface types from now on
       json edited = policy;
-      edited["rules"].push_back({{"name", "no-types"}, {"about", "the operator wants no surface types"},
-                                 {"when", {{"knowledge_source", "range.surface_type"}}}, {"exclude", true}});
+      edited["rules"].push_back({{"name", "no-types"},
+                                 {"about", "the operator wants no surface types"},
+                                 {"when", {{"knowledge_source", "range.surface_type"}}},
+                                 {"exclude", true}});
       std::ofstream(rules / "scheduling.json") << edited.dump(2);
       i.reload = true;
     } else if (i.actions == 3) {  // a file with a mistake: refused, the rules in force stay

@@ -1,14 +1,14 @@
 // `aexd explore` on the scenes: every scene runs to a stop and writes a report of
-// spec/report.md; the degraded cell of experiment 8 still finds its three larger objects.
+// docs/report-format.md; the degraded cell of experiment 8 still finds its three larger objects.
 #include "daemon/explore.h"
 
 #include <gtest/gtest.h>
-
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <cstdio>
 #include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 namespace aex::daemon {
@@ -40,13 +40,15 @@ TEST(ExploreTest, EveryScene1To8RunsToAStopWithAReport) {
     EXPECT_EQ(r["stop_reason"], "nothing applicable is left") << scene;
     EXPECT_GT(r["actions"]["total"].get<int>(), 2) << scene;
     EXPECT_GT(r["time"]["robot_s"].get<double>(), 10.0) << scene;
-    EXPECT_TRUE(r["missed_truth_objects"].empty()) << scene << ": " << r["missed_truth_objects"].dump();
+    EXPECT_TRUE(r["missed_truth_objects"].empty())
+        << scene << ": " << r["missed_truth_objects"].dump();
     for (const auto& o : r["objects"]) {
       EXPECT_TRUE(o.contains("truth")) << scene;
       EXPECT_EQ(o["bbox"]["min"].size(), 3u);
     }
-    std::cout << scene << ": " << r["actions"]["total"] << " actions (" << r["actions"]["failed"] << " failed), "
-              << r["time"]["robot_s"].get<double>() << " s robot time, " << r["objects"].size() << " objects\n";
+    std::cout << scene << ": " << r["actions"]["total"] << " actions (" << r["actions"]["failed"]
+              << " failed), " << r["time"]["robot_s"].get<double>() << " s robot time, "
+              << r["objects"].size() << " objects\n";
   }
 }
 
@@ -88,7 +90,8 @@ TEST(ExploreTest, AFixedOrderIsReplayedAndThenStops) {
 
 // Knowledge-source actions (the data integration's are not sensing).
 int Sensing(const nlohmann::json& r) {
-  return r["actions"]["total"].get<int>() - r["actions"]["by_knowledge_source"].value("integration.fuse", 0);
+  return r["actions"]["total"].get<int>() -
+         r["actions"]["by_knowledge_source"].value("integration.fuse", 0);
 }
 
 std::map<std::string, nlohmann::json> ByTruth(const nlohmann::json& r) {
@@ -112,7 +115,8 @@ TEST(ExploreTest, Experiment7sTwoOrderingsGiveTheSameModelFeatures) {
     std::cout << order << ": " << Sensing(runs[order]) << " sensing actions, "
               << runs[order]["time"]["robot_s"].get<double>() << " s robot time\n";
   }
-  const auto task = ByTruth(runs["experiment-7-by-task"]), object = ByTruth(runs["experiment-7-by-object"]);
+  const auto task = ByTruth(runs["experiment-7-by-task"]),
+             object = ByTruth(runs["experiment-7-by-object"]);
   ASSERT_EQ(task.size(), 4u);
   ASSERT_EQ(object.size(), 4u);
   for (const auto& [id, o] : task) {
@@ -120,11 +124,15 @@ TEST(ExploreTest, Experiment7sTwoOrderingsGiveTheSameModelFeatures) {
     std::cout << "  " << id << ": " << Features(o) << "\n";
   }
   // The blocks and the foam are whole models (6 surfaces, 8 vertices, 12 edges, 3 parallel pairs).
-  for (const char* id : {"block_a", "block_b", "foam"}) EXPECT_EQ(Features(task.at(id)), nlohmann::json({6, 8, 12, 3}));
+  for (const char* id : {"block_a", "block_b", "foam"})
+    EXPECT_EQ(Features(task.at(id)), nlohmann::json({6, 8, 12, 3}));
   // The order changes the work, not the result: task by task the coarse scans come first and
   // make the camera's positions 3-D, so no centroid measurement is left to do.
-  EXPECT_EQ(runs["experiment-7-by-task"]["actions"]["by_knowledge_source"].value("range.centroid_height", 0), 0);
-  EXPECT_EQ(runs["experiment-7-by-object"]["actions"]["by_knowledge_source"]["range.centroid_height"], 4);
+  EXPECT_EQ(runs["experiment-7-by-task"]["actions"]["by_knowledge_source"].value(
+                "range.centroid_height", 0),
+            0);
+  EXPECT_EQ(
+      runs["experiment-7-by-object"]["actions"]["by_knowledge_source"]["range.centroid_height"], 4);
 }
 
 // Auto mode against the reference's fixed sequence (every task on every target in the order of
@@ -150,8 +158,9 @@ TEST(ExploreTest, AutoNeedsNoMoreActionsThanTheReferenceSequenceAtEqualAccuracy)
     for (const auto& [id, x] : ao) {
       if (!fo.count(id) || x["model"].is_null() || x["category"] == "thin") continue;
       const nlohmann::json& y = fo.at(id);
-      EXPECT_NEAR(x["truth"]["errors"]["volume_iou"].get<double>(), y["truth"]["errors"]["volume_iou"].get<double>(),
-                  0.05) << scene << " " << id;
+      EXPECT_NEAR(x["truth"]["errors"]["volume_iou"].get<double>(),
+                  y["truth"]["errors"]["volume_iou"].get<double>(), 0.05)
+          << scene << " " << id;
       if (x["category"] == "convex" && y["category"] == "convex" && id != "foam_cylinder") {
         // The same surfaces and parallel pairs; a box corner may split into two vertices (one
         // more edge) when the noise of the planes meeting there lands badly, either way.
@@ -162,12 +171,13 @@ TEST(ExploreTest, AutoNeedsNoMoreActionsThanTheReferenceSequenceAtEqualAccuracy)
         EXPECT_LE(std::abs(fx[2].get<int>() - fy[2].get<int>()), 1) << scene << " " << id;
       }
     }
-    std::printf("%s: auto %d sensing actions, %.0f s; reference sequence %d, %.0f s\n", scene.c_str(), Sensing(a),
-                a["time"]["robot_s"].get<double>(), Sensing(f), f["time"]["robot_s"].get<double>());
+    std::printf("%s: auto %d sensing actions, %.0f s; reference sequence %d, %.0f s\n",
+                scene.c_str(), Sensing(a), a["time"]["robot_s"].get<double>(), Sensing(f),
+                f["time"]["robot_s"].get<double>());
   }
   EXPECT_LT(auto_total, reference_total);
-  std::printf("scenes 1-8: auto %d sensing actions, the reference sequence %d (ratio %.2f)\n", auto_total,
-              reference_total, static_cast<double>(auto_total) / reference_total);
+  std::printf("scenes 1-8: auto %d sensing actions, the reference sequence %d (ratio %.2f)\n",
+              auto_total, reference_total, static_cast<double>(auto_total) / reference_total);
 }
 
 // Given the database of a finished exploration, exploring it again resumes its session: no
@@ -184,8 +194,10 @@ TEST(ExploreTest, ExploringAKeptDatabaseAgainResumesItsSession) {
   EXPECT_EQ(again["stop_reason"], "nothing applicable is left");
   ExploreOptions other = Options("experiment-2.json");
   other.db_path = o.db_path;
-  EXPECT_NE(Explore(other).status().message().find("holds the exploration of 'experiment-1'"), std::string::npos);
-  for (const char* suffix : {"", "-wal", "-shm", "-aexlock"}) std::remove((o.db_path + suffix).c_str());
+  EXPECT_NE(Explore(other).status().message().find("holds the exploration of 'experiment-1'"),
+            std::string::npos);
+  for (const char* suffix : {"", "-wal", "-shm", "-aexlock"})
+    std::remove((o.db_path + suffix).c_str());
 }
 
 TEST(ExploreTest, BadInputIsAClearError) {
@@ -196,14 +208,19 @@ TEST(ExploreTest, BadInputIsAClearError) {
   EXPECT_NE(Explore(o).status().message().find("needs --order"), std::string::npos);
   o = Options("experiment-1.json");
   o.disabled = {"sonar"};
-  EXPECT_EQ(Explore(o).status().message(), "--disable: unknown sensor 'sonar'; expected one of rules/sensors.json");
+  EXPECT_EQ(Explore(o).status().message(),
+            "--disable: unknown sensor 'sonar'; expected one of rules/sensors.json");
   o = Options("no-such-scene.json");
   EXPECT_FALSE(Explore(o).ok());
   o = Options("experiment-1.json");
   const std::string order = ::testing::TempDir() + "/bad-order.json";
-  { std::ofstream(order) << R"({"format": "aex-order/1", "steps": [{"knowledge_source": "vision.look"}]})"; }
+  {
+    std::ofstream(order)
+        << R"({"format": "aex-order/1", "steps": [{"knowledge_source": "vision.look"}]})";
+  }
   o.order_path = order;
-  EXPECT_NE(Explore(o).status().message().find("unknown knowledge source 'vision.look'"), std::string::npos);
+  EXPECT_NE(Explore(o).status().message().find("unknown knowledge source 'vision.look'"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -20,7 +20,8 @@ using namespace aex::blackboard;
 const std::string kSource = AEX_SOURCE_DIR;
 
 std::unique_ptr<daemon::SimCell> Scene(const std::string& name) {
-  auto cell = daemon::SimCell::Open(kSource + "/scenes/" + name, kSource + "/rules/sensor_profiles.json");
+  auto cell =
+      daemon::SimCell::Open(kSource + "/scenes/" + name, kSource + "/rules/sensor_profiles.json");
   EXPECT_TRUE(cell.ok()) << cell.status().ToString();
   return cell.ok() ? std::move(*cell) : nullptr;
 }
@@ -39,7 +40,8 @@ std::multiset<std::pair<std::string, EntityId>> Succeeded(const State& s) {
   std::multiset<std::pair<std::string, EntityId>> out;
   for (size_t id = 1; id <= s.action_count(); ++id) {
     const Action* a = s.action(static_cast<ActionId>(id));
-    if (a->state == ActionState::kSucceeded && a->sensor != "none") out.insert({a->knowledge_source, a->target});
+    if (a->state == ActionState::kSucceeded && a->sensor != "none")
+      out.insert({a->knowledge_source, a->target});
   }
   return out;
 }
@@ -52,7 +54,8 @@ TEST(EngineTest, StepByStepThenTheProcessEndsAndTheSessionResumesWithoutRepeatin
   size_t objects = 0;
   {
     auto cell = Scene("experiment-1.json");
-    Result<std::unique_ptr<Engine>> opened = Engine::Open(cell.get(), Options(db, scheduler::Mode::kOperator));
+    Result<std::unique_ptr<Engine>> opened =
+        Engine::Open(cell.get(), Options(db, scheduler::Mode::kOperator));
     ASSERT_TRUE(opened.ok()) << opened.status().ToString();
     Engine& engine = **opened;
     EXPECT_FALSE(engine.resumed());
@@ -98,7 +101,9 @@ TEST(EngineTest, StepByStepThenTheProcessEndsAndTheSessionResumesWithoutRepeatin
     ASSERT_FALSE(next.activations.empty());
     const scheduler::Activation& a = next.activations.front();
     interrupted = {a.knowledge_source, a.target};
-    ASSERT_TRUE(engine.blackboard().BeginAction({engine.session(), a.knowledge_source, a.sensor, a.target}).ok());
+    ASSERT_TRUE(engine.blackboard()
+                    .BeginAction({engine.session(), a.knowledge_source, a.sensor, a.target})
+                    .ok());
     before = Succeeded(*engine.snapshot());
     objects = engine.snapshot()->EntitiesOfKind(EntityKind::kObject).size();
     EXPECT_EQ(objects, 1u);
@@ -106,7 +111,8 @@ TEST(EngineTest, StepByStepThenTheProcessEndsAndTheSessionResumesWithoutRepeatin
 
   // When the database is opened again, the session resumes: the same session and workspace.
   auto cell = Scene("experiment-1.json");
-  Result<std::unique_ptr<Engine>> opened = Engine::Open(cell.get(), Options(db, scheduler::Mode::kAuto));
+  Result<std::unique_ptr<Engine>> opened =
+      Engine::Open(cell.get(), Options(db, scheduler::Mode::kAuto));
   ASSERT_TRUE(opened.ok()) << opened.status().ToString();
   Engine& engine = **opened;
   EXPECT_TRUE(engine.resumed());
@@ -125,7 +131,8 @@ TEST(EngineTest, StepByStepThenTheProcessEndsAndTheSessionResumesWithoutRepeatin
   ASSERT_TRUE(engine.Stop(stop).ok());
   // Nothing committed before was run again; the interrupted one was redone.
   const auto after = Succeeded(*engine.snapshot());
-  for (const auto& done : before) EXPECT_EQ(after.count(done), before.count(done)) << done.first << " on " << done.second;
+  for (const auto& done : before)
+    EXPECT_EQ(after.count(done), before.count(done)) << done.first << " on " << done.second;
   EXPECT_EQ(after.count(interrupted), before.count(interrupted) + 1) << interrupted.first;
   EXPECT_EQ(engine.snapshot()->EntitiesOfKind(EntityKind::kObject).size(), objects);
 
@@ -147,12 +154,15 @@ TEST(EngineTest, ADatabaseOfAnotherSceneIsRefusedAndKeptAsItWas) {
     ASSERT_TRUE(Engine::Open(cell.get(), Options(db, scheduler::Mode::kAuto)).ok());
   }
   auto other = Scene("experiment-2.json");
-  Result<std::unique_ptr<Engine>> opened = Engine::Open(other.get(), Options(db, scheduler::Mode::kAuto));
+  Result<std::unique_ptr<Engine>> opened =
+      Engine::Open(other.get(), Options(db, scheduler::Mode::kAuto));
   ASSERT_FALSE(opened.ok());
-  EXPECT_EQ(opened.status().message(), db + ": the database holds the exploration of 'experiment-1', not of "
-                                             "'experiment-2'; give another database or remove this one");
+  EXPECT_EQ(opened.status().message(),
+            db + ": the database holds the exploration of 'experiment-1', not of "
+                 "'experiment-2'; give another database or remove this one");
   auto cell = Scene("experiment-1.json");
-  Result<std::unique_ptr<Engine>> again = Engine::Open(cell.get(), Options(db, scheduler::Mode::kAuto));
+  Result<std::unique_ptr<Engine>> again =
+      Engine::Open(cell.get(), Options(db, scheduler::Mode::kAuto));
   ASSERT_TRUE(again.ok());
   EXPECT_TRUE((*again)->resumed());
 }

@@ -6,6 +6,7 @@
 #include <random>
 #include <vector>
 
+#include "geometry/angles.h"
 #include "geometry/ray.h"
 
 namespace aex::geometry {
@@ -28,7 +29,7 @@ TEST(PlaneTest, NewellMatchesTheReferenceEquations) {
 
 TEST(PlaneTest, NewellFitsAnInclinedPlaneThroughManyNoisyPoints) {
   // A face tilted 30 deg about x, sampled on a ring of 12 points with 0.1 mm noise.
-  const double tilt = 30.0 * M_PI / 180.0;
+  const double tilt = geometry::Radians(30.0);
   const Vec3 normal(0, -std::sin(tilt), std::cos(tilt));
   const Vec3 u(1, 0, 0), v = normal.cross(u);
   std::mt19937 rng(7);
@@ -42,7 +43,7 @@ TEST(PlaneTest, NewellFitsAnInclinedPlaneThroughManyNoisyPoints) {
   Result<Plane> p = Plane::FromPoints(pts);
   ASSERT_TRUE(p.ok());
   // Within half a degree of truth.
-  EXPECT_LT(std::acos(p->normal().dot(normal)), 0.5 * M_PI / 180.0);
+  EXPECT_LT(std::acos(p->normal().dot(normal)), geometry::Radians(0.5));
   EXPECT_NEAR(p->SignedDistance(Vec3(0.1, 0.1, 0.03)), 0.0, 2e-4);
 }
 

@@ -51,8 +51,7 @@ TEST(FrameTreeTest, ChainsSensorFramesThroughTheFlange) {
   // Given base -> flange (moved by the arm) -> laser (fixed on the flange).
   FrameTree frames("base");
   ASSERT_TRUE(frames.Add("flange", "base", Pose::Translation(Vec3(0.1, 0.0, 0.5))).ok());
-  ASSERT_TRUE(frames.Add("laser", "flange",
-                         Pose::FromRpy(Vec3(0.0, 0.02, 0.0), kPi, 0, 0)).ok());
+  ASSERT_TRUE(frames.Add("laser", "flange", Pose::FromRpy(Vec3(0.0, 0.02, 0.0), kPi, 0, 0)).ok());
   // The laser origin sits at flange + (0, 0.02, 0).
   Result<Pose> base_T_laser = frames.Transform("base", "laser");
   ASSERT_TRUE(base_T_laser.ok());
@@ -61,8 +60,8 @@ TEST(FrameTreeTest, ChainsSensorFramesThroughTheFlange) {
   EXPECT_TRUE(base_T_laser->Rotate(Vec3::UnitZ()).isApprox(Vec3(0, 0, -1), 1e-12));
   // Moving the flange moves the laser with it.
   ASSERT_TRUE(frames.Set("flange", Pose::Translation(Vec3(0.2, 0.0, 0.4))).ok());
-  EXPECT_TRUE((*frames.Transform("base", "laser") * Vec3::Zero())
-                  .isApprox(Vec3(0.2, 0.02, 0.4), 1e-12));
+  EXPECT_TRUE(
+      (*frames.Transform("base", "laser") * Vec3::Zero()).isApprox(Vec3(0.2, 0.02, 0.4), 1e-12));
   // And the reverse transform is the inverse.
   EXPECT_TRUE((*frames.Transform("laser", "base") * *frames.Transform("base", "laser"))
                   .IsApprox(Pose::Identity(), 1e-12));

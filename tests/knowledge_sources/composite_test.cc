@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include "flat_imprint.h"
-
 #include <cmath>
 #include <random>
+
+#include "flat_imprint.h"
 
 namespace aex::knowledge_sources::tactile {
 namespace {
@@ -24,7 +24,8 @@ drivers::TactileImprint Press(const Vec2& centre, Inside inside, uint64_t seed) 
 
 // A bar 60 x 8 mm along x with a 16 x 16 mm head at its left end.
 bool Key(const Vec2& p) {
-  return (p.x() >= 0 && p.x() <= 0.06 && std::abs(p.y()) <= 0.004) || (p.x() >= 0 && p.x() <= 0.016 && std::abs(p.y()) <= 0.008);
+  return (p.x() >= 0 && p.x() <= 0.06 && std::abs(p.y()) <= 0.004) ||
+         (p.x() >= 0 && p.x() <= 0.016 && std::abs(p.y()) <= 0.008);
 }
 
 TEST(CompositeTest, DirectionsAreWhereTheObjectRunsOffThePad) {
@@ -32,10 +33,12 @@ TEST(CompositeTest, DirectionsAreWhereTheObjectRunsOffThePad) {
   EXPECT_TRUE(Direction(2).isApprox(Vec2(-1, 0)));
   EXPECT_TRUE(Direction(6).isApprox(Vec2(1, 0)));
   // A bar across the whole pad along its x: it leaves on both sides, east and west.
-  drivers::TactileImprint bar = Press(Vec2(0, 0), [](const Vec2& p) { return std::abs(p.y()) < 0.003; }, 1);
+  drivers::TactileImprint bar = Press(
+      Vec2(0, 0), [](const Vec2& p) { return std::abs(p.y()) < 0.003; }, 1);
   EXPECT_EQ(NextDirections(Normalized(bar)), (std::vector<int>{6, 2}));
   // Nothing under the pad: nothing to follow, and no reading counts.
-  drivers::TactileImprint none = Press(Vec2(0, 0), [](const Vec2&) { return false; }, 2);
+  drivers::TactileImprint none = Press(
+      Vec2(0, 0), [](const Vec2&) { return false; }, 2);
   EXPECT_TRUE(NextDirections(Normalized(none)).empty());
 }
 
@@ -56,7 +59,8 @@ TEST(CompositeTest, RegistrationFindsNoShiftWhereTheArmWasRightAndTheShiftWhereI
 TEST(CompositeTest, TheShapeOfAKeyFromThreePresses) {
   Composite composite(geometry::Box2(Vec2(-0.03, -0.03), Vec2(0.09, 0.03)), kPitch);
   for (int i = 0; i < 3; ++i) {
-    const drivers::TactileImprint t = Normalized(Press(Vec2(0.012 + 8 * kPitch * i, 0), Key, 10 + i));
+    const drivers::TactileImprint t =
+        Normalized(Press(Vec2(0.012 + 8 * kPitch * i, 0), Key, 10 + i));
     composite.Add(t, composite.presses() > 0 ? composite.BestShift(t, 2) : std::make_pair(0, 0));
   }
   const ImprintShape s = ShapeOf(composite);

@@ -28,8 +28,9 @@ TEST(DynamicThresholdTest, AHistogramWithThreeModesGivesTwoThresholds) {
   EXPECT_NEAR(f.thresholds[1], 185, 10);
   // The modes are found among the peaks (the ripple adds small ones in the tails).
   for (int mode : {70, 150, 210}) {
-    EXPECT_TRUE(std::any_of(f.peaks.begin(), f.peaks.end(), [&](int p) { return std::abs(p - mode) <= 1; }))
-        << mode;
+    EXPECT_TRUE(std::any_of(f.peaks.begin(), f.peaks.end(), [&](int p) {
+      return std::abs(p - mode) <= 1;
+    })) << mode;
   }
 }
 
@@ -63,7 +64,8 @@ TEST(DynamicThresholdTest, SeparatesTheTableFromObjectsAndShadowsInScene6) {
   using namespace aex::drivers::sim;
   const std::string rules = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";
   const ProfileKeys keys = *LoadProfileKeys(rules);
-  const Scene scene = *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/experiment-6.json", keys);
+  const Scene scene =
+      *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/experiment-6.json", keys);
   const World world = *World::Create(scene);
   const Profiles profiles = *Profiles::Load(rules, scene);
   SimCamera camera(&world, profiles, nullptr);
@@ -74,7 +76,8 @@ TEST(DynamicThresholdTest, SeparatesTheTableFromObjectsAndShadowsInScene6) {
   // image beyond the table at 0 (noise clipped). A threshold falls in each gap; the shadows,
   // a small mode near 19, go with the table rather than become objects.
   auto between = [&](int lo, int hi) {
-    return std::any_of(f.thresholds.begin(), f.thresholds.end(), [&](int t) { return t > lo && t < hi; });
+    return std::any_of(f.thresholds.begin(), f.thresholds.end(),
+                       [&](int t) { return t > lo && t < hi; });
   };
   EXPECT_TRUE(between(80, 160)) << "no threshold between the table and the objects";
   EXPECT_TRUE(between(6, 67)) << "no threshold between the black surround and the table";

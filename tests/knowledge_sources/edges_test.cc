@@ -2,9 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include "flat_imprint.h"
-
 #include <cmath>
+
+#include "flat_imprint.h"
+#include "geometry/angles.h"
 
 namespace aex::knowledge_sources::tactile {
 namespace {
@@ -18,19 +19,22 @@ drivers::TactileImprint Imprint(const Vec2& centre, On on) {
   return aex::testing::FlatImprint(centre, 0.03, on);
 }
 
-FaceFrame Face() { return FaceFrame::Of(*geometry::Plane::Create(Vec3::UnitZ(), 0.03), Vec3::Zero()); }
+FaceFrame Face() {
+  return FaceFrame::Of(*geometry::Plane::Create(Vec3::UnitZ(), 0.03), Vec3::Zero());
+}
 
 TEST(EdgesTest, AStraightEdgeUnderThePadIsFoundWhereItIs) {
   // The face ends along a line 10 deg off the pad's columns, 6 mm to the right of the pad's centre.
-  const double a = 10 * M_PI / 180;
+  const double a = geometry::Radians(10);
   const Vec2 n(std::cos(a), std::sin(a));
   const auto on = [&](const Vec2& p) { return p.dot(n) < 0.026; };
   const std::optional<EdgeLine> e = EdgeInImprint(Imprint(Vec2(0.02, 0), on), Face());
   ASSERT_TRUE(e.has_value());
-  EXPECT_LT(std::acos(std::clamp(e->normal.dot(n), -1.0, 1.0)) * 180 / M_PI, 4.0);
+  EXPECT_LT(geometry::Degrees(std::acos(std::clamp(e->normal.dot(n), -1.0, 1.0))), 4.0);
   EXPECT_NEAR(e->offset, 0.026, 0.0013);  // half a taxel
   // Nothing ends under the pad: no edge; and a taxel that read only a little is no edge either.
-  EXPECT_FALSE(EdgeInImprint(Imprint(Vec2(0, 0), [](const Vec2&) { return true; }), Face()).has_value());
+  EXPECT_FALSE(
+      EdgeInImprint(Imprint(Vec2(0, 0), [](const Vec2&) { return true; }), Face()).has_value());
   drivers::TactileImprint faint = Imprint(Vec2(0.02, 0), on);
   for (float& v : faint.pressure) v = v > 0.5f ? 1.0f : 0.5f;
   EXPECT_FALSE(EdgeInImprint(faint, Face()).has_value());
@@ -42,7 +46,8 @@ TEST(EdgesTest, ACornerUnderThePadGivesItsLongerEdge) {
   const auto on = [](const Vec2& p) { return p.x() < -0.008 && p.y() > -0.008; };
   const std::optional<EdgeLine> e = EdgeInImprint(Imprint(Vec2(0, 0), on), Face());
   ASSERT_TRUE(e.has_value());
-  EXPECT_GT(e->normal.x(), std::cos(5 * M_PI / 180)) << e->normal.transpose();  // out of the face: +x
+  EXPECT_GT(e->normal.x(), std::cos(geometry::Radians(5)))
+      << e->normal.transpose();  // out of the face: +x
   EXPECT_NEAR(e->offset, -0.008, 0.0013);
 }
 
@@ -55,7 +60,8 @@ TEST(EdgesTest, TheSidesOfASquareMeetAtItsCornersAndACornerFitIsOutvoted) {
       lines.push_back({Vec2(n + wobble * Vec2(-n.y(), n.x())).normalized(), 0.02, 10, 0.0005});
     }
   }
-  lines.push_back({Vec2(std::cos(0.35), std::sin(0.35)), 0.021, 6, 0.0012});  // 20 deg off, worse fit
+  lines.push_back(
+      {Vec2(std::cos(0.35), std::sin(0.35)), 0.021, 6, 0.0012});  // 20 deg off, worse fit
   const FacePolygon p = PolygonOf(lines);
   ASSERT_EQ(p.edges.size(), 4u);
   for (const auto& v : p.vertices) {

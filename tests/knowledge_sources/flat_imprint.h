@@ -14,7 +14,8 @@ namespace aex::testing {
 inline constexpr double kPadPitch = 0.00254;
 
 template <typename On>
-drivers::TactileImprint FlatImprint(const geometry::Vec2& centre, double z, On on, double noise = 0, uint64_t seed = 1) {
+drivers::TactileImprint FlatImprint(const geometry::Vec2& centre, double z, On on, double noise = 0,
+                                    uint64_t seed = 1) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0, noise > 0 ? noise : 1);
   drivers::TactileImprint t;
@@ -23,8 +24,10 @@ drivers::TactileImprint FlatImprint(const geometry::Vec2& centre, double z, On o
   t.pressure.resize(t.rows * t.cols);
   for (int r = 0; r < t.rows; ++r) {
     for (int c = 0; c < t.cols; ++c) {
-      const geometry::Vec3 at = t.base_T_pad * geometry::Vec3((c - 7.5) * kPadPitch, (r - 4.5) * kPadPitch, 0);
-      const double v = (on(geometry::Vec2(at.x(), at.y())) ? 1.0 : 0.0) + (noise > 0 ? n(rng) : 0.0);
+      const geometry::Vec3 at =
+          t.base_T_pad * geometry::Vec3((c - 7.5) * kPadPitch, (r - 4.5) * kPadPitch, 0);
+      const double v =
+          (on(geometry::Vec2(at.x(), at.y())) ? 1.0 : 0.0) + (noise > 0 ? n(rng) : 0.0);
       t.pressure[r * t.cols + c] = static_cast<float>(std::clamp(v, 0.0, 1.0));
     }
   }

@@ -1,12 +1,12 @@
 // The force knowledge sources on the simulated cell, through the blackboard, against the
 // scenes' ground truth.
-#include "knowledge_sources/force/sources.h"
-
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/scene.h"
+#include "geometry/angles.h"
+#include "knowledge_sources/force/sources.h"
 #include "sim_cell.h"
 
 namespace aex::knowledge_sources::force {
@@ -47,7 +47,8 @@ TEST(ComplianceTest, TheFoamsOfScene5GiveTheirStiffnessAndARigidBlockABound) {
     const double truth = cell->scene.objects[i].stiffness_n_per_m;
     // The wrist's scale factors are not calibrated: a few per cent.
     EXPECT_NEAR(k, truth, 0.05 * truth) << cell->scene.objects[i].id;
-    std::printf("%s: stiffness %.0f N/m (true %.0f)\n", cell->scene.objects[i].id.c_str(), k, truth);
+    std::printf("%s: stiffness %.0f N/m (true %.0f)\n", cell->scene.objects[i].id.c_str(), k,
+                truth);
     const std::vector<EntityId> left = ks["force.compliance"].Targets(*cell->snapshot());
     EXPECT_EQ(std::count(left.begin(), left.end(), o), 0);  // measured: no target any more
   }
@@ -59,7 +60,8 @@ TEST(ComplianceTest, TheFoamsOfScene5GiveTheirStiffnessAndARigidBlockABound) {
   EXPECT_GT(std::get<double>(rigid->snapshot()->Current(block, "object.compliance")->value), 1e5);
   // The tool is lifted clear of the block's top, so that the next motion is no collision.
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(rigid->scene.objects[0]);
-  EXPECT_GT(rigid->arm->CurrentPose().translation().z(), truth.polyhedron.Bounds().max().z() + 0.01);
+  EXPECT_GT(rigid->arm->CurrentPose().translation().z(),
+            truth.polyhedron.Bounds().max().z() + 0.01);
 }
 
 TEST(ForceSurfaceNormalTest, FourTouchesOnTheTopsOfScene6) {
@@ -75,11 +77,13 @@ TEST(ForceSurfaceNormalTest, FourTouchesOnTheTopsOfScene6) {
     ASSERT_EQ(surfaces.size(), 1u);
     const Plane p = std::get<Plane>(s->Current(surfaces[0], "surface.plane")->value);
     const Plane top = *Plane::Create(Vec3::UnitZ(), truth.polyhedron.Bounds().max().z());
-    const double angle = p.AngleTo(top) * 180 / M_PI;
-    const double offset = std::abs(top.SignedDistance(p.Project(Vec3(truth.centroid.x(), truth.centroid.y(), 0))));
+    const double angle = geometry::Degrees(p.AngleTo(top));
+    const double offset =
+        std::abs(top.SignedDistance(p.Project(Vec3(truth.centroid.x(), truth.centroid.y(), 0))));
     EXPECT_LT(angle, 1.5) << truth.id;
     EXPECT_LT(offset, 0.0005) << truth.id;  // the foam gives 0.13 mm under the light touch
-    std::printf("%s: top from four touches %.2f deg, %.2f mm from the truth\n", truth.id.c_str(), angle, offset * 1000);
+    std::printf("%s: top from four touches %.2f deg, %.2f mm from the truth\n", truth.id.c_str(),
+                angle, offset * 1000);
     const std::vector<EntityId> left = ks["force.surface_normal"].Targets(*s);
     EXPECT_EQ(std::count(left.begin(), left.end(), o), 0);
   }
@@ -113,7 +117,9 @@ TEST(ForceFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
   for (const char* name : {"force.compliance", "force.surface_normal"}) {
     const SimCell::Outcome nothing = cell->RunOn(ks[name], ids[0]);
     EXPECT_TRUE(nothing.failed) << name;
-    EXPECT_EQ(nothing.reason.rfind("no contact: nothing under the tool above the table at (0.2", 0), 0u) << nothing.reason;
+    EXPECT_EQ(nothing.reason.rfind("no contact: nothing under the tool above the table at (0.2", 0),
+              0u)
+        << nothing.reason;
     EXPECT_EQ(nothing.descriptors, 0u);
     const SimCell::Outcome far = cell->RunOn(ks[name], ids[1]);
     EXPECT_TRUE(far.failed) << name;

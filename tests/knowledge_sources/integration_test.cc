@@ -1,11 +1,11 @@
-#include "knowledge_sources/integration/integrate.h"
-
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 #include <random>
 
 #include "../modeler/shapes.h"
+#include "geometry/angles.h"
+#include "knowledge_sources/integration/integrate.h"
 #include "modeler/features.h"
 #include "modeler/mesh_export.h"
 #include "rules/rulebook.h"
@@ -59,7 +59,8 @@ void Sense(Blackboard& bb, const Cell& c, const char* ks, const char* sensor,
   PostOptions o = PostOptions::WithStatus(status);
   o.uncertainty.covariance = {tilt * tilt, 0, 0, shift * shift};
   b.PostDescriptor(surface, "surface.plane",
-                   *geometry::Plane::FromPointNormal(centre + shift * g(rng) * truth.normal(), n), o);
+                   *geometry::Plane::FromPointNormal(centre + shift * g(rng) * truth.normal(), n),
+                   o);
   ASSERT_TRUE(bb.Commit(a, std::move(b)).ok());
 }
 
@@ -82,10 +83,12 @@ TEST(IntegrationTest, TwoSensorsEstimatesOfTheExperiment1BlockFuseIntoTheTrueMod
   Cell c = MakeObject(*bb, box.Center(), box);
   // Range measures every face three times (0.5 deg, 0.3 mm); force twice (2 deg, 1 mm).
   std::mt19937 rng(1);
-  const double deg = M_PI / 180;
+  constexpr double deg = geometry::Radians(1);  // radians per degree
   for (size_t i = 0; i < truth.size(); ++i) {
-    for (int k = 0; k < 3; ++k) Sense(*bb, c, "range.surface_normal", "range", truth[i], centres[i], 0.5 * deg, 0.0003, rng);
-    for (int k = 0; k < 2; ++k) Sense(*bb, c, "force.surface_normal", "force", truth[i], centres[i], 2 * deg, 0.001, rng);
+    for (int k = 0; k < 3; ++k)
+      Sense(*bb, c, "range.surface_normal", "range", truth[i], centres[i], 0.5 * deg, 0.0003, rng);
+    for (int k = 0; k < 2; ++k)
+      Sense(*bb, c, "force.surface_normal", "force", truth[i], centres[i], 2 * deg, 0.001, rng);
   }
   ASSERT_EQ(bb->snapshot()->Children(c.object, EntityKind::kSurface).size(), truth.size() * 5);
 
@@ -103,7 +106,8 @@ TEST(IntegrationTest, TwoSensorsEstimatesOfTheExperiment1BlockFuseIntoTheTrueMod
   // On the blackboard: eight live surfaces, the model with the truth's report features.
   Snapshot s = bb->snapshot();
   int live = 0;
-  for (EntityId surface : s->Children(c.object, EntityKind::kSurface)) live += s->Current(surface, "surface.plane") != nullptr;
+  for (EntityId surface : s->Children(c.object, EntityKind::kSurface))
+    live += s->Current(surface, "surface.plane") != nullptr;
   EXPECT_EQ(live, 8);
   const Descriptor* model = s->Current(c.object, "object.model");
   ASSERT_NE(model, nullptr);
@@ -130,7 +134,7 @@ TEST(IntegrationTest, TwoSensorsEstimatesOfTheExperiment1BlockFuseIntoTheTrueMod
     posted += e.kind == EventKind::kDescriptorPosted;
     changed += e.kind == EventKind::kStatusChanged;
   }
-  EXPECT_EQ(changed, 8 + 32);  // each fused surface's old estimate, and the merged ones
+  EXPECT_EQ(changed, 8 + 32);             // each fused surface's old estimate, and the merged ones
   EXPECT_EQ(posted, 8 + 1 + 10 + 1 + 1);  // planes, model, vertex requests, verification, category
 
   // Integrating again with nothing new changes nothing.
@@ -147,9 +151,10 @@ TEST(IntegrationTest, VerifiedKnowledgeSurvivesAndHypothesesStayApart) {
   auto bb = OpenWithRules();
   const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
   const auto centres = FaceCentres(truth);
-  Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02), geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
+  Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02),
+                      geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
   std::mt19937 rng(3);
-  const double deg = M_PI / 180;
+  constexpr double deg = geometry::Radians(1);  // radians per degree
   // The top: a hypothesis first, then a verified measurement of the same face.
   Sense(*bb, c, "tactile.adjacent_surface", "tactile", truth[5], centres[5], 1 * deg, 0.001, rng);
   Sense(*bb, c, "range.verify_surface", "range", truth[5], centres[5], 0.5 * deg, 0.0003, rng,
@@ -192,11 +197,12 @@ TEST(IntegrationTest, VerifiedKnowledgeSurvivesAndHypothesesStayApart) {
 }
 
 TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
-  const double deg = M_PI / 180;
+  constexpr double deg = geometry::Radians(1);  // radians per degree
   {
     // A foam block: soft under the force sensor.
     auto bb = OpenWithRules();
-    Cell c = MakeObject(*bb, Vec3(0.05, 0.05, 0.02), geometry::Box3(Vec3(0.03, 0.03, 0), Vec3(0.07, 0.07, 0.04)));
+    Cell c = MakeObject(*bb, Vec3(0.05, 0.05, 0.02),
+                        geometry::Box3(Vec3(0.03, 0.03, 0), Vec3(0.07, 0.07, 0.04)));
     ActionId a = *bb->BeginAction({c.session, "force.compliance", "force", c.object});
     ActionBatch b;
     b.PostDescriptor(c.object, "object.compliance", 800.0);
@@ -206,7 +212,8 @@ TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
   {
     // A key: 3 mm high.
     auto bb = OpenWithRules();
-    Cell c = MakeObject(*bb, Vec3(0.05, 0.05, 0.0015), geometry::Box3(Vec3(0.03, 0.04, 0), Vec3(0.09, 0.06, 0.003)));
+    Cell c = MakeObject(*bb, Vec3(0.05, 0.05, 0.0015),
+                        geometry::Box3(Vec3(0.03, 0.04, 0), Vec3(0.09, 0.06, 0.003)));
     EXPECT_EQ(IntegrateObject(*bb, c.session, c.object)->category, "thin");
   }
   {
@@ -214,9 +221,11 @@ TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
     auto bb = OpenWithRules();
     const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
     const auto centres = FaceCentres(truth);
-    Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02), geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
+    Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02),
+                        geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
     std::mt19937 rng(9);
-    for (size_t i = 0; i < truth.size(); ++i) Sense(*bb, c, "range.surface_normal", "range", truth[i], centres[i], 0.2 * deg, 0.0002, rng);
+    for (size_t i = 0; i < truth.size(); ++i)
+      Sense(*bb, c, "range.surface_normal", "range", truth[i], centres[i], 0.2 * deg, 0.0002, rng);
     Result<Outcome> first = IntegrateObject(*bb, c.session, c.object);
     ASSERT_TRUE(first.ok());
     EXPECT_EQ(first->category, "convex");
@@ -238,7 +247,8 @@ TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
     Result<Outcome> second = IntegrateObject(*bb, c.session, c.object);
     EXPECT_EQ(second->category, "concave");
     EXPECT_EQ(second->unconfirmed, 7);
-    EXPECT_EQ(std::get<std::string>(bb->snapshot()->Current(c.object, "object.category")->value), "concave");
+    EXPECT_EQ(std::get<std::string>(bb->snapshot()->Current(c.object, "object.category")->value),
+              "concave");
   }
 }
 
@@ -246,7 +256,8 @@ TEST(IntegrationTest, PointsTouchedOutsideTheConvexModelMakeAConcaveModel) {
   // Experiment 3's object: each face measured by the laser at three points about its middle.
   auto bb = OpenWithRules();
   std::vector<std::vector<modeler::SensedPlane>> cells;
-  for (const auto& c : modeler::testing::Experiment3Cells()) cells.push_back(modeler::ExactPlanes(c));
+  for (const auto& c : modeler::testing::Experiment3Cells())
+    cells.push_back(modeler::ExactPlanes(c));
   const modeler::Model truth = modeler::BuildUnion(cells);
   ASSERT_TRUE(truth.ok());
   const geometry::Box3 box = truth.polyhedron.Bounds();

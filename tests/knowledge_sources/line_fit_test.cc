@@ -18,15 +18,16 @@ std::vector<Vec2> FourRunsAndAnArc(std::vector<std::pair<double, double>>* runs)
   std::vector<Vec2> p;
   auto height = [](double x) {
     if (x < 0.02) return 0.0;
-    if (x < 0.04) return x - 0.02;          // ramp up (45 deg)
-    if (x < 0.07) return 0.02;              // top
-    if (x < 0.09) return 0.02 - (x - 0.07); // ramp down
+    if (x < 0.04) return x - 0.02;           // ramp up (45 deg)
+    if (x < 0.07) return 0.02;               // top
+    if (x < 0.09) return 0.02 - (x - 0.07);  // ramp down
     if (x < 0.10) return 0.0;
     if (x < 0.13) return std::sqrt(std::max(0.0, 0.015 * 0.015 - std::pow(x - 0.115, 2)));  // arc
     return 0.0;
   };
   for (double x = 0; x <= 0.14 + 1e-9; x += 0.0005) p.emplace_back(x, height(x) + noise(rng));
-  *runs = {{0, 0.02}, {0.02, 0.04}, {0.04, 0.07}, {0.07, 0.09}, {0.09, 0.10}, {0.10, 0.13}, {0.13, 0.14}};
+  *runs = {{0, 0.02},    {0.02, 0.04}, {0.04, 0.07}, {0.07, 0.09},
+           {0.09, 0.10}, {0.10, 0.13}, {0.13, 0.14}};
   return p;
 }
 

@@ -18,7 +18,8 @@ struct Measured {
 Measured LocalizeScene(const std::string& name) {
   const std::string rules = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";
   const ProfileKeys keys = *LoadProfileKeys(rules);
-  const Scene scene = *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/" + name + ".json", keys);
+  const Scene scene =
+      *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/" + name + ".json", keys);
   const World world = *World::Create(scene);
   const Profiles profiles = *Profiles::Load(rules, scene);
   SimCamera camera(&world, profiles, nullptr);
@@ -33,7 +34,8 @@ Measured LocalizeScene(const std::string& name) {
   for (const SceneObject& o : scene.objects) {
     const TruthObject t = *GroundTruth(o);
     double best = 1e9;
-    for (const Region& r : loc->regions) best = std::min(best, (r.position - t.centroid).head<2>().norm());
+    for (const Region& r : loc->regions)
+      best = std::min(best, (r.position - t.centroid).head<2>().norm());
     m.worst_mm = std::max(m.worst_mm, best * 1000);
   }
   std::printf("%s: %d of %d objects, worst 2-D centroid error %.2f mm\n", name.c_str(), m.found,

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "geometry/angles.h"
+
 namespace aex::knowledge_sources::range {
 namespace {
 
@@ -15,7 +17,7 @@ using geometry::Vec2;
 // Points the coarse scans would measure on a 50 x 40 mm top turned by `deg`: lines 6.35 mm
 // apart along x and along y, a reading every millimetre, with 0.3 mm of noise.
 std::vector<Vec2> ScannedRectangle(double deg) {
-  const double a = deg * M_PI / 180;
+  const double a = geometry::Radians(deg);
   const Eigen::Rotation2Dd turn(a);
   std::mt19937 rng(5);
   std::normal_distribution<double> n(0, 0.0003);
@@ -25,14 +27,17 @@ std::vector<Vec2> ScannedRectangle(double deg) {
       for (double at = -0.04; at <= 0.04; at += 0.001) {
         const Vec2 p = axis == 0 ? Vec2(at, across) : Vec2(across, at);
         const Vec2 local = turn.inverse() * p;
-        if (std::abs(local.x()) <= 0.025 && std::abs(local.y()) <= 0.02) out.push_back(p + Vec2(n(rng), n(rng)));
+        if (std::abs(local.x()) <= 0.025 && std::abs(local.y()) <= 0.02)
+          out.push_back(p + Vec2(n(rng), n(rng)));
       }
     }
   }
   return out;
 }
 
-TEST(OutlineTest, TooFewPointsHaveNoSides) { EXPECT_TRUE(OutlineSides(ConvexHull({{0, 0}, {1, 1}})).empty()); }
+TEST(OutlineTest, TooFewPointsHaveNoSides) {
+  EXPECT_TRUE(OutlineSides(ConvexHull({{0, 0}, {1, 1}})).empty());
+}
 
 TEST(OutlineTest, ATurnedScannedRectangleHasFourSidesAlongItsEdges) {
   for (double deg : {0.0, 20.0, 45.0, 70.0}) {
@@ -42,7 +47,7 @@ TEST(OutlineTest, ATurnedScannedRectangleHasFourSidesAlongItsEdges) {
       // Each side parallel to an edge of the rectangle within 4 deg, pointing out of it, and
       // along most of that edge (the hull cuts the corners between lines); the cut corners
       // are no sides.
-      const double angle = std::atan2(s.direction.y(), s.direction.x()) * 180 / M_PI - deg;
+      const double angle = geometry::Degrees(std::atan2(s.direction.y(), s.direction.x())) - deg;
       const double off = std::abs(std::remainder(angle, 90.0));
       EXPECT_LT(off, 4.0) << deg << " deg: side at " << angle;
       EXPECT_GT(s.outward.dot(s.Middle()), 0.0);

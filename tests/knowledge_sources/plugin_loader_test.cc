@@ -6,8 +6,8 @@
 #include <fstream>
 #include <set>
 
-#include "support/temp_dir.h"
 #include "sim_cell.h"
+#include "support/temp_dir.h"
 
 namespace aex::knowledge_sources {
 namespace {
@@ -32,12 +32,14 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
   EXPECT_EQ(registry.plugins()[0].knowledge_sources,
             (std::vector<std::string>{"force.compliance", "force.surface_normal"}));
   EXPECT_EQ(registry.plugins()[1].knowledge_sources,
-            (std::vector<std::string>{"range.centroid_height", "range.scan_workspace", "range.segment_image",
-                                      "range.side_surfaces", "range.surface_count", "range.surface_normal",
+            (std::vector<std::string>{"range.centroid_height", "range.scan_workspace",
+                                      "range.segment_image", "range.side_surfaces",
+                                      "range.surface_count", "range.surface_normal",
                                       "range.surface_type", "range.verify_surface"}));
   EXPECT_EQ(registry.plugins()[2].knowledge_sources,
             (std::vector<std::string>{"tactile.composite_imprint", "tactile.trace_edges"}));
-  EXPECT_EQ(registry.plugins()[3].knowledge_sources, std::vector<std::string>{"vision.localize_objects"});
+  EXPECT_EQ(registry.plugins()[3].knowledge_sources,
+            std::vector<std::string>{"vision.localize_objects"});
   const Spec& spec = Find(registry, "vision.localize_objects")->spec();
   EXPECT_EQ(spec.sensor, "vision");
   EXPECT_EQ(spec.produces.size(), 4u);
@@ -55,8 +57,12 @@ TEST(PluginRegistryTest, ADuplicateKnowledgeSourceNameIsRefusedWithBothPluginsNa
   PluginRegistry registry;
   const std::vector<std::string> refused = registry.LoadDirectory(d, Rules());
   ASSERT_EQ(refused.size(), 1u);
-  EXPECT_EQ(refused[0], d + "/libaex_vision_copy.so: refused: knowledge source 'vision.localize_objects' is already "
-                            "loaded from " + d + "/libaex_vision.so");
+  EXPECT_EQ(
+      refused[0],
+      d +
+          "/libaex_vision_copy.so: refused: knowledge source 'vision.localize_objects' is already "
+          "loaded from " +
+          d + "/libaex_vision.so");
   EXPECT_EQ(registry.knowledge_sources().size(), 1u);
   EXPECT_EQ(registry.Find("vision.localize_objects"), Find(registry, "vision.localize_objects"));
   EXPECT_EQ(registry.Find("vision.look"), nullptr);
@@ -74,13 +80,17 @@ TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
   PluginRegistry registry;
   const std::vector<std::string> refused = registry.LoadDirectory(d, Rules());
   ASSERT_EQ(refused.size(), 3u);
-  EXPECT_NE(refused[0].find("libbad_spec.so: refused: knowledge source 'vision.colour' names unknown "
-                            "descriptor 'surface.colour'; add it to rules/descriptors.json"),
-            std::string::npos) << refused[0];
-  EXPECT_NE(refused[1].find("libjunk.so: refused: cannot load it"), std::string::npos) << refused[1];
+  EXPECT_NE(
+      refused[0].find("libbad_spec.so: refused: knowledge source 'vision.colour' names unknown "
+                      "descriptor 'surface.colour'; add it to rules/descriptors.json"),
+      std::string::npos)
+      << refused[0];
+  EXPECT_NE(refused[1].find("libjunk.so: refused: cannot load it"), std::string::npos)
+      << refused[1];
   EXPECT_NE(refused[2].find("libold_version.so: refused: built for plugin API version 0, this aexd "
                             "speaks version 1; rebuild it"),
-            std::string::npos) << refused[2];
+            std::string::npos)
+      << refused[2];
   ASSERT_EQ(registry.knowledge_sources().size(), 1u);
   EXPECT_EQ(registry.knowledge_sources()[0]->spec().name, "vision.localize_objects");
 }
@@ -101,32 +111,43 @@ TEST(PluginRegistryTest, ThePluginsAndTheRulesAgree) {
       const rules::DescriptorRule* rule = rules.descriptor(d);
       ASSERT_NE(rule, nullptr) << d;
       for (const std::string& dep : rule->depends_on) {
-        const bool needed = std::find(spec.needs.begin(), spec.needs.end(), dep) != spec.needs.end();
-        const bool made = std::find(spec.produces.begin(), spec.produces.end(), dep) != spec.produces.end();
+        const bool needed =
+            std::find(spec.needs.begin(), spec.needs.end(), dep) != spec.needs.end();
+        const bool made =
+            std::find(spec.produces.begin(), spec.produces.end(), dep) != spec.produces.end();
         EXPECT_TRUE(needed || made) << spec.name << " produces " << d << " without needing " << dep;
       }
-      EXPECT_NE(rules.extraction(d, spec.sensor), nullptr) << spec.name << ": " << spec.sensor << " cannot extract " << d;
+      EXPECT_NE(rules.extraction(d, spec.sensor), nullptr)
+          << spec.name << ": " << spec.sensor << " cannot extract " << d;
       covered.insert({d, spec.sensor});
     }
   }
   for (const rules::Extraction& e : rules.extractions()) {
     // The pad's surface type and adjacent surfaces come later.
-    if (e.sensor == "tactile" && (e.descriptor == "object.surface_type" || e.descriptor == "surface.adjacent")) continue;
-    EXPECT_TRUE(covered.count({e.descriptor, e.sensor})) << "no mechanism extracts " << e.descriptor << " with " << e.sensor;
+    if (e.sensor == "tactile" &&
+        (e.descriptor == "object.surface_type" || e.descriptor == "surface.adjacent"))
+      continue;
+    EXPECT_TRUE(covered.count({e.descriptor, e.sensor}))
+        << "no mechanism extracts " << e.descriptor << " with " << e.sensor;
   }
 }
 
 TEST(PluginRegistryTest, ASpecMustAgreeWithTheRules) {
   const rules::Rulebook rules = Rules();
-  EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {"object.position"}, {"surface.plane"}}, rules), "");
+  EXPECT_EQ(PluginRegistry::Check(
+                {"range.surface_normal", "range", {"object.position"}, {"surface.plane"}}, rules),
+            "");
   EXPECT_EQ(PluginRegistry::Check({"range.surface_normal", "range", {}, {"surface.plane"}}, rules),
             "knowledge source 'range.surface_normal' produces 'surface.plane', which depends on "
             "'object.position' (rules/descriptors.json), but does not declare that it needs it");
-  EXPECT_EQ(PluginRegistry::Check({"vision.normals", "vision", {"object.position"}, {"surface.plane"}}, rules),
-            "knowledge source 'vision.normals' produces 'surface.plane' with sensor 'vision', which "
-            "rules/costs.json does not list as able to extract it");
-  EXPECT_EQ(PluginRegistry::Check({"x.y", "sonar", {}, {}}, rules),
-            "knowledge source 'x.y' uses unknown sensor 'sonar'; expected one of rules/sensors.json");
+  EXPECT_EQ(
+      PluginRegistry::Check({"vision.normals", "vision", {"object.position"}, {"surface.plane"}},
+                            rules),
+      "knowledge source 'vision.normals' produces 'surface.plane' with sensor 'vision', which "
+      "rules/costs.json does not list as able to extract it");
+  EXPECT_EQ(
+      PluginRegistry::Check({"x.y", "sonar", {}, {}}, rules),
+      "knowledge source 'x.y' uses unknown sensor 'sonar'; expected one of rules/sensors.json");
 }
 
 TEST(VisionPluginTest, LocalizesScene1ThroughTheBlackboard) {
@@ -174,7 +195,8 @@ TEST(VisionPluginTest, LocalizesScene1ThroughTheBlackboard) {
   EXPECT_EQ(p3->provenance.sensor, "range");
   const Vec3 top = std::get<Vec3>(p3->value);
   // The truth: the block's top straight above that point (about 48 mm).
-  auto truth_top = cell->world->Cast(geometry::Ray(Vec3(top.x(), top.y(), 1.0), -Vec3::UnitZ()), 2.0);
+  auto truth_top =
+      cell->world->Cast(geometry::Ray(Vec3(top.x(), top.y(), 1.0), -Vec3::UnitZ()), 2.0);
   ASSERT_TRUE(truth_top.has_value());
   EXPECT_NEAR(top.z(), truth_top->point.z(), 0.001);
   EXPECT_GT(top.z(), 0.04);

@@ -1,15 +1,14 @@
 // The range knowledge sources on the simulated cell, through the blackboard, against the
 // scenes' ground truth.
-#include "knowledge_sources/range/sources.h"
-
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
-
 #include <optional>
 #include <set>
 
 #include "drivers/sim/scene.h"
+#include "geometry/angles.h"
+#include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/range/surface_count.h"
 #include "sim_cell.h"
 
@@ -44,8 +43,9 @@ EntityId PostSeenObject(SimCell& cell, int i) {
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
   const Box3 b = truth.polyhedron.Bounds();
   const double table = cell.scene.workspace.min().z();
-  return PostObject(cell, truth.id, Vec3(b.Center().x(), b.Center().y(), table),
-                    Box3(Vec3(b.min().x(), b.min().y(), table), Vec3(b.max().x(), b.max().y(), table)));
+  return PostObject(
+      cell, truth.id, Vec3(b.Center().x(), b.Center().y(), table),
+      Box3(Vec3(b.min().x(), b.min().y(), table), Vec3(b.max().x(), b.max().y(), table)));
 }
 
 // What a line scan looking down along `axis` at `at` can tell apart, from the true shape:
@@ -63,28 +63,32 @@ int TrueLineCount(const drivers::sim::World& world, int axis, double at, double 
     const auto hit = world.Cast(geometry::Ray(origin, -Vec3::UnitZ()), 2.0);
     std::string token = "table";
     if (hit && hit->object >= 0) {
-      if (hit->normal.z() > std::cos(70 * M_PI / 180)) {
+      if (hit->normal.z() > std::cos(geometry::Radians(70))) {
         char buf[64];
-        std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f", hit->normal.x(), hit->normal.y(), hit->normal.z());
+        std::snprintf(buf, sizeof buf, "%.3f %.3f %.3f", hit->normal.x(), hit->normal.y(),
+                      hit->normal.z());
         token = buf;
       } else {
         token = "steep";
       }
     }
     const double z = hit ? hit->point.z() : table;
-    if (std::abs(z - last_z) > 0.002 && token != "steep" && (tokens.empty() || tokens.back() != "steep")) {
+    if (std::abs(z - last_z) > 0.002 && token != "steep" &&
+        (tokens.empty() || tokens.back() != "steep")) {
       tokens.push_back("steep");  // a wall the rays cannot meet
     }
     last_z = z;
     if (tokens.empty() || tokens.back() != token) tokens.push_back(token);
   }
-  return static_cast<int>(std::count_if(tokens.begin(), tokens.end(), [](const std::string& t) { return t != "table"; }));
+  return static_cast<int>(std::count_if(tokens.begin(), tokens.end(),
+                                        [](const std::string& t) { return t != "table"; }));
 }
 
 // The true face plane nearest in angle to `p`.
 double AngleToNearestFaceDeg(const geometry::Polyhedron& truth, const Plane& p) {
   double best = 180;
-  for (const geometry::PolyFace& f : truth.faces) best = std::min(best, p.AngleTo(truth.planes[f.plane]) * 180 / M_PI);
+  for (const geometry::PolyFace& f : truth.faces)
+    best = std::min(best, geometry::Degrees(p.AngleTo(truth.planes[f.plane])));
   return best;
 }
 
@@ -107,8 +111,8 @@ TEST_P(SurfaceCountOnScenes, CountsPerLineAndTheEstimateMatchTheTruth) {
     for (size_t i = 0; i < meta["at_m"].size(); ++i) {
       const double margin = 0.006;
       const Box3 b = truth.polyhedron.Bounds();
-      const int t = TrueLineCount(*cell->world, axis, meta["at_m"][i].get<double>(), b.min()(axis) - margin,
-                                  b.max()(axis) + margin);
+      const int t = TrueLineCount(*cell->world, axis, meta["at_m"][i].get<double>(),
+                                  b.min()(axis) - margin, b.max()(axis) + margin);
       truth_counts[axis].push_back(t);
       const int measured = meta["surfaces_per_line"][i].get<int>();
       // Lines over the object's fringe see too little to count (a sliver of top, fewer than
@@ -122,8 +126,8 @@ TEST_P(SurfaceCountOnScenes, CountsPerLineAndTheEstimateMatchTheTruth) {
   EXPECT_GE(agree * 10, lines * 9) << agree << " of " << lines << " lines agree with the truth";
   const double estimate = std::get<double>(s->Current(o, "object.surface_count")->value);
   EXPECT_EQ(estimate, EstimateSurfaceCount(truth_counts[0], truth_counts[1]));
-  std::cout << GetParam() << ": surface count estimate " << estimate << " (true surfaces " << truth.surfaces
-            << "); " << agree << " of " << lines << " lines right\n";
+  std::cout << GetParam() << ": surface count estimate " << estimate << " (true surfaces "
+            << truth.surfaces << "); " << agree << " of " << lines << " lines right\n";
 
   // The 3-D box: from the table to the object's top, around the true extent.
   const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
@@ -165,7 +169,8 @@ TEST(SurfaceTypeTest, APlanarBlockAndACurvedHalfCylinder) {
   const EntityId block = PostSeenObject(*cell, 0);
   const SimCell::Outcome r = cell->RunOn(ks["range.surface_type"], block);
   ASSERT_FALSE(r.failed) << r.reason;
-  EXPECT_EQ(std::get<std::string>(cell->snapshot()->Current(block, "object.surface_type")->value), "planar");
+  EXPECT_EQ(std::get<std::string>(cell->snapshot()->Current(block, "object.surface_type")->value),
+            "planar");
 
   nlohmann::json vertices = nlohmann::json::array();
   for (int i = 0; i <= 12; ++i) {
@@ -173,15 +178,20 @@ TEST(SurfaceTypeTest, APlanarBlockAndACurvedHalfCylinder) {
     for (double y : {0.0, 0.04}) vertices.push_back({0.025 * std::cos(a), y, 0.025 * std::sin(a)});
   }
   const nlohmann::json scene = {
-      {"format", "aex-scene/1"}, {"name", "arch"},
+      {"format", "aex-scene/1"},
+      {"name", "arch"},
       {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
-      {"objects", {{{"id", "arch"}, {"shape", {{"type", "convex"}, {"vertices", vertices}}},
-                    {"pose", {{"position", {0.15, 0.13, 0}}, {"rpy_deg", {0, 0, 0}}}}}}}};
+      {"objects",
+       {{{"id", "arch"},
+         {"shape", {{"type", "convex"}, {"vertices", vertices}}},
+         {"pose", {{"position", {0.15, 0.13, 0}}, {"rpy_deg", {0, 0, 0}}}}}}}};
   SimCell arch(scene.dump(), "arch");
   const EntityId half_cylinder = PostSeenObject(arch, 0);
   const SimCell::Outcome c = arch.RunOn(ks["range.surface_type"], half_cylinder);
   ASSERT_FALSE(c.failed) << c.reason;
-  EXPECT_EQ(std::get<std::string>(arch.snapshot()->Current(half_cylinder, "object.surface_type")->value), "curved");
+  EXPECT_EQ(
+      std::get<std::string>(arch.snapshot()->Current(half_cylinder, "object.surface_type")->value),
+      "curved");
 }
 
 // The true face `p` lies on: within 1 deg, and within 1 mm at the face's centre (printed);
@@ -191,8 +201,9 @@ int MatchingFace(const geometry::Polyhedron& truth, const Plane& p) {
     const Plane& q = truth.planes[f.plane];
     Vec3 centre = Vec3::Zero();
     for (int v : f.loop) centre += truth.vertices[v] / static_cast<double>(f.loop.size());
-    if (p.AngleTo(q) * 180 / M_PI < 1.0 && std::abs(p.SignedDistance(centre)) < 0.001) {
-      std::printf("  face %d: %.2f deg, %.2f mm\n", f.plane, p.AngleTo(q) * 180 / M_PI, p.SignedDistance(centre) * 1000);
+    if (geometry::Degrees(p.AngleTo(q)) < 1.0 && std::abs(p.SignedDistance(centre)) < 0.001) {
+      std::printf("  face %d: %.2f deg, %.2f mm\n", f.plane, geometry::Degrees(p.AngleTo(q)),
+                  p.SignedDistance(centre) * 1000);
       return f.plane;
     }
   }
@@ -214,15 +225,18 @@ TEST(SideSurfacesTest, TheFacesUnderTheOutlineOfScene6sBlocksAreMeasuredAndTheBa
     const SimCell::Outcome r = cell->RunOn(ks["range.side_surfaces"], o);
     ASSERT_FALSE(r.failed) << r.reason;
     Snapshot s = cell->snapshot();
-    const nlohmann::json outline = nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.outline")->value).text);
+    const nlohmann::json outline =
+        nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.outline")->value).text);
     EXPECT_EQ(outline["sides_measured"], 4) << outline.dump();
-    // Every plane on a distinct true face, within 1 deg and 1 mm: the top, the four sides, the base.
+    // Every plane on a distinct true face, within 1 deg and 1 mm: the top, the four sides, the
+    // base.
     std::set<int> faces;
     for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
       const Plane p = std::get<Plane>(s->Current(surface, "surface.plane")->value);
       const int face = MatchingFace(truth.polyhedron, p);
       EXPECT_GE(face, 0) << truth.id << " surface " << surface << " (" << s->entity(surface)->label
-                         << ", offset " << p.offset() << "): " << AngleToNearestFaceDeg(truth.polyhedron, p)
+                         << ", offset " << p.offset()
+                         << "): " << AngleToNearestFaceDeg(truth.polyhedron, p)
                          << " deg from the nearest face";
       faces.insert(face);
     }
@@ -233,7 +247,8 @@ TEST(SideSurfacesTest, TheFacesUnderTheOutlineOfScene6sBlocksAreMeasuredAndTheBa
   // A thin object's sides are too low to aim at: the key is no target.
   const EntityId key = PostSeenObject(*cell, 3);
   ASSERT_FALSE(cell->RunOn(ks["range.surface_count"], key).failed);
-  for (EntityId s : ks["range.surface_normal"].Targets(*cell->snapshot())) cell->RunOn(ks["range.surface_normal"], s);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell->snapshot()))
+    cell->RunOn(ks["range.surface_normal"], s);
   const std::vector<EntityId> targets = ks["range.side_surfaces"].Targets(*cell->snapshot());
   EXPECT_EQ(std::count(targets.begin(), targets.end(), key), 0);
 }
@@ -250,7 +265,7 @@ TEST(VerifySurfaceTest, AHypothesisCloseToTheFaceIsVerifiedAWrongOneCorrected) {
     if (p.normal().z() > top->normal().z()) top = &p;
   }
   for (double tilt_deg : {1.5, 10.0}) {
-    const Eigen::AngleAxisd turn(tilt_deg * M_PI / 180, Vec3::UnitX());
+    const Eigen::AngleAxisd turn(geometry::Radians(tilt_deg), Vec3::UnitX());
     const Vec3 through = top->Project(truth.centroid);
     const Plane hyp = *Plane::FromPointNormal(through, turn * top->normal());
     ActionId a = *cell->bb->BeginAction({cell->session, "tactile.trace_edges", "tactile", o});
@@ -259,18 +274,20 @@ TEST(VerifySurfaceTest, AHypothesisCloseToTheFaceIsVerifiedAWrongOneCorrected) {
     batch.PostDescriptor(s, "surface.plane", hyp);
     batch.PostDescriptor(s, "surface.adjacent", std::vector<EntityId>{});
     const EntityId surface = cell->bb->Commit(a, std::move(batch))->entities[0];
-    ASSERT_EQ(ks["range.verify_surface"].Targets(*cell->snapshot()), std::vector<EntityId>{surface});
+    ASSERT_EQ(ks["range.verify_surface"].Targets(*cell->snapshot()),
+              std::vector<EntityId>{surface});
 
     const SimCell::Outcome v = cell->RunOn(ks["range.verify_surface"], surface);
     ASSERT_FALSE(v.failed) << v.reason;
     Snapshot snap = cell->snapshot();
     const Descriptor* plane = snap->Current(surface, "surface.plane");
     EXPECT_EQ(plane->status, DescriptorStatus::kVerified);
-      // Five points on a patch 6-13 mm across: within 1 deg (the normal knowledge source, with
+    // Five points on a patch 6-13 mm across: within 1 deg (the normal knowledge source, with
     // its larger patches, is held to 0.5 deg above).
-    const double err = std::get<Plane>(plane->value).AngleTo(*top) * 180 / M_PI;
+    const double err = geometry::Degrees(std::get<Plane>(plane->value).AngleTo(*top));
     EXPECT_LT(err, 1.0);
-    std::cout << "hypothesis tilted " << tilt_deg << " deg: the checked plane is " << err << " deg from the top\n";
+    std::cout << "hypothesis tilted " << tilt_deg << " deg: the checked plane is " << err
+              << " deg from the top\n";
     std::string verdict;
     for (ObservationId id : snap->ObservationsOf(v.action)) {
       if (snap->observation(id)->kind == "verification") {
@@ -304,7 +321,8 @@ TEST(SegmentImageTest, TheHousesRoofIsTwoSurfacesOnItsTwoSlopes) {
     int face = -1;
     for (size_t p = 0; p < truth.polyhedron.planes.size(); ++p) {
       int on = 0;
-      for (const Vec3& q : points) on += std::abs(truth.polyhedron.planes[p].SignedDistance(q)) < 0.001 ? 1 : 0;
+      for (const Vec3& q : points)
+        on += std::abs(truth.polyhedron.planes[p].SignedDistance(q)) < 0.001 ? 1 : 0;
       if (on == static_cast<int>(points.size())) face = static_cast<int>(p);
     }
     EXPECT_GE(face, 0);
@@ -319,7 +337,8 @@ TEST(SegmentImageTest, TheHousesRoofIsTwoSurfacesOnItsTwoSlopes) {
 TEST(ScanWorkspaceTest, FindsTheThreeLargerObjectsOfScene8WithoutTheCamera) {
   auto cell = SimCell::FromSceneFile("experiment-8.json");
   Sources ks;
-  ASSERT_EQ(ks["range.scan_workspace"].Targets(*cell->snapshot()), std::vector<EntityId>{cell->workspace});
+  ASSERT_EQ(ks["range.scan_workspace"].Targets(*cell->snapshot()),
+            std::vector<EntityId>{cell->workspace});
   const SimCell::Outcome r = cell->RunOn(ks["range.scan_workspace"], cell->workspace);
   ASSERT_FALSE(r.failed) << r.reason;
   EXPECT_GT(r.robot_time_s, 60.0);  // far slower than a look with the camera
@@ -332,7 +351,9 @@ TEST(ScanWorkspaceTest, FindsTheThreeLargerObjectsOfScene8WithoutTheCamera) {
     const drivers::sim::TruthObject t = *drivers::sim::GroundTruth(obj);
     double best = 1e9;
     for (EntityId o : objects) {
-      best = std::min(best, (std::get<Vec3>(s->Current(o, "object.position")->value) - t.centroid).head<2>().norm());
+      best = std::min(
+          best,
+          (std::get<Vec3>(s->Current(o, "object.position")->value) - t.centroid).head<2>().norm());
     }
     const bool thin = t.polyhedron.Bounds().Size().z() < 0.005;
     std::cout << obj.id << ": nearest found centroid " << best * 1000 << " mm away\n";
@@ -353,7 +374,8 @@ TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
   // No laser.
   cell->devices.range = nullptr;
   for (auto& k : ks.list) {
-    const SimCell::Outcome r = cell->RunOn(*k, k->spec().name == "range.scan_workspace" ? cell->workspace : o);
+    const SimCell::Outcome r =
+        cell->RunOn(*k, k->spec().name == "range.scan_workspace" ? cell->workspace : o);
     EXPECT_TRUE(r.failed) << k->spec().name;
     EXPECT_EQ(r.reason, "sensor failed: no laser in this cell") << k->spec().name;
     EXPECT_EQ(r.descriptors, 0u);
@@ -365,16 +387,18 @@ TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
   EXPECT_TRUE(gone.failed);
   EXPECT_EQ(gone.reason, "target vanished: the object has no box any more");
   // An object seen where nothing is: the scans find nothing above the table.
-  const EntityId none =
-      PostObject(*cell, "nothing", Vec3(0.25, 0.25, 0), Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
+  const EntityId none = PostObject(*cell, "nothing", Vec3(0.25, 0.25, 0),
+                                   Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
   const SimCell::Outcome nothing_there = cell->RunOn(ks["range.surface_count"], none);
   EXPECT_TRUE(nothing_there.failed);
-  EXPECT_NE(nothing_there.reason.find("target vanished: no scan line found anything"), std::string::npos)
+  EXPECT_NE(nothing_there.reason.find("target vanished: no scan line found anything"),
+            std::string::npos)
       << nothing_there.reason;
   // An object out of the arm's reach.
   const EntityId out_of_reach =
       PostObject(*cell, "away", Vec3(1.5, 0.1, 0), Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0)));
-  for (const char* name : {"range.centroid_height", "range.surface_type", "range.surface_count", "range.segment_image"}) {
+  for (const char* name : {"range.centroid_height", "range.surface_type", "range.surface_count",
+                           "range.segment_image"}) {
     const SimCell::Outcome r = cell->RunOn(ks[name], out_of_reach);
     EXPECT_TRUE(r.failed) << name;
     EXPECT_EQ(r.reason.rfind("unreachable: ", 0), 0u) << name << ": " << r.reason;

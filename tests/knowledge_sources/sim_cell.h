@@ -32,13 +32,16 @@ struct SourceList {
 
 inline const std::string kSourceDir = AEX_SOURCE_DIR;
 
-inline rules::Rulebook ProjectRules() { return *rules::Rulebook::LoadDirectory(kSourceDir + "/rules"); }
+inline rules::Rulebook ProjectRules() {
+  return *rules::Rulebook::LoadDirectory(kSourceDir + "/rules");
+}
 
 struct SimCell {
   // `scene_text` is a scene's JSON; `name` names it in messages.
   SimCell(const std::string& scene_text, const std::string& name) {
     const std::string profiles_path = kSourceDir + "/rules/sensor_profiles.json";
-    Result<drivers::sim::Scene> s = drivers::sim::ParseScene(scene_text, name, *drivers::sim::LoadProfileKeys(profiles_path));
+    Result<drivers::sim::Scene> s =
+        drivers::sim::ParseScene(scene_text, name, *drivers::sim::LoadProfileKeys(profiles_path));
     EXPECT_TRUE(s.ok()) << s.status().ToString();
     cell = std::move(*drivers::sim::Workcell::Open(*s, profiles_path));
     scene = cell->scene;

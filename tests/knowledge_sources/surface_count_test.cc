@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "geometry/angles.h"
+
 namespace aex::knowledge_sources::range {
 namespace {
 
@@ -33,8 +35,9 @@ Line MakeLine(F h, double from, double to, double noise, uint64_t seed = 1) {
 
 TEST(SurfaceCountTest, ABoxCrossedByALineHasItsTopAndTwoSteepSides) {
   // Table at 0, a box 30 mm tall from x = 20 to 60 mm; the vertical sides give no return.
-  const Line line = MakeLine([](double x) { return x > 0.0195 && x < 0.0205 ? NAN : (x > 0.02 && x < 0.06 ? 0.03 : 0.0); },
-                             0.0, 0.08, 0.00005);
+  const Line line = MakeLine(
+      [](double x) { return x > 0.0195 && x < 0.0205 ? NAN : (x > 0.02 && x < 0.06 ? 0.03 : 0.0); },
+      0.0, 0.08, 0.00005);
   const LineCount c = CountLineSurfaces(line.heights, line.points, 0.001, 0.0);
   EXPECT_EQ(c.surfaces, 3);
   EXPECT_EQ(c.steps, 2);
@@ -44,10 +47,12 @@ TEST(SurfaceCountTest, ABoxCrossedByALineHasItsTopAndTwoSteepSides) {
 
 TEST(SurfaceCountTest, AGableRoofHasTwoSlopesAndTwoWalls) {
   // Walls 30 mm tall at x = 10 and 60 mm, the ridge 20 mm higher at 35 mm.
-  const Line line = MakeLine([](double x) {
-    if (x < 0.01 || x > 0.06) return 0.0;
-    return 0.03 + 0.02 * (1.0 - std::abs(x - 0.035) / 0.025);
-  }, 0.0, 0.07, 0.00005);
+  const Line line = MakeLine(
+      [](double x) {
+        if (x < 0.01 || x > 0.06) return 0.0;
+        return 0.03 + 0.02 * (1.0 - std::abs(x - 0.035) / 0.025);
+      },
+      0.0, 0.07, 0.00005);
   const LineCount c = CountLineSurfaces(line.heights, line.points, 0.001, 0.0);
   EXPECT_EQ(c.surfaces, 4);
   EXPECT_EQ(c.steps, 2);
@@ -69,7 +74,8 @@ TEST(SurfaceCountTest, TheModeIgnoresMissesAndTakesTheSmallerOnATie) {
 }
 
 TEST(SurfaceCountTest, PiecesOfOnePlaneFromCrossingLinesFormOneGroup) {
-  // Two planes: z = 0.03 + 0.1 x (tilted) and z = 0.05; three lines along x and two along y on each.
+  // Two planes: z = 0.03 + 0.1 x (tilted) and z = 0.05; three lines along x and two along y on
+  // each.
   std::vector<ScanPiece> pieces;
   for (int plane = 0; plane < 2; ++plane) {
     for (int k = 0; k < 5; ++k) {
@@ -90,7 +96,9 @@ TEST(SurfaceCountTest, PiecesOfOnePlaneFromCrossingLinesFormOneGroup) {
   EXPECT_EQ(groups[1].pieces, 5);
   Result<PlaneFit> fit = FitPlane(groups[0].points);
   ASSERT_TRUE(fit.ok());
-  EXPECT_NEAR(fit->plane.AngleTo(*geometry::Plane::Create(Vec3(-0.1, 0, 1).normalized(), 0)) * 180 / M_PI, 0.0, 1e-6);
+  EXPECT_NEAR(geometry::Degrees(
+                  fit->plane.AngleTo(*geometry::Plane::Create(Vec3(-0.1, 0, 1).normalized(), 0))),
+              0.0, 1e-6);
   EXPECT_LT(fit->rms_m, 1e-9);
   EXPECT_FALSE(FitPlane({Vec3::Zero(), Vec3::UnitX()}).ok());
 }

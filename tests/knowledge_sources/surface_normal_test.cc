@@ -6,6 +6,7 @@
 #include <random>
 
 #include "drivers/sim/range.h"
+#include "geometry/angles.h"
 
 namespace aex::knowledge_sources::range {
 namespace {
@@ -34,7 +35,10 @@ TEST(SurfaceNormalTest, NewellNormalFacesTheSensor) {
   Result<geometry::Plane> below = NormalFromPoints(pts, Vec3(0, 0, -0.2));
   EXPECT_TRUE(below->normal().isApprox(Vec3(0, 0, -1)));
   const std::vector<Vec3> line = {{0, 0, 0}, {0.01, 0, 0}, {0.02, 0, 0}};
-  EXPECT_NE(NormalFromPoints(line, Vec3(0, 0, 1)).status().message().find("surface normal: the points are collinear"),
+  EXPECT_NE(NormalFromPoints(line, Vec3(0, 0, 1))
+                .status()
+                .message()
+                .find("surface normal: the points are collinear"),
             std::string::npos);
 }
 
@@ -49,7 +53,7 @@ TEST(SurfaceNormalTest, ThreeLaserPointsOnTiltedFacesOfTheSimulator) {
   for (double tilt_deg : {0.0, 15.0, 30.0, 45.0}) {
     for (double yaw_deg : {0.0, 40.0, 120.0, 250.0}) {
       // A wide slab whose top leans tilt_deg, turned yaw_deg about z.
-      const double t = tilt_deg * M_PI / 180;
+      const double t = geometry::Radians(tilt_deg);
       char text[1024];
       std::snprintf(text, sizeof text, R"({"format": "aex-scene/1", "name": "tilt",
         "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
@@ -62,15 +66,18 @@ TEST(SurfaceNormalTest, ThreeLaserPointsOnTiltedFacesOfTheSimulator) {
       const Profiles profiles = *Profiles::Load(rules, scene);
       SimArm arm(&world, profiles);
       SimRange laser(&world, &arm, profiles);
-      const double yaw = yaw_deg * M_PI / 180;
-      const Vec3 truth = Vec3(std::sin(t) * std::cos(yaw), std::sin(t) * std::sin(yaw), std::cos(t));
+      const double yaw = geometry::Radians(yaw_deg);
+      const Vec3 truth =
+          Vec3(std::sin(t) * std::cos(yaw), std::sin(t) * std::sin(yaw), std::cos(t));
       // Three points: the centre and two 12.7 mm (0.5 in) away, beam straight down.
       std::vector<Vec3> points;
       const Pose down = Pose::FromRpy(Vec3::Zero(), M_PI, 0, 0);
       const Vec3 offset = down.Rotate(arm.TrueMount("range").translation());
       for (const Vec3& at : {Vec3(0.15, 0.15, 0), Vec3(0.1627, 0.15, 0), Vec3(0.15, 0.1627, 0)}) {
         // 100 mm above the surface below.
-        const double z = 0.07 - std::tan(t) * ((at - Vec3(0.15, 0.15, 0)).dot(Vec3(std::cos(yaw), std::sin(yaw), 0)));
+        const double z =
+            0.07 -
+            std::tan(t) * ((at - Vec3(0.15, 0.15, 0)).dot(Vec3(std::cos(yaw), std::sin(yaw), 0)));
         auto r = laser.Point(Pose(down.rotation(), Vec3(at.x(), at.y(), z + 0.1) - offset));
         ASSERT_TRUE(r.ok()) << r.status().ToString();
         if (r->valid) points.push_back(r->point);
@@ -78,14 +85,15 @@ TEST(SurfaceNormalTest, ThreeLaserPointsOnTiltedFacesOfTheSimulator) {
       if (points.size() < 3) continue;  // a dropout: the mechanism would measure again
       Result<geometry::Plane> p = NormalFromPoints(points, Vec3(0.15, 0.15, 0.3));
       ASSERT_TRUE(p.ok());
-      const double err = std::acos(std::min(1.0, p->normal().dot(truth))) * 180 / M_PI;
+      const double err = geometry::Degrees(std::acos(std::min(1.0, p->normal().dot(truth))));
       worst = std::max(worst, err);
       sum += err;
       ++n;
     }
   }
   ASSERT_GT(n, 10);
-  std::printf("three-point normals: mean error %.3f deg, worst %.3f deg over %d faces\n", sum / n, worst, n);
+  std::printf("three-point normals: mean error %.3f deg, worst %.3f deg over %d faces\n", sum / n,
+              worst, n);
   EXPECT_LT(sum / n, 0.5);
   EXPECT_LT(worst, 0.5);
 }

@@ -1,7 +1,5 @@
 // The tactile knowledge sources on the simulated cell, through the blackboard, against the
 // scenes' ground truth.
-#include "knowledge_sources/tactile/sources.h"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -9,6 +7,7 @@
 
 #include "drivers/sim/scene.h"
 #include "knowledge_sources/range/sources.h"
+#include "knowledge_sources/tactile/sources.h"
 #include "sim_cell.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -31,7 +30,8 @@ EntityId PostThinObject(SimCell& cell, int i) {
   ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
   ActionBatch batch;
   EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, truth.id);
-  batch.PostDescriptor(o, "object.position", Vec3(truth.centroid.x(), truth.centroid.y(), b.max().z()));
+  batch.PostDescriptor(o, "object.position",
+                       Vec3(truth.centroid.x(), truth.centroid.y(), b.max().z()));
   batch.PostDescriptor(o, "object.bbox", b);
   return cell.bb->Commit(a, std::move(batch))->entities[0];
 }
@@ -67,8 +67,8 @@ TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
     ASSERT_EQ(std::count(targets.begin(), targets.end(), o), 1) << truth.id;
     const SimCell::Outcome r = cell->RunOn(ks["tactile.composite_imprint"], o);
     ASSERT_FALSE(r.failed) << r.reason;
-    const nlohmann::json j =
-        nlohmann::json::parse(std::get<JsonText>(cell->snapshot()->Current(o, "object.imprint")->value).text);
+    const nlohmann::json j = nlohmann::json::parse(
+        std::get<JsonText>(cell->snapshot()->Current(o, "object.imprint")->value).text);
     EXPECT_TRUE(j["complete"].get<bool>()) << truth.id;
     const double footprint = truth.volume_m3 / truth.polyhedron.Bounds().Size().z();
     const auto [length, width] = TrueLengthWidth(truth);
@@ -78,10 +78,12 @@ TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
     EXPECT_NEAR(j["width_m"].get<double>(), width, 0.004) << truth.id;
     EXPECT_GE(j["outline"].size(), 4u);
     EXPECT_FALSE(j["image_png_base64"].get<std::string>().empty());
-    std::printf("%s: %d presses, area %.0f mm2 (true %.0f), length %.1f mm (%.1f), width %.1f mm (%.1f), %.0f s\n",
-                truth.id.c_str(), j["presses"].get<int>(), j["area_m2"].get<double>() * 1e6, footprint * 1e6,
-                j["length_m"].get<double>() * 1000, length * 1000, j["width_m"].get<double>() * 1000, width * 1000,
-                r.robot_time_s);
+    std::printf(
+        "%s: %d presses, area %.0f mm2 (true %.0f), length %.1f mm (%.1f), width %.1f mm (%.1f), "
+        "%.0f s\n",
+        truth.id.c_str(), j["presses"].get<int>(), j["area_m2"].get<double>() * 1e6,
+        footprint * 1e6, j["length_m"].get<double>() * 1000, length * 1000,
+        j["width_m"].get<double>() * 1000, width * 1000, r.robot_time_s);
     targets = ks["tactile.composite_imprint"].Targets(*cell->snapshot());
     EXPECT_EQ(std::count(targets.begin(), targets.end(), o), 0);
   }
@@ -147,10 +149,13 @@ TEST(TraceEdgesTest, TheTopsOfScene6sBlocksHaveFourEdgesAndTheirCorners) {
     EXPECT_LT(worst, 0.003) << truth.id;
     for (EntityId e : edges) {
       const double length = std::get<double>(s->Current(e, "edge.length")->value);
-      const double a = cell->scene.objects[i].shape.size.x(), b = cell->scene.objects[i].shape.size.y();
-      EXPECT_LT(std::min(std::abs(length - a), std::abs(length - b)), 0.004) << truth.id << ": " << length;
+      const double a = cell->scene.objects[i].shape.size.x(),
+                   b = cell->scene.objects[i].shape.size.y();
+      EXPECT_LT(std::min(std::abs(length - a), std::abs(length - b)), 0.004)
+          << truth.id << ": " << length;
     }
-    std::printf("%s: 4 edges traced, corners within %.2f mm, %.0f s\n", truth.id.c_str(), worst * 1000, r.robot_time_s);
+    std::printf("%s: 4 edges traced, corners within %.2f mm, %.0f s\n", truth.id.c_str(),
+                worst * 1000, r.robot_time_s);
   }
 }
 

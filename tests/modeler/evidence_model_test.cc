@@ -48,7 +48,8 @@ Sensed SenseUnion(const std::vector<std::vector<geometry::Plane>>& cells) {
     const Vec3& c = truth.polyhedron.vertices[best[q]->vertices[2]];
     const Vec3 centre = (a + b + c) / 3.0;
     // Points a third of the way from the centre toward each corner: inside the triangle.
-    for (const Vec3* corner : {&a, &b, &c}) s.evidence.patches[q].push_back(centre + (*corner - centre) / 3.0);
+    for (const Vec3* corner : {&a, &b, &c})
+      s.evidence.patches[q].push_back(centre + (*corner - centre) / 3.0);
   }
   return s;
 }
@@ -100,7 +101,8 @@ TEST(EvidenceModelTest, ConfirmedVerticesAreNotAskedForAndRejectedOnesAreRemoved
   s.evidence.rejected_vertices = {Vec3(0.04, 0.0, 0.02)};
   EvidenceModel cut = BuildFromEvidence(s.planes, s.evidence, options);
   ASSERT_TRUE(cut.model.ok());
-  for (const Vec3& v : cut.model.polyhedron.vertices) EXPECT_GT((v - Vec3(0.04, 0, 0.02)).norm(), 0.01);
+  for (const Vec3& v : cut.model.polyhedron.vertices)
+    EXPECT_GT((v - Vec3(0.04, 0, 0.02)).norm(), 0.01);
   EXPECT_EQ(ComputeFeatures(cut.model.polyhedron).vertices, 8);
   EXPECT_NEAR(cut.model.polyhedron.Volume(), 0.02 * 0.05 * 0.02, 1e-12);
 }

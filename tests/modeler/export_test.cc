@@ -1,11 +1,12 @@
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 
+#include "knowledge_sources/common/png.h"
 #include "modeler/features.h"
 #include "modeler/mesh_export.h"
 #include "modeler/render.h"
@@ -38,7 +39,8 @@ void Measure(const Polyhedron& p, const std::vector<Triangle>& tris, double* vol
 
 TEST(ExportTest, TrianglesCoverEveryFaceIncludingHolesAndTwoLoopPlanes) {
   // A small block standing in the middle of a larger one: the larger top has a hole.
-  Model m = Union({Box({0, 0, 0}, {0.06, 0.06, 0.02}), Box({0.02, 0.02, 0.02}, {0.04, 0.04, 0.04})});
+  Model m =
+      Union({Box({0, 0, 0}, {0.06, 0.06, 0.02}), Box({0.02, 0.02, 0.02}, {0.04, 0.04, 0.04})});
   ASSERT_TRUE(m.ok()) << m.message;
   int holes = 0;
   for (const PolyFace& f : m.polyhedron.faces) holes += f.is_hole;
@@ -75,7 +77,9 @@ TEST(ExportTest, ObjPlyStlHoldTheModel) {
 
   const std::string stl = ToStl(m.polyhedron, "block");
   size_t facets = 0;
-  for (size_t at = stl.find("facet normal"); at != std::string::npos; at = stl.find("facet normal", at + 1)) ++facets;
+  for (size_t at = stl.find("facet normal"); at != std::string::npos;
+       at = stl.find("facet normal", at + 1))
+    ++facets;
   EXPECT_EQ(facets, 12u);
   EXPECT_EQ(stl.rfind("solid block\n", 0), 0u);
   EXPECT_NE(stl.find("endsolid block"), std::string::npos);
@@ -86,7 +90,7 @@ TEST(ExportTest, PngShowsTheModel) {
   ASSERT_TRUE(m.ok());
   View view;
   const std::vector<uint8_t> grey = RenderGrey(m.polyhedron, view);
-  const std::vector<uint8_t> png = EncodePngGrey(grey, view.width, view.height);
+  const std::vector<uint8_t> png = knowledge_sources::EncodePngGrey(grey, view.width, view.height);
   // A PNG that a standard decoder reads back to the same pixels.
   cv::Mat decoded = cv::imdecode(png, cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(decoded.empty());

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "../support/qhull_halfspaces.h"
+#include "geometry/angles.h"
 #include "shapes.h"
 
 namespace aex::modeler {
@@ -15,7 +16,7 @@ using namespace aex::modeler::testing;
 // Each face of a 40 mm cube measured five times with 1 deg and 0.5 mm of noise.
 std::vector<SensedPlane> NoisyCube(std::mt19937& rng) {
   std::normal_distribution<double> gauss(0.0, 1.0);
-  const double sigma_n = 1.0 * M_PI / 180, sigma_d = 0.0005;
+  const double sigma_n = geometry::Radians(1.0), sigma_d = 0.0005;
   std::vector<SensedPlane> out;
   for (const auto& face : Box({0, 0, 0}, {0.04, 0.04, 0.04})) {
     const Vec3 centre = Vec3(0.02, 0.02, 0.02) + 0.02 * face.normal();
@@ -56,7 +57,7 @@ TEST(FusionTest, RepeatedMeasurementsOfACubeBecomeSixSurfacesAndEightVertices) {
     ASSERT_EQ(fused.size(), 6u);
     for (const FusedPlane& f : fused) {
       EXPECT_EQ(f.members.size(), 5u);
-      EXPECT_NEAR(f.plane.sigma_normal_rad, (1.0 * M_PI / 180) / std::sqrt(5.0), 1e-12);
+      EXPECT_NEAR(f.plane.sigma_normal_rad, (geometry::Radians(1.0)) / std::sqrt(5.0), 1e-12);
     }
     std::vector<SensedPlane> surfaces;
     for (const FusedPlane& f : fused) surfaces.push_back(f.plane);
@@ -72,7 +73,7 @@ TEST(FusionTest, RepeatedMeasurementsOfACubeBecomeSixSurfacesAndEightVertices) {
 TEST(FusionTest, DifferentSurfacesStayApart) {
   const SensedPlane top{{0, 0, 1}, 0.04, 0.01, 0.0005};
   const SensedPlane tilted{Vec3(0, std::sin(0.2), std::cos(0.2)), 0.04, 0.01, 0.0005};  // 11 deg
-  const SensedPlane higher{{0, 0, 1}, 0.05, 0.01, 0.0005};                                // 10 mm
+  const SensedPlane higher{{0, 0, 1}, 0.05, 0.01, 0.0005};                              // 10 mm
   const SensedPlane opposite{{0, 0, -1}, -0.04, 0.01, 0.0005};
   EXPECT_FALSE(SameSurface(top, tilted));
   EXPECT_FALSE(SameSurface(top, higher));

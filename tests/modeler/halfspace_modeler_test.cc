@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "geometry/angles.h"
 #include "geometry/polygon.h"
 #include "modeler/features.h"
 #include "shapes.h"
@@ -80,8 +81,8 @@ TEST(HalfspaceModelerTest, ConcaveObjectsAsUnionsOfConvexCells) {
   ExpectUnion({Box({0, 0, 0}, {0.02, 0.02, 0.02}), Box({0.02, 0, 0}, {0.05, 0.02, 0.02})},
               {6, 8, 12, 3}, 0.05 * 0.02 * 0.02, "flush boxes");
   // Overlapping boxes in an L: 8 surfaces (an L prism), 12 vertices, 18 edges.
-  ExpectUnion(EllOfTwoBoxes(),
-              {8, 12, 18, 7}, (0.04 * 0.02 + 0.02 * 0.03) * 0.02, "L of two boxes");
+  ExpectUnion(EllOfTwoBoxes(), {8, 12, 18, 7}, (0.04 * 0.02 + 0.02 * 0.03) * 0.02,
+              "L of two boxes");
 }
 
 TEST(HalfspaceModelerTest, BoxVolumeAdjacencyAndQueries) {
@@ -218,7 +219,7 @@ NoiseResult RunNoisy(const NoisyCase& c, bool gaussian, double tilt_rad, double 
 TEST(HalfspaceModelerTest, NoiseWithin05DegAnd05MmGivesTheSameCountsAndVerticesWithin1Mm) {
   std::mt19937 rng(5);
   for (const NoisyCase& c : LargeFacedShapes()) {
-    const NoiseResult r = RunNoisy(c, /*gaussian=*/false, 0.5 * M_PI / 180, 0.0005, rng);
+    const NoiseResult r = RunNoisy(c, /*gaussian=*/false, geometry::Radians(0.5), 0.0005, rng);
     EXPECT_LT(r.rms_m, 0.001) << c.name;
     EXPECT_GE(r.parallel_ok, r.models * 9 / 10) << c.name;
     std::printf("bounded noise, %s: vertex error %.3f mm rms; parallel pairs right in %d of %d\n",
@@ -231,7 +232,7 @@ TEST(HalfspaceModelerTest, GaussianNoiseOf05DegAnd05MmGivesTheSameCounts) {
   // off on average; the counts must hold and the error stay at what the planes imply.
   std::mt19937 rng(6);
   for (const NoisyCase& c : LargeFacedShapes()) {
-    const NoiseResult r = RunNoisy(c, /*gaussian=*/true, 0.5 * M_PI / 180, 0.0005, rng);
+    const NoiseResult r = RunNoisy(c, /*gaussian=*/true, geometry::Radians(0.5), 0.0005, rng);
     EXPECT_LT(r.rms_m, 0.002) << c.name;
     EXPECT_GE(r.parallel_ok, r.models * 9 / 10) << c.name;
     std::printf("gaussian noise, %s: vertex error %.3f mm rms; parallel pairs right in %d of %d\n",
@@ -256,16 +257,18 @@ TEST(HalfspaceModelerTest, BadInputIsAStatusThatNamesThePlanes) {
     in[4].normal = Vec3(0, 0, -2);
     Model long_normal = build(in, {});
     EXPECT_EQ(long_normal.status, ModelStatus::kInvalid);
-    EXPECT_EQ(long_normal.message, "plane 4 has a normal of length 2.000000; expected a unit normal");
+    EXPECT_EQ(long_normal.message,
+              "plane 4 has a normal of length 2.000000; expected a unit normal");
 
     // No top: open toward +z.
     Model open = build(ExactPlanes(std::vector<geometry::Plane>(box.begin(), box.begin() + 5)), {});
     EXPECT_EQ(open.status, ModelStatus::kUnbounded) << open.message;
 
     // Parallel planes only.
-    Model slabs = build(ExactPlanes(std::vector<geometry::Plane>{
-                            P({0, 0, 1}, 0.04), P({0, 0, -1}, 0), P({0, 0, 1}, 0.05),
-                            P({0, 0, -1}, 0.01)}), {});
+    Model slabs =
+        build(ExactPlanes(std::vector<geometry::Plane>{P({0, 0, 1}, 0.04), P({0, 0, -1}, 0),
+                                                       P({0, 0, 1}, 0.05), P({0, 0, -1}, 0.01)}),
+              {});
     EXPECT_EQ(slabs.status, ModelStatus::kUnbounded);
 
     // Two sensors disagree: the top seen 1 cm below the bottom.
@@ -274,12 +277,15 @@ TEST(HalfspaceModelerTest, BadInputIsAStatusThatNamesThePlanes) {
     Model empty = build(ExactPlanes(contradictory), {});
     EXPECT_EQ(empty.status, ModelStatus::kEmpty);
     EXPECT_EQ(empty.planes, (std::vector<int>{4, 6}));
-    EXPECT_EQ(empty.message, "planes 4 and 6 contradict each other: they face opposite ways and "
-                             "overlap by 10 mm, leaving no room for a solid between them");
+    EXPECT_EQ(empty.message,
+              "planes 4 and 6 contradict each other: they face opposite ways and "
+              "overlap by 10 mm, leaving no room for a solid between them");
   }
-  Model open = BuildByClipping(ExactPlanes(std::vector<geometry::Plane>(box.begin(), box.begin() + 5)));
-  EXPECT_EQ(open.message, "the planes leave the solid open toward +z; sense a surface there or "
-                          "give a bounding box");
+  Model open =
+      BuildByClipping(ExactPlanes(std::vector<geometry::Plane>(box.begin(), box.begin() + 5)));
+  EXPECT_EQ(open.message,
+            "the planes leave the solid open toward +z; sense a surface there or "
+            "give a bounding box");
 }
 
 TEST(HalfspaceModelerTest, ABoundingBoxClosesAnOpenSideAndSaysSo) {
@@ -304,7 +310,8 @@ TEST(HalfspaceModelerTest, InsideABoundingBoxOneTiltedTopIsEnoughAndOnlyItCounts
   // Exact, and as measured (0.5 deg, 0.3 mm): the directions only the box constrains are exact,
   // so no corner merges with another (a pseudo-inverse that let them would collapse the top).
   for (const double sigma_deg : {0.0, 0.5}) {
-    const std::vector<SensedPlane> in = {{top.normal(), top.offset(), sigma_deg * M_PI / 180, sigma_deg > 0 ? 0.0003 : 0.0}};
+    const std::vector<SensedPlane> in = {
+        {top.normal(), top.offset(), geometry::Radians(sigma_deg), sigma_deg > 0 ? 0.0003 : 0.0}};
     Model m = BuildByClipping(in, options);
     ASSERT_TRUE(m.ok()) << m.message;
     EXPECT_EQ(m.box_faces.size(), 5u);  // all but +z

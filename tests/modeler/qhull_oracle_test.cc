@@ -19,7 +19,8 @@ TEST(QhullOracleTest, SameVerticesAsQhullOnAThousandRandomPolyhedra) {
     // Planes tangent to an ellipsoid of a few centimetres at a random place: 4 to 60 of them,
     // the first six roughly along the axes so that the solid is bounded.
     const Vec3 centre(0.3 * uniform(rng), 0.3 * uniform(rng), 0.1 * uniform(rng));
-    const Vec3 radii(0.01 + 0.04 * uniform(rng), 0.01 + 0.04 * uniform(rng), 0.01 + 0.04 * uniform(rng));
+    const Vec3 radii(0.01 + 0.04 * uniform(rng), 0.01 + 0.04 * uniform(rng),
+                     0.01 + 0.04 * uniform(rng));
     const int n = 4 + trial % 57;
     std::vector<geometry::Plane> planes;
     for (int i = 0; i < n; ++i) {

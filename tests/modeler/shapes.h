@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "geometry/angles.h"
 #include "geometry/plane.h"
 #include "modeler/halfspace_modeler.h"
 
@@ -21,7 +22,7 @@ inline Plane Through(const Vec3& point, const Vec3& normal) {
 
 // An axis-aligned box [lo, hi].
 inline std::vector<Plane> Box(const Vec3& lo, const Vec3& hi) {
-  return {P({-1, 0, 0}, -lo.x()), P({1, 0, 0}, hi.x()), P({0, -1, 0}, -lo.y()),
+  return {P({-1, 0, 0}, -lo.x()), P({1, 0, 0}, hi.x()),   P({0, -1, 0}, -lo.y()),
           P({0, 1, 0}, hi.y()),   P({0, 0, -1}, -lo.z()), P({0, 0, 1}, hi.z())};
 }
 
@@ -38,7 +39,7 @@ inline std::vector<Plane> Frustum(double base = 0.06, double top = 0.03, double 
   const Vec3 x = Vec3(height, 0, 0.5 * (base - top)).normalized();
   const Vec3 y = Vec3(0, height, 0.5 * (base - top)).normalized();
   const double h = 0.5 * base;
-  return {P({0, 0, -1}, 0.0), P({0, 0, 1}, height),
+  return {P({0, 0, -1}, 0.0),    P({0, 0, 1}, height),
           Through({h, 0, 0}, x), Through({-h, 0, 0}, {-x.x(), 0, x.z()}),
           Through({0, h, 0}, y), Through({0, -h, 0}, {0, -y.y(), y.z()})};
 }
@@ -59,12 +60,12 @@ inline std::vector<Plane> Pyramid() {
 inline std::vector<Plane> Experiment1Block() {
   const std::vector<Vec3> base = {{0, 0, 0}, {0.07, 0, 0}, {0.06, 0.05, 0}, {0, 0.04, 0}};
   const double lean_deg[4] = {4, 7, 10, 13};
-  std::vector<Plane> planes = {P({0, 0, -1}, 0.0),
-                               Through({0.035, 0.025, 0.05}, Vec3(-0.084, 0.024, 0.996).normalized())};
+  std::vector<Plane> planes = {
+      P({0, 0, -1}, 0.0), Through({0.035, 0.025, 0.05}, Vec3(-0.084, 0.024, 0.996).normalized())};
   for (int i = 0; i < 4; ++i) {
     const Vec3 a = base[i], b = base[(i + 1) % 4];
     const Vec3 out = (b - a).cross(Vec3::UnitZ()).normalized();  // outward for a CCW base
-    const double t = lean_deg[i] * M_PI / 180.0;
+    const double t = geometry::Radians(lean_deg[i]);
     planes.push_back(Through(a, std::cos(t) * out + std::sin(t) * Vec3::UnitZ()));
   }
   // The frustum's corners, then the two cuts through the top corners over base[1] and base[3].
@@ -128,7 +129,7 @@ inline std::vector<std::vector<Plane>> WedgeOnBlock() {
 // into one side), 80 mm across; a prism over it 30 mm high has 9 surfaces, 14 vertices and 4
 // parallel pairs (the top and bottom, and three of the sides).
 inline std::vector<geometry::Vec2> Experiment3Outline() {
-  const double deg = M_PI / 180.0;
+  constexpr double deg = geometry::Radians(1);  // radians per degree
   const double lengths[5] = {0.08, 0.05, 0.045, 0.015, 0.02};
   const double headings[7] = {0, 100, 180, 250, 180, 240, 300};
   std::vector<geometry::Vec2> p = {{0, 0}};

@@ -45,7 +45,9 @@ TEST(RulebookTest, TheProjectRulesLoadAsTables34And35) {
   EXPECT_EQ(rules->descriptor("surface.adjacent")->reference, "d8");
   // Dependencies come first in the dependency order.
   const auto& order = rules->dependency_order();
-  auto at = [&](const std::string& n) { return std::find(order.begin(), order.end(), n) - order.begin(); };
+  auto at = [&](const std::string& n) {
+    return std::find(order.begin(), order.end(), n) - order.begin();
+  };
   EXPECT_LT(at("object.position"), at("surface.plane"));
   EXPECT_LT(at("edge.pose"), at("edge.length"));
   // And they register with the blackboard.
@@ -59,7 +61,8 @@ TEST(RulebookTest, MalformedJsonNamesFileLineAndColumn) {
   f.costs = Edit(f.costs, "\"sensor\": \"vision\",", "\"sensor\": \"vision\",,");
   Result<Rulebook> r = f.Load();
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().message().rfind("rules/costs.json:5:26: malformed JSON", 0), 0u) << r.status().message();
+  EXPECT_EQ(r.status().message().rfind("rules/costs.json:5:26: malformed JSON", 0), 0u)
+      << r.status().message();
   EXPECT_NE(r.status().message().find("malformed JSON"), std::string::npos);
 }
 
@@ -71,8 +74,10 @@ TEST(RulebookTest, UnknownDescriptorInCosts) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().message().rfind(
                 "rules/costs.json: sensors[1] (range): extracts[3] (object.bbx): unknown "
-                "descriptor 'object.bbx'; did you mean 'object.bbox'? expected one of ", 0),
-            0u) << r.status().message();
+                "descriptor 'object.bbx'; did you mean 'object.bbox'? expected one of ",
+                0),
+            0u)
+      << r.status().message();
 }
 
 TEST(RulebookTest, UnknownDescriptorInDependencies) {
@@ -100,15 +105,16 @@ TEST(RulebookTest, UnknownSensor) {
 
 TEST(RulebookTest, DependencyCycle) {
   RulesFiles f;
-  f.descriptors = Edit(f.descriptors,
-                       "\"title\": \"Position of an object\", \"depends_on\": []",
+  f.descriptors = Edit(f.descriptors, "\"title\": \"Position of an object\", \"depends_on\": []",
                        "\"title\": \"Position of an object\", \"depends_on\": [\"surface.plane\"]");
   Result<Rulebook> r = f.Load();
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("rules/descriptors.json: dependency cycle: "),
-            std::string::npos) << r.status().message();
+            std::string::npos)
+      << r.status().message();
   EXPECT_NE(r.status().message().find("object.position -> surface.plane -> object.position"),
-            std::string::npos) << r.status().message();
+            std::string::npos)
+      << r.status().message();
 }
 
 TEST(RulebookTest, NegativeAndZeroCost) {

@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "blackboard/blackboard.h"
-#include "support/rules.h"
 #include "scheduler/controller.h"
+#include "support/rules.h"
 
 namespace aex::scheduler {
 namespace {
@@ -69,13 +69,15 @@ TEST(AgendaTest, RatingsFollowTables34And35WorkedByHand) {
   EXPECT_EQ(agenda.activations[0].contributions[0].value, 6);
   // Without the laser, tactile's bbox must come from vision (6): (4 + 6) / 0.85 + 0.2; the range
   // activation leaves the agenda with the reason.
-  agenda = RateCandidates(b.rules, policy, {}, {"vision", "force", "tactile"}, *b.bb->snapshot(), candidates);
+  agenda = RateCandidates(b.rules, policy, {}, {"vision", "force", "tactile"}, *b.bb->snapshot(),
+                          candidates);
   ASSERT_EQ(agenda.activations.size(), 1u);
   EXPECT_NEAR(agenda.activations[0].rating, 10 / 0.85 + 0.2, 1e-9);
   ASSERT_EQ(agenda.excluded.size(), 1u);
   EXPECT_EQ(agenda.excluded[0].reason, "sensor range is not usable");
   // Once the bbox is known, only C(d5, s) is left.
-  b.Post(b.object, "object.bbox", geometry::Box3(geometry::Vec3(0, 0, 0), geometry::Vec3(0.1, 0.1, 0.05)));
+  b.Post(b.object, "object.bbox",
+         geometry::Box3(geometry::Vec3(0, 0, 0), geometry::Vec3(0.1, 0.1, 0.05)));
   agenda = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), candidates);
   EXPECT_NEAR(agenda.activations[0].rating, 4 / 0.85 + 0.2, 1e-9);
   // And when the surface type is known (not a hypothesis another sensor could check), nothing
@@ -93,8 +95,9 @@ TEST(AgendaTest, ALessAccurateSensorIsRatedByItsErrorAgainstTheBest) {
   // The object's bbox (d4), Table 3.5 with the measures of rules/costs.json:
   //  range:  2 / 0.9 + 0.01 x 40 s; its 2 mm is the best error, no accuracy factor
   //  vision: 6 / 0.8 x (5 mm / 2 mm)^0.5 + 0.01 x 3 s
-  const std::vector<Candidate> candidates = {{"range.surface_count", "range", b.object, {"object.bbox"}},
-                                             {"vision.bbox", "vision", b.object, {"object.bbox"}}};
+  const std::vector<Candidate> candidates = {
+      {"range.surface_count", "range", b.object, {"object.bbox"}},
+      {"vision.bbox", "vision", b.object, {"object.bbox"}}};
   const Agenda agenda = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), candidates);
   ASSERT_EQ(agenda.activations.size(), 2u);
   EXPECT_EQ(agenda.activations[0].sensor, "range");
@@ -120,10 +123,12 @@ TEST(AgendaTest, RulesMultiplyOrExcludeAndTheOperatorCanReweight) {
   Agenda agenda = RateCandidates(b.rules, policy, control, kAll, *b.bb->snapshot(), candidates);
   ASSERT_EQ(agenda.excluded.size(), 1u);
   EXPECT_EQ(agenda.excluded[0].candidate.knowledge_source, "tactile.trace_edges");
-  EXPECT_EQ(agenda.excluded[0].reason, "rule no-tracing-on-foam excludes it: a compliant object gets no contour tracing");
+  EXPECT_EQ(agenda.excluded[0].reason,
+            "rule no-tracing-on-foam excludes it: a compliant object gets no contour tracing");
   ASSERT_EQ(agenda.activations.size(), 2u);
-  const Activation* height = agenda.activations[0].knowledge_source == "range.centroid_height" ? &agenda.activations[0]
-                                                                                               : &agenda.activations[1];
+  const Activation* height = agenda.activations[0].knowledge_source == "range.centroid_height"
+                                 ? &agenda.activations[0]
+                                 : &agenda.activations[1];
   EXPECT_EQ(height->contributions.back().source, "rule:height-before-scans");
   EXPECT_EQ(height->contributions.back().value, 0.8);
   const double before = height->rating;
@@ -152,21 +157,28 @@ TEST(SchedulingPolicyTest, EachKindOfMistakeIsNamedWithItsFileAndRule) {
   const std::vector<Case> cases = {
       {"\"sensor\": \"", "\"sensor\": \"vison", ""},
       {"\"target_kind\": \"workspace\"", "\"target_kind\": \"worksapce\"",
-       "rules/scheduling.json: rules[0] (top-down): when: unknown target_kind 'worksapce'; did you mean 'workspace'?"},
+       "rules/scheduling.json: rules[0] (top-down): when: unknown target_kind 'worksapce'; did you "
+       "mean 'workspace'?"},
       {"\"object.category\": \"thin\"", "\"object.categry\": \"thin\"",
-       "rules/scheduling.json: rules[3] (thin-prefers-imprint): when: unknown descriptor 'object.categry'; did you mean "
+       "rules/scheduling.json: rules[3] (thin-prefers-imprint): when: unknown descriptor "
+       "'object.categry'; did you mean "
        "'object.category'?"},
-      {"\"multiply\": 0.5 }", "\"multiply\": -1 }", "rules/scheduling.json: rules[0] (top-down): 'multiply' must be > 0, got -1"},
-      {"\"name\": \"verify-first\"", "\"name\": \"top-down\"", "rules/scheduling.json: rules[1] (top-down): a second rule named 'top-down'"},
+      {"\"multiply\": 0.5 }", "\"multiply\": -1 }",
+       "rules/scheduling.json: rules[0] (top-down): 'multiply' must be > 0, got -1"},
+      {"\"name\": \"verify-first\"", "\"name\": \"top-down\"",
+       "rules/scheduling.json: rules[1] (top-down): a second rule named 'top-down'"},
       {"\"exclude\": true", "\"exclude\": true, \"multiply\": 2",
-       "rules/scheduling.json: rules[4] (no-tracing-on-foam): expected exactly one of 'multiply' (a factor) or 'exclude' (true)"},
-      {"\"max_actions\": 400", "\"max_actions\": 0.5", "rules/scheduling.json: stop: 'max_actions' must be a whole number >= 1, got 0.5"},
+       "rules/scheduling.json: rules[4] (no-tracing-on-foam): expected exactly one of 'multiply' "
+       "(a factor) or 'exclude' (true)"},
+      {"\"max_actions\": 400", "\"max_actions\": 0.5",
+       "rules/scheduling.json: stop: 'max_actions' must be a whole number >= 1, got 0.5"},
       {"\"rules\": [", "\"rulez\": [", "rules/scheduling.json: missing key 'rules'"},
       {"\"accuracy_exponent\": 0.5", "\"accuracy_exponent\": -2",
        "rules/scheduling.json: weights: 'accuracy_exponent' must be >= 0, got -2"},
       {"\"min_progress\": 0.01", "\"min_progress\": 1.5",
        "rules/scheduling.json: stop: 'min_progress' must be a fraction in [0, 1), got 1.5"},
-      {"\"format\": \"aex-scheduling/1\",", "\"format\": \"aex-scheduling/1\"", "rules/scheduling.json:3:"},
+      {"\"format\": \"aex-scheduling/1\",", "\"format\": \"aex-scheduling/1\"",
+       "rules/scheduling.json:3:"},
   };
   for (const Case& c : cases) {
     if (c.expect.empty()) continue;
@@ -177,7 +189,8 @@ TEST(SchedulingPolicyTest, EachKindOfMistakeIsNamedWithItsFileAndRule) {
   Result<SchedulingPolicy> sensor = ParseSchedulingPolicy(
       Edit(good, "{ \"hypothesis_pending\": true }", "{ \"sensor\": \"rnage\" }"), rules);
   ASSERT_FALSE(sensor.ok());
-  EXPECT_NE(sensor.status().message().find("unknown sensor 'rnage'; did you mean 'range'?"), std::string::npos)
+  EXPECT_NE(sensor.status().message().find("unknown sensor 'rnage'; did you mean 'range'?"),
+            std::string::npos)
       << sensor.status().message();
 }
 
@@ -192,11 +205,13 @@ TEST(AgendaTest, ATargetOutOfTheArmsReachIsLeftOutWithWhy) {
   Board b;
   std::vector<Candidate> candidates = TwoCandidates(b);
   candidates[0].unreachable = "1.4 m from the shoulder, beyond the 1.0 m reach";
-  const Agenda agenda = RateCandidates(b.rules, Policy(b.rules), {}, kAll, *b.bb->snapshot(), candidates);
+  const Agenda agenda =
+      RateCandidates(b.rules, Policy(b.rules), {}, kAll, *b.bb->snapshot(), candidates);
   ASSERT_EQ(agenda.activations.size(), 1u);
   EXPECT_EQ(agenda.activations[0].knowledge_source, candidates[1].knowledge_source);
   ASSERT_EQ(agenda.excluded.size(), 1u);
-  EXPECT_EQ(agenda.excluded[0].reason, "out of the arm's reach: 1.4 m from the shoulder, beyond the 1.0 m reach");
+  EXPECT_EQ(agenda.excluded[0].reason,
+            "out of the arm's reach: 1.4 m from the shoulder, beyond the 1.0 m reach");
 }
 
 TEST(ControllerTest, AutoRunsTheBestAndExplainsWhy) {
@@ -286,22 +301,28 @@ TEST(ControllerTest, AnActivationOutOfReachIsDroppedAtOnceAnotherAfterTwoFailure
   Controller c(&b.rules, Policy(b.rules));
   const std::vector<Candidate> both = TwoCandidates(b);
   Activation range{}, tactile{};
-  for (const Activation& a : c.Rate(*b.bb->snapshot(), both).activations) (a.sensor == "range" ? range : tactile) = a;
+  for (const Activation& a : c.Rate(*b.bb->snapshot(), both).activations)
+    (a.sensor == "range" ? range : tactile) = a;
   ASSERT_EQ(range.sensor, "range");
   ASSERT_EQ(tactile.sensor, "tactile");
-  c.Record(range, {true, FailureKind::kUnreachable, "unreachable: the tool would tilt 70 deg", 0, 0.5}, *b.bb->snapshot());
-  c.Record(tactile, {true, FailureKind::kNoReading, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
+  c.Record(range,
+           {true, FailureKind::kUnreachable, "unreachable: the tool would tilt 70 deg", 0, 0.5},
+           *b.bb->snapshot());
+  c.Record(tactile, {true, FailureKind::kNoReading, "no contact: nothing under the pad", 0, 0.5},
+           *b.bb->snapshot());
   Agenda agenda = c.Rate(*b.bb->snapshot(), both);
   ASSERT_EQ(agenda.activations.size(), 1u);
   EXPECT_EQ(agenda.activations[0].sensor, "tactile");
-  c.Record(tactile, {true, FailureKind::kNoReading, "no contact: nothing under the pad", 0, 0.5}, *b.bb->snapshot());
+  c.Record(tactile, {true, FailureKind::kNoReading, "no contact: nothing under the pad", 0, 0.5},
+           *b.bb->snapshot());
   agenda = c.Rate(*b.bb->snapshot(), both);
   EXPECT_TRUE(agenda.activations.empty());
   ASSERT_EQ(agenda.excluded.size(), 2u);
   std::set<std::string> reasons;
   for (const Excluded& e : agenda.excluded) reasons.insert(e.reason);
   EXPECT_TRUE(reasons.count("out of the arm's reach: unreachable: the tool would tilt 70 deg"));
-  EXPECT_TRUE(reasons.count("failed 2 times on this target; last: no contact: nothing under the pad"));
+  EXPECT_TRUE(
+      reasons.count("failed 2 times on this target; last: no contact: nothing under the pad"));
 }
 
 TEST(ControllerTest, StepModePausesAfterEachRunAndAbortStops) {
@@ -313,19 +334,23 @@ TEST(ControllerTest, StepModePausesAfterEachRunAndAbortStops) {
   c.Resume("ana", "next");
   EXPECT_TRUE(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).run.has_value());
   c.Abort("ana", "the part must go");
-  EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason, "aborted by the operator: ana: the part must go");
+  EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
+            "aborted by the operator: ana: the part must go");
 }
 
 TEST(ControllerTest, ASensorThatKeepsFailingLeavesTheAgendaAndTheAlternateRises) {
   Board b;
   SchedulingPolicy policy = Policy(b.rules);
-  policy.failures_to_drop = 5;  // keep offering the same activation: only the sensor's health counts here
+  policy.failures_to_drop =
+      5;  // keep offering the same activation: only the sensor's health counts here
   Controller c(&b.rules, policy);
   for (int i = 0; i < 3; ++i) {
     const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
     ASSERT_EQ(choice.run->sensor, "tactile");
     // A target-specific failure does not count against the sensor; the sensor's own does.
-    c.Record(*choice.run, {true, FailureKind::kSensorFault, "sensor failed: timed out: no imprint", 0, 1.0}, *b.bb->snapshot());
+    c.Record(*choice.run,
+             {true, FailureKind::kSensorFault, "sensor failed: timed out: no imprint", 0, 1.0},
+             *b.bb->snapshot());
   }
   EXPECT_FALSE(c.sensors().at("tactile").usable);
   EXPECT_NE(c.degraded().at("tactile").find("failed 3 times in a row"), std::string::npos);
@@ -364,10 +389,12 @@ TEST(ControllerTest, EveryStopReason) {
     for (int i = 0; i < 2; ++i) {
       const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
       ASSERT_TRUE(choice.run.has_value());
-      c.Record(*choice.run, {false, FailureKind::kNone, "", 0, 1.0}, *b.bb->snapshot());  // succeeded, changed nothing
+      c.Record(*choice.run, {false, FailureKind::kNone, "", 0, 1.0},
+               *b.bb->snapshot());  // succeeded, changed nothing
     }
     // Measured once what they found is settled: at the next decision, none being offered.
-    EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason, "nothing applicable is left");
+    EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
+              "nothing applicable is left");
     EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
   }
 }
@@ -436,18 +463,24 @@ TEST(ControllerTest, TheFailureKindDecidesNotTheWords) {
   Controller c(&b.rules, Policy(b.rules));
   const std::vector<Candidate> both = TwoCandidates(b);
   Activation range{}, tactile{};
-  for (const Activation& a : c.Rate(*b.bb->snapshot(), both).activations) (a.sensor == "range" ? range : tactile) = a;
+  for (const Activation& a : c.Rate(*b.bb->snapshot(), both).activations)
+    (a.sensor == "range" ? range : tactile) = a;
   for (int i = 0; i < 3; ++i) {
-    c.Record(tactile, {true, FailureKind::kNoReading, "sensor failed: but only in words", 0, 0.5}, *b.bb->snapshot());
-    c.Record(range, {true, FailureKind::kSensorFault, "the laser's controller gave no answer", 0, 0.5}, *b.bb->snapshot());
+    c.Record(tactile, {true, FailureKind::kNoReading, "sensor failed: but only in words", 0, 0.5},
+             *b.bb->snapshot());
+    c.Record(range,
+             {true, FailureKind::kSensorFault, "the laser's controller gave no answer", 0, 0.5},
+             *b.bb->snapshot());
   }
   EXPECT_TRUE(c.sensors().at("tactile").usable);
   EXPECT_EQ(c.sensors().at("tactile").failures, 0);
   EXPECT_FALSE(c.sensors().at("range").usable);
-  EXPECT_EQ(c.sensors().at("range").reason, "failed 3 times in a row; last: the laser's controller gave no answer");
+  EXPECT_EQ(c.sensors().at("range").reason,
+            "failed 3 times in a row; last: the laser's controller gave no answer");
   // Words that say "unreachable" on a no-reading failure do not drop the activation at once.
   Controller d(&b.rules, Policy(b.rules));
-  d.Record(range, {true, FailureKind::kNoReading, "unreachable: only in words", 0, 0.5}, *b.bb->snapshot());
+  d.Record(range, {true, FailureKind::kNoReading, "unreachable: only in words", 0, 0.5},
+           *b.bb->snapshot());
   EXPECT_EQ(d.Rate(*b.bb->snapshot(), both).activations.size(), 2u);
 }
 
@@ -457,7 +490,9 @@ TEST(ControllerTest, AReloadReplacesTheRulesAndKeepsWhatTheControllerLearned) {
   ASSERT_TRUE(c.DisableSource("tactile.surface_type", true, "op", "not today").ok());
   const Choice first = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
   ASSERT_TRUE(first.run.has_value());
-  for (int i = 0; i < 3; ++i) c.Record(*first.run, {true, FailureKind::kSensorFault, "sensor failed: no answer", 0, 1.0}, *b.bb->snapshot());
+  for (int i = 0; i < 3; ++i)
+    c.Record(*first.run, {true, FailureKind::kSensorFault, "sensor failed: no answer", 0, 1.0},
+             *b.bb->snapshot());
   ASSERT_FALSE(c.sensors().at(first.run->sensor).usable);
   SchedulingPolicy edited = Policy(b.rules);
   edited.max_actions = 3;

@@ -30,15 +30,15 @@ TEST_F(CostTest, TableWorkedByHandWithNothingKnown) {
   EXPECT_EQ(Cost("workspace.relative_positions", "vision"), 3 + 1);  // d2 s1 + d1
   EXPECT_EQ(Cost("workspace.relative_positions", "range"), 7 + 1);   // d2 s2 + d1 by vision
   EXPECT_EQ(Cost("object.bbox", "range"), 2);
-  EXPECT_EQ(Cost("object.surface_type", "range"), 5 + 3 + 2);        // d5 + d3 + d4
+  EXPECT_EQ(Cost("object.surface_type", "range"), 5 + 3 + 2);  // d5 + d3 + d4
   EXPECT_EQ(Cost("object.surface_type", "tactile"), 4 + 3 + 2);
-  EXPECT_EQ(Cost("object.compliance", "force"), 2 + 3);              // d6 + d3
-  EXPECT_EQ(Cost("surface.plane", "range"), 3 + 3);                  // d7 + d3
+  EXPECT_EQ(Cost("object.compliance", "force"), 2 + 3);  // d6 + d3
+  EXPECT_EQ(Cost("surface.plane", "range"), 3 + 3);      // d7 + d3
   EXPECT_EQ(Cost("surface.plane", "force"), 4 + 3);
-  EXPECT_EQ(Cost("surface.adjacent", "range"), 6 + 3 + 2 + 3);       // d8 + d3 + d4 + d7
+  EXPECT_EQ(Cost("surface.adjacent", "range"), 6 + 3 + 2 + 3);  // d8 + d3 + d4 + d7
   EXPECT_EQ(Cost("surface.adjacent", "tactile"), 4 + 3 + 2 + 3);
-  EXPECT_EQ(Cost("edge.pose", "tactile"), 2 + 3 + 3);                // d9 + d3 + d7
-  EXPECT_EQ(Cost("edge.length", "tactile"), 4 + 3 + 3 + 2);          // d10 + d3 + d7 + d9
+  EXPECT_EQ(Cost("edge.pose", "tactile"), 2 + 3 + 3);        // d9 + d3 + d7
+  EXPECT_EQ(Cost("edge.length", "tactile"), 4 + 3 + 3 + 2);  // d10 + d3 + d7 + d9
   // d11 needs d7 and d9; they need d3, which is counted once.
   EXPECT_EQ(Cost("vertex.location", "tactile"), 5 + 3 + 2 + 3);
   // A zero cell is impossible, not free.

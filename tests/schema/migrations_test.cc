@@ -46,9 +46,8 @@ TEST(MigrationsTest, AnOpenedDatabaseHasTheVersionTableAndEveryView) {
   EXPECT_EQ(one_int("PRAGMA user_version"), LatestVersion());
   EXPECT_EQ(one_int("PRAGMA application_id"), blackboard::SqliteStore::kApplicationId);
   const ViewCase views[] = {
-      {"current_descriptors", "value"}, {"objects_summary", "bbox_max"},
-      {"surfaces_planes", "nz"},        {"actions_outcomes", "reason"},
-      {"decisions_log", "explanation"}, {"events", "kind"},
+      {"current_descriptors", "value"}, {"objects_summary", "bbox_max"},  {"surfaces_planes", "nz"},
+      {"actions_outcomes", "reason"},   {"decisions_log", "explanation"}, {"events", "kind"},
   };
   for (const ViewCase& v : views) {
     EXPECT_EQ(one_int(std::string("SELECT count(") + v.column + ") FROM " + v.view), 0) << v.view;

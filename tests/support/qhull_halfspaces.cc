@@ -15,7 +15,8 @@ std::optional<std::vector<geometry::Vec3>> QhullHalfspaceVertices(
   std::vector<coordT> halfspaces;
   halfspaces.reserve(planes.size() * 4);
   for (const auto& p : planes) {
-    halfspaces.insert(halfspaces.end(), {p.normal().x(), p.normal().y(), p.normal().z(), -p.offset()});
+    halfspaces.insert(halfspaces.end(),
+                      {p.normal().x(), p.normal().y(), p.normal().z(), -p.offset()});
   }
   char command[160];
   std::snprintf(command, sizeof command, "qhull H%.17g,%.17g,%.17g", interior.x(), interior.y(),

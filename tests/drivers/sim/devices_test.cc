@@ -5,6 +5,7 @@
 #include "drivers/sim/arm.h"
 #include "drivers/sim/camera.h"
 #include "drivers/sim/range.h"
+#include "geometry/angles.h"
 
 namespace aex::drivers::sim {
 namespace {
@@ -81,8 +82,9 @@ TEST(SimCameraTest, LambertianGreyLevelsLightingAndDeterminism) {
   // Project the box's top centre with the true pose: pinhole, camera +z down.
   auto pixel_of = [&](const Vec3& x) {
     const Vec3 p = camera.true_pose().Inverse() * x;
-    return std::pair<int, int>(static_cast<int>(f->intrinsics.fx * p.x() / p.z() + f->intrinsics.cx),
-                               static_cast<int>(f->intrinsics.fy * p.y() / p.z() + f->intrinsics.cy));
+    return std::pair<int, int>(
+        static_cast<int>(f->intrinsics.fx * p.x() / p.z() + f->intrinsics.cx),
+        static_cast<int>(f->intrinsics.fy * p.y() / p.z() + f->intrinsics.cy));
   };
   auto mean_around = [&](const GreyImage& img, std::pair<int, int> px) {
     double sum = 0;
@@ -95,11 +97,13 @@ TEST(SimCameraTest, LambertianGreyLevelsLightingAndDeterminism) {
   EXPECT_NEAR(mean_around(f->image, pixel_of(Vec3(0.28, 0.28, 0))), 255 * 0.3 * lit, 2.0);
   // The same scene and seed give the same image; another seed another noise.
   Cell again;
-  EXPECT_EQ(SimCamera(again.world.get(), again.profiles, nullptr).Capture()->image.pixels, f->image.pixels);
+  EXPECT_EQ(SimCamera(again.world.get(), again.profiles, nullptr).Capture()->image.pixels,
+            f->image.pixels);
   auto j = BoxScene();
   j["seed"] = 7;
   Cell other(j);
-  EXPECT_NE(SimCamera(other.world.get(), other.profiles, nullptr).Capture()->image.pixels, f->image.pixels);
+  EXPECT_NE(SimCamera(other.world.get(), other.profiles, nullptr).Capture()->image.pixels,
+            f->image.pixels);
   // No light: nothing but noise.
   j = BoxScene();
   j["lighting"] = 0;
@@ -117,7 +121,8 @@ TEST(SimCameraTest, UnavailableAndFailingCameras) {
   SimCamera camera(c.world.get(), c.profiles, nullptr);
   EXPECT_EQ(camera.health().state, HealthState::kUnavailable);
   EXPECT_EQ(camera.Capture().status().code(), StatusCode::kUnavailable);
-  j["faults"] = nlohmann::json::parse(R"([{"sensor": "vision", "mode": "fails_after", "actions": 1}])");
+  j["faults"] =
+      nlohmann::json::parse(R"([{"sensor": "vision", "mode": "fails_after", "actions": 1}])");
   Cell f(j);
   SimCamera failing(f.world.get(), f.profiles, nullptr);
   EXPECT_TRUE(failing.Capture().ok());
@@ -145,22 +150,26 @@ TEST(SimRangeTest, ReadingsMatchTheKnownGeometry) {
   // The ramp's face leans 75 deg from horizontal: a vertical beam meets it at grazing incidence.
   Result<RangeReading> ramp = laser.Point(LaserAbove(*c.arm, 0.225, 0.05, 0.1));
   EXPECT_FALSE(ramp->valid);
-  EXPECT_NE(ramp->invalid_reason.find("grazing incidence: 75"), std::string::npos) << ramp->invalid_reason;
+  EXPECT_NE(ramp->invalid_reason.find("grazing incidence: 75"), std::string::npos)
+      << ramp->invalid_reason;
 }
 
 TEST(SimRangeTest, FaultsDropoutsAndDeterminism) {
   auto j = BoxScene();
-  j["faults"] = nlohmann::json::parse(R"([{"sensor": "range", "mode": "dropout", "probability": 1.0}])");
+  j["faults"] =
+      nlohmann::json::parse(R"([{"sensor": "range", "mode": "dropout", "probability": 1.0}])");
   Cell c(j);
   SimRange laser(c.world.get(), c.arm.get(), c.profiles);
   Result<std::vector<RangeReading>> line =
       laser.Line(LaserAbove(*c.arm, 0.13, 0.15, 0.13), LaserAbove(*c.arm, 0.17, 0.15, 0.13), 20);
   ASSERT_TRUE(line.ok()) << line.status().ToString();
   for (const auto& r : *line) EXPECT_FALSE(r.valid);
-  j["faults"] = nlohmann::json::parse(R"([{"sensor": "range", "mode": "timeout", "probability": 1.0}])");
+  j["faults"] =
+      nlohmann::json::parse(R"([{"sensor": "range", "mode": "timeout", "probability": 1.0}])");
   Cell t(j);
   SimRange slow(t.world.get(), t.arm.get(), t.profiles);
-  EXPECT_EQ(slow.Point(LaserAbove(*t.arm, 0.15, 0.15, 0.13)).status().code(), StatusCode::kDeadlineExceeded);
+  EXPECT_EQ(slow.Point(LaserAbove(*t.arm, 0.15, 0.15, 0.13)).status().code(),
+            StatusCode::kDeadlineExceeded);
   // Same scene, same seed: the same readings.
   Cell a, b;
   SimRange la(a.world.get(), a.arm.get(), a.profiles), lb(b.world.get(), b.arm.get(), b.profiles);
@@ -177,13 +186,14 @@ TEST(SimArmTest, ReachTiltCollisionRepeatabilityAndTime) {
   EXPECT_FALSE(c.arm->Reachable(far, &why));
   EXPECT_NE(why.find("outside the reach of 350-1e+03 mm"), std::string::npos) << why;
   // Tilted 70 deg: beyond the 60 deg the wrist allows (the reference could not reach some faces).
-  const Pose tilted = Pose::FromRpy(Vec3(0.15, 0.15, 0.12), M_PI - 70 * M_PI / 180, 0, 0);
+  const Pose tilted = Pose::FromRpy(Vec3(0.15, 0.15, 0.12), M_PI - geometry::Radians(70), 0, 0);
   EXPECT_EQ(c.arm->MoveTo(tilted, 0.1).status().code(), StatusCode::kFailedPrecondition);
   // Through the box: a collision.
   ASSERT_TRUE(c.arm->MoveTo(Pose::FromRpy(Vec3(0.15, 0.05, 0.015), M_PI, 0, 0), 0.1).ok());
   Result<Motion> through = c.arm->MoveTo(Pose::FromRpy(Vec3(0.15, 0.25, 0.015), M_PI, 0, 0), 0.1);
   EXPECT_EQ(through.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(through.status().message().find("collision: the tool would hit object box"), std::string::npos);
+  EXPECT_NE(through.status().message().find("collision: the tool would hit object box"),
+            std::string::npos);
   // A free move: within the repeatability, and the time from distance and speed.
   const Pose target = Pose::FromRpy(Vec3(0.25, 0.25, 0.1), M_PI, 0, 0);
   const double distance = (target.translation() - c.arm->CurrentPose().translation()).norm();
@@ -207,7 +217,8 @@ TEST(SimArmTest, GuardedMoveOnFoamGivesWayByForceOverStiffness) {
 
 TEST(SimArmTest, PushingPastTheThresholdDislodgesTheObject) {
   auto j = BoxScene();
-  j["faults"] = nlohmann::json::parse(R"([{"object": "foam", "mode": "dislodge", "force_n": 5, "shift_m": [0.01, 0, 0]}])");
+  j["faults"] = nlohmann::json::parse(
+      R"([{"object": "foam", "mode": "dislodge", "force_n": 5, "shift_m": [0.01, 0, 0]}])");
   Cell c(j);
   ASSERT_TRUE(c.arm->MoveTo(Pose::FromRpy(Vec3(0.06, 0.06, 0.06), M_PI, 0, 0), 0.1).ok());
   ASSERT_TRUE(c.arm->GuardedMove(-Vec3::UnitZ(), 0.05, 10.0, 0.01).ok());

@@ -1,14 +1,14 @@
 #include "drivers/sim/scene.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/profiles.h"
+#include "geometry/angles.h"
 
 namespace aex::drivers::sim {
 namespace {
@@ -43,7 +43,8 @@ void ExpectScene(const std::string& name, std::vector<Expected> objects, size_t 
     EXPECT_EQ(t->parallel_pairs, objects[i].parallel_pairs) << name << " " << t->id;
     EXPECT_TRUE(t->polyhedron.IsClosed()) << name << " " << t->id;
     // The description states the truth it reproduces.
-    EXPECT_NE(scene->description.find(std::to_string(objects[i].surfaces) + " surfaces"), std::string::npos)
+    EXPECT_NE(scene->description.find(std::to_string(objects[i].surfaces) + " surfaces"),
+              std::string::npos)
         << name << ": " << scene->description;
   }
 }
@@ -54,8 +55,10 @@ TEST(SceneFilesTest, EveryExperimentLoadsWithTheTruthItsDescriptionStates) {
   ExpectScene("experiment-3", {{"step_block", 9, 14, 21, 4}});
   ExpectScene("experiment-4", {{"key", 13, 28, 42, 12}, {"wrench", 12, 24, 36, 22}});
   ExpectScene("experiment-5", {{"foam_box", 6, 8, 12, 3}, {"foam_cylinder", 26, 48, 72, 13}});
-  const std::vector<Expected> cell = {{"block_a", 6, 8, 12, 3}, {"block_b", 6, 8, 12, 3},
-                                      {"foam", 6, 8, 12, 3}, {"key", 13, 28, 42, 12}};
+  const std::vector<Expected> cell = {{"block_a", 6, 8, 12, 3},
+                                      {"block_b", 6, 8, 12, 3},
+                                      {"foam", 6, 8, 12, 3},
+                                      {"key", 13, 28, 42, 12}};
   ExpectScene("experiment-6", cell);
   ExpectScene("experiment-7", cell);
   ExpectScene("experiment-8", cell, 2);
@@ -66,7 +69,7 @@ TEST(SceneFilesTest, PoseConventionAndMaterials) {
   ASSERT_TRUE(s.ok());
   // R = Rz(yaw) Ry(pitch) Rx(roll): block_a is turned 20 degrees about z at (0.07, 0.075).
   const SceneObject& a = s->objects[0];
-  EXPECT_NEAR(a.pose.rpy().z(), 20 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(a.pose.rpy().z(), geometry::Radians(20), 1e-12);
   Result<TruthObject> t = GroundTruth(a);
   EXPECT_NEAR(t->volume_m3, 0.05 * 0.04 * 0.03, 1e-12);
   EXPECT_TRUE(t->centroid.isApprox(Vec3(0.07, 0.075, 0.015), 1e-9));
@@ -110,19 +113,23 @@ TEST(SceneErrorsTest, EveryMistakeNamesItsKeyPath) {
   EXPECT_NE(ErrorOf(j).find("t.json: colour: unknown key; expected one of "), std::string::npos);
   j = Base();
   j["objects"][0]["shape"]["size"] = "big";
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape.size: expected an array of 3 numbers, got \"big\"");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[0].shape.size: expected an array of 3 numbers, got \"big\"");
   j = Base();
   j["lighting"] = 2;
   EXPECT_EQ(ErrorOf(j), "t.json: lighting: expected a number from 0 to 1, got 2");
   j = Base();
   j["objects"][0]["pose"]["rpy_deg"] = {0, 0};
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].pose.rpy_deg: expected an array of 3 numbers, got [0,0]");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[0].pose.rpy_deg: expected an array of 3 numbers, got [0,0]");
   j = Base();
   j["objects"][0]["shape"] = {{"type", "sphere"}};
-  EXPECT_NE(ErrorOf(j).find("objects[0].shape.type: unknown shape type 'sphere'"), std::string::npos);
+  EXPECT_NE(ErrorOf(j).find("objects[0].shape.type: unknown shape type 'sphere'"),
+            std::string::npos);
   j = Base();
   j["objects"][0]["material"] = "jelly";
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].material: expected \"rigid\" or \"compliant\", got \"jelly\"");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[0].material: expected \"rigid\" or \"compliant\", got \"jelly\"");
   j = Base();
   j["format"] = "aex-scene/2";
   EXPECT_EQ(ErrorOf(j), "t.json: format: expected \"aex-scene/1\"");
@@ -134,13 +141,20 @@ TEST(SceneErrorsTest, GeometryMistakes) {
   auto j = Base();
   j["objects"][0]["shape"] = nlohmann::json::parse(
       R"({"type": "prism", "polygon": [[0,0],[0.04,0.04],[0.04,0],[0,0.04]], "height": 0.01})");
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape.polygon: the polygon crosses itself or is degenerate; expected a simple polygon");
-  j["objects"][0]["shape"]["polygon"] = nlohmann::json::parse("[[0,0],[0,0.04],[0.04,0.04],[0.04,0]]");
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape.polygon: the polygon runs clockwise; expected counter-clockwise");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[0].shape.polygon: the polygon crosses itself or is degenerate; "
+            "expected a simple polygon");
+  j["objects"][0]["shape"]["polygon"] =
+      nlohmann::json::parse("[[0,0],[0,0.04],[0.04,0.04],[0.04,0]]");
+  EXPECT_EQ(
+      ErrorOf(j),
+      "t.json: objects[0].shape.polygon: the polygon runs clockwise; expected counter-clockwise");
   j = Base();
   j["objects"][0]["shape"] = nlohmann::json::parse(
       R"({"type": "halfspaces", "planes": [[0,0,-1,0],[0,0,1,0.02],[1,0,0,0.02],[-1,0,0,0.02]]})");
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape: the half-spaces leave the shape unbounded; expected them to enclose a solid");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[0].shape: the half-spaces leave the shape unbounded; expected them to "
+            "enclose a solid");
   j = Base();
   j["objects"][0]["pose"]["position"] = {0.1, 0.1, -0.01};
   EXPECT_NE(ErrorOf(j).find("objects[0]: sinks 10.0"), std::string::npos) << ErrorOf(j);
@@ -154,7 +168,8 @@ TEST(SceneErrorsTest, GeometryMistakes) {
   j["objects"].push_back(j["objects"][0]);
   j["objects"][1]["id"] = "b";
   j["objects"][1]["pose"]["position"] = {0.12, 0.1, 0};
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[1]: overlaps objects[0] (a); expected objects apart from each other");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[1]: overlaps objects[0] (a); expected objects apart from each other");
   j["objects"][1]["id"] = "a";
   EXPECT_EQ(ErrorOf(j), "t.json: objects[1].id: 'a' is used twice; ids must be unique");
 }
@@ -165,22 +180,29 @@ TEST(SceneErrorsTest, FaultsAndOverrides) {
   EXPECT_NE(ErrorOf(j).find("faults[0].mode: unknown fault mode 'melts'"), std::string::npos);
   j["faults"] = nlohmann::json::parse(R"([{"sensor": "sonar", "mode": "unavailable"}])");
   EXPECT_NE(ErrorOf(j).find("faults[0].sensor: unknown sensor 'sonar'"), std::string::npos);
-  j["faults"] = nlohmann::json::parse(R"([{"sensor": "range", "mode": "dead_taxels", "fraction": 0.1}])");
+  j["faults"] =
+      nlohmann::json::parse(R"([{"sensor": "range", "mode": "dead_taxels", "fraction": 0.1}])");
   EXPECT_EQ(ErrorOf(j), "t.json: faults[0].sensor: dead_taxels applies to \"tactile\" only");
-  j["faults"] = nlohmann::json::parse(R"([{"object": "zz", "mode": "dislodge", "force_n": 5, "shift_m": [0.01, 0, 0]}])");
+  j["faults"] = nlohmann::json::parse(
+      R"([{"object": "zz", "mode": "dislodge", "force_n": 5, "shift_m": [0.01, 0, 0]}])");
   EXPECT_EQ(ErrorOf(j), "t.json: faults[0].object: no object has the id 'zz'");
-  j["faults"] = nlohmann::json::parse(R"([{"sensor": "range", "mode": "dropout", "probability": 1.5}])");
+  j["faults"] =
+      nlohmann::json::parse(R"([{"sensor": "range", "mode": "dropout", "probability": 1.5}])");
   EXPECT_EQ(ErrorOf(j), "t.json: faults[0].probability: expected a number from 0 to 1, got 1.5");
   j = Base();
   j["sensors"] = nlohmann::json::parse(R"({"tactile": {"loudness": 3.0}})");
   EXPECT_NE(ErrorOf(j).find("t.json: sensors.tactile.loudness: unknown key; expected one of "),
             std::string::npos);
   j["sensors"] = nlohmann::json::parse(R"({"sonar": {}})");
-  EXPECT_NE(ErrorOf(j).find("t.json: sensors.sonar: unknown key; expected one of force, range, tactile, vision"),
-            std::string::npos);
-  j["sensors"] = nlohmann::json::parse(R"({"tactile": {"pitch_m": 0.002}, "range": {"noise_m": 0.0001}})");
+  EXPECT_NE(
+      ErrorOf(j).find(
+          "t.json: sensors.sonar: unknown key; expected one of force, range, tactile, vision"),
+      std::string::npos);
+  j["sensors"] =
+      nlohmann::json::parse(R"({"tactile": {"pitch_m": 0.002}, "range": {"noise_m": 0.0001}})");
   j["robot"] = nlohmann::json::parse(R"({"max_tilt_deg": 45})");
-  j["faults"] = nlohmann::json::parse(R"([{"sensor": "tactile", "mode": "dead_taxels", "fraction": 0.05},
+  j["faults"] =
+      nlohmann::json::parse(R"([{"sensor": "tactile", "mode": "dead_taxels", "fraction": 0.05},
       {"sensor": "range", "mode": "fails_after", "actions": 12},
       {"object": "a", "mode": "dislodge", "force_n": 5, "shift_m": [0.01, 0, 0]}])");
   Result<Scene> s = ParseScene(j.dump(), "t.json", Keys());
@@ -201,26 +223,33 @@ TEST(SceneErrorsTest, WhatAFileMayAskForIsLimited) {
     const double a = i * 0.1, z = 0.03 * (i % 7) / 6.0;
     shape["vertices"].push_back({0.02 * std::cos(a), 0.02 * std::sin(a), z});
   }
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape.vertices: 400 points; a convex shape may have at most 64");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[0].shape.vertices: 400 points; a convex shape may have at most 64");
   shape = {{"type", "prism"}, {"polygon", nlohmann::json::array()}, {"height", 0.01}};
   for (int i = 0; i < 1000; ++i) {
     const double a = 2 * M_PI * i / 1000;
     shape["polygon"].push_back({0.02 * std::cos(a), 0.02 * std::sin(a)});
   }
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape.polygon: 1000 points; a prism's polygon may have at most 256");
+  EXPECT_EQ(
+      ErrorOf(j),
+      "t.json: objects[0].shape.polygon: 1000 points; a prism's polygon may have at most 256");
   shape = {{"type", "union"}, {"parts", nlohmann::json::array()}};
   for (int i = 0; i < 17; ++i) {
-    shape["parts"].push_back({{"type", "box"}, {"size", {0.01, 0.01, 0.01}},
+    shape["parts"].push_back({{"type", "box"},
+                              {"size", {0.01, 0.01, 0.01}},
                               {"pose", {{"position", {0.0, 0.0, 0.0}}, {"rpy_deg", {0, 0, 0}}}}});
   }
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].shape: 17 parts; an object may be the union of at most 16");
+  EXPECT_EQ(ErrorOf(j),
+            "t.json: objects[0].shape: 17 parts; an object may be the union of at most 16");
   j = Base();
   for (int i = 0; i < 32; ++i) j["objects"].push_back(j["objects"][0]);
   EXPECT_EQ(ErrorOf(j), "t.json: objects: 33 objects; a scene may have at most 32");
   j = Base();
   j["objects"][0]["pose"]["position"] = {100.0, 0.1, 0.0};
-  EXPECT_EQ(ErrorOf(j), "t.json: objects[0].pose.position: (100, 0.1, 0) is more than 0.5 m outside the workspace; "
-                        "expected the object in it (workspace.min to workspace.max)");
+  EXPECT_EQ(
+      ErrorOf(j),
+      "t.json: objects[0].pose.position: (100, 0.1, 0) is more than 0.5 m outside the workspace; "
+      "expected the object in it (workspace.min to workspace.max)");
 }
 
 // Every sensor and robot override within the profile's sane range; a count is an integer.
@@ -234,16 +263,24 @@ TEST(SceneErrorsTest, OverridesOutsideTheirSaneRangeAreRefused) {
   const Case cases[] = {
       {"robot", "speed_m_s", 0, "robot.speed_m_s: expected a number from 0.001 to 5, got 0"},
       {"robot", "speed_m_s", -1, "robot.speed_m_s: expected a number from 0.001 to 5, got -1"},
-      {"robot", "repeatability_m", -0.001, "robot.repeatability_m: expected a number from 0 to 0.01, got -0.001"},
-      {"robot", "tool_radius_m", -0.02, "robot.tool_radius_m: expected a number from 0.001 to 0.2, got -0.02"},
+      {"robot", "repeatability_m", -0.001,
+       "robot.repeatability_m: expected a number from 0 to 0.01, got -0.001"},
+      {"robot", "tool_radius_m", -0.02,
+       "robot.tool_radius_m: expected a number from 0.001 to 0.2, got -0.02"},
       {"robot", "speed_m_s", "fast", "robot.speed_m_s: expected a number, got string \"fast\""},
-      {"vision", "width_px", -5, "sensors.vision.width_px: expected an integer from 16 to 8192, got -5"},
-      {"vision", "width_px", 1e9, "sensors.vision.width_px: expected an integer from 16 to 8192, got 1000000000.0"},
-      {"vision", "focal_px", 0, "sensors.vision.focal_px: expected a number from 10 to 100000, got 0"},
+      {"vision", "width_px", -5,
+       "sensors.vision.width_px: expected an integer from 16 to 8192, got -5"},
+      {"vision", "width_px", 1e9,
+       "sensors.vision.width_px: expected an integer from 16 to 8192, got 1000000000.0"},
+      {"vision", "focal_px", 0,
+       "sensors.vision.focal_px: expected a number from 10 to 100000, got 0"},
       {"tactile", "rows", 0, "sensors.tactile.rows: expected an integer from 1 to 256, got 0"},
-      {"tactile", "rows", 10.5, "sensors.tactile.rows: expected an integer from 1 to 256, got 10.5"},
-      {"tactile", "pitch_m", 0, "sensors.tactile.pitch_m: expected a number from 0.0001 to 0.05, got 0"},
-      {"range", "noise_m", -1e-5, "sensors.range.noise_m: expected a number from 0 to 0.01, got -1e-05"},
+      {"tactile", "rows", 10.5,
+       "sensors.tactile.rows: expected an integer from 1 to 256, got 10.5"},
+      {"tactile", "pitch_m", 0,
+       "sensors.tactile.pitch_m: expected a number from 0.0001 to 0.05, got 0"},
+      {"range", "noise_m", -1e-5,
+       "sensors.range.noise_m: expected a number from 0 to 0.01, got -1e-05"},
   };
   for (const Case& c : cases) {
     nlohmann::json j = Base();
@@ -284,14 +321,19 @@ TEST(SceneErrorsTest, HostileFilesAreClearErrors) {
   const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // A 100,000-deep array where a number belongs.
   std::string deep = good;
-  deep.replace(deep.find("\"seed\""), 0, "\"x\": " + std::string(100000, '[') + std::string(100000, ']') + ", ");
-  EXPECT_NE(ParseScene(deep, "deep.json", Keys()).status().message().find("deep.json:"), std::string::npos);
-  EXPECT_NE(ParseScene(deep, "deep.json", Keys()).status().message().find("nested deeper than 64 levels"),
+  deep.replace(deep.find("\"seed\""), 0,
+               "\"x\": " + std::string(100000, '[') + std::string(100000, ']') + ", ");
+  EXPECT_NE(ParseScene(deep, "deep.json", Keys()).status().message().find("deep.json:"),
             std::string::npos);
+  EXPECT_NE(
+      ParseScene(deep, "deep.json", Keys()).status().message().find("nested deeper than 64 levels"),
+      std::string::npos);
   // 1e400 anywhere.
   std::string huge = good;
   huge.replace(huge.find("\"seed\""), 0, "\"x\": 1e400, ");
-  EXPECT_NE(ParseScene(huge, "huge.json", Keys()).status().message().find("a number is out of range"), std::string::npos);
+  EXPECT_NE(
+      ParseScene(huge, "huge.json", Keys()).status().message().find("a number is out of range"),
+      std::string::npos);
   // A key given twice: the last would win silently.
   std::string twice = good;
   twice.replace(twice.find("\"seed\""), 0, "\"seed\": 1, ");

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/workcell.h"
+#include "geometry/angles.h"
 
 namespace aex::drivers::sim {
 namespace {
@@ -23,8 +24,8 @@ struct Cell {
          "pose": {"position": [0.22, 0.03, 0], "rpy_deg": [0, 0, 0]}}],
       "sensors": {"tactile": {"noise": 0.0}, "force": {"noise_n": 0.0}}})");
     const std::string profiles_path = kSource + "/rules/sensor_profiles.json";
-    cell = std::move(*Workcell::Open(*ParseScene(j.dump(), "touch.json", *LoadProfileKeys(profiles_path)),
-                                     profiles_path));
+    cell = std::move(*Workcell::Open(
+        *ParseScene(j.dump(), "touch.json", *LoadProfileKeys(profiles_path)), profiles_path));
     world = cell->world.get();
     arm = cell->arm.get();
     pad = cell->pad.get();
@@ -33,7 +34,7 @@ struct Cell {
   // The flange pose that holds the pad (tool down, tilted `tilt_deg` about x) with its centre
   // 2 mm above (x, y, z).
   Pose PadAt(double x, double y, double z, double tilt_deg = 0) const {
-    const Pose down = Pose::FromRpy(Vec3::Zero(), M_PI + tilt_deg * M_PI / 180, 0, 0);
+    const Pose down = Pose::FromRpy(Vec3::Zero(), M_PI + geometry::Radians(tilt_deg), 0, 0);
     const Vec3 offset = down.Rotate(arm->TrueMount("tactile").translation());
     return Pose(down.rotation(), Vec3(x, y, z + 0.002) - offset);
   }
@@ -77,8 +78,8 @@ TEST(SimTactileTest, AnEdgeUnderThePadShowsAsAStep) {
   // The box's -x edge is at x = 0.12; the pad's columns run along +x, 2.54 mm apart, centred.
   Result<TactileImprint> t = c.pad->Press(c.PadAt(0.12, 0.15, 0.03), 10.0);
   ASSERT_TRUE(t.ok());
-  EXPECT_GT(MeanColumns(*t, 9, 15), 0.2);    // over the box
-  EXPECT_LT(MeanColumns(*t, 0, 6), 0.001);   // over nothing
+  EXPECT_GT(MeanColumns(*t, 9, 15), 0.2);   // over the box
+  EXPECT_LT(MeanColumns(*t, 0, 6), 0.001);  // over nothing
   // A corner: only one quadrant. Pad rows run along -y (tool down): taxel (r, c) sits at
   // x = 0.12 + (c - 7.5) pitch, y = 0.13 - (r - 4.5) pitch, so rows 0-4 and columns 8-15 are
   // over the box.
@@ -117,7 +118,8 @@ TEST(SimTactileTest, DeadTaxelsStayAtZero) {
   EXPECT_GT(dead, 20);
   EXPECT_LT(dead, 60);
   Result<TactileImprint> again = pad.Press(c.PadAt(0.15, 0.15, 0.03), 20.0);
-  for (size_t i = 0; i < t->pressure.size(); ++i) EXPECT_EQ(t->pressure[i] == 0.0f, again->pressure[i] == 0.0f);
+  for (size_t i = 0; i < t->pressure.size(); ++i)
+    EXPECT_EQ(t->pressure[i] == 0.0f, again->pressure[i] == 0.0f);
   EXPECT_EQ(pad.health().state, HealthState::kDegraded);
 }
 

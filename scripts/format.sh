@@ -1,0 +1,5 @@
+#!/usr/bin/env bash
+# Formats every tracked C++ file as .clang-format says.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+git ls-files '*.cc' '*.h' | xargs "${1:-clang-format}" -i
