@@ -2,4 +2,4 @@
 # Formats every tracked C++ file as .clang-format says.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-git ls-files '*.cc' '*.h' | xargs "${1:-clang-format}" -i
+git ls-files --cached --others --exclude-standard '*.cc' '*.h' | xargs "${1:-clang-format}" -i

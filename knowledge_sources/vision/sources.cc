@@ -78,7 +78,8 @@ class LocalizeObjectsSource final : public KnowledgeSource {
 
 }  // namespace
 
-void AddVisionSources(KnowledgeSourceList* list) { list->push_back(std::make_unique<LocalizeObjectsSource>()); }
+void AddVisionSources(KnowledgeSourceList* list) {
+  list->push_back(std::make_unique<LocalizeObjectsSource>());
+}
 
 }  // namespace aex::knowledge_sources::vision
-
