@@ -72,7 +72,7 @@ if(AEX_BUILD_TESTS)
   add_subdirectory(tests)
   # The tree is formatted as .clang-format says.
   find_program(CLANG_FORMAT clang-format)
-  if(CLANG_FORMAT)
+  if(CLANG_FORMAT AND NOT AEX_SANITIZE)
     add_test(NAME clang_format COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-format.sh ${CLANG_FORMAT}
              WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   endif()

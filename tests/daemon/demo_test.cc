@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -169,6 +172,59 @@ TEST(DemoTest, BadDatabaseFileIsAClearError) {
   EXPECT_EQ(rc, 1);
   EXPECT_NE(out.find("aexd: corrupt: " + db + " is not an SQLite database"), std::string::npos)
       << out;
+}
+
+}  // namespace
+
+namespace {
+
+// `aexd rules` checks every rules file, with --rules before or after the subcommand.
+TEST(RulesCommandTest, ChecksEveryRulesFileWithTheOptionAnywhere) {
+  aex::testing::TempDir dir;
+  const std::string rules = dir.File("rules");
+  std::filesystem::copy(std::string(AEX_SOURCE_DIR) + "/rules", rules);
+  int rc = -1;
+  const std::string good = RunCommand(kAexd + " rules --rules " + rules, &rc);
+  EXPECT_EQ(rc, 0) << good;
+  EXPECT_NE(good.find("surface.plane"), std::string::npos) << good;
+  // A mistake in the scheduling rules or the sensor profiles is found too.
+  { std::ofstream(rules + "/scheduling.json") << R"({"format": "aex-scheduling/1", "rules": [)"; }
+  const std::string bad_policy = RunCommand(kAexd + " --rules " + rules + " rules", &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(bad_policy.find(rules + "/scheduling.json:1:"), std::string::npos) << bad_policy;
+  std::filesystem::copy_file(std::string(AEX_SOURCE_DIR) + "/rules/scheduling.json",
+                             rules + "/scheduling.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  { std::ofstream(rules + "/sensor_profiles.json") << R"({"robot": {}, "sensors": {}})"; }
+  const std::string bad_profiles = RunCommand(kAexd + " rules --rules " + rules, &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(bad_profiles.find(rules + "/sensor_profiles.json: missing setting"), std::string::npos)
+      << bad_profiles;
+}
+
+// The report is rebuilt from the database of an exploration: the same as the one written then.
+TEST(ReportCommandTest, RebuildsTheReportFromTheDatabase) {
+  aex::testing::TempDir dir;
+  const std::string scene = std::string(AEX_SOURCE_DIR) + "/scenes/experiment-1.json";
+  int rc = -1;
+  RunCommand(kAexd + " explore --scene " + scene + " --db " + dir.File("bb.sqlite") + " --report " +
+                 dir.File("explored.json"),
+             &rc);
+  ASSERT_EQ(rc, 0);
+  RunCommand(kAexd + " report --db " + dir.File("bb.sqlite") + " --scene " + scene + " --report " +
+                 dir.File("rebuilt.json"),
+             &rc);
+  ASSERT_EQ(rc, 0);
+  std::ifstream a(dir.File("explored.json")), b(dir.File("rebuilt.json"));
+  const std::string explored((std::istreambuf_iterator<char>(a)), std::istreambuf_iterator<char>());
+  const std::string rebuilt((std::istreambuf_iterator<char>(b)), std::istreambuf_iterator<char>());
+  EXPECT_FALSE(explored.empty());
+  EXPECT_EQ(rebuilt, explored);
+  // Without the scene there is no truth to compare with.
+  const std::string bare = RunCommand(kAexd + " report --db " + dir.File("bb.sqlite"), &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(bare.find("\"truth\""), std::string::npos);
+  EXPECT_NE(bare.find("\"stop_reason\": \"nothing applicable is left\""), std::string::npos);
 }
 
 }  // namespace

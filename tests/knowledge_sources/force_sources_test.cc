@@ -7,7 +7,7 @@
 #include "drivers/sim/scene.h"
 #include "geometry/angles.h"
 #include "knowledge_sources/force/sources.h"
-#include "sim_cell.h"
+#include "support/sim_cell.h"
 
 namespace aex::knowledge_sources::force {
 namespace {
@@ -27,12 +27,7 @@ struct Sources : aex::testing::SourceList {
 EntityId PostScannedObject(SimCell& cell, int i) {
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
   const Box3 b = truth.polyhedron.Bounds();
-  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
-  ActionBatch batch;
-  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, truth.id);
-  batch.PostDescriptor(o, "object.position", Vec3(b.Center().x(), b.Center().y(), b.max().z()));
-  batch.PostDescriptor(o, "object.bbox", b);
-  return cell.bb->Commit(a, std::move(batch))->entities[0];
+  return cell.PostObject(truth.id, Vec3(b.Center().x(), b.Center().y(), b.max().z()), b);
 }
 
 TEST(ComplianceTest, TheFoamsOfScene5GiveTheirStiffnessAndARigidBlockABound) {

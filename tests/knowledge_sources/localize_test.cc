@@ -48,7 +48,9 @@ TEST(LocalizeTest, FindsEveryObjectOfScenes1To6) {
                            "experiment-5", "experiment-6"}) {
     const Measured m = LocalizeScene(name);
     EXPECT_EQ(m.found, m.expected) << name;
-    EXPECT_LT(m.worst_mm, 10.0) << name;  // see the issue note: perspective of tall objects
+    // The region is where the top appears in perspective: a tall object's lies off its
+    // centroid by several millimetres.
+    EXPECT_LT(m.worst_mm, 10.0) << name;
   }
 }
 

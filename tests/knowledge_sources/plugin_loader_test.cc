@@ -6,7 +6,7 @@
 #include <fstream>
 #include <set>
 
-#include "sim_cell.h"
+#include "support/sim_cell.h"
 #include "support/temp_dir.h"
 
 namespace aex::knowledge_sources {

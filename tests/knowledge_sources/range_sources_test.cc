@@ -10,7 +10,7 @@
 #include "geometry/angles.h"
 #include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/range/surface_count.h"
-#include "sim_cell.h"
+#include "support/sim_cell.h"
 
 namespace aex::knowledge_sources::range {
 namespace {
@@ -25,26 +25,14 @@ struct Sources : aex::testing::SourceList {
   Sources() : SourceList(AddRangeSources) {}
 };
 
-// Posts an object by hand, as a look at the cell would have found it; `position` and `box`
-// may be left out (a target with nothing known).
-EntityId PostObject(SimCell& cell, const std::string& label, std::optional<Vec3> position = {},
-                    std::optional<Box3> box = {}) {
-  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
-  ActionBatch batch;
-  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, label);
-  if (position) batch.PostDescriptor(o, "object.position", *position);
-  if (box) batch.PostDescriptor(o, "object.bbox", *box);
-  return cell.bb->Commit(a, std::move(batch))->entities[0];
-}
-
 // Object `i` of the scene as vision would have found it: its 2-D box on the table and the
 // box's centre.
 EntityId PostSeenObject(SimCell& cell, int i) {
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
   const Box3 b = truth.polyhedron.Bounds();
   const double table = cell.scene.workspace.min().z();
-  return PostObject(
-      cell, truth.id, Vec3(b.Center().x(), b.Center().y(), table),
+  return cell.PostObject(
+      truth.id, Vec3(b.Center().x(), b.Center().y(), table),
       Box3(Vec3(b.min().x(), b.min().y(), table), Vec3(b.max().x(), b.max().y(), table)));
 }
 
@@ -382,13 +370,13 @@ TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
   }
   cell->devices.range = cell->laser;
   // A target that has vanished: an entity with no box.
-  const EntityId ghost = PostObject(*cell, "ghost");
+  const EntityId ghost = cell->PostObject("ghost");
   const SimCell::Outcome gone = cell->RunOn(ks["range.surface_count"], ghost);
   EXPECT_TRUE(gone.failed);
   EXPECT_EQ(gone.reason, "target vanished: the object has no box any more");
   // An object seen where nothing is: the scans find nothing above the table.
-  const EntityId none = PostObject(*cell, "nothing", Vec3(0.25, 0.25, 0),
-                                   Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
+  const EntityId none = cell->PostObject("nothing", Vec3(0.25, 0.25, 0),
+                                         Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
   const SimCell::Outcome nothing_there = cell->RunOn(ks["range.surface_count"], none);
   EXPECT_TRUE(nothing_there.failed);
   EXPECT_NE(nothing_there.reason.find("target vanished: no scan line found anything"),
@@ -396,7 +384,7 @@ TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
       << nothing_there.reason;
   // An object out of the arm's reach.
   const EntityId out_of_reach =
-      PostObject(*cell, "away", Vec3(1.5, 0.1, 0), Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0)));
+      cell->PostObject("away", Vec3(1.5, 0.1, 0), Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0)));
   for (const char* name : {"range.centroid_height", "range.surface_type", "range.surface_count",
                            "range.segment_image"}) {
     const SimCell::Outcome r = cell->RunOn(ks[name], out_of_reach);

@@ -43,7 +43,7 @@ TEST(SurfaceNormalTest, NewellNormalFacesTheSensor) {
 }
 
 // Three simulated laser points within +-0.5 in on a face tilted up to 45 deg: the normal within
-// 0.5 deg of the truth (the figure), averaged over many faces.
+// 0.5 deg of the truth (the laser's accuracy in rules/costs.json), averaged over many faces.
 TEST(SurfaceNormalTest, ThreeLaserPointsOnTiltedFacesOfTheSimulator) {
   using namespace aex::drivers::sim;
   const std::string rules = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";

@@ -8,7 +8,7 @@
 #include "drivers/sim/scene.h"
 #include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/tactile/sources.h"
-#include "sim_cell.h"
+#include "support/sim_cell.h"
 
 namespace aex::knowledge_sources::tactile {
 namespace {
@@ -27,13 +27,7 @@ struct Sources : aex::testing::SourceList {
 EntityId PostThinObject(SimCell& cell, int i) {
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
   const Box3 b = truth.polyhedron.Bounds();
-  ActionId a = *cell.bb->BeginAction({cell.session, "operator.objects", "none", cell.workspace});
-  ActionBatch batch;
-  EntityRef o = batch.NewEntity(EntityKind::kObject, cell.workspace, truth.id);
-  batch.PostDescriptor(o, "object.position",
-                       Vec3(truth.centroid.x(), truth.centroid.y(), b.max().z()));
-  batch.PostDescriptor(o, "object.bbox", b);
-  return cell.bb->Commit(a, std::move(batch))->entities[0];
+  return cell.PostObject(truth.id, Vec3(truth.centroid.x(), truth.centroid.y(), b.max().z()), b);
 }
 
 // The true footprint's extent along its principal axes (from the prism's top vertices).

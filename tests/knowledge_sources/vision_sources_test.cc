@@ -5,7 +5,7 @@
 
 #include "drivers/sim/scene.h"
 #include "knowledge_sources/vision/sources.h"
-#include "sim_cell.h"
+#include "support/sim_cell.h"
 
 namespace aex::knowledge_sources::vision {
 namespace {

@@ -213,7 +213,7 @@ TEST(SceneErrorsTest, FaultsAndOverrides) {
   EXPECT_EQ(s->faults[2].shift_m, Vec3(0.01, 0, 0));
 }
 
-// What a file may ask for is limited, each limit named (issue: bad input; each of these hung
+// What a file may ask for is limited, each limit named (each of these once hung
 // the loader or crashed the simulator).
 TEST(SceneErrorsTest, WhatAFileMayAskForIsLimited) {
   nlohmann::json j = Base();
@@ -313,7 +313,7 @@ TEST(SceneErrorsTest, AnInvertedReachAndABadProfilesFileAreRefused) {
             path + ": robot.speed_m_s: expected a number, got string \"0.1\"");
 }
 
-// Input a typo or a hostile file can give (issue: bad input): each is a clear error naming the
+// Input a typo or a hostile file can give: each is a clear error naming the
 // file, never a crash, a hang or a silent choice.
 TEST(SceneErrorsTest, HostileFilesAreClearErrors) {
   const std::string scene = kSource + "/scenes/experiment-1.json";
@@ -328,6 +328,18 @@ TEST(SceneErrorsTest, HostileFilesAreClearErrors) {
   EXPECT_NE(
       ParseScene(deep, "deep.json", Keys()).status().message().find("nested deeper than 64 levels"),
       std::string::npos);
+  // Unions nested 1,000 deep (each level a recursion of the loader).
+  std::string unions = R"({"type": "box", "size": [0.01, 0.01, 0.01]})";
+  for (int i = 0; i < 1000; ++i) unions = R"({"type": "union", "parts": [)" + unions + "]}";
+  nlohmann::json nested = Base();
+  nested["objects"][0]["shape"] = "@";
+  std::string nested_text = nested.dump();
+  nested_text.replace(nested_text.find("\"@\""), 3, unions);
+  EXPECT_NE(ParseScene(nested_text, "unions.json", Keys())
+                .status()
+                .message()
+                .find("nested deeper than 64 levels"),
+            std::string::npos);
   // 1e400 anywhere.
   std::string huge = good;
   huge.replace(huge.find("\"seed\""), 0, "\"x\": 1e400, ");

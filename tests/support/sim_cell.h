@@ -1,4 +1,4 @@
-// A simulated cell for knowledge-source tests: a scene from scenes/ (or JSON), its devices,
+// A simulated cell for the tests of knowledge sources: a scene from scenes/ (or JSON), its devices,
 // and an in-memory blackboard with the rules' descriptors and the workspace posted, on which a
 // knowledge source runs as the scheduler would run it (one action per run).
 #pragma once
@@ -7,6 +7,7 @@
 
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -96,6 +97,20 @@ struct SimCell {
   }
 
   blackboard::Snapshot snapshot() const { return bb->snapshot(); }
+
+  // Posts an object by hand, as a look at the cell would have found it, in one action of its
+  // own; `position` and `box` may be left out (a target with nothing known).
+  blackboard::EntityId PostObject(const std::string& label,
+                                  std::optional<geometry::Vec3> position = {},
+                                  std::optional<geometry::Box3> box = {}) {
+    const blackboard::ActionId a =
+        *bb->BeginAction({session, "operator.objects", "none", workspace});
+    blackboard::ActionBatch batch;
+    blackboard::EntityRef o = batch.NewEntity(blackboard::EntityKind::kObject, workspace, label);
+    if (position) batch.PostDescriptor(o, "object.position", *position);
+    if (box) batch.PostDescriptor(o, "object.bbox", *box);
+    return bb->Commit(a, std::move(batch))->entities[0];
+  }
 
   std::unique_ptr<drivers::sim::Workcell> cell;
   // Shorthands into the cell.
