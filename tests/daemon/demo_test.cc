@@ -1,16 +1,22 @@
 // `aexd demo` end to end: the program writes its hand-made workspace, prints it, and every
 // view of the database shows readable rows to the stock sqlite3 tool's queries.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "support/temp_dir.h"
 
@@ -225,6 +231,48 @@ TEST(ReportCommandTest, RebuildsTheReportFromTheDatabase) {
   EXPECT_EQ(rc, 0);
   EXPECT_EQ(bare.find("\"truth\""), std::string::npos);
   EXPECT_NE(bare.find("\"stop_reason\": \"nothing applicable is left\""), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+// SIGTERM stops `aexd explore` whenever it comes: before the exploration began (still loading)
+// the process ends at once; after, the running action is aborted and the report is written.
+TEST(ExploreCommandTest, SigtermStopsItWhetherLoadingOrExploring) {
+  aex::testing::TempDir dir;
+  const std::string scene = std::string(AEX_SOURCE_DIR) + "/scenes/experiment-6.json";
+  for (int delay_ms : {0, 300}) {
+    const std::string report = dir.File("report-" + std::to_string(delay_ms) + ".json");
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, STDERR_FILENO);
+      ::execl(kAexd.c_str(), kAexd.c_str(), "explore", "--scene", scene.c_str(), "--report",
+              report.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    // Before its handlers are in place the signal's default action ends it; then it exits
+    // with 128 + SIGTERM while loading.
+    const bool before = (WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) ||
+                        (WIFEXITED(status) && WEXITSTATUS(status) == 128 + SIGTERM);
+    if (before) {
+      EXPECT_FALSE(std::filesystem::exists(report));  // stopped before anything was explored
+    } else {
+      ASSERT_TRUE(WIFEXITED(status));
+      EXPECT_EQ(WEXITSTATUS(status), 0);
+      std::ifstream in(report);
+      const std::string text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      EXPECT_NE(text.find("aborted by the operator: signal"), std::string::npos)
+          << text.substr(0, 200);
+    }
+  }
 }
 
 }  // namespace
