@@ -15,9 +15,11 @@
 
 #include "base/heap.h"
 #include "blackboard/blackboard.h"
+#include "daemon/config.h"
 #include "daemon/demo.h"
 #include "daemon/explore.h"
 #include "daemon/print.h"
+#include "daemon/serve.h"
 #include "daemon/sim_cell.h"
 #include "daemon/sim_render.h"
 #include "drivers/devices.h"
@@ -187,7 +189,52 @@ int main(int argc, char** argv) {
                      "the simulated scene explored, to compare with its truth");
   report->add_option("--report", report_out, "report file, or - for standard output")
       ->capture_default_str();
+  std::string config_path, listen, state_dir, serve_scene;
+  auto* serve = app.add_subcommand(
+      "serve", "run as a service: the JSON-RPC protocol of docs/protocol.md on TCP");
+  serve->add_option("--config", config_path, "configuration file (aex-config/1)");
+  serve->add_option("--listen", listen, "HOST:PORT to listen on (default 127.0.0.1:7707)");
+  serve->add_option("--state-dir", state_dir,
+                    "the blackboard database, the token and exported files");
+  serve->add_option("--scene", serve_scene, "the simulated workcell's scene file");
+  serve->add_option("--plugins", plugin_dir, "plugin directory")->capture_default_str();
+  std::string check_path;
+  auto* check =
+      app.add_subcommand("check-config", "check a configuration file and print what it sets");
+  check->add_option("file", check_path, "configuration file")->required();
   CLI11_PARSE(app, argc, argv);
+
+  if (app.got_subcommand("check-config")) {
+    daemon::ServiceConfig config;
+    config.rules_dir = rules_dir;
+    config.plugin_dir = plugin_dir;
+    if (Status s = daemon::LoadConfig(check_path, &config); !s.ok()) return Fail(s);
+    std::cout << check_path << ": ok\n  listen " << config.listen_host << ":" << config.listen_port
+              << "\n  state_dir " << (config.state_dir.empty() ? "(not set)" : config.state_dir)
+              << "\n  scene " << (config.scene_path.empty() ? "(not set)" : config.scene_path)
+              << "\n  token "
+              << (config.token.empty() ? "generated into the state directory" : "configured")
+              << "\n";
+    if (Status s = daemon::CheckConfig(config); !s.ok()) {
+      std::cout << "  but it cannot start as it is: " << s.message() << "\n";
+    }
+    return 0;
+  }
+  if (app.got_subcommand("serve")) {
+    daemon::ServiceConfig config;
+    config.rules_dir = rules_dir;
+    config.plugin_dir = plugin_dir;
+    if (!config_path.empty()) {
+      if (Status s = daemon::LoadConfig(config_path, &config); !s.ok()) return Fail(s);
+    }
+    if (!listen.empty()) {
+      if (Status s = daemon::ParseListen(listen, &config.listen_host, &config.listen_port); !s.ok())
+        return Fail(s);
+    }
+    if (!state_dir.empty()) config.state_dir = state_dir;
+    if (!serve_scene.empty()) config.scene_path = serve_scene;
+    return daemon::Serve(config);
+  }
 
   if (app.got_subcommand("report")) {
     Result<std::unique_ptr<blackboard::Blackboard>> bb =

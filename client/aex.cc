@@ -1,0 +1,331 @@
+// aex: the operator's command-line client of aexd (docs/protocol.md). Human tables by default,
+// --json for scripts. Exit codes: 0 ok, 1 the daemon answered with an error, 2 usage, 3 cannot
+// connect (or the connection broke).
+#include <CLI/CLI.hpp>
+#include <boost/asio.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+using nlohmann::json;
+
+constexpr int kOk = 0, kRemoteError = 1, kUsage = 2, kCannotConnect = 3;
+
+// One connection; a call sends a request line and reads the answer line.
+class Client {
+ public:
+  bool Connect(const std::string& where, std::string* error) {
+    const size_t colon = where.rfind(':');
+    if (colon == std::string::npos) {
+      *error = "--connect " + where + ": expected HOST:PORT";
+      return false;
+    }
+    boost::system::error_code ec;
+    tcp::resolver resolver(io_);
+    auto endpoints = resolver.resolve(where.substr(0, colon), where.substr(colon + 1), ec);
+    if (!ec) asio::connect(socket_, endpoints, ec);
+    if (ec) {
+      *error = "cannot connect to aexd at " + where + ": " + ec.message() +
+               " (is it running? see deploy/README.md)";
+      return false;
+    }
+    return true;
+  }
+
+  // The response object, or nullopt when the connection broke.
+  std::optional<json> Call(const std::string& method, json params, std::string* error) {
+    const json request = {
+        {"jsonrpc", "2.0"}, {"method", method}, {"params", std::move(params)}, {"id", ++id_}};
+    const std::string line = request.dump() + "\n";
+    boost::system::error_code ec;
+    asio::write(socket_, asio::buffer(line), ec);
+    if (!ec) asio::read_until(socket_, buffer_, '\n', ec);
+    if (ec) {
+      *error = "the connection to aexd broke: " + ec.message();
+      return std::nullopt;
+    }
+    std::istream in(&buffer_);
+    std::string reply;
+    std::getline(in, reply);
+    json j = json::parse(reply, nullptr, false);
+    if (j.is_discarded()) {
+      *error = "aexd answered something that is not JSON";
+      return std::nullopt;
+    }
+    return j;
+  }
+
+ private:
+  asio::io_context io_;
+  tcp::socket socket_{io_};
+  asio::streambuf buffer_;
+  int id_ = 0;
+};
+
+std::string Cell(const json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_null()) return "-";
+  if (v.is_number_float()) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v.get<double>());
+    return b;
+  }
+  return v.dump();
+}
+
+void Table(const std::vector<std::string>& header,
+           const std::vector<std::vector<std::string>>& rows) {
+  std::vector<size_t> width(header.size());
+  for (size_t c = 0; c < header.size(); ++c) width[c] = header[c].size();
+  for (const auto& r : rows) {
+    for (size_t c = 0; c < r.size() && c < width.size(); ++c)
+      width[c] = std::max(width[c], r[c].size());
+  }
+  const auto print = [&](const std::vector<std::string>& r) {
+    for (size_t c = 0; c < r.size(); ++c) {
+      std::cout << r[c] << (c + 1 < r.size() ? std::string(width[c] - r[c].size() + 2, ' ') : "");
+    }
+    std::cout << "\n";
+  };
+  print(header);
+  for (const auto& r : rows) print(r);
+}
+
+void Human(const std::string& command, const json& result) {
+  if (command == "objects") {
+    std::vector<std::vector<std::string>> rows;
+    for (const json& o : result) {
+      const json f = o.value("features", json());
+      rows.push_back(
+          {Cell(o["id"]), Cell(o["label"]), Cell(o["category"]),
+           f.is_object() ? Cell(f["surfaces"]) : "-", f.is_object() ? Cell(f["vertices"]) : "-",
+           f.is_object() ? Cell(f["edges"]) : "-", f.is_object() ? Cell(f["parallel_pairs"]) : "-",
+           Cell(o["surfaces_sensed"]), Cell(o["surfaces_verified"])});
+    }
+    Table({"ID", "LABEL", "CATEGORY", "SURFACES", "VERTICES", "EDGES", "PARALLEL", "SENSED",
+           "VERIFIED"},
+          rows);
+  } else if (command == "agenda") {
+    std::vector<std::vector<std::string>> rows;
+    int n = 0;
+    for (const json& a : result["activations"]) {
+      std::string why;
+      for (const json& c : a["contributions"])
+        why += (why.empty() ? "" : "; ") + Cell(c["source"]) + " " + Cell(c["value"]);
+      rows.push_back({std::to_string(++n), Cell(a["knowledge_source"]), Cell(a["target"]),
+                      Cell(a["rating"]), Cell(a["descriptor"]), why});
+    }
+    Table({"#", "KNOWLEDGE SOURCE", "TARGET", "RATING", "FOR", "WHY"}, rows);
+    std::cout << result["excluded"].size() << " left out (aex --json agenda says why)\n";
+  } else if (command == "sessions") {
+    std::vector<std::vector<std::string>> rows;
+    for (const json& s : result)
+      rows.push_back({Cell(s["id"]), Cell(s["name"]), Cell(s["actions"])});
+    Table({"ID", "SCENE", "ACTIONS"}, rows);
+  } else if (command == "status") {
+    std::cout << "session " << Cell(result["session"]) << " (" << Cell(result["scene"])
+              << "), mode " << Cell(result["mode"])
+              << (result["running"].get<bool>() ? ", running" : "")
+              << (result["paused"].get<bool>() ? ", paused" : "") << "\n"
+              << result["actions"] << " actions, " << result["objects"] << " objects, last event "
+              << result["last_seq"] << "\n";
+    if (!Cell(result["stop_reason"]).empty())
+      std::cout << "stopped: " << Cell(result["stop_reason"]) << "\n";
+    std::vector<std::vector<std::string>> rows;
+    for (auto it = result["sensors"].begin(); it != result["sensors"].end(); ++it) {
+      rows.push_back({it.key(), (*it)["usable"].get<bool>() ? "yes" : "no", Cell((*it)["health"]),
+                      Cell((*it)["runs"]), Cell((*it)["reason"])});
+    }
+    Table({"SENSOR", "USABLE", "HEALTH", "RUNS", "WHY NOT"}, rows);
+  } else if (command == "step") {
+    std::cout << Cell(result["kind"]);
+    if (result.contains("activation")) {
+      std::cout << ": " << Cell(result["activation"]["knowledge_source"]) << " on "
+                << Cell(result["activation"]["target"]);
+    }
+    if (result.value("failed", false))
+      std::cout << " failed (" << Cell(result["failure"]) << "): " << Cell(result["reason"]);
+    if (result.contains("why")) std::cout << " (" << Cell(result["why"]) << ")";
+    if (result.contains("stop_reason")) std::cout << ": " << Cell(result["stop_reason"]);
+    std::cout << "\n";
+  } else if (result.is_object() && result.contains("text") && result.size() <= 3) {
+    std::cout << result["text"].get<std::string>();
+  } else {
+    std::cout << result.dump(2) << "\n";
+  }
+}
+
+std::string DefaultTokenFile() {
+  if (const char* env = std::getenv("AEX_TOKEN_FILE")) return env;
+  return "/var/lib/aexd/token";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"aex: the operator's client of aexd"};
+  app.require_subcommand(1);
+  std::string connect = "127.0.0.1:7707", token_file = DefaultTokenFile();
+  bool as_json = false;
+  app.add_option("--connect", connect, "HOST:PORT of aexd")->capture_default_str();
+  app.add_option("--token-file", token_file, "the token, for commands that change anything")
+      ->capture_default_str();
+  app.add_flag("--json", as_json, "print the daemon's JSON answer");
+  app.fallthrough();
+
+  std::string method;
+  json params = json::object();
+  const auto plain = [&](const char* name, const char* rpc, const char* about) {
+    app.add_subcommand(name, about)->callback([&method, rpc] { method = rpc; });
+  };
+  plain("status", "status", "the exploration, its mode and the sensors");
+  plain("version", "version", "the daemon's version and protocol");
+  plain("sessions", "sessions.list", "the sessions on the blackboard");
+  plain("objects", "objects", "each object's features, surfaces sensed and verified");
+  plain("agenda", "agenda", "what could run next, rated, with why");
+  plain("step", "control.step",
+        "run the next step (the data integration, the operator's choice or the best)");
+  plain("report", "report", "the report of the session (docs/report-format.md)");
+  plain("overrides", "overrides.list", "every operator override, with who and why");
+  plain("sensors", "sensors.list", "the sensors with their health");
+  std::string who = std::getenv("USER") ? std::getenv("USER") : "operator", why;
+  auto* run = app.add_subcommand("run", "run steps until the exploration stops (auto mode)");
+  run->add_option("--why", why, "why");
+  run->callback([&] { method = "control.run", params = {{"who", who}, {"why", why}}; });
+  auto* pause = app.add_subcommand("pause", "pause after the running step");
+  pause->add_option("--why", why, "why");
+  pause->callback([&] { method = "control.pause", params = {{"who", who}, {"why", why}}; });
+  auto* abort = app.add_subcommand("abort", "stop the arm and the running action now");
+  abort->add_option("--why", why, "why");
+  abort->callback([&] { method = "control.abort", params = {{"who", who}, {"why", why}}; });
+  std::string mode;
+  auto* mode_cmd = app.add_subcommand("mode", "auto, operator or step");
+  mode_cmd->add_option("mode", mode, "auto, operator or step")->required();
+  mode_cmd->callback([&] {
+    method = "control.mode", params = {{"mode", mode}, {"who", who}, {"why", why}};
+  });
+  int choice = 0;
+  auto* choose = app.add_subcommand("choose", "run agenda entry N next");
+  choose->add_option("n", choice, "the entry's number in `aex agenda`")->required();
+  choose->add_option("--why", why, "why it comes next")->required();
+  int64_t id = 0;
+  auto* show = app.add_subcommand("show", "one entity with its descriptors and their history");
+  show->add_option("id", id, "entity id")->required();
+  show->callback([&] { method = "entity.get", params = {{"id", id}}; });
+  std::string format = "obj", out_file;
+  auto* model = app.add_subcommand("model", "an object's model as OBJ, PLY or STL");
+  model->add_option("id", id, "object id")->required();
+  model->add_option("--format", format, "obj, ply or stl")->capture_default_str();
+  model->add_option("-o", out_file, "write it to this file (default: standard output)");
+  model->callback([&] { method = "model.export", params = {{"object", id}, {"format", format}}; });
+  std::string sensor_action, sensor_name;
+  auto* sensor = app.add_subcommand("sensor", "enable or disable a sensor");
+  sensor->add_option("action", sensor_action, "enable or disable")
+      ->required()
+      ->check(CLI::IsMember({"enable", "disable"}));
+  sensor->add_option("name", sensor_name, "vision, range, force or tactile")->required();
+  sensor->add_option("--why", why, "why");
+  sensor->callback([&] {
+    method = "sensors." + sensor_action;
+    params = {{"sensor", sensor_name}, {"who", who}, {"why", why}};
+  });
+  std::string raw_method, raw_params = "{}";
+  auto* call = app.add_subcommand("call", "any method of docs/protocol.md with JSON params");
+  call->add_option("method", raw_method, "method")->required();
+  call->add_option("params", raw_params, "params as a JSON object");
+  call->callback([&] { method = raw_method; });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kUsage;
+  }
+  if (method == raw_method && !raw_method.empty()) {
+    params = json::parse(raw_params, nullptr, false);
+    if (params.is_discarded() || !params.is_object()) {
+      std::cerr << "aex: call: params must be a JSON object, got " << raw_params << "\n";
+      return kUsage;
+    }
+  }
+
+  Client client;
+  std::string error;
+  if (!client.Connect(connect, &error)) {
+    std::cerr << "aex: " << error << "\n";
+    return kCannotConnect;
+  }
+  if (std::ifstream in(token_file); in) {
+    std::string token;
+    std::getline(in, token);
+    if (!token.empty()) {
+      std::optional<json> r = client.Call("auth", {{"token", token}}, &error);
+      if (!r) {
+        std::cerr << "aex: " << error << "\n";
+        return kCannotConnect;
+      }
+    }
+  }
+  if (app.got_subcommand("choose")) {
+    // The operator picks by the number the agenda showed.
+    std::optional<json> agenda = client.Call("agenda", json::object(), &error);
+    if (!agenda || agenda->contains("error")) {
+      std::cerr << "aex: " << (agenda ? (*agenda)["error"]["message"].get<std::string>() : error)
+                << "\n";
+      return agenda ? kRemoteError : kCannotConnect;
+    }
+    const json& list = (*agenda)["result"]["activations"];
+    if (choice < 1 || choice > static_cast<int>(list.size())) {
+      std::cerr << "aex: choose: entry " << choice << " is not on the agenda (it has "
+                << list.size() << ")\n";
+      return kUsage;
+    }
+    const json& a = list[choice - 1];
+    method = "control.choose";
+    params = {{"knowledge_source", a["knowledge_source"]},
+              {"target", a["target"]},
+              {"who", who},
+              {"why", why}};
+  }
+  std::optional<json> reply = client.Call(method, params, &error);
+  if (!reply) {
+    std::cerr << "aex: " << error << "\n";
+    return kCannotConnect;
+  }
+  if (reply->contains("error")) {
+    const json& e = (*reply)["error"];
+    if (as_json) {
+      std::cout << e.dump(2) << "\n";
+    } else {
+      std::cerr << "aex: " << e.value("message", std::string("error")) << " (" << e.value("code", 0)
+                << ")\n";
+    }
+    return kRemoteError;
+  }
+  const json& result = (*reply)["result"];
+  if (!out_file.empty() && result.contains("text")) {
+    std::ofstream out(out_file);
+    out << result["text"].get<std::string>();
+    if (!out) {
+      std::cerr << "aex: cannot write " << out_file << "\n";
+      return kUsage;
+    }
+    std::cerr << "written to " << out_file << "\n";
+    return kOk;
+  }
+  if (as_json) {
+    std::cout << result.dump(2) << "\n";
+  } else {
+    std::string command;
+    for (const CLI::App* s : app.get_subcommands()) command = s->get_name();
+    Human(command, result);
+  }
+  return kOk;
+}

@@ -1,0 +1,673 @@
+#include "daemon/service.h"
+
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include "exploration/report.h"
+#include "knowledge_sources/common/png.h"
+#include "knowledge_sources/plugin_loader.h"
+#include "modeler/mesh_export.h"
+#include "modeler/render.h"
+#include "schema/migrations.h"
+
+namespace aex::daemon {
+
+namespace {
+
+using namespace aex::blackboard;
+using geometry::Vec3;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+// A named parameter of a type, or an error naming it.
+Result<std::string> StringParam(const json& p, const char* key, bool required = true,
+                                std::string fallback = "") {
+  if (!p.contains(key)) {
+    if (required) return InvalidArgument("missing parameter '" + std::string(key) + "'");
+    return fallback;
+  }
+  if (!p[key].is_string()) {
+    return InvalidArgument("parameter '" + std::string(key) + "' must be a string, got " +
+                           p[key].type_name());
+  }
+  return p[key].get<std::string>();
+}
+
+Result<int64_t> IntParam(const json& p, const char* key, bool required = true,
+                         int64_t fallback = 0) {
+  if (!p.contains(key)) {
+    if (required) return InvalidArgument("missing parameter '" + std::string(key) + "'");
+    return fallback;
+  }
+  if (!p[key].is_number_integer()) {
+    return InvalidArgument("parameter '" + std::string(key) + "' must be an integer, got " +
+                           Shown(p[key]));
+  }
+  return p[key].get<int64_t>();
+}
+
+// Who and why of a change: the caller names them, the peer is kept with them.
+std::pair<std::string, std::string> WhoWhy(const json& p, const CallContext& c) {
+  const std::string who =
+      p.contains("who") && p["who"].is_string() ? p["who"].get<std::string>() : "operator";
+  const std::string why =
+      p.contains("why") && p["why"].is_string() ? p["why"].get<std::string>() : "";
+  return {who + "@" + c.peer, why};
+}
+
+json DescriptorJson(const State& s, const Descriptor& d) {
+  return {{"id", d.id},
+          {"seq", d.seq},
+          {"entity", d.entity},
+          {"name", d.name},
+          {"value", json::parse(ToJson(d.value))},
+          {"status", Name(s.descriptor(d.id)->status)},
+          {"knowledge_source", d.provenance.knowledge_source},
+          {"sensor", d.provenance.sensor},
+          {"action", d.provenance.action},
+          {"supersedes", d.supersedes}};
+}
+
+json ActivationJson(const scheduler::Activation& a) {
+  json c = json::array();
+  for (const scheduler::Contribution& x : a.contributions) {
+    c.push_back({{"source", x.source}, {"detail", x.detail}, {"value", x.value}});
+  }
+  return {{"knowledge_source", a.knowledge_source},
+          {"sensor", a.sensor},
+          {"target", a.target},
+          {"descriptor", a.descriptor},
+          {"rating", a.rating},
+          {"contributions", c}};
+}
+
+// The object's stored model as a polyhedron (for pictures and meshes).
+Result<geometry::Polyhedron> ModelOf(const State& s, EntityId object) {
+  const Entity* e = s.entity(object);
+  if (e == nullptr || e->kind != EntityKind::kObject) {
+    return NotFound("entity " + std::to_string(object) + " is not an object on the blackboard");
+  }
+  const Descriptor* m = s.Current(object, "object.model");
+  if (m == nullptr) return NotFound("object " + std::to_string(object) + " has no model yet");
+  const json j = json::parse(std::get<JsonText>(m->value).text);
+  geometry::Polyhedron p;
+  for (const json& v : j["vertices"]) p.vertices.emplace_back(v[0], v[1], v[2]);
+  for (const json& q : j["planes"]) {
+    Result<geometry::Plane> plane = geometry::Plane::Create(
+        Vec3(q["normal"][0], q["normal"][1], q["normal"][2]), q["offset"].get<double>());
+    if (!plane.ok())
+      return Internal("object " + std::to_string(object) + ": a stored plane is not valid");
+    p.planes.push_back(*plane);
+  }
+  for (const json& f : j["faces"])
+    p.faces.push_back({f["plane"].get<int>(), f["loop"].get<std::vector<int>>(), false});
+  return p;
+}
+
+std::string Base64(const std::vector<uint8_t>& bytes) {
+  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const uint32_t n = (bytes[i] << 16) | (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0) |
+                       (i + 2 < bytes.size() ? bytes[i + 2] : 0);
+    out += kAlphabet[(n >> 18) & 63];
+    out += kAlphabet[(n >> 12) & 63];
+    out += i + 1 < bytes.size() ? kAlphabet[(n >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? kAlphabet[n & 63] : '=';
+  }
+  return out;
+}
+
+// 32 hexadecimal digits from the kernel's random source.
+Result<std::string> NewToken() {
+  std::ifstream random("/dev/urandom", std::ios::binary);
+  unsigned char bytes[16];
+  if (!random.read(reinterpret_cast<char*>(bytes), sizeof bytes))
+    return IoError("cannot read /dev/urandom");
+  char hex[33];
+  for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", bytes[i]);
+  return std::string(hex, 32);
+}
+
+// The token of state_dir/token, made (readable by the service's user and group only) when
+// missing.
+Result<std::string> TokenFile(const std::string& state_dir) {
+  const std::string path = state_dir + "/token";
+  if (std::ifstream in(path); in) {
+    std::string token;
+    std::getline(in, token);
+    if (token.size() >= 16) return token;
+    return Corrupt(
+        path +
+        ": the token file holds no token (16 or more characters); remove it to make a new one");
+  }
+  Result<std::string> token = NewToken();
+  if (!token.ok()) return token.status();
+  const mode_t old = ::umask(027);
+  {
+    std::ofstream out(path);
+    out << *token << "\n";
+    if (!out) {
+      ::umask(old);
+      return IoError(path + ": cannot write the token file");
+    }
+  }
+  ::umask(old);
+  ::chmod(path.c_str(), 0640);
+  return token;
+}
+
+}  // namespace
+
+Result<std::unique_ptr<Service>> Service::Start(const ServiceConfig& config) {
+  AEX_RETURN_IF_ERROR(CheckConfig(config));
+  std::unique_ptr<Service> s(new Service());
+  s->config_ = config;
+  std::error_code ec;
+  fs::create_directories(config.state_dir, ec);
+  if (ec) return IoError(config.state_dir + ": cannot create the state directory: " + ec.message());
+  ::chmod(config.state_dir.c_str(), 0750);
+  if (config.token.empty()) {
+    Result<std::string> token = TokenFile(config.state_dir);
+    if (!token.ok()) return token.status();
+    s->token_ = *token;
+  } else {
+    s->token_ = config.token;
+  }
+  s->dispatcher_.SetToken(s->token_);
+  Result<std::unique_ptr<SimCell>> cell =
+      SimCell::Open(config.scene_path, config.rules_dir + "/sensor_profiles.json");
+  if (!cell.ok()) return cell.status();
+  s->cell_ = std::move(*cell);
+  exploration::EngineOptions options;
+  options.rules_dir = config.rules_dir;
+  options.plugin_dir = config.plugin_dir;
+  options.db_path = config.state_dir + "/blackboard.sqlite";
+  options.mode = scheduler::Mode::kOperator;
+  Result<std::unique_ptr<exploration::Engine>> engine =
+      exploration::Engine::Open(s->cell_.get(), options);
+  if (!engine.ok()) return engine.status();
+  s->engine_ = std::move(*engine);
+  s->Register();
+  s->Log("info", std::string(s->engine_->resumed() ? "resumed" : "started") +
+                     " session=" + std::to_string(s->engine_->session()) +
+                     " scene=" + s->cell_->name() + " db=" + options.db_path);
+  s->thread_ = std::thread([p = s.get()] { p->Loop(); });
+  return s;
+}
+
+Service::~Service() {
+  Shutdown("the service stopped");
+  if (thread_.joinable()) thread_.join();
+}
+
+void Service::Log(const std::string& level, const std::string& message) const {
+  std::ostringstream line;
+  line << "level=" << level << " msg=\"" << message << "\"\n";
+  std::cerr << line.str() << std::flush;
+}
+
+void Service::Shutdown(const std::string& why) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return;
+    stopping_ = true;
+    running_ = false;
+    shutdown_reason_ = why;
+  }
+  if (engine_) engine_->Abort("service", why);
+  cv_.notify_all();
+}
+
+void Service::ReloadRules() {
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.push_back([this] {
+    const Status s = engine_->ReloadRules("signal");
+    Log(s.ok() ? "info" : "warning",
+        s.ok() ? "rules reloaded"
+               : "rules reload refused, the rules in force stay: " + s.message());
+  });
+  cv_.notify_all();
+}
+
+void Service::Loop() {
+  while (true) {
+    std::function<void()> task;
+    bool step = false;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty() || running_; });
+      if (!queue_.empty()) {
+        task = std::move(queue_.front());
+        queue_.pop_front();
+      } else if (stopping_) {
+        break;
+      } else {
+        step = running_;
+      }
+    }
+    if (task) {
+      task();
+      continue;
+    }
+    if (!step) continue;
+    Result<int> settled = engine_->Settle();
+    Result<exploration::StepResult> r =
+        settled.ok() ? engine_->Step() : Result<exploration::StepResult>(settled.status());
+    std::string stop;
+    if (r.ok() && r->kind == exploration::StepResult::Kind::kRan) stop_recorded_ = false;
+    if (!r.ok()) {
+      stop = "the blackboard failed: " + r.status().message();
+    } else if (r->kind == exploration::StepResult::Kind::kStopped) {
+      stop = r->stop_reason;
+    } else if (r->kind == exploration::StepResult::Kind::kWaiting) {
+      std::lock_guard<std::mutex> lock(mu_);
+      running_ = false;  // paused, or the operator's turn
+    }
+    if (!stop.empty()) {
+      (void)engine_->Settle();
+      (void)engine_->Stop(stop);
+      stop_recorded_ = true;
+      Log("info", "exploration stopped: " + stop);
+      std::lock_guard<std::mutex> lock(mu_);
+      running_ = false;
+      stop_reason_ = stop;
+    }
+  }
+  // What was done is committed; the stop is recorded (unless the exploration had stopped on its
+  // own since its last step), and the database closes with the engine.
+  (void)engine_->Settle();
+  std::string why;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    why = shutdown_reason_;
+  }
+  if (!stop_recorded_) (void)engine_->Stop(why);
+  Log("info", "exploration thread ended: " + why);
+}
+
+Result<json> Service::OnExplorationThread(std::function<Result<json>()> task) {
+  auto promise = std::make_shared<std::promise<Result<json>>>();
+  std::future<Result<json>> done = promise->get_future();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return Unavailable("the service is stopping");
+    queue_.push_back([task = std::move(task), promise] { promise->set_value(task()); });
+  }
+  cv_.notify_all();
+  return done.get();
+}
+
+json Service::StatusJson() {
+  const Snapshot s = engine_->snapshot();
+  const scheduler::Controller& c = engine_->controller();
+  json sensors = json::object();
+  for (const auto& [name, st] : c.sensors()) {
+    const drivers::Health h = cell_->SensorHealth(name);
+    sensors[name] = {{"usable", st.usable},
+                     {"reason", st.reason},
+                     {"health", drivers::Name(h.state)},
+                     {"runs", st.runs},
+                     {"failures", st.failures}};
+  }
+  bool running;
+  std::string stop;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    running = running_;
+    stop = stop_reason_;
+  }
+  return {{"session", engine_->session()},
+          {"scene", cell_->name()},
+          {"mode", scheduler::Name(c.mode())},
+          {"running", running},
+          {"paused", c.paused()},
+          {"stop_reason", stop},
+          {"actions", c.actions()},
+          {"objects", s->EntitiesOfKind(EntityKind::kObject).size()},
+          {"last_seq", s->last_seq()},
+          {"sensors", sensors}};
+}
+
+void Service::Register() {
+  RpcDispatcher& d = dispatcher_;
+  const auto snapshot = [this] { return engine_->snapshot(); };
+  const auto on_thread = [this](std::function<Result<json>()> task) {
+    return OnExplorationThread(std::move(task));
+  };
+
+  d.Add("version", false, [](const json&, CallContext&) -> Result<json> {
+    return json{{"aexd", "0.1.0"},
+                {"protocol", "aex-rpc/1"},
+                {"plugin_api", knowledge_sources::kPluginApiVersion},
+                {"schema", schema::LatestVersion()}};
+  });
+  d.Add("status", false, [this, on_thread](const json&, CallContext&) {
+    return on_thread([this]() -> Result<json> { return StatusJson(); });
+  });
+  d.Add("sessions.list", false, [snapshot](const json&, CallContext&) -> Result<json> {
+    const Snapshot s = snapshot();
+    json out = json::array();
+    for (size_t i = 1; i <= s->session_count(); ++i) {
+      const Session* x = s->session(static_cast<SessionId>(i));
+      int actions = 0;
+      for (size_t a = 1; a <= s->action_count(); ++a)
+        actions += s->action(static_cast<ActionId>(a))->session == x->id;
+      out.push_back(
+          {{"id", x->id}, {"name", x->name}, {"started_at", x->started_at}, {"actions", actions}});
+    }
+    return out;
+  });
+  d.Add("objects", false, [snapshot](const json&, CallContext&) -> Result<json> {
+    const Snapshot s = snapshot();
+    json out = json::array();
+    for (EntityId o : s->EntitiesOfKind(EntityKind::kObject)) {
+      json obj = {{"id", o}, {"label", s->entity(o)->label}};
+      const Descriptor* category = s->Current(o, "object.category");
+      obj["category"] = category ? std::get<std::string>(category->value) : "unknown";
+      const Descriptor* p = s->Current(o, "object.position");
+      obj["position"] = p ? Vec(std::get<Vec3>(p->value)) : json(nullptr);
+      obj["features"] = nullptr;
+      if (const Descriptor* m = s->Current(o, "object.model")) {
+        obj["features"] = json::parse(std::get<JsonText>(m->value).text)["features"];
+      }
+      int surfaces = 0, verified = 0;
+      for (EntityId sf : s->Children(o, EntityKind::kSurface)) {
+        if (const Descriptor* plane = s->Current(sf, "surface.plane")) {
+          ++surfaces;
+          verified += plane->status == DescriptorStatus::kVerified;
+        }
+      }
+      obj["surfaces_sensed"] = surfaces;
+      obj["surfaces_verified"] = verified;
+      out.push_back(obj);
+    }
+    return out;
+  });
+  d.Add("entity.get", false, [snapshot](const json& p, CallContext&) -> Result<json> {
+    Result<int64_t> id = IntParam(p, "id");
+    if (!id.ok()) return id.status();
+    const Snapshot s = snapshot();
+    const Entity* e = s->entity(*id);
+    if (e == nullptr) return NotFound("no entity " + std::to_string(*id) + " on the blackboard");
+    json descriptors = json::array();
+    for (const Descriptor* x : s->Descriptors(e->id, /*live_only=*/false))
+      descriptors.push_back(DescriptorJson(*s, *x));
+    json children = json::array();
+    for (EntityId c : s->Children(e->id)) children.push_back(c);
+    return json{{"id", e->id},         {"kind", Name(e->kind)}, {"parent", e->parent},
+                {"label", e->label},   {"action", e->action},   {"descriptors", descriptors},
+                {"children", children}};
+  });
+  d.Add("descriptors.query", false, [snapshot](const json& p, CallContext&) -> Result<json> {
+    Result<std::string> name = StringParam(p, "name", false);
+    Result<std::string> status = StringParam(p, "status", false);
+    Result<int64_t> entity = IntParam(p, "entity", false);
+    Result<int64_t> limit = IntParam(p, "limit", false, 1000);
+    for (const Status& st : {name.status(), status.status(), entity.status(), limit.status()}) {
+      if (!st.ok()) return st;
+    }
+    if (!status->empty() && !ParseDescriptorStatus(*status)) {
+      return InvalidArgument(
+          "parameter 'status': expected hypothesized, verified, rejected or superseded");
+    }
+    const Snapshot s = snapshot();
+    json out = json::array();
+    for (size_t i = 1; i <= s->descriptor_count() && static_cast<int64_t>(out.size()) < *limit;
+         ++i) {
+      const Descriptor* x = s->descriptor(static_cast<DescriptorId>(i));
+      if (!name->empty() && x->name != *name) continue;
+      if (*entity != 0 && x->entity != *entity) continue;
+      if (!status->empty() && Name(x->status) != *status) continue;
+      out.push_back(DescriptorJson(*s, *x));
+    }
+    return out;
+  });
+  d.Add("events.since", false, [snapshot](const json& p, CallContext&) -> Result<json> {
+    Result<int64_t> seq = IntParam(p, "seq", false, 0);
+    Result<int64_t> max = IntParam(p, "max", false, 1000);
+    if (!seq.ok()) return seq.status();
+    if (!max.ok()) return max.status();
+    if (*max < 1 || *max > 100000) return InvalidArgument("parameter 'max': expected 1 to 100000");
+    const Snapshot s = snapshot();
+    json out = json::array();
+    for (const Event& e : s->EventsSince(*seq, static_cast<size_t>(*max))) {
+      out.push_back({{"seq", e.seq},
+                     {"kind", Name(e.kind)},
+                     {"subject", e.subject},
+                     {"action", e.action},
+                     {"entity", e.entity}});
+    }
+    return json{{"events", out}, {"last_seq", s->last_seq()}};
+  });
+  d.Add("agenda", false, [this, on_thread](const json&, CallContext&) {
+    return on_thread([this]() -> Result<json> {
+      const scheduler::Agenda agenda = engine_->Offer();
+      json activations = json::array(), excluded = json::array();
+      for (const scheduler::Activation& a : agenda.activations)
+        activations.push_back(ActivationJson(a));
+      for (const scheduler::Excluded& e : agenda.excluded) {
+        excluded.push_back({{"knowledge_source", e.candidate.knowledge_source},
+                            {"target", e.candidate.target},
+                            {"reason", e.reason}});
+      }
+      return json{{"activations", activations}, {"excluded", excluded}};
+    });
+  });
+  d.Add("control.step", true, [this, on_thread](const json&, CallContext&) {
+    return on_thread([this]() -> Result<json> {
+      Result<int> settled = engine_->Settle();
+      if (!settled.ok()) return settled.status();
+      Result<exploration::StepResult> r = engine_->Step();
+      if (!r.ok()) return r.status();
+      json out = {{"kind", r->kind == exploration::StepResult::Kind::kRan       ? "ran"
+                           : r->kind == exploration::StepResult::Kind::kRecheck ? "recheck"
+                           : r->kind == exploration::StepResult::Kind::kWaiting ? "waiting"
+                                                                                : "stopped"},
+                  {"settled", *settled}};
+      if (r->activation) out["activation"] = ActivationJson(*r->activation);
+      if (r->kind == exploration::StepResult::Kind::kRan) {
+        stop_recorded_ = false;
+        (void)engine_->Settle();
+        out["action"] = r->action;
+        out["chooser"] = r->chooser;
+        out["failed"] = r->outcome.failed;
+        out["failure"] = Name(r->outcome.failure);
+        out["reason"] = r->outcome.reason;
+      }
+      if (!r->why.empty()) out["why"] = r->why;
+      if (r->kind == exploration::StepResult::Kind::kStopped) {
+        out["stop_reason"] = r->stop_reason;
+        (void)engine_->Stop(r->stop_reason);
+        stop_recorded_ = true;
+        std::lock_guard<std::mutex> lock(mu_);
+        stop_reason_ = r->stop_reason;
+      }
+      return out;
+    });
+  });
+  d.Add("control.run", true, [this, on_thread](const json& p, CallContext& c) {
+    const auto [who, why] = WhoWhy(p, c);
+    return on_thread([this, who = who, why = why]() -> Result<json> {
+      engine_->controller().SetMode(scheduler::Mode::kAuto, who, why);
+      engine_->controller().Resume(who, why);
+      std::lock_guard<std::mutex> lock(mu_);
+      running_ = true;
+      stop_reason_.clear();
+      return json{{"running", true}};
+    });
+  });
+  d.Add("control.pause", true, [this, on_thread](const json& p, CallContext& c) {
+    const auto [who, why] = WhoWhy(p, c);
+    return on_thread([this, who = who, why = why]() -> Result<json> {
+      engine_->controller().Pause(who, why);
+      std::lock_guard<std::mutex> lock(mu_);
+      running_ = false;
+      return json{{"paused", true}};
+    });
+  });
+  d.Add("control.mode", true, [this, on_thread](const json& p, CallContext& c) -> Result<json> {
+    Result<std::string> mode = StringParam(p, "mode");
+    if (!mode.ok()) return mode.status();
+    const std::optional<scheduler::Mode> m = scheduler::ParseMode(*mode);
+    if (!m)
+      return InvalidArgument("parameter 'mode': expected auto, operator or step, got '" + *mode +
+                             "'");
+    const auto [who, why] = WhoWhy(p, c);
+    return on_thread([this, m = *m, who = who, why = why]() -> Result<json> {
+      engine_->controller().SetMode(m, who, why);
+      return json{{"mode", scheduler::Name(m)}};
+    });
+  });
+  d.Add("control.choose", true, [this, on_thread](const json& p, CallContext& c) -> Result<json> {
+    Result<std::string> ks = StringParam(p, "knowledge_source");
+    Result<int64_t> target = IntParam(p, "target");
+    if (!ks.ok()) return ks.status();
+    if (!target.ok()) return target.status();
+    const auto [who, why] = WhoWhy(p, c);
+    if (why.empty()) return InvalidArgument("parameter 'why': say why this activation comes next");
+    return on_thread([this, ks = *ks, target = *target, who = who, why = why]() -> Result<json> {
+      if (engine_->plugins().Find(ks) == nullptr)
+        return NotFound("no knowledge source '" + ks + "'");
+      AEX_RETURN_IF_ERROR(engine_->Choose(ks, target, who, why));
+      return json{{"chosen", {{"knowledge_source", ks}, {"target", target}}}};
+    });
+  });
+  d.Add("control.abort", true, [this](const json& p, CallContext& c) -> Result<json> {
+    const auto [who, why] = WhoWhy(p, c);
+    engine_->Abort(who, why.empty() ? "aborted" : why);
+    std::lock_guard<std::mutex> lock(mu_);
+    return json{{"aborted", true}};
+  });
+  d.Add("overrides.list", false, [this, on_thread](const json&, CallContext&) {
+    return on_thread([this]() -> Result<json> {
+      json out = json::array();
+      for (const scheduler::Override& o : engine_->controller().overrides()) {
+        out.push_back({{"who", o.who}, {"why", o.why}, {"what", o.what}, {"at", o.at}});
+      }
+      return out;
+    });
+  });
+  d.Add("sensors.list", false, [this, on_thread](const json&, CallContext&) {
+    return on_thread([this]() -> Result<json> { return StatusJson()["sensors"]; });
+  });
+  for (const bool enable : {false, true}) {
+    d.Add(enable ? "sensors.enable" : "sensors.disable", true,
+          [this, on_thread, enable](const json& p, CallContext& c) -> Result<json> {
+            Result<std::string> sensor = StringParam(p, "sensor");
+            if (!sensor.ok()) return sensor.status();
+            const auto [who, why] = WhoWhy(p, c);
+            return on_thread(
+                [this, enable, sensor = *sensor, who = who, why = why]() -> Result<json> {
+                  AEX_RETURN_IF_ERROR(engine_->controller().BanSensor(sensor, !enable, who, why));
+                  return json{{"sensor", sensor}, {"enabled", enable}};
+                });
+          });
+  }
+  d.Add("rules.get", false, [this](const json&, CallContext&) -> Result<json> {
+    const rules::Rulebook& r = engine_->rules();  // immutable once loaded
+    json sensors = json::array(), extractions = json::array();
+    for (const rules::SensorRule& s : r.sensors())
+      sensors.push_back({{"name", s.name}, {"title", s.title}});
+    for (const rules::Extraction& e : r.extractions()) {
+      extractions.push_back({{"descriptor", e.descriptor},
+                             {"sensor", e.sensor},
+                             {"cost", e.cost},
+                             {"reliability", e.reliability},
+                             {"accuracy", e.accuracy},
+                             {"complexity_s", e.complexity_s}});
+    }
+    return json{{"sensors", sensors}, {"extractions", extractions}};
+  });
+  d.Add("rules.reload", true, [this, on_thread](const json& p, CallContext& c) {
+    const auto [who, why] = WhoWhy(p, c);
+    return on_thread([this, who = who]() -> Result<json> {
+      AEX_RETURN_IF_ERROR(engine_->ReloadRules(who));
+      return json{{"reloaded", true}};
+    });
+  });
+  d.Add("model.get", false, [snapshot](const json& p, CallContext&) -> Result<json> {
+    Result<int64_t> id = IntParam(p, "object");
+    if (!id.ok()) return id.status();
+    const Snapshot s = snapshot();
+    if (s->entity(*id) == nullptr || s->entity(*id)->kind != EntityKind::kObject) {
+      return NotFound("entity " + std::to_string(*id) + " is not an object on the blackboard");
+    }
+    const Descriptor* m = s->Current(*id, "object.model");
+    if (m == nullptr) return NotFound("object " + std::to_string(*id) + " has no model yet");
+    return json::parse(std::get<JsonText>(m->value).text);
+  });
+  d.Add("model.export", true, [this, snapshot](const json& p, CallContext&) -> Result<json> {
+    Result<int64_t> id = IntParam(p, "object");
+    Result<std::string> format = StringParam(p, "format", false, "obj");
+    Result<std::string> file = StringParam(p, "file", false);
+    for (const Status& st : {id.status(), format.status(), file.status()}) {
+      if (!st.ok()) return st;
+    }
+    if (*format != "obj" && *format != "ply" && *format != "stl") {
+      return InvalidArgument("parameter 'format': expected obj, ply or stl, got '" + *format + "'");
+    }
+    Result<geometry::Polyhedron> model = ModelOf(*snapshot(), *id);
+    if (!model.ok()) return model.status();
+    const std::string name = "object-" + std::to_string(*id);
+    const std::string text = *format == "obj"   ? modeler::ToObj(*model, name)
+                             : *format == "ply" ? modeler::ToPly(*model)
+                                                : modeler::ToStl(*model, name);
+    json out = {{"format", *format}, {"text", text}};
+    if (!file->empty()) {
+      // Confined to state_dir/exports: a plain file name, nothing that climbs out.
+      if (file->find('/') != std::string::npos || *file == "." || *file == ".." ||
+          file->size() > 128) {
+        return InvalidArgument(
+            "parameter 'file': expected a plain file name (written under the state directory's "
+            "exports/), got '" +
+            *file + "'");
+      }
+      const fs::path dir = fs::path(config_.state_dir) / "exports";
+      std::error_code ec;
+      fs::create_directories(dir, ec);
+      std::ofstream f(dir / *file);
+      f << text;
+      if (!f) return IoError((dir / *file).string() + ": cannot write the export");
+      out["path"] = (dir / *file).string();
+    }
+    return out;
+  });
+  d.Add("model.picture", false, [snapshot](const json& p, CallContext&) -> Result<json> {
+    Result<int64_t> id = IntParam(p, "object");
+    if (!id.ok()) return id.status();
+    Result<geometry::Polyhedron> model = ModelOf(*snapshot(), *id);
+    if (!model.ok()) return model.status();
+    const modeler::View view;
+    const std::vector<uint8_t> png = knowledge_sources::EncodePngGrey(
+        modeler::RenderGrey(*model, view), view.width, view.height);
+    return json{{"width", view.width}, {"height", view.height}, {"png_base64", Base64(png)}};
+  });
+  d.Add("imprint.get", false, [snapshot](const json& p, CallContext&) -> Result<json> {
+    Result<int64_t> id = IntParam(p, "object");
+    if (!id.ok()) return id.status();
+    const Snapshot s = snapshot();
+    const Descriptor* m = s->entity(*id) != nullptr ? s->Current(*id, "object.imprint") : nullptr;
+    if (m == nullptr)
+      return NotFound("object " + std::to_string(*id) + " has no composite imprint");
+    return json::parse(std::get<JsonText>(m->value).text);
+  });
+  d.Add("report", false, [this, snapshot](const json&, CallContext&) -> Result<json> {
+    Result<std::string> r =
+        exploration::BuildReport(*snapshot(), engine_->session(), cell_->truth());
+    if (!r.ok()) return r.status();
+    return json::parse(*r);
+  });
+}
+
+}  // namespace aex::daemon

@@ -1,0 +1,75 @@
+// Service: aexd as a long-running service — one workcell (the simulated one, from its scene),
+// one exploration engine on the blackboard database in the state directory (resumed after a
+// restart), the exploration on a thread of its own, and the JSON-RPC methods of
+// docs/protocol.md registered on a dispatcher for the network to call.
+//
+// Threads: the exploration thread alone touches the engine and the devices; a method that
+// needs them is queued to it and waited for (a step runs there too). Methods that only read
+// the blackboard read a snapshot on the caller's thread. Abort is taken at once from any
+// thread. Every public method is safe from any thread.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "base/status.h"
+#include "daemon/config.h"
+#include "daemon/rpc.h"
+#include "daemon/sim_cell.h"
+#include "exploration/engine.h"
+
+namespace aex::daemon {
+
+class Service {
+ public:
+  // Opens the cell and the engine (the database state_dir/blackboard.sqlite, resumed when it
+  // holds this cell's session), the token (generated into state_dir/token at first start
+  // unless configured) and starts the exploration thread, paused in operator mode: nothing
+  // moves until a client says step, choose or run. Errors name what is wrong.
+  static Result<std::unique_ptr<Service>> Start(const ServiceConfig& config);
+  ~Service();  // aborts what runs, stops the thread, records the stop, closes the database
+
+  const RpcDispatcher& dispatcher() const { return dispatcher_; }
+  const std::string& token() const { return token_; }
+  const ServiceConfig& config() const { return config_; }
+
+  // SIGTERM: the running action is aborted, the exploration thread stops after committing.
+  void Shutdown(const std::string& why);
+  // SIGHUP: the rules reloaded on the exploration thread; a bad file is refused and logged.
+  void ReloadRules();
+  // A line for the log (structured: key=value), with the time.
+  void Log(const std::string& level, const std::string& message) const;
+
+ private:
+  Service() = default;
+  void Loop();
+  // Runs `task` on the exploration thread and waits for its result.
+  Result<nlohmann::json> OnExplorationThread(std::function<Result<nlohmann::json>()> task);
+  void Register();
+  // The status of the exploration (exploration thread).
+  nlohmann::json StatusJson();
+
+  ServiceConfig config_;
+  std::unique_ptr<SimCell> cell_;
+  std::unique_ptr<exploration::Engine> engine_;
+  RpcDispatcher dispatcher_;
+  std::string token_;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> queue_;  // guarded by mu_
+  bool running_ = false;                     // guarded by mu_: run steps until a stop
+  bool stopping_ = false;                    // guarded by mu_
+  std::string stop_reason_;                  // guarded by mu_: why the exploration stopped
+  std::string shutdown_reason_;              // guarded by mu_
+  bool stop_recorded_ = false;               // exploration thread: the last stop is on record
+  std::thread thread_;
+};
+
+}  // namespace aex::daemon
