@@ -1,0 +1,285 @@
+// aexd serve started on a free port with a temporary state directory, driven through the `aex`
+// client to the end of scene 1, and given every bad input a network peer can give: each gets
+// the right error or a closed connection, the daemon goes on serving, and the blackboard does
+// not change.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <thread>
+
+#include "daemon/config.h"
+#include "support/temp_dir.h"
+
+namespace aex::daemon {
+namespace {
+
+using nlohmann::json;
+
+const std::string kBin = std::string(AEX_BINARY_DIR) + "/bin/";
+
+std::string RunCommand(const std::string& command, int* exit_code) {
+  std::string out;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::array<char, 4096> buf;
+  while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pipe ? pclose(pipe) : -1;
+  *exit_code = WEXITSTATUS(status);
+  return out;
+}
+
+// A raw TCP peer.
+class Peer {
+ public:
+  explicit Peer(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<uint16_t>(port));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+    timeval tv{10, 0};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  }
+  ~Peer() { ::close(fd_); }
+  bool connected() const { return connected_; }
+  void Send(const std::string& text) { (void)!::write(fd_, text.data(), text.size()); }
+  // The next line, or "" when the daemon closed the connection.
+  std::string Line() {
+    while (true) {
+      const size_t nl = buffer_.find('\n');
+      if (nl != std::string::npos) {
+        std::string line = buffer_.substr(0, nl);
+        buffer_.erase(0, nl + 1);
+        return line;
+      }
+      char chunk[4096];
+      const ssize_t n = ::read(fd_, chunk, sizeof chunk);
+      if (n <= 0) return "";
+      buffer_.append(chunk, static_cast<size_t>(n));
+    }
+  }
+  json Call(const json& request) {
+    Send(request.dump() + "\n");
+    const std::string line = Line();
+    return line.empty() ? json() : json::parse(line);
+  }
+  // True when the daemon closed the connection (read gives end of file).
+  bool Closed() {
+    char c;
+    return ::read(fd_, &c, 1) == 0;
+  }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+  std::string buffer_;
+};
+
+// aexd serve in a child process, on a free port.
+class Daemon {
+ public:
+  explicit Daemon(const std::string& config_json) {
+    std::ofstream(dir_.File("aexd.json")) << config_json;
+    log_ = dir_.File("aexd.log");
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      ::dup2(fd, STDERR_FILENO);
+      const std::string aexd = kBin + "aexd", config = dir_.File("aexd.json"),
+                        state = dir_.File("state");
+      const std::string scene = std::string(AEX_SOURCE_DIR) + "/scenes/experiment-1.json";
+      ::execl(aexd.c_str(), aexd.c_str(), "serve", "--config", config.c_str(), "--listen",
+              "127.0.0.1:0", "--state-dir", state.c_str(), "--scene", scene.c_str(),
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // The port it says it listens on.
+    for (int i = 0; i < 200 && port_ == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::ifstream in(log_);
+      const std::string text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      std::smatch m;
+      if (std::regex_search(text, m, std::regex("listening on 127\\.0\\.0\\.1:([0-9]+)")))
+        port_ = std::stoi(m[1]);
+    }
+  }
+  ~Daemon() {
+    if (pid_ > 0) Stop();
+  }
+  int Stop() {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = 0;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  int port() const { return port_; }
+  std::string state() const { return dir_.File("state"); }
+  std::string Aex(const std::string& args, int* rc) const {
+    return RunCommand(kBin + "aex --connect 127.0.0.1:" + std::to_string(port_) + " --token-file " +
+                          state() + "/token " + args,
+                      rc);
+  }
+  int64_t LastSeq() {
+    Peer p(port_);
+    return p.Call({{"jsonrpc", "2.0"},
+                   {"method", "events.since"},
+                   {"params", {{"seq", 0}, {"max", 1}}},
+                   {"id", 1}})["result"]["last_seq"];
+  }
+
+ private:
+  aex::testing::TempDir dir_;
+  std::string log_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+};
+
+const char* kConfig = R"({"format": "aex-config/1",
+  "limits": {"idle_timeout_s": 1, "read_timeout_s": 0.5, "max_connections": 8, "max_message_bytes": 4096}})";
+
+TEST(ServiceTest, AnExplorationOfScene1DrivenThroughTheClientToTheEnd) {
+  Daemon d(kConfig);
+  ASSERT_GT(d.port(), 0);
+  int rc = -1;
+  std::string out = d.Aex("status", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("session 1 (experiment-1), mode operator"), std::string::npos) << out;
+  // The operator picks the first step by its number on the agenda, then lets the rules run.
+  out = d.Aex("agenda", &rc);
+  EXPECT_NE(out.find("1  vision.localize_objects"), std::string::npos) << out;
+  out = d.Aex("choose 1 --why 'look first'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  out = d.Aex("step", &rc);
+  EXPECT_EQ(out, "ran: vision.localize_objects on 1\n");
+  out = d.Aex("run --why 'the rest'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  std::string status;
+  for (int i = 0; i < 100; ++i) {
+    status = d.Aex("--json status", &rc);
+    if (json::parse(status)["stop_reason"] == "nothing applicable is left") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_EQ(json::parse(status)["stop_reason"], "nothing applicable is left") << status;
+  out = d.Aex("objects", &rc);
+  EXPECT_NE(out.find("convex"), std::string::npos) << out;
+  const json report = json::parse(d.Aex("--json report", &rc));
+  ASSERT_EQ(report["objects"].size(), 1u);
+  EXPECT_EQ(report["objects"][0]["truth"]["id"], "block");
+  const int64_t object = json::parse(d.Aex("--json objects", &rc))[0]["id"];
+  out = d.Aex("model " + std::to_string(object) + " --format obj", &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_NE(out.find("\nf "), std::string::npos) << out.substr(0, 200);
+  // Exported files stay in the state directory.
+  out = d.Aex(
+      "call model.export '{\"object\": " + std::to_string(object) + ", \"file\": \"../../etc/x\"}'",
+      &rc);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("expected a plain file name"), std::string::npos) << out;
+  EXPECT_EQ(d.Stop(), 0);
+}
+
+TEST(ServiceTest, BadInputGetsTheRightErrorAndChangesNothing) {
+  Daemon d(kConfig);
+  ASSERT_GT(d.port(), 0);
+  const int64_t before = d.LastSeq();
+  {
+    Peer p(d.port());
+    p.Send("{not json\n");
+    EXPECT_EQ(json::parse(p.Line())["error"]["code"], -32700);
+    p.Send("[1, 2]\n");
+    EXPECT_EQ(json::parse(p.Line())[1]["error"]["code"], -32600);
+    EXPECT_EQ(p.Call({{"jsonrpc", "2.0"},
+                      {"method", "entity.get"},
+                      {"params", {{"id", "two"}}},
+                      {"id", 7}})["error"]["code"],
+              -32602);
+    EXPECT_EQ(p.Call({{"jsonrpc", "2.0"}, {"method", "no.such"}, {"id", 8}})["error"]["code"],
+              -32601);
+    // Without the token, or with a wrong one, nothing that changes anything runs.
+    EXPECT_EQ(p.Call({{"jsonrpc", "2.0"}, {"method", "control.step"}, {"id", 9}})["error"]["code"],
+              -32001);
+    EXPECT_EQ(p.Call({{"jsonrpc", "2.0"},
+                      {"method", "auth"},
+                      {"params", {{"token", "nope"}}},
+                      {"id", 10}})["error"]["code"],
+              -32001);
+    EXPECT_EQ(p.Call({{"jsonrpc", "2.0"}, {"method", "control.run"}, {"id", 11}})["error"]["code"],
+              -32001);
+    // An oversized line: told, then closed.
+    p.Send(std::string(5000, 'x') + "\n");
+    EXPECT_EQ(json::parse(p.Line())["error"]["code"], -32005);
+    EXPECT_TRUE(p.Closed());
+  }
+  {
+    Peer p(d.port());  // a line that never ends: closed after the read timeout
+    p.Send("{\"jsonrpc\": \"2.0\", \"method\": ");
+    EXPECT_EQ(json::parse(p.Line())["error"]["code"], -32600);
+    EXPECT_TRUE(p.Closed());
+  }
+  {
+    Peer p(d.port());  // a client that says nothing: closed after the idle timeout
+    EXPECT_EQ(json::parse(p.Line())["error"]["code"], -32004);
+    EXPECT_TRUE(p.Closed());
+  }
+  {
+    std::vector<std::unique_ptr<Peer>> many;
+    for (int i = 0; i < 8; ++i) many.push_back(std::make_unique<Peer>(d.port()));
+    Peer extra(d.port());  // past the limit: told and closed
+    const std::string line = extra.Line();
+    ASSERT_FALSE(line.empty());
+    EXPECT_EQ(json::parse(line)["error"]["code"], -32004);
+  }
+  // The daemon goes on serving, and nothing on the blackboard changed.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  Peer p(d.port());
+  EXPECT_EQ(p.Call({{"jsonrpc", "2.0"}, {"method", "version"}, {"id", 1}})["result"]["protocol"],
+            "aex-rpc/1");
+  EXPECT_EQ(d.LastSeq(), before);
+}
+
+TEST(ServiceTest, ConfigurationMistakesNameTheKey) {
+  aex::testing::TempDir dir;
+  const std::string path = dir.File("c.json");
+  ServiceConfig c;
+  std::ofstream(path) << R"({"format": "aex-config/1", "listn": "127.0.0.1:1"})";
+  EXPECT_EQ(LoadConfig(path, &c).message(),
+            path +
+                ": unknown key 'listn' (did you mean 'listen'?); expected one of "
+                "format, listen, state_dir, scene, rules_dir, plugin_dir, token, "
+                "limits");
+  std::ofstream(path) << R"({"limits": {"max_connections": 0}})";
+  EXPECT_EQ(LoadConfig(path, &c).message(),
+            path + ": limits.max_connections: expected a number in [1, 10000], got 0");
+  std::ofstream(path) << R"({"listen": "0.0.0.0:99999"})";
+  EXPECT_EQ(LoadConfig(path, &c).message(), path +
+                                                ": listen: listen address '0.0.0.0:99999': the "
+                                                "port '99999' is not a number from 0 to 65535");
+  std::ofstream(path) << R"({"listen": "0.0.0.0:7707", "state_dir": "/tmp/x", "scene": "s.json"})";
+  ServiceConfig open;
+  ASSERT_TRUE(LoadConfig(path, &open).ok());
+  EXPECT_EQ(CheckConfig(open).message(),
+            "listening on 0.0.0.0 (beyond loopback) needs a configured token ('token' in the "
+            "configuration); "
+            "refusing to start without one");
+  int rc = -1;
+  const std::string out = RunCommand(kBin + "aexd check-config " + path, &rc);
+  EXPECT_EQ(rc, 0);
+  EXPECT_NE(out.find("but it cannot start as it is: listening on 0.0.0.0"), std::string::npos)
+      << out;
+}
+
+}  // namespace
+}  // namespace aex::daemon
