@@ -40,6 +40,26 @@ class Client {
     return true;
   }
 
+  // The next line the daemon sends (a notification while subscribed), or nullopt when the
+  // connection broke.
+  std::optional<json> Next(std::string* error) {
+    boost::system::error_code ec;
+    asio::read_until(socket_, buffer_, '\n', ec);
+    if (ec) {
+      *error = "the connection to aexd broke: " + ec.message();
+      return std::nullopt;
+    }
+    std::istream in(&buffer_);
+    std::string line;
+    std::getline(in, line);
+    json j = json::parse(line, nullptr, false);
+    if (j.is_discarded()) {
+      *error = "aexd sent something that is not JSON";
+      return std::nullopt;
+    }
+    return j;
+  }
+
   // The response object, or nullopt when the connection broke.
   std::optional<json> Call(const std::string& method, json params, std::string* error) {
     const json request = {
@@ -163,6 +183,69 @@ void Human(const std::string& command, const json& result) {
   }
 }
 
+// Each object's progress in a line: the model's counts, surfaces sensed and verified.
+std::string Progress(const json& objects) {
+  std::string out;
+  for (const json& o : objects) {
+    const json f = o.value("features", json());
+    out += (out.empty() ? "" : "  |  ") + Cell(o["label"]) + " " + Cell(o["category"]) + ": ";
+    out += f.is_object() ? Cell(f["surfaces"]) + " surfaces " + Cell(f["vertices"]) + " vertices"
+                         : std::string("no model");
+    out += ", " + Cell(o["surfaces_sensed"]) + " sensed, " + Cell(o["surfaces_verified"]) +
+           " verified";
+  }
+  return out;
+}
+
+// Subscribes and prints every event from `since`; after each finished action, the objects'
+// progress (asked on a second connection).
+int Watch(Client& client, const std::string& connect, const std::string&, int64_t since,
+          int64_t count, bool as_json) {
+  std::string error;
+  Client queries;
+  if (!queries.Connect(connect, &error)) {
+    std::cerr << "aex: " << error << "\n";
+    return kCannotConnect;
+  }
+  if (since < 0) {
+    std::optional<json> now = queries.Call("events.since", {{"seq", 0}, {"max", 1}}, &error);
+    if (!now) return kCannotConnect;
+    since = (*now)["result"]["last_seq"];
+  }
+  std::optional<json> r = client.Call("subscribe", {{"seq", since}}, &error);
+  if (!r || r->contains("error")) {
+    std::cerr << "aex: " << (r ? (*r)["error"]["message"].get<std::string>() : error) << "\n";
+    return r ? kRemoteError : kCannotConnect;
+  }
+  for (int64_t n = 0; count == 0 || n < count; ++n) {
+    std::optional<json> m = client.Next(&error);
+    if (!m) {
+      std::cerr << "aex: " << error << "\n";
+      return kCannotConnect;
+    }
+    if (m->value("method", "") == "dropped") {
+      std::cerr << "aex: the daemon dropped this watch: "
+                << (*m)["params"]["reason"].get<std::string>() << "; watch again with --since "
+                << (*m)["params"]["last_seq_sent"] << "\n";
+      return kRemoteError;
+    }
+    const json& e = (*m)["params"];
+    if (as_json) {
+      std::cout << e.dump() << std::endl;
+      continue;
+    }
+    std::cout << Cell(e["seq"]) << "  " << Cell(e["kind"]) << " " << Cell(e["subject"])
+              << std::endl;
+    if (e["kind"] == "action_finished") {
+      std::optional<json> objects = queries.Call("objects", json::object(), &error);
+      if (objects && objects->contains("result") && !(*objects)["result"].empty()) {
+        std::cout << "      " << Progress((*objects)["result"]) << std::endl;
+      }
+    }
+  }
+  return kOk;
+}
+
 std::string DefaultTokenFile() {
   if (const char* env = std::getenv("AEX_TOKEN_FILE")) return env;
   return "/var/lib/aexd/token";
@@ -237,6 +320,11 @@ int main(int argc, char** argv) {
     method = "sensors." + sensor_action;
     params = {{"sensor", sensor_name}, {"who", who}, {"why", why}};
   });
+  int64_t since = -1, count = 0;
+  auto* watch = app.add_subcommand("watch", "follow the events live, with each object's progress");
+  watch->add_option("--since", since, "the last sequence number seen (default: from now on)");
+  watch->add_option("--count", count, "stop after this many events (default: never)");
+  watch->callback([&] { method = "subscribe"; });
   std::string raw_method, raw_params = "{}";
   auto* call = app.add_subcommand("call", "any method of docs/protocol.md with JSON params");
   call->add_option("method", raw_method, "method")->required();
@@ -294,6 +382,7 @@ int main(int argc, char** argv) {
               {"who", who},
               {"why", why}};
   }
+  if (app.got_subcommand("watch")) return Watch(client, connect, token_file, since, count, as_json);
   std::optional<json> reply = client.Call(method, params, &error);
   if (!reply) {
     std::cerr << "aex: " << error << "\n";

@@ -41,6 +41,8 @@ int CodeOf(const Status& status);
 // Per connection.
 struct CallContext {
   bool authorized = false;
+  // A subscriber: every event after this sequence number is sent to it (-1: none).
+  int64_t subscribed_after = -1;
   std::string peer;  // "127.0.0.1:51234", for logs and for who did what
 };
 

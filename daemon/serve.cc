@@ -17,7 +17,10 @@ int Serve(const ServiceConfig& config) {
   }
   boost::asio::io_context io;
   Result<std::unique_ptr<RpcServer>> server = RpcServer::Listen(
-      io, config.listen_host, config.listen_port, config.limits, (*service)->dispatcher());
+      io, config.listen_host, config.listen_port, config.limits, (*service)->dispatcher(),
+      [s = service->get()](int64_t after, size_t max, int64_t* last) {
+        return s->EventLines(after, max, last);
+      });
   if (!server.ok()) {
     (*service)->Log("error", server.status().message());
     return 1;

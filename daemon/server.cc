@@ -4,6 +4,7 @@
 #include <boost/asio.hpp>
 #include <chrono>
 #include <deque>
+#include <nlohmann/json.hpp>
 #include <set>
 
 namespace aex::daemon {
@@ -25,9 +26,11 @@ struct RpcServer::Impl : std::enable_shared_from_this<RpcServer::Impl> {
   std::set<std::shared_ptr<Connection>> open;  // guarded by mu
   std::atomic<bool> stopped{false};
   int port = 0;
+  RpcServer::EventSource events;
 };
 
-// One client: reads lines, answers each in turn.
+// One client: reads lines and answers each; a subscriber is also sent every event after its
+// cursor. Everything it sends goes through one queue, written in order.
 class Connection : public std::enable_shared_from_this<Connection> {
  public:
   Connection(tcp::socket socket, std::shared_ptr<RpcServer::Impl> server)
@@ -50,15 +53,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
     timer_.cancel();
   }
 
-  // Sends `line` then closes.
+  // Sends `line` (after what is queued) and then closes.
   void Refuse(const std::string& line) {
-    auto self = shared_from_this();
-    auto text = std::make_shared<std::string>(line + "\n");
-    asio::async_write(socket_, asio::buffer(*text),
-                      [self, text](boost::system::error_code, size_t) {
-                        self->Close();
-                        self->Forget();
-                      });
+    closing_ = true;
+    Send(line);
   }
 
  private:
@@ -67,15 +65,45 @@ class Connection : public std::enable_shared_from_this<Connection> {
     server_->open.erase(shared_from_this());
   }
 
-  // Closes a client idle too long, or slow to finish a line.
+  void Send(std::string line) {
+    out_.push_back(std::move(line) + "\n");
+    if (!writing_) Write();
+  }
+
+  void Write() {
+    if (out_.empty()) {
+      writing_ = false;
+      if (closing_) {
+        Close();
+        Forget();
+      }
+      return;
+    }
+    writing_ = true;
+    asio::async_write(socket_, asio::buffer(out_.front()),
+                      [self = shared_from_this()](boost::system::error_code ec, size_t) {
+                        if (ec) {
+                          self->Close();
+                          self->Forget();
+                          return;
+                        }
+                        self->out_.pop_front();
+                        self->Write();
+                      });
+  }
+
+  // Every 50 ms: a subscriber is sent the events after its cursor; a client idle too long, or
+  // slow to finish a line, is closed.
   void Watch() {
-    timer_.expires_after(std::chrono::milliseconds(200));
+    timer_.expires_after(std::chrono::milliseconds(50));
     timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
-      if (ec || !self->socket_.is_open()) return;
+      if (ec || !self->socket_.is_open() || self->closing_) return;
       const auto now = Clock::now();
       const double idle = std::chrono::duration<double>(now - self->last_activity_).count();
       const double partial = std::chrono::duration<double>(now - self->line_started_).count();
-      if (idle > self->server_->limits.idle_timeout_s) {
+      if (self->context_.subscribed_after >= 0) {
+        self->Push();
+      } else if (idle > self->server_->limits.idle_timeout_s) {
         self->Refuse(RpcDispatcher::ErrorLine(rpc::kUnavailable, "idle for too long; closing"));
         return;
       }
@@ -84,8 +112,32 @@ class Connection : public std::enable_shared_from_this<Connection> {
                                               "a line was begun and not ended; closing"));
         return;
       }
-      self->Watch();
+      if (!self->closing_) self->Watch();
     });
+  }
+
+  // The events after the cursor, as notifications; a subscriber that does not read them fast
+  // enough is told and dropped, so that it never holds anything up.
+  void Push() {
+    if (!server_->events) return;
+    const size_t limit = static_cast<size_t>(server_->limits.max_queued_messages);
+    int64_t last = context_.subscribed_after;
+    std::vector<std::string> lines = server_->events(context_.subscribed_after, 256, &last);
+    if (lines.empty()) return;
+    if (out_.size() + lines.size() > limit) {
+      const nlohmann::json dropped = {{"jsonrpc", "2.0"},
+                                      {"method", "dropped"},
+                                      {"params",
+                                       {{"reason", "the client did not keep up: more than " +
+                                                       std::to_string(limit) + " messages queued"},
+                                        {"last_seq_sent", context_.subscribed_after}}}};
+      // What is being written stays until its write completes.
+      out_.erase(writing_ && !out_.empty() ? out_.begin() + 1 : out_.begin(), out_.end());
+      Refuse(dropped.dump());
+      return;
+    }
+    for (std::string& l : lines) Send(std::move(l));
+    context_.subscribed_after = last;
   }
 
   void Read() {
@@ -106,50 +158,35 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // Answers every whole line in the buffer, then reads on.
   void Drain() {
     const size_t max = static_cast<size_t>(server_->limits.max_message_bytes);
-    const size_t nl = buffer_.find('\n');
-    if (nl == std::string::npos) {
-      if (buffer_.size() > max) {
+    while (!closing_) {
+      const size_t nl = buffer_.find('\n');
+      if (nl == std::string::npos) {
+        if (buffer_.size() > max) {
+          Refuse(RpcDispatcher::ErrorLine(
+              rpc::kTooLarge, "message longer than " + std::to_string(max) + " bytes; closing"));
+          return;
+        }
+        Read();
+        return;
+      }
+      std::string line = buffer_.substr(0, nl);
+      buffer_.erase(0, nl + 1);
+      line_started_ = Clock::now();
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.find_first_not_of(" \t") == std::string::npos) continue;
+      if (line.size() > max) {
         Refuse(RpcDispatcher::ErrorLine(
             rpc::kTooLarge, "message longer than " + std::to_string(max) + " bytes; closing"));
         return;
       }
-      Read();
-      return;
+      JsonLimits limits;
+      limits.max_bytes = max;
+      limits.max_depth = server_->limits.max_depth;
+      // A method that needs the exploration thread waits for it here (at most the step it is
+      // in: the robot's time is simulated, so a step takes milliseconds).
+      const std::string reply = server_->dispatcher.HandleLine(line, context_, limits);
+      if (!reply.empty()) Send(reply);
     }
-    std::string line = buffer_.substr(0, nl);
-    buffer_.erase(0, nl + 1);
-    line_started_ = Clock::now();
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) {
-      Drain();
-      return;
-    }
-    if (line.size() > max) {
-      Refuse(RpcDispatcher::ErrorLine(
-          rpc::kTooLarge, "message longer than " + std::to_string(max) + " bytes; closing"));
-      return;
-    }
-    JsonLimits limits;
-    limits.max_bytes = max;
-    limits.max_depth = server_->limits.max_depth;
-    // A method that needs the exploration thread waits for it here (at most the step it is
-    // in: the robot's time is simulated, so a step takes milliseconds).
-    auto self = shared_from_this();
-    const std::string reply = server_->dispatcher.HandleLine(line, context_, limits);
-    if (reply.empty()) {
-      Drain();
-      return;
-    }
-    auto text = std::make_shared<std::string>(reply + "\n");
-    asio::async_write(socket_, asio::buffer(*text),
-                      [self, text](boost::system::error_code ec, size_t) {
-                        if (ec) {
-                          self->Close();
-                          self->Forget();
-                          return;
-                        }
-                        self->Drain();
-                      });
   }
 
   tcp::socket socket_;
@@ -158,6 +195,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   CallContext context_;
   std::array<char, 8192> chunk_;
   std::string buffer_;
+  std::deque<std::string> out_;
+  bool writing_ = false, closing_ = false;
   Clock::time_point last_activity_, line_started_;
 };
 
@@ -188,8 +227,10 @@ void RpcServer::Impl::Accept() {
 
 Result<std::unique_ptr<RpcServer>> RpcServer::Listen(asio::io_context& io, const std::string& host,
                                                      int port, const ServiceLimits& limits,
-                                                     const RpcDispatcher& dispatcher) {
+                                                     const RpcDispatcher& dispatcher,
+                                                     EventSource events) {
   auto impl = std::make_shared<Impl>(io, limits, dispatcher);
+  impl->events = std::move(events);
   boost::system::error_code ec;
   const asio::ip::address address = asio::ip::make_address(host, ec);
   if (ec) return InvalidArgument("listen address '" + host + "': " + ec.message());

@@ -3,14 +3,19 @@
 // the message limit is answered with -32005 and the connection closed; a client that says
 // nothing for the idle timeout, or leaves a line unfinished past the read timeout, is closed;
 // past the connection limit a new client is told so and closed. Other clients are served on
-// meanwhile.
+// meanwhile. A client that subscribed (CallContext::subscribed_after) is sent every event after
+// its cursor as a notification {"method": "event", "params": {...}}, in order; one whose queue
+// passes the limit is sent {"method": "dropped"} and closed, so a slow client never slows the
+// exploration.
 //
 // Runs on the io_context it is given, which one thread runs (a connection's handlers are not
 // synchronised with each other otherwise); Stop() is safe from any thread.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "base/status.h"
 #include "daemon/config.h"
@@ -24,11 +29,17 @@ namespace aex::daemon {
 
 class RpcServer {
  public:
+  // The notification lines of the events after `after`, at most `max`, and the last one's
+  // sequence number in `*last` (for subscribers: CallContext::subscribed_after).
+  using EventSource =
+      std::function<std::vector<std::string>(int64_t after, size_t max, int64_t* last)>;
+
   // Listens on host:port (port 0: any free one). Errors: the address cannot be bound.
   static Result<std::unique_ptr<RpcServer>> Listen(boost::asio::io_context& io,
                                                    const std::string& host, int port,
                                                    const ServiceLimits& limits,
-                                                   const RpcDispatcher& dispatcher);
+                                                   const RpcDispatcher& dispatcher,
+                                                   EventSource events = {});
   // Destroy it after the io_context has stopped running.
   ~RpcServer();
 

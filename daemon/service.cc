@@ -339,6 +339,23 @@ json Service::StatusJson() {
           {"sensors", sensors}};
 }
 
+std::vector<std::string> Service::EventLines(int64_t after, size_t max, int64_t* last) const {
+  std::vector<std::string> out;
+  for (const Event& e : engine_->snapshot()->EventsSince(after, max)) {
+    out.push_back(json{{"jsonrpc", "2.0"},
+                       {"method", "event"},
+                       {"params",
+                        {{"seq", e.seq},
+                         {"kind", Name(e.kind)},
+                         {"subject", e.subject},
+                         {"action", e.action},
+                         {"entity", e.entity}}}}
+                      .dump());
+    *last = e.seq;
+  }
+  return out;
+}
+
 void Service::Register() {
   RpcDispatcher& d = dispatcher_;
   const auto snapshot = [this] { return engine_->snapshot(); };
@@ -449,6 +466,18 @@ void Service::Register() {
                      {"entity", e.entity}});
     }
     return json{{"events", out}, {"last_seq", s->last_seq()}};
+  });
+  d.Add("subscribe", false, [snapshot](const json& p, CallContext& c) -> Result<json> {
+    Result<int64_t> seq = IntParam(p, "seq", false, 0);
+    if (!seq.ok()) return seq.status();
+    if (*seq < 0)
+      return InvalidArgument("parameter 'seq': expected 0 or a sequence number seen before");
+    c.subscribed_after = *seq;
+    return json{{"subscribed", true}, {"after", *seq}, {"last_seq", snapshot()->last_seq()}};
+  });
+  d.Add("unsubscribe", false, [](const json&, CallContext& c) -> Result<json> {
+    c.subscribed_after = -1;
+    return json{{"subscribed", false}};
   });
   d.Add("agenda", false, [this, on_thread](const json&, CallContext&) {
     return on_thread([this]() -> Result<json> {

@@ -43,6 +43,9 @@ class Service {
   void Shutdown(const std::string& why);
   // SIGHUP: the rules reloaded on the exploration thread; a bad file is refused and logged.
   void ReloadRules();
+  // The notifications of the events after `after` (at most `max`), for subscribers; the last
+  // one's sequence number in `*last`. Any thread.
+  std::vector<std::string> EventLines(int64_t after, size_t max, int64_t* last) const;
   // A line for the log (structured: key=value), with the time.
   void Log(const std::string& level, const std::string& message) const;
 

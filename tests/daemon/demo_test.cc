@@ -241,8 +241,23 @@ namespace {
 // the process ends at once; after, the running action is aborted and the report is written.
 TEST(ExploreCommandTest, SigtermStopsItWhetherLoadingOrExploring) {
   aex::testing::TempDir dir;
-  const std::string scene = std::string(AEX_SOURCE_DIR) + "/scenes/experiment-6.json";
-  for (int delay_ms : {0, 300}) {
+  // Thirty-two blocks: an exploration that lasts long enough (a second here) to be stopped in
+  // the middle.
+  const std::string scene = dir.File("blocks.json");
+  {
+    std::ofstream out(scene);
+    out << R"({"format": "aex-scene/1", "name": "blocks", "workspace": {"min": [0, 0, 0], "max": [0.3, 0.3, 0.2]},
+               "objects": [)";
+    for (int i = 0; i < 32; ++i) {
+      out << (i ? "," : "") << R"({"id": "b)" << i
+          << R"(", "shape": {"type": "box", "size": [0.02, 0.02, 0.02]},
+              "pose": {"position": [)"
+          << 0.025 + 0.036 * (i % 8) << ", " << 0.05 + 0.065 * (i / 8)
+          << R"(, 0], "rpy_deg": [0, 0, 0]}})";
+    }
+    out << "]}";
+  }
+  for (int delay_ms : {0, 250}) {
     const std::string report = dir.File("report-" + std::to_string(delay_ms) + ".json");
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);

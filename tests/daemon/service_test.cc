@@ -191,6 +191,56 @@ TEST(ServiceTest, AnExplorationOfScene1DrivenThroughTheClientToTheEnd) {
   EXPECT_EQ(d.Stop(), 0);
 }
 
+// A subscriber that reconnects in the middle, from the last sequence number it saw, misses
+// nothing: what the two connections received is every event, in order, once.
+TEST(ServiceTest, ASubscriberThatReconnectsMissesNoEvent) {
+  Daemon d(kConfig);
+  ASSERT_GT(d.port(), 0);
+  std::vector<int64_t> seen;
+  int rc = -1;
+  {
+    Peer first(d.port());
+    const json r = first.Call(
+        {{"jsonrpc", "2.0"}, {"method", "subscribe"}, {"params", {{"seq", 0}}}, {"id", 1}});
+    ASSERT_EQ(r["result"]["subscribed"], true) << r.dump();
+    d.Aex("run --why watch", &rc);
+    ASSERT_EQ(rc, 0);
+    for (int i = 0; i < 40; ++i) {
+      const json e = json::parse(first.Line());
+      ASSERT_EQ(e["method"], "event") << e.dump();
+      seen.push_back(e["params"]["seq"]);
+    }
+  }  // the first connection goes away mid-exploration
+  std::string status;
+  for (int i = 0; i < 100; ++i) {
+    status = d.Aex("--json status", &rc);
+    if (!json::parse(status)["stop_reason"].get<std::string>().empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  const int64_t last = d.LastSeq();
+  Peer again(d.port());
+  again.Call(
+      {{"jsonrpc", "2.0"}, {"method", "subscribe"}, {"params", {{"seq", seen.back()}}}, {"id", 2}});
+  while (seen.back() < last) {
+    const std::string line = again.Line();
+    ASSERT_FALSE(line.empty()) << "closed after " << seen.back() << " of " << last;
+    seen.push_back(json::parse(line)["params"]["seq"]);
+  }
+  Peer all(d.port());
+  const json events = all.Call({{"jsonrpc", "2.0"},
+                                {"method", "events.since"},
+                                {"params", {{"seq", 0}, {"max", 100000}}},
+                                {"id", 3}});
+  std::vector<int64_t> expected;
+  for (const json& e : events["result"]["events"]) expected.push_back(e["seq"]);
+  EXPECT_EQ(seen, expected);
+  EXPECT_GT(seen.size(), 100u);
+  // `aex watch` follows the same stream: the first events of the session, each on a line.
+  const std::string watched = d.Aex("watch --since 0 --count 3", &rc);
+  EXPECT_EQ(rc, 0) << watched;
+  EXPECT_EQ(watched.rfind("1  session_started 1\n", 0), 0u) << watched;
+}
+
 TEST(ServiceTest, BadInputGetsTheRightErrorAndChangesNothing) {
   Daemon d(kConfig);
   ASSERT_GT(d.port(), 0);
