@@ -67,6 +67,19 @@ add_subdirectory(exploration)
 add_subdirectory(daemon)
 add_subdirectory(client)
 
+# `cmake --install build --prefix /usr/local` (deploy/README.md).
+include(GNUInstallDirs)
+install(TARGETS aexd aex RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/aex/plugins)
+install(DIRECTORY rules/ DESTINATION ${CMAKE_INSTALL_DATADIR}/aex/rules FILES_MATCHING PATTERN "*.json")
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/aex/scenes)
+install(FILES docs/protocol.md docs/schema.md docs/design.md docs/scene-format.md docs/report-format.md
+        DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES deploy/aexd.service DESTINATION lib/systemd/system)
+install(FILES deploy/aexd.sysusers DESTINATION lib/sysusers.d RENAME aexd.conf)
+install(FILES deploy/aexd.json DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/aexd)
+
 if(AEX_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

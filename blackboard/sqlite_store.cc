@@ -359,6 +359,13 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
   }
 
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA journal_mode = WAL", "switching to WAL mode"));
+  // The -wal and -shm files stay when the database closes: a reader without write access to
+  // the directory (an operator's `sqlite3 -readonly`) cannot open a WAL database without them.
+  // Emptied after each checkpoint (so nothing but the database file holds the data once it
+  // closes).
+  int persist_wal = 1;
+  sqlite3_file_control(raw, "main", SQLITE_FCNTL_PERSIST_WAL, &persist_wal);
+  AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA journal_size_limit = 0", "limiting the WAL"));
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA synchronous = FULL", "setting synchronous"));
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA foreign_keys = ON", "enabling foreign keys"));
   if (options.max_size_bytes > 0) {

@@ -308,6 +308,28 @@ Result<json> Service::OnExplorationThread(std::function<Result<json>()> task) {
   return done.get();
 }
 
+std::string Service::StatusLine() {
+  auto promise = std::make_shared<std::promise<std::string>>();
+  std::future<std::string> done = promise->get_future();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return "";
+    queue_.push_back([this, promise] {
+      const json s = StatusJson();
+      std::string line = "session " + std::to_string(s["session"].get<int64_t>()) + ", " +
+                         s["mode"].get<std::string>() + " mode, " +
+                         std::to_string(s["actions"].get<int>()) + " actions, " +
+                         std::to_string(s["objects"].get<size_t>()) + " objects";
+      if (!s["stop_reason"].get<std::string>().empty())
+        line += "; stopped: " + s["stop_reason"].get<std::string>();
+      promise->set_value(line);
+    });
+  }
+  cv_.notify_all();
+  if (done.wait_for(std::chrono::seconds(1)) != std::future_status::ready) return "";
+  return done.get();
+}
+
 json Service::StatusJson() {
   const Snapshot s = engine_->snapshot();
   const scheduler::Controller& c = engine_->controller();

@@ -46,6 +46,9 @@ class Service {
   // The notifications of the events after `after` (at most `max`), for subscribers; the last
   // one's sequence number in `*last`. Any thread.
   std::vector<std::string> EventLines(int64_t after, size_t max, int64_t* last) const;
+  // How the exploration is doing in a line (for systemd's STATUS), or "" when the exploration
+  // thread does not answer within a second (then the watchdog is not fed). Any thread.
+  std::string StatusLine();
   // A line for the log (structured: key=value), with the time.
   void Log(const std::string& level, const std::string& message) const;
 

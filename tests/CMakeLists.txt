@@ -78,3 +78,10 @@ aex_test(daemon_tests
 target_compile_definitions(daemon_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
 add_dependencies(daemon_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)
 add_dependencies(daemon_tests aexd aex aex_test_plugin_old_version aex_test_plugin_bad_spec)
+
+# deploy/: the systemd unit as systemd-analyze sees it.
+find_program(SYSTEMD_ANALYZE systemd-analyze)
+if(SYSTEMD_ANALYZE)
+  add_test(NAME deploy_unit_verifies
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/verify_unit.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:aexd>)
+endif()

@@ -455,6 +455,26 @@ TEST_F(SqliteStoreTest, ASymlinkedPathIsTheSameDatabaseAndABadLocationIsNamed) {
                 " does not exist; create it or give another path");
 }
 
+// The WAL files stay when the database closes, so an operator can open it read-only (a reader
+// that cannot create them could not open a WAL database otherwise).
+TEST_F(SqliteStoreTest, TheWalFilesStaySoAReadOnlyOpenWorks) {
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    MakeCell(*bb);
+  }
+  EXPECT_TRUE(std::filesystem::exists(path_ + "-wal"));
+  EXPECT_TRUE(std::filesystem::exists(path_ + "-shm"));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT count(*) FROM entities", -1, &st, nullptr), SQLITE_OK)
+      << sqlite3_errmsg(db);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_GT(sqlite3_column_int64(st, 0), 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+}
+
 TEST_F(SqliteStoreTest, MissingFileWithoutCreateIsNotFound) {
   SqliteOptions no_create;
   no_create.create_if_missing = false;

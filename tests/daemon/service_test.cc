@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,7 +16,6 @@
 #include <csignal>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <thread>
 
 #include "daemon/config.h"
@@ -89,13 +89,15 @@ class Peer {
 // aexd serve in a child process, on a free port.
 class Daemon {
  public:
-  explicit Daemon(const std::string& config_json) {
+  // `notify_socket`: where systemd would listen for readiness (NOTIFY_SOCKET), or "".
+  explicit Daemon(const std::string& config_json, const std::string& notify_socket = "") {
     std::ofstream(dir_.File("aexd.json")) << config_json;
     log_ = dir_.File("aexd.log");
     pid_ = fork();
     if (pid_ == 0) {
       const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
       ::dup2(fd, STDERR_FILENO);
+      if (!notify_socket.empty()) ::setenv("NOTIFY_SOCKET", notify_socket.c_str(), 1);
       const std::string aexd = kBin + "aexd", config = dir_.File("aexd.json"),
                         state = dir_.File("state");
       const std::string scene = std::string(AEX_SOURCE_DIR) + "/scenes/experiment-1.json";
@@ -110,9 +112,11 @@ class Daemon {
       std::ifstream in(log_);
       const std::string text((std::istreambuf_iterator<char>(in)),
                              std::istreambuf_iterator<char>());
-      std::smatch m;
-      if (std::regex_search(text, m, std::regex("listening on 127\\.0\\.0\\.1:([0-9]+)")))
-        port_ = std::stoi(m[1]);
+      const std::string marker = "listening on 127.0.0.1:";
+      const size_t at = text.find(marker);
+      if (at != std::string::npos && text.find('"', at) != std::string::npos) {
+        port_ = std::atoi(text.c_str() + at + marker.size());
+      }
     }
   }
   ~Daemon() {
@@ -298,6 +302,33 @@ TEST(ServiceTest, BadInputGetsTheRightErrorAndChangesNothing) {
   EXPECT_EQ(p.Call({{"jsonrpc", "2.0"}, {"method", "version"}, {"id", 1}})["result"]["protocol"],
             "aex-rpc/1");
   EXPECT_EQ(d.LastSeq(), before);
+}
+
+// Under systemd (Type=notify) aexd says READY=1 once it listens, and how it is doing.
+TEST(ServiceTest, ItTellsSystemdWhenItIsReady) {
+  aex::testing::TempDir dir;
+  const std::string path = dir.File("notify");
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  timeval tv{10, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  Daemon d(kConfig, path);
+  ASSERT_GT(d.port(), 0);
+  std::string got;
+  for (int i = 0; i < 3 && got.find("READY=1") == std::string::npos; ++i) {
+    char buf[512];
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    got.append(buf, static_cast<size_t>(n)).append("\n");
+  }
+  ::close(fd);
+  EXPECT_NE(got.find("READY=1"), std::string::npos) << got;
+  EXPECT_NE(got.find("STATUS=listening on 127.0.0.1:" + std::to_string(d.port())),
+            std::string::npos)
+      << got;
 }
 
 TEST(ServiceTest, ConfigurationMistakesNameTheKey) {
