@@ -76,6 +76,8 @@ install(DIRECTORY rules/ DESTINATION ${CMAKE_INSTALL_DATADIR}/aex/rules FILES_MA
 install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/aex/scenes)
 install(FILES docs/protocol.md docs/schema.md docs/design.md docs/scene-format.md docs/report-format.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES client/aex.bash-completion DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+        RENAME aex)
 install(FILES deploy/aexd.service DESTINATION lib/systemd/system)
 install(FILES deploy/aexd.sysusers DESTINATION lib/sysusers.d RENAME aexd.conf)
 install(FILES deploy/aexd.json DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/aexd)

@@ -3,6 +3,7 @@
 // connect (or the connection broke).
 #include <CLI/CLI.hpp>
 #include <boost/asio.hpp>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace {
 
@@ -246,6 +248,79 @@ int Watch(Client& client, const std::string& connect, const std::string&, int64_
   return kOk;
 }
 
+// The reference's closed loop: the operator sees the agenda with costs and why, and picks the
+// next step, lets the rules pick one, or lets them run to the end.
+int Operate(Client& client, const std::string& who) {
+  std::string error;
+  const auto call = [&](const std::string& method, json params) -> std::optional<json> {
+    std::optional<json> r = client.Call(method, std::move(params), &error);
+    if (!r) return std::nullopt;
+    if (r->contains("error")) {
+      std::cout << "  refused: " << (*r)["error"].value("message", std::string()) << "\n";
+      return json();
+    }
+    return (*r)["result"];
+  };
+  if (!call("control.mode", {{"mode", "operator"}, {"who", who}, {"why", "aex operate"}}))
+    return kCannotConnect;
+  while (true) {
+    std::optional<json> agenda = call("agenda", json::object());
+    if (!agenda) return kCannotConnect;
+    if (agenda->is_null() || (*agenda)["activations"].empty()) {
+      std::cout << "nothing is left on the agenda.\n";
+      return kOk;
+    }
+    Human("agenda", *agenda);
+    std::cout << "[N] run entry N   [Enter] the rules pick one   [r] the rules run to the end   "
+                 "[q] quit\n> "
+              << std::flush;
+    std::string line;
+    if (!std::getline(std::cin, line) || line == "q") return kOk;
+    std::optional<json> step;
+    if (line == "r") {
+      if (!call("control.run", {{"who", who}, {"why", "aex operate: the rules run to the end"}}))
+        return kCannotConnect;
+      for (int i = 0; i < 6000; ++i) {
+        std::optional<json> status = call("status", json::object());
+        if (!status) return kCannotConnect;
+        if (!(*status)["stop_reason"].get<std::string>().empty()) {
+          std::cout << "stopped: " << (*status)["stop_reason"].get<std::string>() << "\n";
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      std::optional<json> objects = call("objects", json::object());
+      if (objects && !objects->is_null()) Human("objects", *objects);
+      return kOk;
+    }
+    if (line.empty()) {
+      call("control.mode",
+           {{"mode", "step"}, {"who", who}, {"why", "aex operate: the rules pick one"}});
+      step = call("control.step", json::object());
+      call("control.mode", {{"mode", "operator"}, {"who", who}, {"why", "aex operate"}});
+    } else {
+      const int n = std::atoi(line.c_str());
+      const json& list = (*agenda)["activations"];
+      if (n < 1 || n > static_cast<int>(list.size())) {
+        std::cout << "  " << line << " is not an entry of the agenda (1 to " << list.size()
+                  << ")\n";
+        continue;
+      }
+      std::cout << "why? " << std::flush;
+      std::string why;
+      if (!std::getline(std::cin, why)) return kOk;
+      const json& a = list[n - 1];
+      call("control.choose", {{"knowledge_source", a["knowledge_source"]},
+                              {"target", a["target"]},
+                              {"who", who},
+                              {"why", why.empty() ? "chosen in aex operate" : why}});
+      step = call("control.step", json::object());
+    }
+    if (!step) return kCannotConnect;
+    if (!step->is_null()) Human("step", *step);
+  }
+}
+
 std::string DefaultTokenFile() {
   if (const char* env = std::getenv("AEX_TOKEN_FILE")) return env;
   return "/var/lib/aexd/token";
@@ -325,6 +400,9 @@ int main(int argc, char** argv) {
   watch->add_option("--since", since, "the last sequence number seen (default: from now on)");
   watch->add_option("--count", count, "stop after this many events (default: never)");
   watch->callback([&] { method = "subscribe"; });
+  auto* operate =
+      app.add_subcommand("operate", "pick each step from the agenda, or let the rules run");
+  operate->callback([&] { method = "operate"; });
   std::string raw_method, raw_params = "{}";
   auto* call = app.add_subcommand("call", "any method of docs/protocol.md with JSON params");
   call->add_option("method", raw_method, "method")->required();
@@ -382,6 +460,7 @@ int main(int argc, char** argv) {
               {"who", who},
               {"why", why}};
   }
+  if (app.got_subcommand("operate")) return Operate(client, who);
   if (app.got_subcommand("watch")) return Watch(client, connect, token_file, since, count, as_json);
   std::optional<json> reply = client.Call(method, params, &error);
   if (!reply) {

@@ -245,6 +245,25 @@ TEST(ServiceTest, ASubscriberThatReconnectsMissesNoEvent) {
   EXPECT_EQ(watched.rfind("1  session_started 1\n", 0), 0u) << watched;
 }
 
+// `aex operate`, the reference's closed loop: the operator picks an entry with why, lets the
+// rules pick one, then lets them run to the end.
+TEST(ServiceTest, TheOperatorLoopPicksThenLetsTheRulesRun) {
+  Daemon d(kConfig);
+  ASSERT_GT(d.port(), 0);
+  aex::testing::TempDir dir;
+  std::ofstream(dir.File("answers")) << "1\nlook first\n\nr\n";
+  int rc = -1;
+  const std::string out = d.Aex("operate < " + dir.File("answers"), &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("ran: vision.localize_objects on 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("ran: range."), std::string::npos) << out;  // the rules' pick
+  EXPECT_NE(out.find("stopped: nothing applicable is left"), std::string::npos) << out;
+  const json overrides = json::parse(d.Aex("--json overrides", &rc));
+  bool chosen = false;
+  for (const json& o : overrides) chosen = chosen || o["why"] == "look first";
+  EXPECT_TRUE(chosen) << overrides.dump();
+}
+
 TEST(ServiceTest, BadInputGetsTheRightErrorAndChangesNothing) {
   Daemon d(kConfig);
   ASSERT_GT(d.port(), 0);
