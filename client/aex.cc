@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -321,6 +322,27 @@ int Operate(Client& client, const std::string& who) {
   }
 }
 
+std::vector<uint8_t> FromBase64(const std::string& text) {
+  std::vector<uint8_t> out;
+  uint32_t bits = 0;
+  int n = 0;
+  for (char c : text) {
+    int v = -1;
+    if (c >= 'A' && c <= 'Z') v = c - 'A';
+    if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
+    if (c >= '0' && c <= '9') v = c - '0' + 52;
+    if (c == '+') v = 62;
+    if (c == '/') v = 63;
+    if (v < 0) continue;
+    bits = (bits << 6) | static_cast<uint32_t>(v);
+    if ((n += 6) >= 8) {
+      n -= 8;
+      out.push_back(static_cast<uint8_t>(bits >> n));
+    }
+  }
+  return out;
+}
+
 std::string DefaultTokenFile() {
   if (const char* env = std::getenv("AEX_TOKEN_FILE")) return env;
   return "/var/lib/aexd/token";
@@ -384,6 +406,10 @@ int main(int argc, char** argv) {
   model->add_option("--format", format, "obj, ply or stl")->capture_default_str();
   model->add_option("-o", out_file, "write it to this file (default: standard output)");
   model->callback([&] { method = "model.export", params = {{"object", id}, {"format", format}}; });
+  auto* picture = app.add_subcommand("picture", "an object's model as a PNG picture");
+  picture->add_option("id", id, "object id")->required();
+  picture->add_option("-o", out_file, "the PNG file")->required();
+  picture->callback([&] { method = "model.picture", params = {{"object", id}}; });
   std::string sensor_action, sensor_name;
   auto* sensor = app.add_subcommand("sensor", "enable or disable a sensor");
   sensor->add_option("action", sensor_action, "enable or disable")
@@ -478,6 +504,17 @@ int main(int argc, char** argv) {
     return kRemoteError;
   }
   const json& result = (*reply)["result"];
+  if (!out_file.empty() && result.contains("png_base64")) {
+    const std::vector<uint8_t> png = FromBase64(result["png_base64"].get<std::string>());
+    std::ofstream out(out_file, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+    if (!out) {
+      std::cerr << "aex: cannot write " << out_file << "\n";
+      return kUsage;
+    }
+    std::cerr << "written to " << out_file << "\n";
+    return kOk;
+  }
   if (!out_file.empty() && result.contains("text")) {
     std::ofstream out(out_file);
     out << result["text"].get<std::string>();

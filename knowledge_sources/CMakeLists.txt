@@ -60,3 +60,6 @@ target_link_libraries(aex_tactile_plugin PRIVATE aex_ks_tactile)
 aex_plugin(aex_tactile_plugin)
 set_target_properties(aex_tactile_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${AEX_PLUGIN_DIR}
                       OUTPUT_NAME aex_tactile PREFIX lib)
+
+# Every plugin, for building only what aexd runs.
+add_custom_target(aex_plugins DEPENDS aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)

@@ -85,3 +85,10 @@ if(SYSTEMD_ANALYZE)
   add_test(NAME deploy_unit_verifies
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/verify_unit.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:aexd>)
 endif()
+
+# The README's main job: scripts/demo.sh with this tree's programs.
+add_test(NAME main_job_demo
+         COMMAND env AEX_BUILD_DIR=${CMAKE_BINARY_DIR} AEX_DEMO_DIR=${CMAKE_BINARY_DIR}/demo-test
+                 bash ${CMAKE_SOURCE_DIR}/scripts/demo.sh)
+set_tests_properties(main_job_demo PROPERTIES
+  PASS_REGULAR_EXPRESSION "stopped: nothing applicable is left.*compliant.*convex.*the report: ")
