@@ -70,20 +70,11 @@ class Client {
     const std::string line = request.dump() + "\n";
     boost::system::error_code ec;
     asio::write(socket_, asio::buffer(line), ec);
-    if (!ec) asio::read_until(socket_, buffer_, '\n', ec);
     if (ec) {
       *error = "the connection to aexd broke: " + ec.message();
       return std::nullopt;
     }
-    std::istream in(&buffer_);
-    std::string reply;
-    std::getline(in, reply);
-    json j = json::parse(reply, nullptr, false);
-    if (j.is_discarded()) {
-      *error = "aexd answered something that is not JSON";
-      return std::nullopt;
-    }
-    return j;
+    return Next(error);
   }
 
  private:

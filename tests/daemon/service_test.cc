@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "daemon/config.h"
+#include "support/run_command.h"
 #include "support/temp_dir.h"
 
 namespace aex::daemon {
@@ -28,15 +29,7 @@ using nlohmann::json;
 
 const std::string kBin = std::string(AEX_BINARY_DIR) + "/bin/";
 
-std::string RunCommand(const std::string& command, int* exit_code) {
-  std::string out;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::array<char, 4096> buf;
-  while (pipe && fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pipe ? pclose(pipe) : -1;
-  *exit_code = WEXITSTATUS(status);
-  return out;
-}
+using aex::testing::RunCommand;
 
 // A raw TCP peer.
 class Peer {
