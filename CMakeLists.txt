@@ -51,7 +51,7 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 # Source folders are included from the top: #include "geometry/pose.h".
-add_library(aex_base base/status.cc base/heap.cc base/json_file.cc)
+add_library(aex_base base/status.cc base/heap.cc base/json_file.cc base/base64.cc)
 target_include_directories(aex_base PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(aex_base PUBLIC aex_warnings nlohmann_json::nlohmann_json)
 

@@ -140,7 +140,7 @@ size_t EditDistance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-std::string DidYouMean(const std::string& got, const std::vector<std::string>& names) {
+std::string ClosestName(const std::string& got, const std::vector<std::string>& names) {
   std::string best;
   size_t best_d = SIZE_MAX;
   for (const std::string& n : names) {
@@ -148,7 +148,12 @@ std::string DidYouMean(const std::string& got, const std::vector<std::string>& n
     if (d < best_d) best_d = d, best = n;
   }
   if (best.empty() || best_d > std::max<size_t>(2, best.size() / 4)) return "";
-  return " (did you mean " + Quoted(best) + "?)";
+  return best;
+}
+
+std::string DidYouMean(const std::string& got, const std::vector<std::string>& names) {
+  const std::string best = ClosestName(got, names);
+  return best.empty() ? "" : " (did you mean " + Quoted(best) + "?)";
 }
 
 JsonPath JsonPath::At(const std::string& key) const {

@@ -39,7 +39,9 @@ Result<nlohmann::json> ReadJsonFile(const std::string& path, const std::string& 
 std::string Shown(const nlohmann::json& value, size_t max_chars = 60);
 // Levenshtein distance.
 size_t EditDistance(const std::string& a, const std::string& b);
-// " (did you mean 'x'?)" when one of `names` is close to `got`, else "".
+// The one of `names` close enough to `got` to be what was meant (a typo), else "".
+std::string ClosestName(const std::string& got, const std::vector<std::string>& names);
+// " (did you mean 'x'?)" with ClosestName, or "".
 std::string DidYouMean(const std::string& got, const std::vector<std::string>& names);
 
 // Where a value is: the file, then the key path inside it.

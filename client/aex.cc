@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include "base/base64.h"
+
 namespace {
 
 namespace asio = boost::asio;
@@ -313,27 +315,6 @@ int Operate(Client& client, const std::string& who) {
   }
 }
 
-std::vector<uint8_t> FromBase64(const std::string& text) {
-  std::vector<uint8_t> out;
-  uint32_t bits = 0;
-  int n = 0;
-  for (char c : text) {
-    int v = -1;
-    if (c >= 'A' && c <= 'Z') v = c - 'A';
-    if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
-    if (c >= '0' && c <= '9') v = c - '0' + 52;
-    if (c == '+') v = 62;
-    if (c == '/') v = 63;
-    if (v < 0) continue;
-    bits = (bits << 6) | static_cast<uint32_t>(v);
-    if ((n += 6) >= 8) {
-      n -= 8;
-      out.push_back(static_cast<uint8_t>(bits >> n));
-    }
-  }
-  return out;
-}
-
 std::string DefaultTokenFile() {
   if (const char* env = std::getenv("AEX_TOKEN_FILE")) return env;
   return "/var/lib/aexd/token";
@@ -496,7 +477,7 @@ int main(int argc, char** argv) {
   }
   const json& result = (*reply)["result"];
   if (!out_file.empty() && result.contains("png_base64")) {
-    const std::vector<uint8_t> png = FromBase64(result["png_base64"].get<std::string>());
+    const std::vector<uint8_t> png = aex::DecodeBase64(result["png_base64"].get<std::string>());
     std::ofstream out(out_file, std::ios::binary);
     out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
     if (!out) {

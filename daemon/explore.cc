@@ -34,12 +34,7 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
     engine_options.disabled.push_back({s, "disabled on the command line"});
   Result<std::unique_ptr<exploration::Engine>> opened =
       exploration::Engine::Open(cell->get(), engine_options);
-  if (!opened.ok()) {
-    if (opened.status().message().rfind("unknown sensor '", 0) == 0) {
-      return InvalidArgument("--disable: " + opened.status().message());
-    }
-    return opened.status();
-  }
+  if (!opened.ok()) return opened.status();
   exploration::Engine& engine = **opened;
   if (replayer) AEX_RETURN_IF_ERROR(replayer->Check(engine));
 

@@ -270,11 +270,6 @@ RpcServer::~RpcServer() {
 
 int RpcServer::port() const { return impl_->port; }
 
-int RpcServer::connections() const {
-  std::lock_guard<std::mutex> lock(impl_->mu);
-  return static_cast<int>(impl_->open.size());
-}
-
 void RpcServer::Stop() {
   if (impl_->stopped.exchange(true)) return;
   asio::post(impl_->acceptor.get_executor(), [impl = impl_] { CloseAll(*impl); });

@@ -44,7 +44,6 @@ class RpcServer {
   ~RpcServer();
 
   int port() const;
-  int connections() const;
   // Stops accepting and closes every connection.
   void Stop();
 

@@ -11,11 +11,13 @@
 #include <random>
 #include <sstream>
 
+#include "base/base64.h"
 #include "exploration/report.h"
 #include "knowledge_sources/common/png.h"
 #include "knowledge_sources/plugin_loader.h"
 #include "modeler/mesh_export.h"
 #include "modeler/render.h"
+#include "scheduler/explanation.h"
 #include "schema/migrations.h"
 
 namespace aex::daemon {
@@ -78,19 +80,6 @@ json DescriptorJson(const State& s, const Descriptor& d) {
           {"supersedes", d.supersedes}};
 }
 
-json ActivationJson(const scheduler::Activation& a) {
-  json c = json::array();
-  for (const scheduler::Contribution& x : a.contributions) {
-    c.push_back({{"source", x.source}, {"detail", x.detail}, {"value", x.value}});
-  }
-  return {{"knowledge_source", a.knowledge_source},
-          {"sensor", a.sensor},
-          {"target", a.target},
-          {"descriptor", a.descriptor},
-          {"rating", a.rating},
-          {"contributions", c}};
-}
-
 // The object's stored model as a polyhedron (for pictures and meshes).
 Result<geometry::Polyhedron> ModelOf(const State& s, EntityId object) {
   const Entity* e = s.entity(object);
@@ -112,20 +101,6 @@ Result<geometry::Polyhedron> ModelOf(const State& s, EntityId object) {
   for (const json& f : j["faces"])
     p.faces.push_back({f["plane"].get<int>(), f["loop"].get<std::vector<int>>(), false});
   return p;
-}
-
-std::string Base64(const std::vector<uint8_t>& bytes) {
-  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    const uint32_t n = (bytes[i] << 16) | (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0) |
-                       (i + 2 < bytes.size() ? bytes[i + 2] : 0);
-    out += kAlphabet[(n >> 18) & 63];
-    out += kAlphabet[(n >> 12) & 63];
-    out += i + 1 < bytes.size() ? kAlphabet[(n >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? kAlphabet[n & 63] : '=';
-  }
-  return out;
 }
 
 // 32 hexadecimal digits from the kernel's random source.
@@ -261,27 +236,12 @@ void Service::Loop() {
       continue;
     }
     if (!step) continue;
-    Result<int> settled = engine_->Settle();
-    Result<exploration::StepResult> r =
-        settled.ok() ? engine_->Step() : Result<exploration::StepResult>(settled.status());
-    std::string stop;
-    if (r.ok() && r->kind == exploration::StepResult::Kind::kRan) stop_recorded_ = false;
+    Result<exploration::StepResult> r = StepOnce();
     if (!r.ok()) {
-      stop = "the blackboard failed: " + r.status().message();
-    } else if (r->kind == exploration::StepResult::Kind::kStopped) {
-      stop = r->stop_reason;
+      RecordStop("the blackboard failed: " + r.status().message());
     } else if (r->kind == exploration::StepResult::Kind::kWaiting) {
       std::lock_guard<std::mutex> lock(mu_);
       running_ = false;  // paused, or the operator's turn
-    }
-    if (!stop.empty()) {
-      (void)engine_->Settle();
-      (void)engine_->Stop(stop);
-      stop_recorded_ = true;
-      Log("info", "exploration stopped: " + stop);
-      std::lock_guard<std::mutex> lock(mu_);
-      running_ = false;
-      stop_reason_ = stop;
     }
   }
   // What was done is committed; the stop is recorded (unless the exploration had stopped on its
@@ -296,7 +256,33 @@ void Service::Loop() {
   Log("info", "exploration thread ended: " + why);
 }
 
-Result<json> Service::OnExplorationThread(std::function<Result<json>()> task) {
+Result<exploration::StepResult> Service::StepOnce(int* settled_before) {
+  Result<int> settled = engine_->Settle();
+  if (!settled.ok()) return settled.status();
+  if (settled_before != nullptr) *settled_before = *settled;
+  Result<exploration::StepResult> r = engine_->Step();
+  if (!r.ok()) return r.status();
+  if (r->kind == exploration::StepResult::Kind::kRan) {
+    stop_recorded_ = false;
+    Result<int> after = engine_->Settle();
+    if (!after.ok()) return after.status();
+  }
+  if (r->kind == exploration::StepResult::Kind::kStopped) RecordStop(r->stop_reason);
+  return r;
+}
+
+void Service::RecordStop(const std::string& reason) {
+  (void)engine_->Settle();
+  (void)engine_->Stop(reason);
+  stop_recorded_ = true;
+  Log("info", "exploration stopped: " + reason);
+  std::lock_guard<std::mutex> lock(mu_);
+  running_ = false;
+  stop_reason_ = reason;
+}
+
+Result<json> Service::OnExplorationThread(std::function<Result<json>()> task,
+                                          std::optional<std::chrono::milliseconds> timeout) {
   auto promise = std::make_shared<std::promise<Result<json>>>();
   std::future<Result<json>> done = promise->get_future();
   {
@@ -305,29 +291,25 @@ Result<json> Service::OnExplorationThread(std::function<Result<json>()> task) {
     queue_.push_back([task = std::move(task), promise] { promise->set_value(task()); });
   }
   cv_.notify_all();
+  if (timeout && done.wait_for(*timeout) != std::future_status::ready) {
+    return Unavailable("the exploration thread did not answer within " +
+                       std::to_string(timeout->count()) + " ms");
+  }
   return done.get();
 }
 
 std::string Service::StatusLine() {
-  auto promise = std::make_shared<std::promise<std::string>>();
-  std::future<std::string> done = promise->get_future();
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (stopping_) return "";
-    queue_.push_back([this, promise] {
-      const json s = StatusJson();
-      std::string line = "session " + std::to_string(s["session"].get<int64_t>()) + ", " +
-                         s["mode"].get<std::string>() + " mode, " +
-                         std::to_string(s["actions"].get<int>()) + " actions, " +
-                         std::to_string(s["objects"].get<size_t>()) + " objects";
-      if (!s["stop_reason"].get<std::string>().empty())
-        line += "; stopped: " + s["stop_reason"].get<std::string>();
-      promise->set_value(line);
-    });
+  Result<json> s = OnExplorationThread([this]() -> Result<json> { return StatusJson(); },
+                                       std::chrono::milliseconds(1000));
+  if (!s.ok()) return "";
+  std::string line = "session " + std::to_string((*s)["session"].get<int64_t>()) + ", " +
+                     (*s)["mode"].get<std::string>() + " mode, " +
+                     std::to_string((*s)["actions"].get<int>()) + " actions, " +
+                     std::to_string((*s)["objects"].get<size_t>()) + " objects";
+  if (!(*s)["stop_reason"].get<std::string>().empty()) {
+    line += "; stopped: " + (*s)["stop_reason"].get<std::string>();
   }
-  cv_.notify_all();
-  if (done.wait_for(std::chrono::seconds(1)) != std::future_status::ready) return "";
-  return done.get();
+  return line;
 }
 
 json Service::StatusJson() {
@@ -506,7 +488,7 @@ void Service::Register() {
       const scheduler::Agenda agenda = engine_->Offer();
       json activations = json::array(), excluded = json::array();
       for (const scheduler::Activation& a : agenda.activations)
-        activations.push_back(ActivationJson(a));
+        activations.push_back(scheduler::ActivationJson(a));
       for (const scheduler::Excluded& e : agenda.excluded) {
         excluded.push_back({{"knowledge_source", e.candidate.knowledge_source},
                             {"target", e.candidate.target},
@@ -517,19 +499,16 @@ void Service::Register() {
   });
   d.Add("control.step", true, [this, on_thread](const json&, CallContext&) {
     return on_thread([this]() -> Result<json> {
-      Result<int> settled = engine_->Settle();
-      if (!settled.ok()) return settled.status();
-      Result<exploration::StepResult> r = engine_->Step();
+      int settled = 0;
+      Result<exploration::StepResult> r = StepOnce(&settled);
       if (!r.ok()) return r.status();
-      json out = {{"kind", r->kind == exploration::StepResult::Kind::kRan       ? "ran"
+      json out = {{"settled", settled},
+                  {"kind", r->kind == exploration::StepResult::Kind::kRan       ? "ran"
                            : r->kind == exploration::StepResult::Kind::kRecheck ? "recheck"
                            : r->kind == exploration::StepResult::Kind::kWaiting ? "waiting"
-                                                                                : "stopped"},
-                  {"settled", *settled}};
-      if (r->activation) out["activation"] = ActivationJson(*r->activation);
+                                                                                : "stopped"}};
+      if (r->activation) out["activation"] = scheduler::ActivationJson(*r->activation);
       if (r->kind == exploration::StepResult::Kind::kRan) {
-        stop_recorded_ = false;
-        (void)engine_->Settle();
         out["action"] = r->action;
         out["chooser"] = r->chooser;
         out["failed"] = r->outcome.failed;
@@ -537,13 +516,7 @@ void Service::Register() {
         out["reason"] = r->outcome.reason;
       }
       if (!r->why.empty()) out["why"] = r->why;
-      if (r->kind == exploration::StepResult::Kind::kStopped) {
-        out["stop_reason"] = r->stop_reason;
-        (void)engine_->Stop(r->stop_reason);
-        stop_recorded_ = true;
-        std::lock_guard<std::mutex> lock(mu_);
-        stop_reason_ = r->stop_reason;
-      }
+      if (r->kind == exploration::StepResult::Kind::kStopped) out["stop_reason"] = r->stop_reason;
       return out;
     });
   });
@@ -597,7 +570,6 @@ void Service::Register() {
   d.Add("control.abort", true, [this](const json& p, CallContext& c) -> Result<json> {
     const auto [who, why] = WhoWhy(p, c);
     engine_->Abort(who, why.empty() ? "aborted" : why);
-    std::lock_guard<std::mutex> lock(mu_);
     return json{{"aborted", true}};
   });
   d.Add("overrides.list", false, [this, on_thread](const json&, CallContext&) {
@@ -702,7 +674,7 @@ void Service::Register() {
     const modeler::View view;
     const std::vector<uint8_t> png = knowledge_sources::EncodePngGrey(
         modeler::RenderGrey(*model, view), view.width, view.height);
-    return json{{"width", view.width}, {"height", view.height}, {"png_base64", Base64(png)}};
+    return json{{"width", view.width}, {"height", view.height}, {"png_base64", EncodeBase64(png)}};
   });
   d.Add("imprint.get", false, [snapshot](const json& p, CallContext&) -> Result<json> {
     Result<int64_t> id = IntParam(p, "object");

@@ -9,12 +9,14 @@
 // thread. Every public method is safe from any thread.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
 #include <future>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -55,8 +57,14 @@ class Service {
  private:
   Service() = default;
   void Loop();
-  // Runs `task` on the exploration thread and waits for its result.
-  Result<nlohmann::json> OnExplorationThread(std::function<Result<nlohmann::json>()> task);
+  // Runs `task` on the exploration thread and waits for its result (Unavailable past `timeout`).
+  Result<nlohmann::json> OnExplorationThread(std::function<Result<nlohmann::json>()> task,
+                                             std::optional<std::chrono::milliseconds> timeout = {});
+  // One step with the integrations before and after it (how many ran before in
+  // `*settled_before`); a stop is recorded (exploration thread).
+  Result<exploration::StepResult> StepOnce(int* settled_before = nullptr);
+  // Records that the exploration stopped, with why (exploration thread).
+  void RecordStop(const std::string& reason);
   void Register();
   // The status of the exploration (exploration thread).
   nlohmann::json StatusJson();

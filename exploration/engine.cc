@@ -43,7 +43,8 @@ Result<std::unique_ptr<Engine>> Engine::Open(Cell* cell, const EngineOptions& op
   if (!policy.ok()) return policy.status();
   for (const auto& [sensor, why] : options.disabled) {
     if (e->rules_->sensor(sensor) == nullptr) {
-      return InvalidArgument("unknown sensor '" + sensor + "'; expected one of rules/sensors.json");
+      return InvalidArgument("unknown sensor '" + sensor +
+                             "' to disable; expected one of rules/sensors.json");
     }
   }
 
@@ -139,10 +140,9 @@ std::vector<scheduler::Candidate> Engine::Offered(const State& at) const {
   std::vector<scheduler::Candidate> out;
   for (const auto& ks : registry_.knowledge_sources()) {
     const knowledge_sources::Spec& spec = ks->spec();
-    const bool settles = spec.name == knowledge_sources::integration::kName;
     for (EntityId t : ks->Targets(at)) {
       scheduler::Candidate c{spec.name, spec.sensor, t, spec.produces, reach(t, spec.sensor)};
-      c.settles = settles;
+      c.settles = spec.settles;
       out.push_back(std::move(c));
     }
   }

@@ -28,6 +28,9 @@ struct Spec {
   std::string sensor;                 // "vision", "range", "force", "tactile", "none"
   std::vector<std::string> needs;     // descriptors that must be on the blackboard for a target
   std::vector<std::string> produces;  // descriptors it posts
+  // It settles what other actions found (the data integration): offered when their evidence
+  // changed, run before anything is chosen (scheduler::Candidate::settles).
+  bool settles = false;
 };
 
 // The devices a knowledge source may use; it uses only its own sensor (and the arm).

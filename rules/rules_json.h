@@ -34,16 +34,8 @@ inline std::string TypeName(const json& j) { return j.type_name(); }
 
 // "expected one of a, b, c" with the closest name first when it is close.
 inline std::string ExpectedOneOf(const std::string& got, const std::vector<std::string>& names) {
-  std::string best;
-  size_t best_d = SIZE_MAX;
-  for (const auto& n : names) {
-    const size_t d = EditDistance(got, n);
-    if (d < best_d) best_d = d, best = n;
-  }
-  std::string out;
-  if (!best.empty() && best_d <= std::max<size_t>(2, best.size() / 4)) {
-    out = "did you mean " + Quoted(best) + "? ";
-  }
+  const std::string best = ClosestName(got, names);
+  std::string out = best.empty() ? "" : "did you mean " + Quoted(best) + "? ";
   out += "expected one of ";
   for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + names[i];
   return out;

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <nlohmann/json.hpp>
 
+#include "scheduler/explanation.h"
+
 namespace aex::scheduler {
 
 using blackboard::EntityId;
@@ -34,6 +36,14 @@ double WallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
+// The object an entity belongs to (itself when it is one); 0 for the workspace.
+EntityId ObjectOf(const State& state, EntityId id) {
+  const blackboard::Entity* o = state.AncestorOfKind(id, blackboard::EntityKind::kObject);
+  return o != nullptr ? o->id : 0;
+}
+
+}  // namespace
+
 json ActivationJson(const Activation& a) {
   json c = json::array();
   for (const Contribution& x : a.contributions)
@@ -45,14 +55,6 @@ json ActivationJson(const Activation& a) {
           {"rating", a.rating},
           {"contributions", c}};
 }
-
-// The object an entity belongs to (itself when it is one); 0 for the workspace.
-EntityId ObjectOf(const State& state, EntityId id) {
-  const blackboard::Entity* o = state.AncestorOfKind(id, blackboard::EntityKind::kObject);
-  return o != nullptr ? o->id : 0;
-}
-
-}  // namespace
 
 Controller::Held Controller::HeldBy(const State& state, EntityId object) {
   Held h;
@@ -303,14 +305,18 @@ void Controller::Record(const Activation& ran, const Outcome& outcome, const Sta
   if (outcome.failed) {
     // Nothing was found: no progress, whatever is still unsettled from before.
     Settle(object, after);
-    progress_[object].push_back(false);
+    Progressed(object, false);
   } else {
     auto [it, fresh] = unsettled_.try_emplace(object);
     if (fresh) it->second.before = std::move(before);
     it->second.posted = it->second.posted || outcome.descriptors > 0;
-    if (!fresh) progress_[object].push_back(false);  // an earlier unsettled action; judged together
+    if (!fresh) Progressed(object, false);  // an earlier unsettled action; judged together
   }
-  const std::vector<bool>& p = progress_[object];
+}
+
+void Controller::Progressed(EntityId object, bool changed) {
+  std::vector<bool>& p = progress_[object];
+  p.push_back(changed);
   const int w = policy_.progress_window;
   if (static_cast<int>(p.size()) >= w &&
       std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
@@ -334,13 +340,7 @@ void Controller::Settle(EntityId object, const State& now) {
     changed = changed || std::abs(held.volume_m3 - before.volume_m3) >=
                              policy_.min_progress * std::max(before.volume_m3, 1e-12);
   }
-  std::vector<bool>& p = progress_[object];
-  p.push_back(changed);
-  const int w = policy_.progress_window;
-  if (static_cast<int>(p.size()) >= w &&
-      std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
-    finished_[object] = "no progress over its last " + std::to_string(w) + " actions";
-  }
+  Progressed(object, changed);
 }
 
 void Controller::Replay(const blackboard::Action& action) {

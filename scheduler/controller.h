@@ -179,6 +179,9 @@ class Controller {
                     const std::string& reason);
   // Measures the object's progress over its unsettled actions, on `now`.
   void Settle(blackboard::EntityId object, const blackboard::State& now);
+  // One more action on the object, which changed it or not; past the progress window without
+  // a change, the object is finished.
+  void Progressed(blackboard::EntityId object, bool changed);
   std::map<blackboard::EntityId, std::string> finished_;
   std::vector<Override> overrides_;
   int actions_ = 0;

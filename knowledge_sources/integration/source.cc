@@ -15,12 +15,13 @@ bool FromIntegration(const State& state, ActionId action) {
 
 class IntegrationSource : public KnowledgeSource {
  public:
-  explicit IntegrationSource(const Options& options)
-      : options_(options),
-        spec_{kName,
-              "none",
-              {"object.bbox", "surface.plane"},
-              {"object.model", "object.category", "object.verification"}} {}
+  explicit IntegrationSource(const Options& options) : options_(options) {
+    spec_.name = kName;
+    spec_.sensor = "none";
+    spec_.needs = {"object.bbox", "surface.plane"};
+    spec_.produces = {"object.model", "object.category", "object.verification"};
+    spec_.settles = true;
+  }
 
   const Spec& spec() const override { return spec_; }
 

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "base/base64.h"
 #include "knowledge_sources/common/flange.h"
 #include "knowledge_sources/common/observation.h"
 #include "knowledge_sources/common/png.h"
@@ -29,21 +30,6 @@ constexpr double kThinM = 0.006;
 constexpr double kWindowM = 0.006;
 constexpr double kPressN = 8.0, kMaxPressN = 40.0;
 constexpr int kMaxPresses = 64;
-
-std::string Base64(const std::vector<uint8_t>& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    const uint32_t n = (uint32_t{bytes[i]} << 16) |
-                       (i + 1 < bytes.size() ? uint32_t{bytes[i + 1]} << 8 : 0) |
-                       (i + 2 < bytes.size() ? uint32_t{bytes[i + 2]} : 0);
-    out += table[(n >> 18) & 63];
-    out += table[(n >> 12) & 63];
-    out += i + 1 < bytes.size() ? table[(n >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? table[n & 63] : '=';
-  }
-  return out;
-}
 
 // A press that reads everything flat under the pad. A pad tilted a fraction of a degree (its
 // calibration) touches with one side first, and a light press leaves the far side unread; so a
@@ -218,7 +204,7 @@ class CompositeImprintSource final : public KnowledgeSource {
     j["presses"] = composite->presses();
     j["complete"] = stack.empty();  // false: the press limit stopped the exploration
     j["image_png_base64"] =
-        Base64(EncodePngGrey(composite->Grey(), composite->cols(), composite->rows()));
+        EncodeBase64(EncodePngGrey(composite->Grey(), composite->cols(), composite->rows()));
     batch->AddObservation(JsonObservation("tactile_composite", "tactile",
                                           nlohmann::json{{"presses", presses}}.dump()));
     batch->PostDescriptor(object, "object.imprint", JsonText{j.dump()});

@@ -209,7 +209,7 @@ TEST(ExploreTest, BadInputIsAClearError) {
   o = Options("experiment-1.json");
   o.disabled = {"sonar"};
   EXPECT_EQ(Explore(o).status().message(),
-            "--disable: unknown sensor 'sonar'; expected one of rules/sensors.json");
+            "unknown sensor 'sonar' to disable; expected one of rules/sensors.json");
   o = Options("no-such-scene.json");
   EXPECT_FALSE(Explore(o).ok());
   o = Options("experiment-1.json");
