@@ -141,14 +141,16 @@ void Human(const std::string& command, const json& result) {
     }
     Table({"#", "KNOWLEDGE SOURCE", "TARGET", "RATING", "FOR", "WHY"}, rows);
     std::cout << result["excluded"].size() << " left out (aex --json agenda says why)\n";
-  } else if (command == "sessions") {
+  } else if (command == "sessions" && result.is_array()) {
     std::vector<std::vector<std::string>> rows;
-    for (const json& s : result)
-      rows.push_back({Cell(s["id"]), Cell(s["name"]), Cell(s["actions"])});
-    Table({"ID", "SCENE", "ACTIONS"}, rows);
-  } else if (command == "status") {
-    std::cout << "session " << Cell(result["session"]) << " (" << Cell(result["scene"])
-              << "), mode " << Cell(result["mode"])
+    for (const json& s : result) {
+      rows.push_back({s["current"].get<bool>() ? "*" + Cell(s["session"]) : Cell(s["session"]),
+                      Cell(s["name"]), Cell(s["actions"]), Cell(s["stop_reason"]), Cell(s["db"])});
+    }
+    Table({"SESSION", "NAME", "ACTIONS", "STOPPED", "DATABASE"}, rows);
+  } else if (command == "status" || command == "sessions") {
+    std::cout << "session " << Cell(result["session"]) << " \"" << Cell(result["name"]) << "\" ("
+              << Cell(result["scene"]) << "), mode " << Cell(result["mode"])
               << (result["running"].get<bool>() ? ", running" : "")
               << (result["paused"].get<bool>() ? ", paused" : "") << "\n"
               << result["actions"] << " actions, " << result["objects"] << " objects, last event "
@@ -195,8 +197,8 @@ std::string Progress(const json& objects) {
 
 // Subscribes and prints every event from `since`; after each finished action, the objects'
 // progress (asked on a second connection).
-int Watch(Client& client, const std::string& connect, const std::string&, int64_t since,
-          int64_t count, bool as_json) {
+int Watch(Client& client, const std::string& connect, int64_t session, int64_t since, int64_t count,
+          bool as_json) {
   std::string error;
   Client queries;
   if (!queries.Connect(connect, &error)) {
@@ -208,7 +210,7 @@ int Watch(Client& client, const std::string& connect, const std::string&, int64_
     if (!now) return kCannotConnect;
     since = (*now)["result"]["last_seq"];
   }
-  std::optional<json> r = client.Call("subscribe", {{"seq", since}}, &error);
+  std::optional<json> r = client.Call("subscribe", {{"seq", since}, {"session", session}}, &error);
   if (!r || r->contains("error")) {
     std::cerr << "aex: " << (r ? (*r)["error"]["message"].get<std::string>() : error) << "\n";
     return r ? kRemoteError : kCannotConnect;
@@ -226,6 +228,17 @@ int Watch(Client& client, const std::string& connect, const std::string&, int64_
       return kRemoteError;
     }
     const json& e = (*m)["params"];
+    if (m->value("method", "") == "session") {
+      // The daemon moved to another session; its events follow from its first (not counted).
+      if (as_json) {
+        std::cout << m->dump() << std::endl;
+      } else {
+        std::cout << "-- session " << Cell(e["session"]) << " (left " << Cell(e["previous"]) << ")"
+                  << std::endl;
+      }
+      --n;
+      continue;
+    }
     if (as_json) {
       std::cout << e.dump() << std::endl;
       continue;
@@ -340,7 +353,26 @@ int main(int argc, char** argv) {
   };
   plain("status", "status", "the exploration, its mode and the sensors");
   plain("version", "version", "the daemon's version and protocol");
-  plain("sessions", "sessions.list", "the sessions on the blackboard");
+  std::string who = std::getenv("USER") ? std::getenv("USER") : "operator", why;
+  std::string session_name;
+  int64_t session_number = 0;
+  auto* sessions = app.add_subcommand("sessions", "the sessions (explorations) of the daemon");
+  auto* create = sessions->add_subcommand("create", "start a new exploration and work on it");
+  create->add_option("name", session_name, "a name for it");
+  create->add_option("--why", why, "why");
+  auto* resume = sessions->add_subcommand("resume", "work on an earlier session again");
+  resume->add_option("session", session_number, "its number in `aex sessions`")->required();
+  resume->add_option("--why", why, "why");
+  sessions->callback([&] {
+    if (create->parsed()) {
+      method = "sessions.create", params = {{"name", session_name}, {"who", who}, {"why", why}};
+    } else if (resume->parsed()) {
+      method = "sessions.resume",
+      params = {{"session", session_number}, {"who", who}, {"why", why}};
+    } else {
+      method = "sessions.list";
+    }
+  });
   plain("objects", "objects", "each object's features, surfaces sensed and verified");
   plain("agenda", "agenda", "what could run next, rated, with why");
   plain("step", "control.step",
@@ -348,7 +380,6 @@ int main(int argc, char** argv) {
   plain("report", "report", "the report of the session (docs/report-format.md)");
   plain("overrides", "overrides.list", "every operator override, with who and why");
   plain("sensors", "sensors.list", "the sensors with their health");
-  std::string who = std::getenv("USER") ? std::getenv("USER") : "operator", why;
   auto* run = app.add_subcommand("run", "run steps until the exploration stops (auto mode)");
   run->add_option("--why", why, "why");
   run->callback([&] { method = "control.run", params = {{"who", who}, {"why", why}}; });
@@ -395,7 +426,11 @@ int main(int argc, char** argv) {
   });
   int64_t since = -1, count = 0;
   auto* watch = app.add_subcommand("watch", "follow the events live, with each object's progress");
+  int64_t watch_session = 0;
   watch->add_option("--since", since, "the last sequence number seen (default: from now on)");
+  watch->add_option("--session", watch_session,
+                    "the session of --since (default: the current one); if the daemon has "
+                    "moved to another since, its events follow from the first");
   watch->add_option("--count", count, "stop after this many events (default: never)");
   watch->callback([&] { method = "subscribe"; });
   auto* operate =
@@ -459,7 +494,8 @@ int main(int argc, char** argv) {
               {"why", why}};
   }
   if (app.got_subcommand("operate")) return Operate(client, who);
-  if (app.got_subcommand("watch")) return Watch(client, connect, token_file, since, count, as_json);
+  if (app.got_subcommand("watch"))
+    return Watch(client, connect, watch_session, since, count, as_json);
   std::optional<json> reply = client.Call(method, params, &error);
   if (!reply) {
     std::cerr << "aex: " << error << "\n";

@@ -41,8 +41,11 @@ int CodeOf(const Status& status);
 // Per connection.
 struct CallContext {
   bool authorized = false;
-  // A subscriber: every event after this sequence number is sent to it (-1: none).
+  // A subscriber: every event of this session after this sequence number is sent to it (-1:
+  // none). When the service moves to another session the subscriber is told and follows it
+  // from its first event.
   int64_t subscribed_after = -1;
+  int64_t subscribed_session = 0;
   std::string peer;  // "127.0.0.1:51234", for logs and for who did what
 };
 

@@ -22,9 +22,7 @@ int Serve(const ServiceConfig& config) {
   boost::asio::steady_timer watchdog(io);
   Result<std::unique_ptr<RpcServer>> server = RpcServer::Listen(
       io, config.listen_host, config.listen_port, config.limits, (*service)->dispatcher(),
-      [s = service->get()](int64_t after, size_t max, int64_t* last) {
-        return s->EventLines(after, max, last);
-      });
+      [s = service->get()](CallContext& cursor, size_t max) { return s->EventLines(cursor, max); });
   if (!server.ok()) {
     (*service)->Log("error", server.status().message());
     return 1;

@@ -76,7 +76,11 @@ class Connection : public std::enable_shared_from_this<Connection> {
       if (closing_) {
         Close();
         Forget();
+        return;
       }
+      // A subscriber that has taken everything sent is sent what came since at once, not at
+      // the next tick.
+      if (context_.subscribed_after >= 0) Push();
       return;
     }
     writing_ = true;
@@ -121,8 +125,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   void Push() {
     if (!server_->events) return;
     const size_t limit = static_cast<size_t>(server_->limits.max_queued_messages);
-    int64_t last = context_.subscribed_after;
-    std::vector<std::string> lines = server_->events(context_.subscribed_after, 256, &last);
+    const CallContext before = context_;
+    std::vector<std::string> lines = server_->events(context_, 256);
     if (lines.empty()) return;
     if (out_.size() + lines.size() > limit) {
       const nlohmann::json dropped = {{"jsonrpc", "2.0"},
@@ -130,14 +134,14 @@ class Connection : public std::enable_shared_from_this<Connection> {
                                       {"params",
                                        {{"reason", "the client did not keep up: more than " +
                                                        std::to_string(limit) + " messages queued"},
-                                        {"last_seq_sent", context_.subscribed_after}}}};
+                                        {"session", before.subscribed_session},
+                                        {"last_seq_sent", before.subscribed_after}}}};
       // What is being written stays until its write completes.
       out_.erase(writing_ && !out_.empty() ? out_.begin() + 1 : out_.begin(), out_.end());
       Refuse(dropped.dump());
       return;
     }
     for (std::string& l : lines) Send(std::move(l));
-    context_.subscribed_after = last;
   }
 
   void Read() {

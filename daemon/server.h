@@ -29,10 +29,9 @@ namespace aex::daemon {
 
 class RpcServer {
  public:
-  // The notification lines of the events after `after`, at most `max`, and the last one's
-  // sequence number in `*last` (for subscribers: CallContext::subscribed_after).
-  using EventSource =
-      std::function<std::vector<std::string>(int64_t after, size_t max, int64_t* last)>;
+  // The notification lines of the events after the subscriber's cursor (its session and
+  // CallContext::subscribed_after), at most `max`; the cursor advanced past them.
+  using EventSource = std::function<std::vector<std::string>(CallContext& cursor, size_t max)>;
 
   // Listens on host:port (port 0: any free one). Errors: the address cannot be bound.
   static Result<std::unique_ptr<RpcServer>> Listen(boost::asio::io_context& io,

@@ -103,6 +103,18 @@ Result<geometry::Polyhedron> ModelOf(const State& s, EntityId object) {
   return p;
 }
 
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// The actions a session of the blackboard ran.
+int ActionsOf(const State& s, SessionId session) {
+  int actions = 0;
+  for (size_t a = 1; a <= s.action_count(); ++a)
+    actions += s.action(static_cast<ActionId>(a))->session == session;
+  return actions;
+}
+
 // 32 hexadecimal digits from the kernel's random source.
 Result<std::string> NewToken() {
   std::ifstream random("/dev/urandom", std::ios::binary);
@@ -149,7 +161,7 @@ Result<std::unique_ptr<Service>> Service::Start(const ServiceConfig& config) {
   std::unique_ptr<Service> s(new Service());
   s->config_ = config;
   std::error_code ec;
-  fs::create_directories(config.state_dir, ec);
+  fs::create_directories(fs::path(config.state_dir) / "sessions", ec);
   if (ec) return IoError(config.state_dir + ": cannot create the state directory: " + ec.message());
   ::chmod(config.state_dir.c_str(), 0750);
   if (config.token.empty()) {
@@ -160,25 +172,107 @@ Result<std::unique_ptr<Service>> Service::Start(const ServiceConfig& config) {
     s->token_ = config.token;
   }
   s->dispatcher_.SetToken(s->token_);
-  Result<std::unique_ptr<SimCell>> cell =
-      SimCell::Open(config.scene_path, config.rules_dir + "/sensor_profiles.json");
-  if (!cell.ok()) return cell.status();
-  s->cell_ = std::move(*cell);
-  exploration::EngineOptions options;
-  options.rules_dir = config.rules_dir;
-  options.plugin_dir = config.plugin_dir;
-  options.db_path = config.state_dir + "/blackboard.sqlite";
-  options.mode = scheduler::Mode::kOperator;
-  Result<std::unique_ptr<exploration::Engine>> engine =
-      exploration::Engine::Open(s->cell_.get(), options);
-  if (!engine.ok()) return engine.status();
-  s->engine_ = std::move(*engine);
+  Result<SessionIndex> index = SessionIndex::Load(config.state_dir);
+  if (!index.ok()) return index.status();
+  s->index_ = std::move(*index);
+  if (s->index_.current == 0) {
+    s->index_.current = s->index_.Add("", WallSeconds()).number;
+    AEX_RETURN_IF_ERROR(s->index_.Save());
+  }
+  Result<std::shared_ptr<Active>> active =
+      s->Open(s->index_.DatabasePath(*s->index_.Find(s->index_.current)));
+  if (!active.ok()) return active.status();
+  (*active)->number = s->index_.current;
+  s->active_ = std::move(*active);
+  s->stop_reason_ = s->engine().resumed_stop();
+  s->stop_recorded_ = !s->stop_reason_.empty();
   s->Register();
-  s->Log("info", std::string(s->engine_->resumed() ? "resumed" : "started") +
-                     " session=" + std::to_string(s->engine_->session()) +
-                     " scene=" + s->cell_->name() + " db=" + options.db_path);
+  s->Log("info", std::string(s->engine().resumed() ? "resumed" : "started") +
+                     " session=" + std::to_string(s->active_->number) +
+                     " scene=" + s->cell().name() + " db=" + s->active_->db);
   s->thread_ = std::thread([p = s.get()] { p->Loop(); });
   return s;
+}
+
+Result<std::shared_ptr<Service::Active>> Service::Open(const std::string& db_path) const {
+  auto a = std::make_shared<Active>();
+  Result<std::unique_ptr<SimCell>> cell =
+      SimCell::Open(config_.scene_path, config_.rules_dir + "/sensor_profiles.json");
+  if (!cell.ok()) return cell.status();
+  a->cell = std::move(*cell);
+  exploration::EngineOptions options;
+  options.rules_dir = config_.rules_dir;
+  options.plugin_dir = config_.plugin_dir;
+  options.db_path = db_path;
+  options.mode = scheduler::Mode::kOperator;
+  Result<std::unique_ptr<exploration::Engine>> engine =
+      exploration::Engine::Open(a->cell.get(), options);
+  if (!engine.ok()) return engine.status();
+  a->engine = std::move(*engine);
+  a->db = db_path;
+  return a;
+}
+
+std::shared_ptr<const Service::Active> Service::active() const {
+  std::lock_guard<std::mutex> lock(active_mu_);
+  return active_;
+}
+
+void Service::KeepFigures(SessionIndex* index) {
+  SessionEntry* e = index->Find(active_->number);
+  if (e == nullptr) return;
+  e->actions = ActionsOf(*engine().snapshot(), engine().session());
+  std::lock_guard<std::mutex> lock(mu_);
+  e->stop_reason = stop_reason_;
+}
+
+Status Service::MoveTo(SessionIndex next, int number, const std::string& why) {
+  const SessionEntry* entry = next.Find(number);
+  if (entry == nullptr) return NotFound("no session " + std::to_string(number));
+  Result<std::shared_ptr<Active>> opened = Open(next.DatabasePath(*entry));
+  if (!opened.ok()) return opened.status();
+  (*opened)->number = number;
+  // The session left: stopped, on record, its figures kept in the index.
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    running_ = false;
+  }
+  if (!stop_recorded_) RecordStop(why);
+  KeepFigures(&next);
+  next.current = number;
+  AEX_RETURN_IF_ERROR(next.Save());
+  index_ = std::move(next);
+  std::shared_ptr<Active> left;
+  {
+    std::lock_guard<std::mutex> lock(active_mu_);
+    left = std::move(active_);
+    active_ = std::move(*opened);
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_reason_ = engine().resumed_stop();
+  }
+  stop_recorded_ = !engine().resumed_stop().empty();
+  Log("info", std::string(engine().resumed() ? "resumed" : "started") +
+                  " session=" + std::to_string(number) + " db=" + active_->db + " (left session " +
+                  std::to_string(left->number) + ": " + why + ")");
+  return Status::Ok();
+}
+
+json Service::SessionsJson() {
+  SessionIndex now = index_;
+  KeepFigures(&now);
+  json out = json::array();
+  for (const SessionEntry& e : now.sessions()) {
+    out.push_back({{"session", e.number},
+                   {"name", e.name},
+                   {"created_at", e.created_at},
+                   {"db", now.DatabasePath(e)},
+                   {"actions", e.actions},
+                   {"stop_reason", e.stop_reason},
+                   {"current", e.number == now.current}});
+  }
+  return out;
 }
 
 Service::~Service() {
@@ -200,14 +294,14 @@ void Service::Shutdown(const std::string& why) {
     running_ = false;
     shutdown_reason_ = why;
   }
-  if (engine_) engine_->Abort("service", why);
+  if (std::shared_ptr<const Active> a = active()) a->engine->Abort("service", why);
   cv_.notify_all();
 }
 
 void Service::ReloadRules() {
   std::lock_guard<std::mutex> lock(mu_);
   queue_.push_back([this] {
-    const Status s = engine_->ReloadRules("signal");
+    const Status s = engine().ReloadRules("signal");
     Log(s.ok() ? "info" : "warning",
         s.ok() ? "rules reloaded"
                : "rules reload refused, the rules in force stay: " + s.message());
@@ -246,25 +340,27 @@ void Service::Loop() {
   }
   // What was done is committed; the stop is recorded (unless the exploration had stopped on its
   // own since its last step), and the database closes with the engine.
-  (void)engine_->Settle();
+  (void)engine().Settle();
   std::string why;
   {
     std::lock_guard<std::mutex> lock(mu_);
     why = shutdown_reason_;
   }
-  if (!stop_recorded_) (void)engine_->Stop(why);
+  if (!stop_recorded_) (void)engine().Stop(why);
+  KeepFigures(&index_);
+  if (Status saved = index_.Save(); !saved.ok()) Log("warning", saved.message());
   Log("info", "exploration thread ended: " + why);
 }
 
 Result<exploration::StepResult> Service::StepOnce(int* settled_before) {
-  Result<int> settled = engine_->Settle();
+  Result<int> settled = engine().Settle();
   if (!settled.ok()) return settled.status();
   if (settled_before != nullptr) *settled_before = *settled;
-  Result<exploration::StepResult> r = engine_->Step();
+  Result<exploration::StepResult> r = engine().Step();
   if (!r.ok()) return r.status();
   if (r->kind == exploration::StepResult::Kind::kRan) {
     stop_recorded_ = false;
-    Result<int> after = engine_->Settle();
+    Result<int> after = engine().Settle();
     if (!after.ok()) return after.status();
   }
   if (r->kind == exploration::StepResult::Kind::kStopped) RecordStop(r->stop_reason);
@@ -272,8 +368,8 @@ Result<exploration::StepResult> Service::StepOnce(int* settled_before) {
 }
 
 void Service::RecordStop(const std::string& reason) {
-  (void)engine_->Settle();
-  (void)engine_->Stop(reason);
+  (void)engine().Settle();
+  (void)engine().Stop(reason);
   stop_recorded_ = true;
   Log("info", "exploration stopped: " + reason);
   std::lock_guard<std::mutex> lock(mu_);
@@ -313,11 +409,11 @@ std::string Service::StatusLine() {
 }
 
 json Service::StatusJson() {
-  const Snapshot s = engine_->snapshot();
-  const scheduler::Controller& c = engine_->controller();
+  const Snapshot s = engine().snapshot();
+  const scheduler::Controller& c = engine().controller();
   json sensors = json::object();
   for (const auto& [name, st] : c.sensors()) {
-    const drivers::Health h = cell_->SensorHealth(name);
+    const drivers::Health h = cell().SensorHealth(name);
     sensors[name] = {{"usable", st.usable},
                      {"reason", st.reason},
                      {"health", drivers::Name(h.state)},
@@ -331,8 +427,10 @@ json Service::StatusJson() {
     running = running_;
     stop = stop_reason_;
   }
-  return {{"session", engine_->session()},
-          {"scene", cell_->name()},
+  return {{"session", active_->number},
+          {"name", index_.Find(active_->number)->name},
+          {"db", active_->db},
+          {"scene", cell().name()},
           {"mode", scheduler::Name(c.mode())},
           {"running", running},
           {"paused", c.paused()},
@@ -343,26 +441,38 @@ json Service::StatusJson() {
           {"sensors", sensors}};
 }
 
-std::vector<std::string> Service::EventLines(int64_t after, size_t max, int64_t* last) const {
+std::vector<std::string> Service::EventLines(CallContext& cursor, size_t max) const {
   std::vector<std::string> out;
-  for (const Event& e : engine_->snapshot()->EventsSince(after, max)) {
+  const std::shared_ptr<const Active> a = active();
+  if (cursor.subscribed_session != a->number) {
+    // The service moved to another session: its events follow from the first.
+    out.push_back(
+        json{{"jsonrpc", "2.0"},
+             {"method", "session"},
+             {"params", {{"session", a->number}, {"previous", cursor.subscribed_session}}}}
+            .dump());
+    cursor.subscribed_session = a->number;
+    cursor.subscribed_after = 0;
+  }
+  for (const Event& e : a->engine->snapshot()->EventsSince(cursor.subscribed_after, max)) {
     out.push_back(json{{"jsonrpc", "2.0"},
                        {"method", "event"},
                        {"params",
-                        {{"seq", e.seq},
+                        {{"session", a->number},
+                         {"seq", e.seq},
                          {"kind", Name(e.kind)},
                          {"subject", e.subject},
                          {"action", e.action},
                          {"entity", e.entity}}}}
                       .dump());
-    *last = e.seq;
+    cursor.subscribed_after = e.seq;
   }
   return out;
 }
 
 void Service::Register() {
   RpcDispatcher& d = dispatcher_;
-  const auto snapshot = [this] { return engine_->snapshot(); };
+  const auto snapshot = [this] { return active()->engine->snapshot(); };
   const auto on_thread = [this](std::function<Result<json>()> task) {
     return OnExplorationThread(std::move(task));
   };
@@ -376,18 +486,40 @@ void Service::Register() {
   d.Add("status", false, [this, on_thread](const json&, CallContext&) {
     return on_thread([this]() -> Result<json> { return StatusJson(); });
   });
-  d.Add("sessions.list", false, [snapshot](const json&, CallContext&) -> Result<json> {
-    const Snapshot s = snapshot();
-    json out = json::array();
-    for (size_t i = 1; i <= s->session_count(); ++i) {
-      const Session* x = s->session(static_cast<SessionId>(i));
-      int actions = 0;
-      for (size_t a = 1; a <= s->action_count(); ++a)
-        actions += s->action(static_cast<ActionId>(a))->session == x->id;
-      out.push_back(
-          {{"id", x->id}, {"name", x->name}, {"started_at", x->started_at}, {"actions", actions}});
-    }
-    return out;
+  d.Add("sessions.list", false, [this, on_thread](const json&, CallContext&) {
+    return on_thread([this]() -> Result<json> { return SessionsJson(); });
+  });
+  d.Add("sessions.create", true, [this, on_thread](const json& p, CallContext& c) -> Result<json> {
+    Result<std::string> name = StringParam(p, "name", false);
+    if (!name.ok()) return name.status();
+    if (name->size() > 200)
+      return InvalidArgument("parameter 'name': expected 200 characters or fewer");
+    const auto [who, why] = WhoWhy(p, c);
+    return on_thread([this, name = *name, who = who, why = why]() -> Result<json> {
+      SessionIndex next = index_;
+      const int number = next.Add(name, WallSeconds()).number;
+      AEX_RETURN_IF_ERROR(MoveTo(std::move(next), number,
+                                 "left for the new session " + std::to_string(number) + " by " +
+                                     who + (why.empty() ? "" : ": " + why)));
+      return StatusJson();
+    });
+  });
+  d.Add("sessions.resume", true, [this, on_thread](const json& p, CallContext& c) -> Result<json> {
+    Result<int64_t> number = IntParam(p, "session");
+    if (!number.ok()) return number.status();
+    const auto [who, why] = WhoWhy(p, c);
+    return on_thread([this, number = *number, who = who, why = why]() -> Result<json> {
+      if (index_.Find(static_cast<int>(number)) == nullptr || number > INT32_MAX) {
+        return NotFound("no session " + std::to_string(number) + " in " + config_.state_dir +
+                        " (aex sessions lists them)");
+      }
+      if (number != active_->number) {
+        AEX_RETURN_IF_ERROR(MoveTo(index_, static_cast<int>(number),
+                                   "left for session " + std::to_string(number) + " by " + who +
+                                       (why.empty() ? "" : ": " + why)));
+      }
+      return StatusJson();
+    });
   });
   d.Add("objects", false, [snapshot](const json&, CallContext&) -> Result<json> {
     const Snapshot s = snapshot();
@@ -471,13 +603,22 @@ void Service::Register() {
     }
     return json{{"events", out}, {"last_seq", s->last_seq()}};
   });
-  d.Add("subscribe", false, [snapshot](const json& p, CallContext& c) -> Result<json> {
+  d.Add("subscribe", false, [this](const json& p, CallContext& c) -> Result<json> {
     Result<int64_t> seq = IntParam(p, "seq", false, 0);
+    Result<int64_t> session = IntParam(p, "session", false, 0);
     if (!seq.ok()) return seq.status();
+    if (!session.ok()) return session.status();
     if (*seq < 0)
       return InvalidArgument("parameter 'seq': expected 0 or a sequence number seen before");
+    const std::shared_ptr<const Active> a = active();
+    // A cursor of another session (one the service has left since) starts with a "session"
+    // notification and the current session's events from the first.
+    c.subscribed_session = *session == 0 ? a->number : *session;
     c.subscribed_after = *seq;
-    return json{{"subscribed", true}, {"after", *seq}, {"last_seq", snapshot()->last_seq()}};
+    return json{{"subscribed", true},
+                {"session", a->number},
+                {"after", *seq},
+                {"last_seq", a->engine->snapshot()->last_seq()}};
   });
   d.Add("unsubscribe", false, [](const json&, CallContext& c) -> Result<json> {
     c.subscribed_after = -1;
@@ -485,7 +626,7 @@ void Service::Register() {
   });
   d.Add("agenda", false, [this, on_thread](const json&, CallContext&) {
     return on_thread([this]() -> Result<json> {
-      const scheduler::Agenda agenda = engine_->Offer();
+      const scheduler::Agenda agenda = engine().Offer();
       json activations = json::array(), excluded = json::array();
       for (const scheduler::Activation& a : agenda.activations)
         activations.push_back(scheduler::ActivationJson(a));
@@ -523,8 +664,8 @@ void Service::Register() {
   d.Add("control.run", true, [this, on_thread](const json& p, CallContext& c) {
     const auto [who, why] = WhoWhy(p, c);
     return on_thread([this, who = who, why = why]() -> Result<json> {
-      engine_->controller().SetMode(scheduler::Mode::kAuto, who, why);
-      engine_->controller().Resume(who, why);
+      engine().controller().SetMode(scheduler::Mode::kAuto, who, why);
+      engine().controller().Resume(who, why);
       std::lock_guard<std::mutex> lock(mu_);
       running_ = true;
       stop_reason_.clear();
@@ -534,7 +675,7 @@ void Service::Register() {
   d.Add("control.pause", true, [this, on_thread](const json& p, CallContext& c) {
     const auto [who, why] = WhoWhy(p, c);
     return on_thread([this, who = who, why = why]() -> Result<json> {
-      engine_->controller().Pause(who, why);
+      engine().controller().Pause(who, why);
       std::lock_guard<std::mutex> lock(mu_);
       running_ = false;
       return json{{"paused", true}};
@@ -549,7 +690,7 @@ void Service::Register() {
                              "'");
     const auto [who, why] = WhoWhy(p, c);
     return on_thread([this, m = *m, who = who, why = why]() -> Result<json> {
-      engine_->controller().SetMode(m, who, why);
+      engine().controller().SetMode(m, who, why);
       return json{{"mode", scheduler::Name(m)}};
     });
   });
@@ -561,21 +702,21 @@ void Service::Register() {
     const auto [who, why] = WhoWhy(p, c);
     if (why.empty()) return InvalidArgument("parameter 'why': say why this activation comes next");
     return on_thread([this, ks = *ks, target = *target, who = who, why = why]() -> Result<json> {
-      if (engine_->plugins().Find(ks) == nullptr)
+      if (engine().plugins().Find(ks) == nullptr)
         return NotFound("no knowledge source '" + ks + "'");
-      AEX_RETURN_IF_ERROR(engine_->Choose(ks, target, who, why));
+      AEX_RETURN_IF_ERROR(engine().Choose(ks, target, who, why));
       return json{{"chosen", {{"knowledge_source", ks}, {"target", target}}}};
     });
   });
   d.Add("control.abort", true, [this](const json& p, CallContext& c) -> Result<json> {
     const auto [who, why] = WhoWhy(p, c);
-    engine_->Abort(who, why.empty() ? "aborted" : why);
+    active()->engine->Abort(who, why.empty() ? "aborted" : why);
     return json{{"aborted", true}};
   });
   d.Add("overrides.list", false, [this, on_thread](const json&, CallContext&) {
     return on_thread([this]() -> Result<json> {
       json out = json::array();
-      for (const scheduler::Override& o : engine_->controller().overrides()) {
+      for (const scheduler::Override& o : engine().controller().overrides()) {
         out.push_back({{"who", o.who}, {"why", o.why}, {"what", o.what}, {"at", o.at}});
       }
       return out;
@@ -592,13 +733,14 @@ void Service::Register() {
             const auto [who, why] = WhoWhy(p, c);
             return on_thread(
                 [this, enable, sensor = *sensor, who = who, why = why]() -> Result<json> {
-                  AEX_RETURN_IF_ERROR(engine_->controller().BanSensor(sensor, !enable, who, why));
+                  AEX_RETURN_IF_ERROR(engine().controller().BanSensor(sensor, !enable, who, why));
                   return json{{"sensor", sensor}, {"enabled", enable}};
                 });
           });
   }
   d.Add("rules.get", false, [this](const json&, CallContext&) -> Result<json> {
-    const rules::Rulebook& r = engine_->rules();  // immutable once loaded
+    const std::shared_ptr<const Active> a = active();
+    const rules::Rulebook& r = a->engine->rules();  // immutable once loaded
     json sensors = json::array(), extractions = json::array();
     for (const rules::SensorRule& s : r.sensors())
       sensors.push_back({{"name", s.name}, {"title", s.title}});
@@ -615,7 +757,7 @@ void Service::Register() {
   d.Add("rules.reload", true, [this, on_thread](const json& p, CallContext& c) {
     const auto [who, why] = WhoWhy(p, c);
     return on_thread([this, who = who]() -> Result<json> {
-      AEX_RETURN_IF_ERROR(engine_->ReloadRules(who));
+      AEX_RETURN_IF_ERROR(engine().ReloadRules(who));
       return json{{"reloaded", true}};
     });
   });
@@ -685,9 +827,10 @@ void Service::Register() {
       return NotFound("object " + std::to_string(*id) + " has no composite imprint");
     return json::parse(std::get<JsonText>(m->value).text);
   });
-  d.Add("report", false, [this, snapshot](const json&, CallContext&) -> Result<json> {
+  d.Add("report", false, [this](const json&, CallContext&) -> Result<json> {
+    const std::shared_ptr<const Active> a = active();
     Result<std::string> r =
-        exploration::BuildReport(*snapshot(), engine_->session(), cell_->truth());
+        exploration::BuildReport(*a->engine->snapshot(), a->engine->session(), a->cell->truth());
     if (!r.ok()) return r.status();
     return json::parse(*r);
   });

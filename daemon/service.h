@@ -1,7 +1,8 @@
 // Service: aexd as a long-running service — one workcell (the simulated one, from its scene),
-// one exploration engine on the blackboard database in the state directory (resumed after a
-// restart), the exploration on a thread of its own, and the JSON-RPC methods of
-// docs/protocol.md registered on a dispatcher for the network to call.
+// explorations of it as sessions, each on a blackboard database of its own in the state
+// directory (daemon/sessions.h): the current one resumed after a restart, a new one created or
+// an older one resumed on a client's word; the exploration on a thread of its own, and the
+// JSON-RPC methods of docs/protocol.md registered on a dispatcher for the network to call.
 //
 // Threads: the exploration thread alone touches the engine and the devices; a method that
 // needs them is queued to it and waited for (a step runs there too). Methods that only read
@@ -23,6 +24,7 @@
 #include "base/status.h"
 #include "daemon/config.h"
 #include "daemon/rpc.h"
+#include "daemon/sessions.h"
 #include "daemon/sim_cell.h"
 #include "exploration/engine.h"
 
@@ -30,10 +32,11 @@ namespace aex::daemon {
 
 class Service {
  public:
-  // Opens the cell and the engine (the database state_dir/blackboard.sqlite, resumed when it
-  // holds this cell's session), the token (generated into state_dir/token at first start
-  // unless configured) and starts the exploration thread, paused in operator mode: nothing
-  // moves until a client says step, choose or run. Errors name what is wrong.
+  // Opens the cell and the engine on the current session's database (the first session made
+  // when there is none; resumed when it holds this cell's exploration), the token (generated into
+  // state_dir/token at first start unless configured) and starts the exploration thread, paused in
+  // operator mode: nothing moves until a client says step, choose or run. Errors name what is
+  // wrong.
   static Result<std::unique_ptr<Service>> Start(const ServiceConfig& config);
   ~Service();  // aborts what runs, stops the thread, records the stop, closes the database
 
@@ -45,9 +48,11 @@ class Service {
   void Shutdown(const std::string& why);
   // SIGHUP: the rules reloaded on the exploration thread; a bad file is refused and logged.
   void ReloadRules();
-  // The notifications of the events after `after` (at most `max`), for subscribers; the last
-  // one's sequence number in `*last`. Any thread.
-  std::vector<std::string> EventLines(int64_t after, size_t max, int64_t* last) const;
+  // The notifications of the events after a subscriber's cursor (at most `max`), the cursor
+  // advanced past them. A subscriber of a session the service has left is first sent
+  // {"method": "session", "params": {"session": N, "previous": M}} and then the new session's
+  // events from its first. Any thread.
+  std::vector<std::string> EventLines(CallContext& cursor, size_t max) const;
   // How the exploration is doing in a line (for systemd's STATUS), or "" when the exploration
   // thread does not answer within a second (then the watchdog is not fed). Any thread.
   std::string StatusLine();
@@ -69,9 +74,33 @@ class Service {
   // The status of the exploration (exploration thread).
   nlohmann::json StatusJson();
 
+  // The session the service works on. The cell is declared before the engine that drives it,
+  // so that the engine goes first.
+  struct Active {
+    int number = 0;
+    std::string db;
+    std::shared_ptr<SimCell> cell;
+    std::shared_ptr<exploration::Engine> engine;
+  };
+  // A fresh cell (the scene as its file describes it) and an engine on the session's database.
+  Result<std::shared_ptr<Active>> Open(const std::string& db_path) const;
+  // Leaves the current session (its stop recorded, its figures kept in the index) for session
+  // `number` of `next` (the index with it), which is opened first: when it cannot be, the
+  // current one stays and the index is not changed. Exploration thread.
+  Status MoveTo(SessionIndex next, int number, const std::string& why);
+  // The current session's actions and stop reason into its entry of `index`.
+  void KeepFigures(SessionIndex* index);
+  // Any thread.
+  std::shared_ptr<const Active> active() const;
+  // Exploration thread only.
+  exploration::Engine& engine() { return *active_->engine; }
+  SimCell& cell() { return *active_->cell; }
+  nlohmann::json SessionsJson();
+
   ServiceConfig config_;
-  std::unique_ptr<SimCell> cell_;
-  std::unique_ptr<exploration::Engine> engine_;
+  mutable std::mutex active_mu_;
+  std::shared_ptr<Active> active_;  // written on the exploration thread under active_mu_
+  SessionIndex index_;              // exploration thread
   RpcDispatcher dispatcher_;
   std::string token_;
 

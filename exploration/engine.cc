@@ -100,6 +100,17 @@ Status Engine::StartOrResume() {
       controller_->Replay(*a);
       redone += a->state == ActionState::kInterrupted;
     }
+    // The session's last decision says whether it had stopped (a stop runs nothing).
+    for (size_t id = s->decision_count(); id >= 1; --id) {
+      const Decision* d = s->decision(static_cast<DecisionId>(id));
+      if (d->session != session_) continue;
+      if (d->knowledge_source.empty()) {
+        const json why = json::parse(d->explanation_json, nullptr, /*allow_exceptions=*/false);
+        if (why.is_object() && why.contains("stop") && why["stop"].is_string())
+          resumed_stop_ = why["stop"].get<std::string>();
+      }
+      break;
+    }
     log_.push_back("resumed session " + std::to_string(session_) + " (" + last->name +
                    "): " + std::to_string(s->action_count()) + " actions on the blackboard" +
                    (redone > 0

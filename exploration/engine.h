@@ -111,6 +111,8 @@ class Engine {
   blackboard::Snapshot snapshot() const { return bb_->snapshot(); }
   blackboard::SessionId session() const { return session_; }
   bool resumed() const { return resumed_; }
+  // A resumed session that had stopped and run nothing since: why it stopped ("" otherwise).
+  const std::string& resumed_stop() const { return resumed_stop_; }
 
   // Exploration thread only.
   scheduler::Controller& controller() { return *controller_; }
@@ -144,6 +146,7 @@ class Engine {
   std::unique_ptr<scheduler::Controller> controller_;
   blackboard::SessionId session_ = 0;
   bool resumed_ = false;
+  std::string resumed_stop_;
   double cpu_start_s_ = 0;
   std::vector<std::string> log_;
   std::vector<std::string> reloads_;

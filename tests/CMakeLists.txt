@@ -73,7 +73,7 @@ target_compile_definitions(exploration_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGI
 add_dependencies(exploration_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)
 aex_test(daemon_tests
   SOURCES daemon/demo_test.cc daemon/explore_test.cc daemon/explore_control_test.cc daemon/rpc_test.cc
-          daemon/service_test.cc
+          daemon/service_test.cc daemon/server_test.cc
   LIBS aex_daemon SQLite::SQLite3 nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
 add_dependencies(daemon_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "daemon/config.h"
+#include "support/peer.h"
 #include "support/run_command.h"
 #include "support/temp_dir.h"
 
@@ -29,68 +30,31 @@ using nlohmann::json;
 
 const std::string kBin = std::string(AEX_BINARY_DIR) + "/bin/";
 
+using aex::testing::Peer;
 using aex::testing::RunCommand;
-
-// A raw TCP peer.
-class Peer {
- public:
-  explicit Peer(int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(static_cast<uint16_t>(port));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
-    timeval tv{10, 0};
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  }
-  ~Peer() { ::close(fd_); }
-  bool connected() const { return connected_; }
-  void Send(const std::string& text) { (void)!::write(fd_, text.data(), text.size()); }
-  // The next line, or "" when the daemon closed the connection.
-  std::string Line() {
-    while (true) {
-      const size_t nl = buffer_.find('\n');
-      if (nl != std::string::npos) {
-        std::string line = buffer_.substr(0, nl);
-        buffer_.erase(0, nl + 1);
-        return line;
-      }
-      char chunk[4096];
-      const ssize_t n = ::read(fd_, chunk, sizeof chunk);
-      if (n <= 0) return "";
-      buffer_.append(chunk, static_cast<size_t>(n));
-    }
-  }
-  json Call(const json& request) {
-    Send(request.dump() + "\n");
-    const std::string line = Line();
-    return line.empty() ? json() : json::parse(line);
-  }
-  // True when the daemon closed the connection (read gives end of file).
-  bool Closed() {
-    char c;
-    return ::read(fd_, &c, 1) == 0;
-  }
-
- private:
-  int fd_ = -1;
-  bool connected_ = false;
-  std::string buffer_;
-};
 
 // aexd serve in a child process, on a free port.
 class Daemon {
  public:
   // `notify_socket`: where systemd would listen for readiness (NOTIFY_SOCKET), or "".
-  explicit Daemon(const std::string& config_json, const std::string& notify_socket = "") {
+  explicit Daemon(const std::string& config_json, const std::string& notify_socket = "")
+      : notify_socket_(notify_socket) {
     std::ofstream(dir_.File("aexd.json")) << config_json;
+    Launch();
+  }
+  // Stops it and starts it again on the same state directory.
+  void Restart() {
+    Stop();
+    Launch();
+  }
+  void Launch() {
     log_ = dir_.File("aexd.log");
+    port_ = 0;
     pid_ = fork();
     if (pid_ == 0) {
       const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
       ::dup2(fd, STDERR_FILENO);
-      if (!notify_socket.empty()) ::setenv("NOTIFY_SOCKET", notify_socket.c_str(), 1);
+      if (!notify_socket_.empty()) ::setenv("NOTIFY_SOCKET", notify_socket_.c_str(), 1);
       const std::string aexd = kBin + "aexd", config = dir_.File("aexd.json"),
                         state = dir_.File("state");
       const std::string scene = std::string(AEX_SOURCE_DIR) + "/scenes/experiment-1.json";
@@ -139,6 +103,7 @@ class Daemon {
 
  private:
   aex::testing::TempDir dir_;
+  std::string notify_socket_;
   std::string log_;
   pid_t pid_ = -1;
   int port_ = 0;
@@ -153,7 +118,8 @@ TEST(ServiceTest, AnExplorationOfScene1DrivenThroughTheClientToTheEnd) {
   int rc = -1;
   std::string out = d.Aex("status", &rc);
   EXPECT_EQ(rc, 0) << out;
-  EXPECT_NE(out.find("session 1 (experiment-1), mode operator"), std::string::npos) << out;
+  EXPECT_NE(out.find("session 1 \"session 1\" (experiment-1), mode operator"), std::string::npos)
+      << out;
   // The operator picks the first step by its number on the agenda, then lets the rules run.
   out = d.Aex("agenda", &rc);
   EXPECT_NE(out.find("1  vision.localize_objects"), std::string::npos) << out;
@@ -236,6 +202,89 @@ TEST(ServiceTest, ASubscriberThatReconnectsMissesNoEvent) {
   const std::string watched = d.Aex("watch --since 0 --count 3", &rc);
   EXPECT_EQ(rc, 0) << watched;
   EXPECT_EQ(watched.rfind("1  session_started 1\n", 0), 0u) << watched;
+}
+
+// The stops a session's database records (decisions that run nothing).
+int StopsIn(const std::string& db) {
+  int rc = -1;
+  const std::string out = RunCommand(
+      "sqlite3 -readonly " + db + " \"SELECT count(*) FROM decisions WHERE knowledge_source = ''\"",
+      &rc);
+  return rc == 0 ? std::atoi(out.c_str()) : -1;
+}
+
+// Explorations as sessions: a new one starts on an empty blackboard of its own (a subscriber is
+// told and follows it), the list says what each did, an earlier one is resumed where it
+// stopped, and a restart comes back to the session worked on last without recording its stop
+// twice.
+TEST(ServiceTest, SessionsAreCreatedListedAndResumedAfterARestart) {
+  Daemon d(kConfig);
+  ASSERT_GT(d.port(), 0);
+  int rc = -1;
+  d.Aex("choose 1 --why 'look first'", &rc);
+  ASSERT_EQ(d.Aex("step", &rc), "ran: vision.localize_objects on 1\n");
+  ASSERT_EQ(json::parse(d.Aex("--json objects", &rc)).size(), 1u);
+  Peer watcher(d.port());
+  const int64_t seen = d.LastSeq();
+  watcher.Call(
+      {{"jsonrpc", "2.0"}, {"method", "subscribe"}, {"params", {{"seq", seen}}}, {"id", 1}});
+
+  std::string out = d.Aex("sessions create 'second try' --why 'a fresh start'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("session 2 \"second try\" (experiment-1)"), std::string::npos) << out;
+  EXPECT_EQ(json::parse(d.Aex("--json objects", &rc)).size(), 0u);
+  // The subscriber is told, then gets the new session's events from its first.
+  const json told = json::parse(watcher.Line());
+  EXPECT_EQ(told["method"], "session") << told.dump();
+  EXPECT_EQ(told["params"]["session"], 2);
+  EXPECT_EQ(told["params"]["previous"], 1);
+  const json first = json::parse(watcher.Line());
+  EXPECT_EQ(first["params"]["seq"], 1);
+  EXPECT_EQ(first["params"]["kind"], "session_started");
+  EXPECT_EQ(first["params"]["session"], 2);
+
+  json list = json::parse(d.Aex("--json sessions", &rc));
+  ASSERT_EQ(list.size(), 2u) << list.dump();
+  EXPECT_EQ(list[0]["session"], 1);
+  EXPECT_EQ(list[0]["actions"], 2);  // the workspace and the look
+  EXPECT_EQ(list[0]["current"], false);
+  EXPECT_NE(list[0]["stop_reason"].get<std::string>().find("left for the new session 2"),
+            std::string::npos)
+      << list.dump();
+  EXPECT_EQ(list[1]["name"], "second try");
+  EXPECT_EQ(list[1]["current"], true);
+  const std::string db1 = list[0]["db"];
+
+  // A restart comes back to session 2; session 1 is resumed where it stopped.
+  d.Restart();
+  ASSERT_GT(d.port(), 0);
+  EXPECT_EQ(json::parse(d.Aex("--json status", &rc))["session"], 2);
+  out = d.Aex("sessions resume 1 --why 'go on'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_EQ(json::parse(d.Aex("--json objects", &rc)).size(), 1u);
+  const json status = json::parse(d.Aex("--json status", &rc));
+  EXPECT_EQ(status["session"], 1);
+  EXPECT_EQ(status["db"], db1);
+  d.Restart();
+  ASSERT_GT(d.port(), 0);
+  EXPECT_EQ(json::parse(d.Aex("--json status", &rc))["session"], 1);
+  d.Stop();
+  // Its stop was recorded when it was left; nothing ran since, so neither being resumed nor the
+  // two restarts recorded another.
+  EXPECT_EQ(StopsIn(db1), 1);
+
+  d.Launch();
+  out = d.Aex("sessions resume 9", &rc);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find("no session 9"), std::string::npos) << out;
+  EXPECT_EQ(d.Aex("sessions resume", &rc).empty(), false);
+  EXPECT_EQ(rc, 2);
+  d.Aex("mode step", &rc);
+  out = d.Aex("step", &rc);  // session 1 goes on from where it was
+  EXPECT_EQ(out.rfind("ran: range.", 0), 0u) << out;
+  EXPECT_EQ(json::parse(d.Aex("--json sessions", &rc))[0]["current"], true);
+  d.Stop();
+  EXPECT_EQ(StopsIn(db1), 2);  // it ran again, so the stop is recorded again
 }
 
 // `aex operate`, the reference's closed loop: the operator picks an entry with why, lets the
