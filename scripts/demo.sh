@@ -43,4 +43,4 @@ for id in $(aex objects | awk 'NR > 1 && $4 != "-" { print $1 }'); do
   aex picture "$id" -o "$out/object-$id.png" 2>/dev/null
 done
 echo "the report: $out/report.json; the models' pictures and meshes: $out/object-*.png, .obj, .stl;"
-echo "the blackboard: $state/blackboard.sqlite (sqlite3 -readonly; docs/schema.md); the log: $out/aexd.log"
+echo "the blackboard: $state/sessions/1.sqlite (sqlite3 -readonly; docs/schema.md); the log: $out/aexd.log"
