@@ -19,3 +19,10 @@ target_compile_definitions(knowledge_sources_bench PRIVATE AEX_SOURCE_DIR="${CMA
 add_executable(scheduler_bench scheduler_bench.cc)
 target_link_libraries(scheduler_bench PRIVATE aex_scheduler benchmark::benchmark)
 target_compile_definitions(scheduler_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(service_bench service_bench.cc)
+target_link_libraries(service_bench PRIVATE aex_daemon nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(service_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_compile_definitions(service_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
+add_dependencies(service_bench aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)

@@ -40,7 +40,11 @@ int rpc::CodeOf(const Status& status) {
 }
 
 void RpcDispatcher::Add(const std::string& method, bool mutating, Handler handler) {
-  methods_[method] = Method{mutating, std::move(handler)};
+  methods_[method] = Method{mutating, std::move(handler), {}};
+}
+
+void RpcDispatcher::AddText(const std::string& method, bool mutating, TextHandler handler) {
+  methods_[method] = Method{mutating, {}, std::move(handler)};
 }
 
 std::vector<std::string> RpcDispatcher::methods() const {
@@ -53,7 +57,7 @@ std::string RpcDispatcher::ErrorLine(int code, const std::string& message) {
   return Text(Error(nullptr, code, message));
 }
 
-json RpcDispatcher::Call(const json& request, CallContext& context) const {
+std::string RpcDispatcher::Call(const json& request, CallContext& context) const {
   // The id, when it is one the specification allows (string, number or null).
   const bool has_id = request.is_object() && request.contains("id");
   json id = nullptr;
@@ -65,13 +69,16 @@ json RpcDispatcher::Call(const json& request, CallContext& context) const {
       !request.contains("method") || !request["method"].is_string() ||
       (has_id &&
        !(request["id"].is_string() || request["id"].is_number() || request["id"].is_null()))) {
-    return Error(id, rpc::kInvalidRequest,
-                 "invalid request: expected {\"jsonrpc\": \"2.0\", \"method\": NAME, \"params\": "
-                 "{...}, \"id\": ...}");
+    return Text(Error(id, rpc::kInvalidRequest,
+                      "invalid request: expected {\"jsonrpc\": \"2.0\", \"method\": NAME, "
+                      "\"params\": {...}, \"id\": ...}"));
   }
   const std::string method = request["method"];
   json params = request.contains("params") ? request["params"] : json::object();
-  const auto reply = [&](json response) { return has_id ? response : json(); };
+  const auto reply = [&](const json& response) { return has_id ? Text(response) : ""; };
+  const auto result_text = [&](const std::string& result) {
+    return has_id ? "{\"jsonrpc\":\"2.0\",\"result\":" + result + ",\"id\":" + Text(id) + "}" : "";
+  };
   if (!params.is_object()) {
     return reply(Error(id, params.is_array() ? rpc::kInvalidParams : rpc::kInvalidRequest,
                        "params must be an object of named parameters"));
@@ -84,7 +91,7 @@ json RpcDispatcher::Call(const json& request, CallContext& context) const {
       return reply(Error(id, rpc::kUnauthorized, "auth: wrong token"));
     }
     context.authorized = true;
-    return reply({{"jsonrpc", "2.0"}, {"result", {{"authorized", true}}}, {"id", id}});
+    return result_text(R"({"authorized":true})");
   }
   const auto m = methods_.find(method);
   if (m == methods_.end()) {
@@ -96,16 +103,19 @@ json RpcDispatcher::Call(const json& request, CallContext& context) const {
         Error(id, rpc::kUnauthorized,
               "method '" + method + "' changes the exploration: call auth with the token first"));
   }
-  Result<json> result = [&]() -> Result<json> {
+  Result<std::string> result = [&]() -> Result<std::string> {
     try {
-      return m->second.handler(params, context);
+      if (m->second.text_handler) return m->second.text_handler(params, context);
+      Result<json> r = m->second.handler(params, context);
+      if (!r.ok()) return r.status();
+      return Text(*r);
     } catch (const std::exception& e) {
       return Internal(method + ": " + e.what());
     }
   }();
   if (!result.ok())
     return reply(Error(id, rpc::CodeOf(result.status()), result.status().message()));
-  return reply({{"jsonrpc", "2.0"}, {"result", std::move(*result)}, {"id", id}});
+  return result_text(*result);
 }
 
 std::string RpcDispatcher::HandleLine(const std::string& line, CallContext& context,
@@ -120,15 +130,14 @@ std::string RpcDispatcher::HandleLine(const std::string& line, CallContext& cont
   const json& message = *parsed;
   if (message.is_array()) {
     if (message.empty()) return ErrorLine(rpc::kInvalidRequest, "invalid request: an empty batch");
-    json responses = json::array();
+    std::string responses;
     for (const json& request : message) {
-      json r = Call(request, context);
-      if (!r.is_null()) responses.push_back(std::move(r));
+      const std::string r = Call(request, context);
+      if (!r.empty()) responses += (responses.empty() ? "[" : ",") + r;
     }
-    return responses.empty() ? "" : Text(responses);
+    return responses.empty() ? "" : responses + "]";
   }
-  json r = Call(message, context);
-  return r.is_null() ? "" : Text(r);
+  return Call(message, context);
 }
 
 }  // namespace aex::daemon

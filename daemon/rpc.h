@@ -57,6 +57,11 @@ class RpcDispatcher {
   // `mutating`: it changes something (needs the token). `params` is always an object (absent
   // params are {}); positional params are refused (-32602).
   void Add(const std::string& method, bool mutating, Handler handler);
+  // A method whose handler gives its result as JSON text already (one it keeps, say), put into
+  // the response as it is. The text must be one JSON value.
+  using TextHandler =
+      std::function<Result<std::string>(const nlohmann::json& params, CallContext& context)>;
+  void AddText(const std::string& method, bool mutating, TextHandler handler);
   // Answers "auth" {"token": ...}: sets the context authorized when it matches.
   void SetToken(std::string token) { token_ = std::move(token); }
 
@@ -73,9 +78,10 @@ class RpcDispatcher {
   struct Method {
     bool mutating = false;
     Handler handler;
+    TextHandler text_handler;  // instead of `handler`
   };
-  // The response to one request object; null for a notification.
-  nlohmann::json Call(const nlohmann::json& request, CallContext& context) const;
+  // The response to one request object, as text; "" for a notification.
+  std::string Call(const nlohmann::json& request, CallContext& context) const;
 
   std::map<std::string, Method> methods_;
   std::string token_;

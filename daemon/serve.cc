@@ -57,14 +57,17 @@ int Serve(const ServiceConfig& config) {
     watchdog.expires_after(std::chrono::microseconds(watched ? watchdog_us / 3 : 5000000));
     watchdog.async_wait(feed);
   };
+  (*service)->set_on_change([s = server->get()] { s->Wake(); });
   const std::string where = config.listen_host + ":" + std::to_string((*server)->port());
   (*service)->Log("info", "listening on " + where);
   sd_notify(0, ("READY=1\nSTATUS=listening on " + where).c_str());
   feed({});
   io.run();
   sd_notify(0, "STOPPING=1\nSTATUS=stopping: committing what was done");
+  // The service first: it joins the exploration thread (after it committed and recorded the
+  // stop), the last to wake the server.
+  service->reset();
   server->reset();
-  service->reset();  // joins the exploration thread after it committed and recorded the stop
   return 0;
 }
 

@@ -25,6 +25,7 @@ struct RpcServer::Impl : std::enable_shared_from_this<RpcServer::Impl> {
   std::mutex mu;
   std::set<std::shared_ptr<Connection>> open;  // guarded by mu
   std::atomic<bool> stopped{false};
+  std::atomic<bool> wake_pending{false};
   int port = 0;
   RpcServer::EventSource events;
 };
@@ -53,6 +54,11 @@ class Connection : public std::enable_shared_from_this<Connection> {
     timer_.cancel();
   }
 
+  // A subscriber not writing is sent what is new now (I/O thread).
+  void Poke() {
+    if (socket_.is_open() && !closing_ && !writing_ && context_.subscribed_after >= 0) Push();
+  }
+
   // Sends `line` (after what is queued) and then closes.
   void Refuse(const std::string& line) {
     closing_ = true;
@@ -70,6 +76,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
     if (!writing_) Write();
   }
 
+  // Writes what is queued, as many lines as fit in 64 kB with one write.
   void Write() {
     if (out_.empty()) {
       writing_ = false;
@@ -84,14 +91,18 @@ class Connection : public std::enable_shared_from_this<Connection> {
       return;
     }
     writing_ = true;
-    asio::async_write(socket_, asio::buffer(out_.front()),
+    sending_.clear();
+    while (!out_.empty() && (sending_.empty() || sending_.size() + out_.front().size() <= 65536)) {
+      sending_ += out_.front();
+      out_.pop_front();
+    }
+    asio::async_write(socket_, asio::buffer(sending_),
                       [self = shared_from_this()](boost::system::error_code ec, size_t) {
                         if (ec) {
                           self->Close();
                           self->Forget();
                           return;
                         }
-                        self->out_.pop_front();
                         self->Write();
                       });
   }
@@ -136,8 +147,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
                                                        std::to_string(limit) + " messages queued"},
                                         {"session", before.subscribed_session},
                                         {"last_seq_sent", before.subscribed_after}}}};
-      // What is being written stays until its write completes.
-      out_.erase(writing_ && !out_.empty() ? out_.begin() + 1 : out_.begin(), out_.end());
+      out_.clear();  // what is being written (sending_) stays until its write completes
       Refuse(dropped.dump());
       return;
     }
@@ -199,7 +209,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   CallContext context_;
   std::array<char, 8192> chunk_;
   std::string buffer_;
-  std::deque<std::string> out_;
+  std::deque<std::string> out_;  // queued lines, each with its newline
+  std::string sending_;          // the lines being written
   bool writing_ = false, closing_ = false;
   Clock::time_point last_activity_, line_started_;
 };
@@ -273,6 +284,19 @@ RpcServer::~RpcServer() {
 }
 
 int RpcServer::port() const { return impl_->port; }
+
+void RpcServer::Wake() {
+  if (impl_->stopped || impl_->wake_pending.exchange(true)) return;
+  asio::post(impl_->acceptor.get_executor(), [impl = impl_] {
+    impl->wake_pending = false;
+    std::vector<std::shared_ptr<Connection>> open;
+    {
+      std::lock_guard<std::mutex> lock(impl->mu);
+      open.assign(impl->open.begin(), impl->open.end());
+    }
+    for (const auto& c : open) c->Poke();
+  });
+}
 
 void RpcServer::Stop() {
   if (impl_->stopped.exchange(true)) return;

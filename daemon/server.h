@@ -4,7 +4,8 @@
 // nothing for the idle timeout, or leaves a line unfinished past the read timeout, is closed;
 // past the connection limit a new client is told so and closed. Other clients are served on
 // meanwhile. A client that subscribed (CallContext::subscribed_after) is sent every event after
-// its cursor as a notification {"method": "event", "params": {...}}, in order; one whose queue
+// its cursor as a notification {"method": "event", "params": {...}}, in order (at once after
+// Wake(), else within 50 ms); one whose queue
 // passes the limit is sent {"method": "dropped"} and closed, so a slow client never slows the
 // exploration.
 //
@@ -43,6 +44,9 @@ class RpcServer {
   ~RpcServer();
 
   int port() const;
+  // Subscribers are sent the events that are new, now rather than at their next check (every
+  // 50 ms). Safe from any thread; wakes that come while one is pending are one.
+  void Wake();
   // Stops accepting and closes every connection.
   void Stop();
 

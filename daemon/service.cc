@@ -107,6 +107,13 @@ double WallSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
+// The processor time of the calling thread (the exploration thread's, asked on it).
+double ThreadCpuSeconds() {
+  timespec t{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 // The actions a session of the blackboard ran.
 int ActionsOf(const State& s, SessionId session) {
   int actions = 0;
@@ -187,6 +194,7 @@ Result<std::unique_ptr<Service>> Service::Start(const ServiceConfig& config) {
   s->stop_reason_ = s->engine().resumed_stop();
   s->stop_recorded_ = !s->stop_reason_.empty();
   s->Register();
+  s->AfterChange();
   s->Log("info", std::string(s->engine().resumed() ? "resumed" : "started") +
                      " session=" + std::to_string(s->active_->number) +
                      " scene=" + s->cell().name() + " db=" + s->active_->db);
@@ -337,6 +345,7 @@ void Service::Loop() {
       std::lock_guard<std::mutex> lock(mu_);
       running_ = false;  // paused, or the operator's turn
     }
+    AfterChange();
   }
   // What was done is committed; the stop is recorded (unless the exploration had stopped on its
   // own since its last step), and the database closes with the engine.
@@ -384,7 +393,11 @@ Result<json> Service::OnExplorationThread(std::function<Result<json>()> task,
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (stopping_) return Unavailable("the service is stopping");
-    queue_.push_back([task = std::move(task), promise] { promise->set_value(task()); });
+    queue_.push_back([this, task = std::move(task), promise] {
+      Result<json> r = task();
+      AfterChange();  // what the task changed is in the status before its caller hears back
+      promise->set_value(std::move(r));
+    });
   }
   cv_.notify_all();
   if (timeout && done.wait_for(*timeout) != std::future_status::ready) {
@@ -438,7 +451,22 @@ json Service::StatusJson() {
           {"actions", c.actions()},
           {"objects", s->EntitiesOfKind(EntityKind::kObject).size()},
           {"last_seq", s->last_seq()},
+          {"thread_cpu_s", ThreadCpuSeconds()},
           {"sensors", sensors}};
+}
+
+void Service::AfterChange() {
+  std::string status = StatusJson().dump();
+  {
+    std::lock_guard<std::mutex> lock(status_mu_);
+    status_ = std::move(status);
+  }
+  std::function<void()> on_change;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    on_change = on_change_;
+  }
+  if (on_change) on_change();
 }
 
 std::vector<std::string> Service::EventLines(CallContext& cursor, size_t max) const {
@@ -455,16 +483,16 @@ std::vector<std::string> Service::EventLines(CallContext& cursor, size_t max) co
     cursor.subscribed_after = 0;
   }
   for (const Event& e : a->engine->snapshot()->EventsSince(cursor.subscribed_after, max)) {
-    out.push_back(json{{"jsonrpc", "2.0"},
-                       {"method", "event"},
-                       {"params",
-                        {{"session", a->number},
-                         {"seq", e.seq},
-                         {"kind", Name(e.kind)},
-                         {"subject", e.subject},
-                         {"action", e.action},
-                         {"entity", e.entity}}}}
-                      .dump());
+    // Numbers and a kind's name (letters and '_'): written directly, as every subscriber is
+    // sent every event.
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  R"({"jsonrpc":"2.0","method":"event","params":{"session":%d,"seq":%lld,)"
+                  R"("kind":"%s","subject":%lld,"action":%lld,"entity":%lld}})",
+                  a->number, static_cast<long long>(e.seq), Name(e.kind),
+                  static_cast<long long>(e.subject), static_cast<long long>(e.action),
+                  static_cast<long long>(e.entity));
+    out.emplace_back(line);
     cursor.subscribed_after = e.seq;
   }
   return out;
@@ -483,8 +511,9 @@ void Service::Register() {
                 {"plugin_api", knowledge_sources::kPluginApiVersion},
                 {"schema", schema::LatestVersion()}};
   });
-  d.Add("status", false, [this, on_thread](const json&, CallContext&) {
-    return on_thread([this]() -> Result<json> { return StatusJson(); });
+  d.AddText("status", false, [this](const json&, CallContext&) -> Result<std::string> {
+    std::lock_guard<std::mutex> lock(status_mu_);
+    return status_;
   });
   d.Add("sessions.list", false, [this, on_thread](const json&, CallContext&) {
     return on_thread([this]() -> Result<json> { return SessionsJson(); });
@@ -521,8 +550,14 @@ void Service::Register() {
       return StatusJson();
     });
   });
-  d.Add("objects", false, [snapshot](const json&, CallContext&) -> Result<json> {
-    const Snapshot s = snapshot();
+  d.AddText("objects", false, [this](const json&, CallContext&) -> Result<std::string> {
+    // The blackboard at one sequence number never changes: the answer is kept for it.
+    const std::shared_ptr<const Active> a = active();
+    const Snapshot s = a->engine->snapshot();
+    {
+      std::lock_guard<std::mutex> lock(objects_mu_);
+      if (objects_at_ == std::make_pair(a->number, s->last_seq())) return objects_;
+    }
     json out = json::array();
     for (EntityId o : s->EntitiesOfKind(EntityKind::kObject)) {
       json obj = {{"id", o}, {"label", s->entity(o)->label}};
@@ -545,7 +580,11 @@ void Service::Register() {
       obj["surfaces_verified"] = verified;
       out.push_back(obj);
     }
-    return out;
+    std::string text = out.dump();
+    std::lock_guard<std::mutex> lock(objects_mu_);
+    objects_at_ = {a->number, s->last_seq()};
+    objects_ = text;
+    return text;
   });
   d.Add("entity.get", false, [snapshot](const json& p, CallContext&) -> Result<json> {
     Result<int64_t> id = IntParam(p, "id");

@@ -46,6 +46,12 @@ class Service {
 
   // SIGTERM: the running action is aborted, the exploration thread stops after committing.
   void Shutdown(const std::string& why);
+  // Called on the exploration thread after each step and each change a client asked for (the
+  // server's Wake, so that subscribers hear of it at once). Set it before clients connect.
+  void set_on_change(std::function<void()> f) {
+    std::lock_guard<std::mutex> lock(mu_);
+    on_change_ = std::move(f);
+  }
   // SIGHUP: the rules reloaded on the exploration thread; a bad file is refused and logged.
   void ReloadRules();
   // The notifications of the events after a subscriber's cursor (at most `max`), the cursor
@@ -73,6 +79,10 @@ class Service {
   void Register();
   // The status of the exploration (exploration thread).
   nlohmann::json StatusJson();
+  // After each step and each task on the exploration thread: StatusJson() kept for the status
+  // method (so that a client never waits for the exploration thread to be told the status),
+  // and on_change_ called.
+  void AfterChange();
 
   // The session the service works on. The cell is declared before the engine that drives it,
   // so that the engine goes first.
@@ -111,7 +121,14 @@ class Service {
   bool stopping_ = false;                    // guarded by mu_
   std::string stop_reason_;                  // guarded by mu_: why the exploration stopped
   std::string shutdown_reason_;              // guarded by mu_
+  std::function<void()> on_change_;          // guarded by mu_
   bool stop_recorded_ = false;               // exploration thread: the last stop is on record
+  std::mutex status_mu_;
+  std::string status_;  // guarded by status_mu_: StatusJson() as text
+  std::mutex objects_mu_;
+  std::pair<int, int64_t> objects_at_{0, -1};  // guarded: the session and sequence number of
+  std::string objects_;                        // the objects method's last answer
+
   std::thread thread_;
 };
 

@@ -4,6 +4,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -32,6 +33,12 @@ class Peer {
   ~Peer() { ::close(fd_); }
   bool connected() const { return connected_; }
   void Send(const std::string& text) { (void)!::write(fd_, text.data(), text.size()); }
+  // True when a line is buffered or the socket has something to read within `timeout_ms`.
+  bool Readable(int timeout_ms) {
+    if (buffer_.find('\n') != std::string::npos) return true;
+    pollfd p{fd_, POLLIN, 0};
+    return ::poll(&p, 1, timeout_ms) > 0;
+  }
   // The next line, or "" when the daemon closed the connection.
   std::string Line() {
     while (true) {
