@@ -14,6 +14,7 @@
 #include <array>
 #include <chrono>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -87,6 +88,19 @@ class Daemon {
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   int port() const { return port_; }
+  void Signal(int signal) const { ::kill(pid_, signal); }
+  std::string Log() const {
+    std::ifstream in(log_);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  // Waits (up to 10 s) for `text` in the log.
+  bool LogSays(const std::string& text) const {
+    for (int i = 0; i < 200; ++i) {
+      if (Log().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return false;
+  }
   std::string state() const { return dir_.File("state"); }
   std::string Aex(const std::string& args, int* rc) const {
     return RunCommand(kBin + "aex --connect 127.0.0.1:" + std::to_string(port_) + " --token-file " +
@@ -287,6 +301,64 @@ TEST(ServiceTest, SessionsAreCreatedListedAndResumedAfterARestart) {
   EXPECT_EQ(StopsIn(db1), 2);  // it ran again, so the stop is recorded again
 }
 
+// SIGHUP reloads the scheduling rules: a file with a mistake is refused and the rules in force
+// stay; a good one takes effect (the agenda's ratings change). SIGTERM in the middle of a run
+// aborts the running action and commits what was done; a restart goes on from there.
+TEST(ServiceTest, SighupReloadsTheRulesAndSigtermStopsARunSafely) {
+  aex::testing::TempDir rules;
+  std::filesystem::copy(std::string(AEX_SOURCE_DIR) + "/rules", rules.File("rules"));
+  const std::string scheduling = rules.File("rules/scheduling.json");
+  std::string policy;
+  {
+    std::ifstream in(scheduling);
+    policy.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  Daemon d(R"({"format": "aex-config/1", "rules_dir": ")" + rules.File("rules") + R"("})");
+  ASSERT_GT(d.port(), 0);
+  int rc = -1;
+  const auto first_rating = [&] {
+    return json::parse(d.Aex("--json agenda", &rc))["activations"][0]["rating"].get<double>();
+  };
+  const double before = first_rating();
+
+  std::ofstream(scheduling) << R"({"format": "aex-scheduling/1", "weights": )";
+  d.Signal(SIGHUP);
+  EXPECT_TRUE(d.LogSays("rules reload refused, the rules in force stay")) << d.Log();
+  EXPECT_DOUBLE_EQ(first_rating(), before);
+
+  // The top-down rule (the cell before its objects) halves the workspace's ratings; without it
+  // the first rating doubles.
+  const std::string top_down = R"("when": { "target_kind": "workspace" }, "multiply": 0.5)";
+  ASSERT_NE(policy.find(top_down), std::string::npos);
+  std::string changed = policy;
+  changed.replace(changed.find(top_down), top_down.size(),
+                  R"("when": { "target_kind": "workspace" }, "multiply": 1.0)");
+  std::ofstream(scheduling) << changed;
+  d.Signal(SIGHUP);
+  EXPECT_TRUE(d.LogSays("level=info msg=\"rules reloaded\"")) << d.Log();
+  EXPECT_NEAR(first_rating(), 2 * before, 1e-9);
+
+  // SIGTERM while the rules run: the exit is clean, the actions done are kept, none is left
+  // running, and a restart resumes the session.
+  d.Aex("run --why 'until the signal'", &rc);
+  ASSERT_EQ(rc, 0);
+  for (int i = 0; i < 2000; ++i) {  // until a few actions are done
+    if (json::parse(d.Aex("--json status", &rc))["actions"].get<int>() >= 3) break;
+  }
+  EXPECT_EQ(d.Stop(), 0);
+  EXPECT_NE(d.Log().find("stopping on SIGTERM"), std::string::npos) << d.Log();
+  const std::string db = d.state() + "/sessions/1.sqlite";
+  const std::string running = RunCommand(
+      "sqlite3 -readonly " + db + " \"SELECT count(*) FROM actions WHERE state = 'running'\"", &rc);
+  EXPECT_EQ(running, "0\n");
+  d.Launch();
+  ASSERT_GT(d.port(), 0);
+  const json status = json::parse(d.Aex("--json status", &rc));
+  EXPECT_EQ(status["session"], 1);
+  EXPECT_GT(status["objects"].get<int>(), 0) << status.dump();
+  EXPECT_NE(d.Log().find("resumed session=1"), std::string::npos) << d.Log();
+}
+
 // `aex operate`, the reference's closed loop: the operator picks an entry with why, lets the
 // rules pick one, then lets them run to the end.
 TEST(ServiceTest, TheOperatorLoopPicksThenLetsTheRulesRun) {
@@ -350,12 +422,18 @@ TEST(ServiceTest, BadInputGetsTheRightErrorAndChangesNothing) {
     EXPECT_TRUE(p.Closed());
   }
   {
+    // Hundreds of connections: past the limit (8 here) each is told and closed.
     std::vector<std::unique_ptr<Peer>> many;
     for (int i = 0; i < 8; ++i) many.push_back(std::make_unique<Peer>(d.port()));
-    Peer extra(d.port());  // past the limit: told and closed
-    const std::string line = extra.Line();
-    ASSERT_FALSE(line.empty());
-    EXPECT_EQ(json::parse(line)["error"]["code"], -32004);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::vector<std::unique_ptr<Peer>> extra;
+    for (int i = 0; i < 300; ++i) extra.push_back(std::make_unique<Peer>(d.port()));
+    int refused = 0;
+    for (auto& p : extra) {
+      const std::string line = p->Line();
+      refused += !line.empty() && json::parse(line)["error"]["code"] == -32004 && p->Closed();
+    }
+    EXPECT_EQ(refused, 300);
   }
   // The daemon goes on serving, and nothing on the blackboard changed.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
