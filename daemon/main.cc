@@ -21,6 +21,7 @@
 #include "daemon/print.h"
 #include "daemon/serve.h"
 #include "daemon/sim_cell.h"
+#include "daemon/sim_random.h"
 #include "daemon/sim_render.h"
 #include "drivers/devices.h"
 #include "exploration/report.h"
@@ -160,6 +161,19 @@ int main(int argc, char** argv) {
   render->add_option("--grid", grid, "range grid size (grid x grid readings)")
       ->capture_default_str();
 
+  drivers::sim::RandomSceneOptions random_options;
+  std::string random_kind = "mixed", random_out;
+  auto* random = sim->add_subcommand(
+      "random", "write a generated scene (docs/scene-format.md) and what of it can be reached");
+  random->add_option("--seed", random_options.seed, "the same seed gives the same scene")
+      ->capture_default_str();
+  random->add_option("--kind", random_kind, "convex, concave or mixed")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"convex", "concave", "mixed"}));
+  random->add_option("--objects", random_options.objects, "1 to 4 (default: as the seed says)")
+      ->check(CLI::Range(1, 4));
+  random->add_option("--out", random_out, "the scene file, or - for standard output")->required();
+
   daemon::ExploreOptions explore_options;
   std::string report_path;
   auto* explore =
@@ -285,6 +299,13 @@ int main(int argc, char** argv) {
     }
     std::cout << registry.plugins().size() << " plugins, " << registry.knowledge_sources().size()
               << " knowledge sources loaded from " << plugin_dir << "\n";
+    return 0;
+  }
+  if (random->parsed()) {
+    random_options.kind = *drivers::sim::ParseRandomKind(random_kind);
+    Result<std::string> r = daemon::WriteRandomScene(random_options, random_out, rules_dir);
+    if (!r.ok()) return Fail(r.status());
+    (random_out == "-" ? std::cerr : std::cout) << *r;
     return 0;
   }
   if (app.got_subcommand("sim")) {

@@ -36,6 +36,7 @@ aex_test(schema_tests
   LIBS aex_schema aex_blackboard SQLite::SQLite3)
 aex_test(drivers_tests
   SOURCES drivers/sim/scene_test.cc drivers/sim/devices_test.cc drivers/sim/touch_test.cc
+          drivers/sim/random_scene_test.cc
   LIBS aex_sim nlohmann_json::nlohmann_json)
 aex_test(knowledge_sources_tests
   SOURCES knowledge_sources/integration_test.cc knowledge_sources/dynamic_threshold_test.cc
