@@ -51,7 +51,12 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   cv::Mat mask(img.height, img.width, CV_8UC1);
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
-      mask.at<uint8_t>(y, x) = class_of(img.at(x, y)) != out.table_class ? 255 : 0;
+      bool object = class_of(img.at(x, y)) != out.table_class;
+      if (object && !options.table_area.empty()) {
+        const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
+        object = q && options.table_area.Contains(geometry::Vec2(q->x(), q->y()));
+      }
+      mask.at<uint8_t>(y, x) = object ? 255 : 0;
     }
   }
   cv::Mat labels, stats, centroids;

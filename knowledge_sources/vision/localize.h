@@ -34,6 +34,10 @@ struct Localization {
 struct LocalizeOptions {
   ThresholdOptions thresholds;
   int min_region_px = 40;
+  // The workspace's footprint on the table: a pixel whose line of sight meets the table outside
+  // it is not an object (the floor beyond the table is as dark as a shadow, and an object near
+  // the table's edge would merge with it). Empty: the whole image.
+  geometry::Box2 table_area;
 };
 
 // Errors (a failed outcome with a reason): an empty image; an image with no threshold (one

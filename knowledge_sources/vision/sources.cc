@@ -53,15 +53,20 @@ class LocalizeObjectsSource final : public KnowledgeSource {
     if (devices.camera == nullptr)
       return batch->Fail(FailureKind::kSensorFault, "sensor failed: no camera in this cell");
     double table_z = 0.0;
+    LocalizeOptions options;
     if (const Descriptor* b = state.Current(workspace, "workspace.bounds")) {
-      table_z = std::get<geometry::Box3>(b->value).min().z();
+      const geometry::Box3& box = std::get<geometry::Box3>(b->value);
+      table_z = box.min().z();
+      // 2 mm inside its edges: the pixels the table's edge crosses are part floor.
+      options.table_area.Extend(geometry::Vec2(box.min().x() + 0.002, box.min().y() + 0.002));
+      options.table_area.Extend(geometry::Vec2(box.max().x() - 0.002, box.max().y() - 0.002));
     }
     Result<drivers::CameraFrame> frame = RetryOnTimeout([&] { return devices.camera->Capture(); });
     if (!frame.ok())
       return batch->Fail(FailureKind::kSensorFault, "sensor failed: " + frame.status().message());
     batch->set_robot_time_s(0.1);
     batch->AddObservation(GreyObservation(frame->image, "image", frame->base_T_camera));
-    Result<Localization> found = LocalizeObjects(*frame, table_z);
+    Result<Localization> found = LocalizeObjects(*frame, table_z, options);
     if (!found.ok()) return batch->Fail(FailureKind::kNoResult, found.status().message());
     batch->AddObservation(
         GreyObservation(found->thresholded, "thresholded_image", frame->base_T_camera));

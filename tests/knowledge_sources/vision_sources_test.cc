@@ -45,6 +45,37 @@ TEST(LocalizeObjectsSourceTest, FindsEveryObjectOfScene6AtItsPosition) {
   EXPECT_TRUE(look.Targets(*s).empty());  // looked: nothing left to do
 }
 
+// Blocks 5 mm from the table's edges, where the floor beyond (as dark as a shadow) touches
+// their images: each is found, and nothing is found along the edge itself.
+TEST(LocalizeObjectsSourceTest, ObjectsAtTheTablesEdgeAreFound) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "edges",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "west", "shape": {"type": "box", "size": [0.04, 0.04, 0.08]},
+       "pose": {"position": [0.025, 0.15, 0], "rpy_deg": [0, 0, 0]}},
+      {"id": "north", "shape": {"type": "box", "size": [0.05, 0.03, 0.03]},
+       "pose": {"position": [0.15, 0.285, 0], "rpy_deg": [0, 0, 0]}},
+      {"id": "corner", "shape": {"type": "box", "size": [0.03, 0.03, 0.05]},
+       "pose": {"position": [0.285, 0.02, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "edges");
+  Sources ks;
+  const SimCell::Outcome r = cell.RunOn(ks["vision.localize_objects"], cell.workspace);
+  ASSERT_FALSE(r.failed) << r.reason;
+  const Snapshot s = cell.snapshot();
+  const std::vector<EntityId> objects = s->EntitiesOfKind(EntityKind::kObject);
+  ASSERT_EQ(objects.size(), 3u);
+  for (const drivers::sim::SceneObject& o : cell.scene.objects) {
+    const Vec3 truth = drivers::sim::GroundTruth(o)->centroid;
+    double nearest = 1e9;
+    for (EntityId e : objects) {
+      nearest = std::min(
+          nearest,
+          (std::get<Vec3>(s->Current(e, "object.position")->value) - truth).head<2>().norm());
+    }
+    EXPECT_LT(nearest, 0.015) << o.id;
+  }
+}
+
 TEST(LocalizeObjectsSourceTest, ACellWithoutACameraIsASensorFault) {
   auto cell = SimCell::FromSceneFile("experiment-1.json");
   Sources ks;
