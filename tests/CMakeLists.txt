@@ -42,7 +42,8 @@ aex_test(knowledge_sources_tests
   SOURCES knowledge_sources/integration_test.cc knowledge_sources/dynamic_threshold_test.cc
           knowledge_sources/localize_test.cc knowledge_sources/line_fit_test.cc
           knowledge_sources/surface_normal_test.cc knowledge_sources/surface_count_test.cc
-          knowledge_sources/segmentation_test.cc knowledge_sources/range_sources_test.cc
+          knowledge_sources/segmentation_test.cc knowledge_sources/planar_patches_test.cc
+          knowledge_sources/range_sources_test.cc
           knowledge_sources/outline_test.cc knowledge_sources/force_sources_test.cc
           knowledge_sources/composite_test.cc knowledge_sources/tactile_sources_test.cc
           knowledge_sources/edges_test.cc knowledge_sources/vision_sources_test.cc

@@ -10,6 +10,7 @@
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/range/outline.h"
+#include "knowledge_sources/range/planar_patches.h"
 #include "knowledge_sources/range/scan.h"
 #include "knowledge_sources/range/segmentation.h"
 #include "knowledge_sources/range/surface_count.h"
@@ -762,11 +763,14 @@ class SegmentImageSource final : public KnowledgeSource {
     const std::optional<RangeImage> image =
         ImageDown(laser, region, 0.002, WindowHeight(table, box.max().z()), "range image", batch);
     if (!image) return;
-    const Segmentation seg = SegmentRangeImage(*image, table);
+    // Planar patches under the laser's noise (the reference's gradient segmentation,
+    // SegmentRangeImage, finds the same faces on clean images; the patches are fitted to their
+    // own readings only, never across an edge).
+    const PatchSegmentation seg = SegmentPlanarPatches(*image, table);
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
     int found = 0;
-    for (const SurfaceRegion& r : seg.regions) {
-      if (r.background || KnownSurface(state, object, r.points)) continue;
+    for (const PlanarPatch& r : seg.patches) {
+      if (KnownSurface(state, object, r.points)) continue;
       ++found;
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
       batch->PostDescriptor(s, "surface.points", Subsample(r.points, 40));

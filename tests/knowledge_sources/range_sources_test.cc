@@ -322,6 +322,48 @@ TEST(SegmentImageTest, TheHousesRoofIsTwoSurfacesOnItsTwoSlopes) {
   EXPECT_TRUE(ks["range.segment_image"].Targets(*s).empty());
 }
 
+// A block with a level top and three faces sloping 30, 40 and 50 degrees (cut off its top
+// edges): the range image gives each up-facing face a surface of its own, every point on it
+// (within 1 mm: the laser's mount is calibrated to 0.3 mm and 0.5 degrees).
+TEST(SegmentImageTest, ATopWithThreeSlopesIsFourSurfaces) {
+  const auto plane = [](double tilt_deg, double azimuth_deg, double d) {
+    const double t = geometry::Radians(tilt_deg), a = geometry::Radians(azimuth_deg);
+    return "[" + std::to_string(std::sin(t) * std::cos(a)) + ", " +
+           std::to_string(std::sin(t) * std::sin(a)) + ", " + std::to_string(std::cos(t)) + ", " +
+           std::to_string(d) + "]";
+  };
+  SimCell cell(R"({"format": "aex-scene/1", "name": "slopes",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "gem", "shape": {"type": "halfspaces", "planes": [
+      [1, 0, 0, 0.03], [-1, 0, 0, 0.03], [0, 1, 0, 0.03], [0, -1, 0, 0.03], [0, 0, 1, 0.04],
+      [0, 0, -1, 0], )" +
+                   plane(30, 0, 0.045) + ", " + plane(40, 120, 0.045) + ", " +
+                   plane(50, 240, 0.04) + R"(]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "slopes");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  const SimCell::Outcome r = cell.RunOn(ks["range.segment_image"], o);
+  ASSERT_FALSE(r.failed) << r.reason;
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
+  Snapshot s = cell.snapshot();
+  std::set<int> faces;
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    const auto& points = std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value);
+    int face = -1;
+    for (size_t p = 0; p < truth.polyhedron.planes.size(); ++p) {
+      int on = 0;
+      for (const Vec3& q : points)
+        on += std::abs(truth.polyhedron.planes[p].SignedDistance(q)) < 0.001 ? 1 : 0;
+      if (on == static_cast<int>(points.size())) face = static_cast<int>(p);
+    }
+    EXPECT_GE(face, 0) << "a surface's points are not all on one face";
+    faces.insert(face);
+  }
+  EXPECT_EQ(faces.size(), 4u);
+  EXPECT_EQ(s->Children(o, EntityKind::kSurface).size(), 4u);
+}
+
 TEST(ScanWorkspaceTest, FindsTheThreeLargerObjectsOfScene8WithoutTheCamera) {
   auto cell = SimCell::FromSceneFile("experiment-8.json");
   Sources ks;
