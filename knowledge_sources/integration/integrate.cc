@@ -144,6 +144,15 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
         }
       }
     }
+    // What sensing measured on the object is inside it, wherever the box had its sides (a
+    // box from coarse scans can stop short of a sloped top's peak).
+    if (box.Size().minCoeff() > 0) {
+      for (EntityId e : s->Children(object, EntityKind::kSurface)) {
+        if (const Descriptor* p = s->Current(e, "surface.points")) {
+          for (const Vec3& x : std::get<std::vector<Vec3>>(p->value)) box.Extend(x);
+        }
+      }
+    }
     if (box.Size().minCoeff() > 0 && !model_options.bounds) {
       model_options.bounds = box;
       model_options.bounds_margin_m = std::max(model_options.bounds_margin_m, 0.003);

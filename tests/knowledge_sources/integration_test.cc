@@ -299,6 +299,45 @@ TEST(IntegrationTest, PointsTouchedOutsideTheConvexModelMakeAConcaveModel) {
   EXPECT_EQ(j["features"]["parallel_pairs"], 4);
 }
 
+// A box from coarse scans can stop short of a sloped top's peak: the points measured on the
+// top are inside the object, so the model reaches the measured top, not the box's lid.
+TEST(IntegrationTest, WhatWasMeasuredAboveTheBoxIsInsideTheModel) {
+  auto bb = OpenWithRules();
+  // A 40 x 40 mm block 30 mm high, its box believed 22 mm high.
+  Cell c = MakeObject(*bb, Vec3(0.1, 0.1, 0.015),
+                      geometry::Box3(Vec3(0.08, 0.08, 0), Vec3(0.12, 0.12, 0.022)));
+  const std::vector<geometry::Plane> faces = {*geometry::Plane::Create(Vec3::UnitX(), 0.12),
+                                              *geometry::Plane::Create(-Vec3::UnitX(), -0.08),
+                                              *geometry::Plane::Create(Vec3::UnitY(), 0.12),
+                                              *geometry::Plane::Create(-Vec3::UnitY(), -0.08),
+                                              *geometry::Plane::Create(Vec3::UnitZ(), 0.030),
+                                              *geometry::Plane::Create(-Vec3::UnitZ(), 0)};
+  for (const geometry::Plane& f : faces) {
+    ActionId a = *bb->BeginAction({c.session, "range.surface_normal", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    PostOptions o;
+    o.uncertainty.covariance = {1e-6, 0, 0, 1e-8};
+    b.PostDescriptor(surface, "surface.plane", f, o);
+    // Three points about the face's middle.
+    const Vec3 mid =
+        Vec3(0.1, 0.1, 0.015) + (f.offset() - f.normal().dot(Vec3(0.1, 0.1, 0.015))) * f.normal();
+    const Vec3 u = f.normal()
+                       .cross(std::abs(f.normal().z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX())
+                       .normalized();
+    const Vec3 v = f.normal().cross(u);
+    b.PostDescriptor(surface, "surface.points",
+                     std::vector<Vec3>{mid + 0.005 * u, mid - 0.005 * u, mid + 0.005 * v});
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  }
+  ASSERT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+  const auto j = nlohmann::json::parse(
+      std::get<JsonText>(bb->snapshot()->Current(c.object, "object.model")->value).text);
+  EXPECT_EQ(j["features"]["surfaces"], 6);
+  EXPECT_EQ(j["features"]["vertices"], 8);
+  EXPECT_NEAR(j["features"]["volume_m3"].get<double>(), 0.04 * 0.04 * 0.03, 1e-7);
+}
+
 TEST(IntegrationTest, NotAnObjectIsAnErrorAndStartsNoAction) {
   auto bb = OpenWithRules();
   Cell c = MakeObject(*bb, Vec3(0, 0, 0), geometry::Box3(Vec3(0, 0, 0), Vec3(1, 1, 1)));
