@@ -2,6 +2,7 @@
 // scenes' ground truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -290,6 +291,17 @@ TEST(VerifySurfaceTest, AHypothesisCloseToTheFaceIsVerifiedAWrongOneCorrected) {
   }
 }
 
+// The plane of the true object that every point lies on (within 1 mm), or -1.
+int TrueFaceOf(const drivers::sim::TruthObject& truth, const std::vector<Vec3>& points) {
+  for (size_t p = 0; p < truth.polyhedron.planes.size(); ++p) {
+    const auto on = [&](const Vec3& q) {
+      return std::abs(truth.polyhedron.planes[p].SignedDistance(q)) < 0.001;
+    };
+    if (std::all_of(points.begin(), points.end(), on)) return static_cast<int>(p);
+  }
+  return -1;
+}
+
 TEST(SegmentImageTest, TheHousesRoofIsTwoSurfacesOnItsTwoSlopes) {
   auto cell = SimCell::FromSceneFile("experiment-2.json");
   Sources ks;
@@ -306,13 +318,7 @@ TEST(SegmentImageTest, TheHousesRoofIsTwoSurfacesOnItsTwoSlopes) {
     const auto& points = std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value);
     ASSERT_GE(points.size(), 20u);
     // Every point on one roof face (within 1 mm).
-    int face = -1;
-    for (size_t p = 0; p < truth.polyhedron.planes.size(); ++p) {
-      int on = 0;
-      for (const Vec3& q : points)
-        on += std::abs(truth.polyhedron.planes[p].SignedDistance(q)) < 0.001 ? 1 : 0;
-      if (on == static_cast<int>(points.size())) face = static_cast<int>(p);
-    }
+    const int face = TrueFaceOf(truth, points);
     EXPECT_GE(face, 0);
     EXPECT_GT(truth.polyhedron.planes[face].normal().z(), 0.5);
     EXPECT_LT(truth.polyhedron.planes[face].normal().z(), 0.99);
@@ -350,13 +356,7 @@ TEST(SegmentImageTest, ATopWithThreeSlopesIsFourSurfaces) {
   std::set<int> faces;
   for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
     const auto& points = std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value);
-    int face = -1;
-    for (size_t p = 0; p < truth.polyhedron.planes.size(); ++p) {
-      int on = 0;
-      for (const Vec3& q : points)
-        on += std::abs(truth.polyhedron.planes[p].SignedDistance(q)) < 0.001 ? 1 : 0;
-      if (on == static_cast<int>(points.size())) face = static_cast<int>(p);
-    }
+    const int face = TrueFaceOf(truth, points);
     EXPECT_GE(face, 0) << "a surface's points are not all on one face";
     faces.insert(face);
   }
