@@ -21,7 +21,6 @@
 #include <vector>
 
 #include "daemon/explore.h"
-#include "daemon/sim_random.h"
 #include "drivers/sim/profiles.h"
 #include "drivers/sim/random_scene.h"
 #include "drivers/sim/reachability.h"

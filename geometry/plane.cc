@@ -81,4 +81,10 @@ double Plane::AngleTo(const Plane& other) const {
   return std::acos(std::clamp(n_.dot(other.n_), -1.0, 1.0));
 }
 
+std::pair<Vec3, Vec3> PlaneBasis(const Vec3& normal) {
+  const Vec3 a = std::abs(normal.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX();
+  const Vec3 u = normal.cross(a).normalized();
+  return {u, normal.cross(u)};
+}
+
 }  // namespace aex::geometry

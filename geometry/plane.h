@@ -5,6 +5,7 @@
 #pragma once
 
 #include <span>
+#include <utility>
 
 #include "base/status.h"
 #include "geometry/pose.h"
@@ -48,5 +49,9 @@ class Plane {
 // Newell's normal of a closed polygon (not normalized): its length is twice the area of the
 // polygon projected on the plane, so a length near zero means collinear or coincident points.
 Vec3 NewellNormal(std::span<const Vec3> points);
+
+// Two unit vectors u, v in the plane with normal `normal` (unit), so that (u, v, normal) is a
+// right-handed orthonormal frame.
+std::pair<Vec3, Vec3> PlaneBasis(const Vec3& normal);
 
 }  // namespace aex::geometry

@@ -176,6 +176,12 @@ Polygon2 Polygon2::Reversed() const {
   return Polygon2(std::move(v));
 }
 
+double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
+  return (p - (a + t * ab)).norm();
+}
+
 std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
   std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());

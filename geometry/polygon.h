@@ -47,6 +47,9 @@ class Polygon2 {
   std::vector<Vec2> vertices_;
 };
 
+// The distance from `p` to the segment from `a` to `b`.
+double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b);
+
 // The convex hull of the points, counter-clockwise, without collinear points (Andrew's
 // monotone chain); fewer than three distinct points give what there is.
 std::vector<Vec2> ConvexHull(std::vector<Vec2> points);

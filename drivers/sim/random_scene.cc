@@ -42,17 +42,10 @@ json Pose(double x, double y, double z, double yaw_deg = 0) {
   return {{"position", V(x, y, z)}, {"rpy_deg", V(0, 0, yaw_deg)}};
 }
 
-// An orthonormal pair spanning the plane with normal n.
-std::pair<Vec3, Vec3> Basis(const Vec3& n) {
-  const Vec3 a = std::abs(n.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX();
-  const Vec3 u = n.cross(a).normalized();
-  return {u, n.cross(u)};
-}
-
 // The width of a face: the least, over its hull's edges, of how far the face reaches from the
 // edge's line.
 double FaceWidth(const std::vector<Vec3>& points, const Vec3& normal) {
-  const auto [u, v] = Basis(normal);
+  const auto [u, v] = geometry::PlaneBasis(normal);
   std::vector<Vec2> flat;
   for (const Vec3& p : points) flat.emplace_back(p.dot(u), p.dot(v));
   const std::vector<Vec2> hull = geometry::ConvexHull(flat);
@@ -264,12 +257,6 @@ std::vector<Vec2> Footprint(const TruthObject& t, double x, double y, double yaw
   return geometry::ConvexHull(points);
 }
 
-double PointSegment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
-  return (p - (a + t * ab)).norm();
-}
-
 // The gap between two convex footprints; 0 when they overlap.
 double Gap(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   const auto separated = [](const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
@@ -289,7 +276,7 @@ double Gap(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
     const std::vector<Vec2>& q = pass == 0 ? b : a;
     for (const Vec2& x : p) {
       for (size_t i = 0; i < q.size(); ++i)
-        gap = std::min(gap, PointSegment(x, q[i], q[(i + 1) % q.size()]));
+        gap = std::min(gap, geometry::SegmentDistance(x, q[i], q[(i + 1) % q.size()]));
     }
   }
   return gap;

@@ -18,22 +18,19 @@ using geometry::Radians;
 constexpr double kInset = 0.003;  // sample points this far inside a face's edges
 constexpr size_t kMaxSamples = 40;
 
-std::pair<Vec3, Vec3> Basis(const Vec3& n) {
-  const Vec3 a = std::abs(n.z()) < 0.9 ? Vec3::UnitZ() : Vec3::UnitX();
-  const Vec3 u = n.cross(a).normalized();
-  return {u, n.cross(u)};
-}
-
-double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-18), 0.0, 1.0);
-  return (p - (a + t * ab)).norm();
+// At least kInset from every edge of the polygon.
+bool FarFromEdges(const Vec2& q, const geometry::Polygon2& polygon) {
+  const auto& w = polygon.vertices();
+  for (size_t i = 0; i < w.size(); ++i) {
+    if (geometry::SegmentDistance(q, w[i], w[(i + 1) % w.size()]) < kInset) return false;
+  }
+  return true;
 }
 
 // Points of the plane's faces at least kInset inside their edges, and the faces' area.
 std::vector<Vec3> Samples(const geometry::Polyhedron& p, int plane, double* area) {
   const Vec3 n = p.planes[plane].normal();
-  const auto [u, v] = Basis(n);
+  const auto [u, v] = geometry::PlaneBasis(n);
   std::vector<geometry::Polygon2> outer, holes;
   double offset = 0;
   for (const geometry::PolyFace& f : p.faces) {
@@ -57,18 +54,8 @@ std::vector<Vec3> Samples(const geometry::Polyhedron& p, int plane, double* area
       for (double y = b.min().y() + step / 2; y < b.max().y(); y += step) {
         const Vec2 q(x, y);
         if (!o.Contains(q)) continue;
-        bool inside = true;
-        for (const auto& h : holes) inside = inside && !h.Contains(q);
-        for (const auto* poly : {&o}) {
-          const auto& w = poly->vertices();
-          for (size_t i = 0; inside && i < w.size(); ++i)
-            inside = SegmentDistance(q, w[i], w[(i + 1) % w.size()]) >= kInset;
-        }
-        for (const auto& h : holes) {
-          const auto& w = h.vertices();
-          for (size_t i = 0; inside && i < w.size(); ++i)
-            inside = SegmentDistance(q, w[i], w[(i + 1) % w.size()]) >= kInset;
-        }
+        bool inside = FarFromEdges(q, o);
+        for (const auto& h : holes) inside = inside && !h.Contains(q) && FarFromEdges(q, h);
         if (inside) points.push_back(x * u + y * v + offset * n);
       }
     }
