@@ -1,5 +1,6 @@
 #include "daemon/sim_cell.h"
 
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -85,16 +86,51 @@ class SimTruth : public exploration::Truth {
       sq += best * best;
       ++m;
     }
-    // Volume overlap by sampling the union of both boxes (the model as its half-spaces).
+    // Volume overlap by sampling the union of both boxes: the model is its boundary (a
+    // concave one is no intersection of its planes' half-spaces), a point inside it when the
+    // boundary winds around it (the solid angles of the faces' triangles sum to 4 pi); a model
+    // without faces is its half-spaces.
     geometry::Box3 box = truth.polyhedron.Bounds();
-    for (const json& v : model["vertices"]) box.Extend(Vec3(v[0], v[1], v[2]));
+    std::vector<Vec3> corners;
+    for (const json& v : model["vertices"]) {
+      corners.emplace_back(v[0], v[1], v[2]);
+      box.Extend(corners.back());
+    }
+    std::vector<std::array<int, 3>> triangles;
+    if (model.contains("faces") && model["faces"].is_array()) {
+      for (const json& f : model["faces"]) {
+        const json& loop = f.is_object() ? f["loop"] : f;
+        for (size_t k = 1; k + 1 < loop.size(); ++k) {
+          const std::array<int, 3> t{loop[0].get<int>(), loop[k].get<int>(),
+                                     loop[k + 1].get<int>()};
+          bool ok = true;
+          for (int i : t) ok = ok && i >= 0 && i < static_cast<int>(corners.size());
+          if (ok) triangles.push_back(t);
+        }
+      }
+    }
+    const auto inside = [&](const Vec3& x) {
+      if (triangles.empty()) {
+        bool in = !planes.empty();
+        for (const geometry::Plane& p : planes) in = in && p.SignedDistance(x) <= 0;
+        return in;
+      }
+      double solid = 0;  // van Oosterom and Strackee's triangle solid angle, summed
+      for (const auto& t : triangles) {
+        const Vec3 a = corners[t[0]] - x, b = corners[t[1]] - x, c = corners[t[2]] - x;
+        const double la = a.norm(), lb = b.norm(), lc = c.norm();
+        const double num = a.dot(b.cross(c));
+        const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+        solid += 2 * std::atan2(num, den);
+      }
+      return std::abs(solid) > 2 * M_PI;
+    };
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(0, 1);
     int inter = 0, uni = 0;
     for (int i = 0; i < 20000; ++i) {
       const Vec3 x = box.min() + Vec3(u(rng), u(rng), u(rng)).cwiseProduct(box.Size());
-      bool in_model = !planes.empty();
-      for (const geometry::Plane& p : planes) in_model = in_model && p.SignedDistance(x) <= 0;
+      const bool in_model = inside(x);
       int which = -1;
       const bool in_truth = world_->InsideObject(x, 0.0, &which) && which == index;
       inter += in_model && in_truth;

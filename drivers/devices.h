@@ -102,6 +102,7 @@ struct RangeReading {
   bool valid = false;
   std::string invalid_reason;  // "out of range", "grazing incidence", "dropout", ...
   bool transient = false;      // invalid by chance (a dropout): taking it again may work
+  bool too_close = false;      // invalid: the surface is inside the standoff (look from higher)
   double range_m = 0;          // along the beam from the sensor's window
   Pose base_T_sensor;          // the sensor frame: the beam along +z
   Vec3 point = Vec3::Zero();   // where the beam met the surface, robot frame (when valid)

@@ -15,7 +15,7 @@ target_link_libraries(aex_ks_vision PUBLIC aex_drivers aex_blackboard PRIVATE ae
 target_include_directories(aex_ks_vision PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_library(aex_ks_range
-  range/line_fit.cc range/surface_normal.cc range/surface_count.cc range/segmentation.cc range/planar_patches.cc
+  range/line_fit.cc range/surface_normal.cc range/surface_count.cc range/segmentation.cc range/planar_patches.cc range/face_view.cc
   range/workspace_scan.cc range/scan.cc range/outline.cc range/sources.cc)
 target_link_libraries(aex_ks_range
   PUBLIC aex_geometry aex_blackboard aex_drivers aex_ks_common

@@ -35,6 +35,7 @@ RangeReading SimRange::Read(const Pose& flange_pose) {
   if (!hit || hit->t > standoff_ + range_) {
     why << "out of range: no return within " << (standoff_ + range_) * 1000 << " mm";
   } else if (hit->t < standoff_) {
+    r.too_close = true;
     why << "too close: the surface is " << hit->t * 1000 << " mm away, inside the "
         << standoff_ * 1000 << " mm standoff";
   } else {

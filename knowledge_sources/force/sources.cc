@@ -134,6 +134,7 @@ class ComplianceSource final : public KnowledgeSource {
     const double table = TableZ(state, object), start = StartZ(box, table);
     Result<Touch> light = TouchDown(probe, Vec3(at.x(), at.y(), start), kTouchN, table);
     if (!light.ok()) {
+      Lift(probe, start);  // a search that found nothing ends just over the table
       probe.SetTime(batch);
       return batch->Fail(FailureOf(light.status()));
     }

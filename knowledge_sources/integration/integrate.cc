@@ -296,7 +296,36 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     for (size_t g = 0; g < groups.size(); ++g) {
       if (status[g] == DescriptorStatus::kHypothesized) surfaces.push_back(survivor[g]);
     }
-    const std::string pending_text = json{{"vertices", requests}, {"surfaces", surfaces}}.dump();
+    // Faces of the model that no sensor measured (the bounding box closes it there), largest
+    // first, each with its reason, its centre, outward normal and corners, for a measurement
+    // that settles it: the model-driven verification of reference section 5.3, made general.
+    json faces = json::array();
+    for (const auto& f : poly.faces) {
+      if (is_sensed[f.plane] || f.is_hole || f.loop.size() < 3) continue;
+      Vec3 centroid = Vec3::Zero(), twice_area = Vec3::Zero();
+      json corners = json::array();
+      for (size_t i = 0; i < f.loop.size(); ++i) {
+        const Vec3& a = poly.vertices[f.loop[i]];
+        twice_area += a.cross(poly.vertices[f.loop[(i + 1) % f.loop.size()]]);
+        centroid += a / static_cast<double>(f.loop.size());
+        corners.push_back(Vec(a));
+      }
+      const double area = 0.5 * twice_area.norm();
+      const Vec3 n = poly.planes[f.plane].normal();
+      // Slivers the box cuts; the base on the table (it rests there).
+      if (area < options.least_face_m2 || n.z() < -0.99) continue;
+      faces.push_back(
+          {{"point", Vec(centroid)},
+           {"normal", Vec(n)},
+           {"area_m2", area},
+           {"corners", corners},
+           {"reason", "no sensor measured it: the bounding box closes the model there"}});
+    }
+    std::stable_sort(faces.begin(), faces.end(), [](const json& a, const json& b) {
+      return a["area_m2"].get<double>() > b["area_m2"].get<double>();
+    });
+    const std::string pending_text =
+        json{{"vertices", requests}, {"surfaces", surfaces}, {"faces", faces}}.dump();
     const Descriptor* old_pending = s->Current(object, "object.verification");
     if (old_pending == nullptr || std::get<JsonText>(old_pending->value).text != pending_text ||
         out.requests_posted > 0) {

@@ -13,7 +13,10 @@
 //     stiffness, thin when the object is too low for a solid model, concave when sensing
 //     contradicts the convex model, convex otherwise (unknown without a model);
 //  4. post what should be verified next: a hypothesized vertex.location for each model vertex
-//     that no sensing has confirmed, and the list of pending checks (object.verification).
+//     that no sensing has confirmed, and the list of pending checks (object.verification):
+//     those vertices, the hypothesized surfaces, and the model's faces that no sensor measured
+//     (the bounding box closes the model there), largest first, each with its reason and its
+//     centre, normal and corners to aim at.
 // Each change is an event, so a client watching the blackboard sees the model improve.
 //
 // It reads the blackboard only (no sensor); thread-compatible (run it from the exploration
@@ -43,6 +46,8 @@ struct Options {
   double compliant_below_n_per_m = 20000.0;
   // A sensed vertex within this distance of a model vertex confirms (or rejects) it.
   double vertex_match_m = 0.004;
+  // A face of the model smaller than this is not asked to be verified (a sliver the box cuts).
+  double least_face_m2 = 25e-6;
 };
 
 struct Outcome {

@@ -23,14 +23,14 @@ struct Moments {
     sum += p;
     outer += p * p.transpose();
   }
-  // The plane (normal up) and the residual variance along its normal.
-  bool Fit(geometry::Plane* plane, double* variance) const {
+  // The plane (normal toward `up`) and the residual variance along its normal.
+  bool Fit(const Vec3& up, geometry::Plane* plane, double* variance) const {
     if (n < 3) return false;
     const Vec3 mean = sum / n;
     const Eigen::Matrix3d scatter = outer / n - mean * mean.transpose();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
     Vec3 normal = eig.eigenvectors().col(0);
-    if (normal.z() < 0) normal = -normal;
+    if (normal.dot(up) < 0) normal = -normal;
     // Collinear points fit any plane through their line.
     if (eig.eigenvalues()(1) < 1e-10) return false;
     Result<geometry::Plane> p = geometry::Plane::FromPointNormal(mean, normal);
@@ -45,19 +45,52 @@ struct Moments {
 
 PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
                                        const PatchOptions& options) {
-  const int rows = image.rows, cols = image.cols;
-  const size_t count = static_cast<size_t>(rows) * static_cast<size_t>(cols);
+  const size_t count =
+      static_cast<size_t>(std::max(0, image.rows)) * static_cast<size_t>(std::max(0, image.cols));
+  PointGrid grid;
+  if (image.rows > 0 && image.cols > 0 && image.z.size() == count) {
+    grid.rows = image.rows;
+    grid.cols = image.cols;
+    for (int r = 0; r < image.rows; ++r) {
+      for (int c = 0; c < image.cols; ++c) {
+        const float z = image.at(r, c);
+        grid.valid.push_back(std::isfinite(z));
+        grid.points.emplace_back(image.origin.x() + c * image.step_x_m,
+                                 image.origin.y() + r * image.step_y_m, std::isfinite(z) ? z : 0);
+      }
+    }
+  }
+  PatchSegmentation all = SegmentPointGrid(grid, options);
+  // The table is no patch.
+  PatchSegmentation out;
+  out.labels.assign(all.labels.size(), 0);
+  std::vector<int> renumbered(all.patches.size() + 1, 0);
+  for (size_t i = 0; i < all.patches.size(); ++i) {
+    const geometry::Plane& pl = all.patches[i].plane;
+    const bool table = pl.normal().z() > 0.999 &&
+                       std::abs(pl.offset() / pl.normal().z() - table_z) < options.table_band_m;
+    if (table) continue;
+    out.patches.push_back(std::move(all.patches[i]));
+    renumbered[i + 1] = static_cast<int>(out.patches.size());
+  }
+  for (size_t i = 0; i < all.labels.size(); ++i) out.labels[i] = renumbered[all.labels[i]];
+  return out;
+}
+
+PatchSegmentation SegmentPointGrid(const PointGrid& grid, const PatchOptions& options) {
+  const int rows = grid.rows, cols = grid.cols;
+  const size_t count =
+      static_cast<size_t>(std::max(0, rows)) * static_cast<size_t>(std::max(0, cols));
   PatchSegmentation out;
   out.labels.assign(count, 0);
-  if (rows <= 0 || cols <= 0 || image.z.size() != count) return out;
+  if (rows <= 0 || cols <= 0 || grid.points.size() != count || grid.valid.size() != count)
+    return out;
+  const Vec3 up = grid.toward_sensor.normalized();
   const auto index = [cols](int r, int c) { return static_cast<size_t>(r) * cols + c; };
   const auto valid = [&](int r, int c) {
-    return r >= 0 && c >= 0 && r < rows && c < cols && std::isfinite(image.at(r, c));
+    return r >= 0 && c >= 0 && r < rows && c < cols && grid.valid[index(r, c)];
   };
-  const auto point = [&](int r, int c) {
-    return Vec3(image.origin.x() + c * image.step_x_m, image.origin.y() + r * image.step_y_m,
-                image.at(r, c));
-  };
+  const auto point = [&](int r, int c) -> const Vec3& { return grid.points[index(r, c)]; };
   const double band = std::max(options.sigmas * options.noise_m, options.floor_m);
 
   // 1. Seeds: readings whose neighbourhood is one plane within the noise.
@@ -77,7 +110,7 @@ PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
       }
       geometry::Plane plane;
       double variance = 0;
-      if (m.n < 20 || !m.Fit(&plane, &variance)) continue;
+      if (m.n < 20 || !m.Fit(up, &plane, &variance)) continue;
       const double rms = std::sqrt(variance);
       if (rms <= band / 2) seeds.push_back({rms, r, c});
     }
@@ -102,7 +135,7 @@ PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
     }
     geometry::Plane plane;
     double variance = 0;
-    if (!m.Fit(&plane, &variance)) continue;
+    if (!m.Fit(up, &plane, &variance)) continue;
     Moments grown;
     std::vector<std::pair<int, int>> taken;
     std::deque<std::pair<int, int>> frontier{{s.r, s.c}};
@@ -114,7 +147,7 @@ PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
       taken.emplace_back(r, c);
       grown.Add(point(r, c));
       if (grown.n >= refit_at) {
-        (void)grown.Fit(&plane, &variance);
+        (void)grown.Fit(up, &plane, &variance);
         refit_at *= 1.5;
       }
       for (const auto& [dr, dc] :
@@ -129,7 +162,7 @@ PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
     members.push_back(std::move(taken));
   }
 
-  // 3. A last least-squares fit on each region's inliers; small regions and the table dropped.
+  // 3. A last least-squares fit on each region's inliers; small regions dropped.
   for (const auto& taken : members) {
     if (static_cast<int>(taken.size()) < options.min_points) continue;
     std::vector<Vec3> points;
@@ -147,12 +180,8 @@ PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
     if (static_cast<int>(inliers.size()) < options.min_points) continue;
     fit = FitPlane(inliers);
     if (!fit.ok() || fit->spread_m < 1e-4) continue;
-    const bool table =
-        fit->plane.normal().z() > 0.999 &&
-        std::abs(fit->plane.offset() / fit->plane.normal().z() - table_z) < options.table_band_m;
-    if (table) continue;
     PlanarPatch patch;
-    patch.plane = fit->plane;
+    patch.plane = fit->plane.normal().dot(up) >= 0 ? fit->plane : fit->plane.Flipped();
     patch.points = std::move(inliers);
     patch.rms_m = fit->rms_m;
     out.patches.push_back(std::move(patch));

@@ -32,7 +32,7 @@ struct PatchOptions {
 };
 
 struct PlanarPatch {
-  geometry::Plane plane;  // normal toward the sensor (up)
+  geometry::Plane plane;  // normal toward the sensor (up for an image looking down)
   std::vector<geometry::Vec3> points;
   double rms_m = 0;
 };
@@ -44,5 +44,16 @@ struct PatchSegmentation {
 
 PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
                                        const PatchOptions& options = {});
+
+// The same for the readings of a grid taken with the beam along any direction (a view of a
+// face from the side): row-major points in the robot frame, `valid` per reading, the normals
+// turned toward `toward_sensor` (minus the beam). Nothing is taken for the table here.
+struct PointGrid {
+  int rows = 0, cols = 0;
+  std::vector<geometry::Vec3> points;
+  std::vector<bool> valid;
+  geometry::Vec3 toward_sensor = geometry::Vec3::UnitZ();
+};
+PatchSegmentation SegmentPointGrid(const PointGrid& grid, const PatchOptions& options = {});
 
 }  // namespace aex::knowledge_sources::range

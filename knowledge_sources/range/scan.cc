@@ -66,6 +66,22 @@ Result<Profile> ScanDown(drivers::RangeSensor& laser, const Pose& flange_T_senso
   Profile p;
   p.readings = std::move(*r);
   p.length_m = (b - a).norm();
+  // A surface inside the standoff is taller than the window allowed for: the line again from
+  // higher up (the measuring range higher by 75 mm each time), each reading the first valid.
+  for (int raise = 1; raise <= 2; ++raise) {
+    const bool close = std::any_of(p.readings.begin(), p.readings.end(),
+                                   [](const drivers::RangeReading& x) { return x.too_close; });
+    if (!close) break;
+    const double z = window_z + 0.075 * raise;
+    Result<std::vector<drivers::RangeReading>> higher = RetryOnTimeout([&] {
+      return laser.Line(FlangeFor(flange_T_sensor, Vec3(a.x(), a.y(), z), down),
+                        FlangeFor(flange_T_sensor, Vec3(b.x(), b.y(), z), down), samples);
+    });
+    if (!higher.ok()) return higher.status();
+    for (size_t i = 0; i < p.readings.size() && i < higher->size(); ++i) {
+      if (p.readings[i].too_close) p.readings[i] = (*higher)[i];
+    }
+  }
   return p;
 }
 

@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "geometry/angles.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
+#include "knowledge_sources/range/face_view.h"
 #include "knowledge_sources/range/outline.h"
 #include "knowledge_sources/range/planar_patches.h"
 #include "knowledge_sources/range/scan.h"
@@ -91,6 +93,12 @@ bool KnownSurface(const State& state, EntityId object, const std::vector<Vec3>& 
     }
   }
   return false;
+}
+
+// How far `x` lies outside `box` (0 inside).
+double BoxDistance(const Box3& box, const Vec3& x) {
+  const Vec3 below = box.min() - x, above = x - box.max();
+  return below.cwiseMax(above).cwiseMax(0.0).norm();
 }
 
 // At most `n` of the points, evenly through the list.
@@ -177,6 +185,25 @@ std::optional<RangeImage> ImageDown(const Laser& laser, const geometry::Box2& re
   Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout([&] {
     return laser.sensor->Grid(corner, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols);
   });
+  // What was inside the standoff (taller than the window allowed for) again from higher up.
+  for (int raise = 1; raise <= 2 && r.ok(); ++raise) {
+    if (std::none_of(r->begin(), r->end(),
+                     [](const drivers::RangeReading& x) { return x.too_close; }))
+      break;
+    const Pose higher =
+        FlangeFor(laser.mount, Vec3(region.min().x(), region.min().y(), window_z + 0.075 * raise),
+                  -Vec3::UnitZ());
+    Result<std::vector<drivers::RangeReading>> again = RetryOnTimeout([&] {
+      return laser.sensor->Grid(higher, Vec3(size.x(), 0, 0), Vec3(0, size.y(), 0), rows, cols);
+    });
+    if (!again.ok()) {
+      r = again.status();
+      break;
+    }
+    for (size_t i = 0; i < r->size() && i < again->size(); ++i) {
+      if ((*r)[i].too_close) (*r)[i] = (*again)[i];
+    }
+  }
   laser.SetTime(batch);
   if (!r.ok()) {
     batch->Fail(FailureOf(r.status()));
@@ -295,6 +322,80 @@ class SurfaceTypeSource final : public KnowledgeSource {
       "range.surface_type", "range", {"object.position", "object.bbox"}, {"object.surface_type"}};
 };
 
+// Splits the scans' pieces into groups whose points lie within 7 mm of one another in plan
+// (the lines are 6.35 mm apart); with two or more groups of 30 points or more, each 10 mm
+// across, the largest stays with `object` (`seen` becomes its extent) and each other is posted
+// as a new object beside it. False when the scans measured one object.
+bool SplitApart(const State& state, EntityId object, double table,
+                const std::vector<ScanPiece>& pieces, Box3* seen, ActionBatch* batch) {
+  std::vector<Vec3> points;
+  for (const ScanPiece& piece : pieces)
+    points.insert(points.end(), piece.points.begin(), piece.points.end());
+  const size_t n = points.size();
+  if (n < 60) return false;
+  std::vector<int> parent(n);
+  for (size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);
+  const auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  // Cells of 7 mm: a point's neighbours are in its own cell and the eight around it.
+  constexpr double kLink = 0.007;
+  std::map<std::pair<int, int>, std::vector<int>> cells;
+  const auto cell_of = [&](const Vec3& q) {
+    return std::pair{static_cast<int>(std::floor(q.x() / kLink)),
+                     static_cast<int>(std::floor(q.y() / kLink))};
+  };
+  for (size_t i = 0; i < n; ++i) cells[cell_of(points[i])].push_back(static_cast<int>(i));
+  for (size_t i = 0; i < n; ++i) {
+    const auto [cx, cy] = cell_of(points[i]);
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto it = cells.find({cx + dx, cy + dy});
+        if (it == cells.end()) continue;
+        for (int j : it->second) {
+          if (j <= static_cast<int>(i) ||
+              (points[i].head<2>() - points[j].head<2>()).norm() > kLink)
+            continue;
+          parent[find(static_cast<int>(i))] = find(j);
+        }
+      }
+    }
+  }
+  std::map<int, std::vector<int>> groups;
+  for (size_t i = 0; i < n; ++i) groups[find(static_cast<int>(i))].push_back(static_cast<int>(i));
+  std::vector<std::vector<int>> big;
+  for (auto& [root, members] : groups) {
+    Box3 b;
+    for (int i : members) b.Extend(points[i]);
+    if (members.size() >= 30 && b.Size().head<2>().maxCoeff() >= 0.010)
+      big.push_back(std::move(members));
+  }
+  if (big.size() < 2) return false;
+  std::sort(big.begin(), big.end(), [](const std::vector<int>& a, const std::vector<int>& b) {
+    return a.size() > b.size();
+  });
+  const Entity* ws = state.AncestorOfKind(object, EntityKind::kWorkspace);
+  if (ws == nullptr) return false;
+  int next = static_cast<int>(state.EntitiesOfKind(EntityKind::kObject).size());
+  for (size_t g = 1; g < big.size(); ++g) {
+    Box3 b;
+    for (int i : big[g]) b.Extend(points[i]);
+    EntityRef o = batch->NewEntity(EntityKind::kObject, ws->id, "o" + std::to_string(++next));
+    PostOptions pos;
+    pos.uncertainty.covariance = {4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 1e-6};
+    const Vec3 c = b.Center();
+    batch->PostDescriptor(o, "object.position", Vec3(c.x(), c.y(), b.max().z()), pos);
+    batch->PostDescriptor(o, "object.bbox",
+                          Box3(Vec3(b.min().x() - 0.002, b.min().y() - 0.002, table),
+                               Vec3(b.max().x() + 0.002, b.max().y() + 0.002, b.max().z())));
+  }
+  Box3 mine;
+  for (int i : big[0]) mine.Extend(points[i]);
+  *seen = mine;
+  return true;
+}
+
 // --- range.surface_count -------------------------------------------------------------------
 
 class SurfaceCountSource final : public KnowledgeSource {
@@ -357,6 +458,25 @@ class SurfaceCountSource final : public KnowledgeSource {
       return batch->Fail(
           FailureKind::kTargetGone,
           "target vanished: no scan line found anything above the table in the object's box");
+    }
+    // What the scans measured falls apart into pieces with the table between them (the
+    // camera saw two objects close together as one): the largest piece is this object, each
+    // other a new one, with its own box, for its own scans.
+    if (state.Current(object, "object.bbox")->provenance.sensor == "vision" &&
+        SplitApart(state, object, table, pieces, &seen, batch)) {
+      PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
+      batch->PostDescriptor(
+          object, "object.bbox",
+          Box3(Vec3(seen.min().x() - 0.002, seen.min().y() - 0.002, table),
+               Vec3(seen.max().x() + 0.002, seen.max().y() + 0.002, seen.max().z())),
+          b);
+      if (const Descriptor* position = state.Current(object, "object.position")) {
+        PostOptions pos = PostOptions::Superseding(position->id);
+        pos.uncertainty.covariance = {4e-6, 0, 0, 0, 4e-6, 0, 0, 0, 1e-6};
+        const Vec3 c = seen.Center();
+        batch->PostDescriptor(object, "object.position", Vec3(c.x(), c.y(), seen.max().z()), pos);
+      }
+      return;  // scanned again in its new box
     }
     PostOptions count;
     count.uncertainty.confidence = 0.6;  // an approximation, to be verified (section 4.2.2)
@@ -736,6 +856,330 @@ class SideSurfacesSource final : public KnowledgeSource {
              {"object.outline", "surface.plane", "surface.points"}};
 };
 
+// --- range.view_faces ----------------------------------------------------------------------
+
+// The model-driven verification (the reference's hypothesise-and-verify of section 5.3, made
+// general): the data integration lists the faces of an object's model that no sensor measured
+// (object.verification "faces": the bounding box closes the model there). This takes the
+// largest one that no view has covered and looks at it: a range image with the beam along the
+// face's inward normal (tilted at most 55 deg from the vertical), over its corners and a margin,
+// in as many depth layers as the face spans along the beam; the image's planar patches (region
+// growing under the laser's noise, so never across an edge) are the object's faces there. A
+// patch on a known surface confirms it (its plane verified, measured again); a new one is a
+// new surface, verified when it faces as the model's face did (the face was there, where the box
+// closed it). What each view saw, or why it could not be taken (which limit, by how much), is
+// kept on the object (object.views), so that no face is looked at twice from the same side.
+class ViewFacesSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+      if (const Descriptor* c = state.Current(o, "object.category")) {
+        const std::string& category = std::get<std::string>(c->value);
+        if (category == "thin" || category == "compliant") continue;
+      }
+      if (Views(state, o).size() < kMaxViews && NextFace(state, o).is_object()) out.push_back(o);
+    }
+    return out;
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
+    Laser laser;
+    Box3 box;
+    double table = 0;
+    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
+      return;
+    const nlohmann::json face = NextFace(state, object);
+    if (!face.is_object())
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: no face of the model waits for a view");
+    FaceToView target;
+    target.point = ToVec(face["point"]);
+    target.normal = ToVec(face["normal"]).normalized();
+    for (const nlohmann::json& c : face["corners"]) target.corners.push_back(ToVec(c));
+    nlohmann::json view = {{"face", {{"point", face["point"]}, {"normal", face["normal"]}}}};
+
+    // The plan: the face's own direction, else from higher up or turned, until the arm reaches
+    // every window of the grid.
+    const FaceViewOptions options;
+    FaceView plan;
+    std::string why;
+    for (const auto& [tilt, turn] :
+         {std::pair{55.0, 0.0}, std::pair{45.0, 0.0}, std::pair{55.0, 30.0}, std::pair{55.0, -30.0},
+          std::pair{35.0, 0.0}}) {
+      FaceView p = PlanFaceView(target, options, geometry::Radians(tilt), geometry::Radians(turn));
+      if (!p.possible) {
+        if (why.empty()) why = p.why;
+        continue;
+      }
+      std::string unreachable;
+      if (GridReachable(laser, p, &unreachable)) {
+        plan = p;
+        break;
+      }
+      if (why.empty() || why.rfind("incidence", 0) == 0) why = unreachable;
+    }
+    if (!plan.possible) {
+      view["outcome"] = why.rfind("incidence", 0) == 0 ? "impossible" : "unreachable";
+      view["reason"] = why;
+      laser.SetTime(batch);
+      return Record(state, object, view, batch);
+    }
+    view["beam"] = {plan.beam.x(), plan.beam.y(), plan.beam.z()};
+    view["corner"] = {plan.corners[0].x(), plan.corners[0].y(), plan.corners[0].z()};
+    view["along_row"] = {plan.along_row.x(), plan.along_row.y(), plan.along_row.z()};
+    view["along_col"] = {plan.along_col.x(), plan.along_col.y(), plan.along_col.z()};
+    view["rows"] = plan.rows;
+    view["cols"] = plan.cols;
+    view["layers"] = plan.corners.size();
+
+    // The readings, layer by layer; each reading the nearest surface any layer saw.
+    PointGrid grid;
+    grid.rows = plan.rows;
+    grid.cols = plan.cols;
+    grid.toward_sensor = -plan.beam;
+    const size_t cells = static_cast<size_t>(plan.rows) * plan.cols;
+    grid.points.assign(cells, Vec3::Zero());
+    grid.valid.assign(cells, false);
+    std::vector<drivers::RangeReading> all;
+    for (const Vec3& corner : plan.corners) {
+      const Pose start = FlangeFor(laser.mount, corner, plan.beam);
+      if (Status moved = MoveClear(laser, box, table, start); !moved.ok()) {
+        laser.SetTime(batch);
+        const blackboard::Failure failure = FailureOf(moved);
+        if (failure.kind == FailureKind::kAborted) return batch->Fail(failure);
+        view["outcome"] = "blocked";
+        view["reason"] = failure.reason;
+        return Record(state, object, view, batch);
+      }
+      Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout([&] {
+        return laser.sensor->Grid(start, plan.along_row, plan.along_col, plan.rows, plan.cols);
+      });
+      if (!r.ok()) {
+        laser.SetTime(batch);
+        return batch->Fail(FailureOf(r.status()));
+      }
+      for (size_t i = 0; i < cells && i < r->size(); ++i) {
+        if (grid.valid[i] || !(*r)[i].valid) continue;
+        grid.valid[i] = true;
+        grid.points[i] = (*r)[i].point;
+      }
+      all.insert(all.end(), r->begin(), r->end());
+    }
+    laser.SetTime(batch);
+    batch->AddObservation(ScanObservation(all, "range_view", view.dump()));
+
+    // The patches on this object: the table is not, nor what lies nearer another object's box
+    // than this one's, or farther than 12 mm from it (the box may stop short of a face that no
+    // sensor measured, so it is no tight limit).
+    PatchOptions patch_options;
+    patch_options.noise_m = 5e-5 / std::max(0.3, std::cos(plan.incidence_rad));
+    const PatchSegmentation seg = SegmentPointGrid(grid, patch_options);
+    std::vector<Box3> others;
+    for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+      const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
+      if (b != nullptr) others.push_back(std::get<Box3>(b->value));
+    }
+    const auto ours = [&](const Vec3& x) {
+      const double d = BoxDistance(box, x);
+      if (d > 0.012 || x.z() < table + 0.0008) return false;
+      for (const Box3& other : others) {
+        if (BoxDistance(other, x) < d) return false;
+      }
+      return true;
+    };
+    nlohmann::json rejected = nlohmann::json::array();
+    int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
+    nlohmann::json found = nlohmann::json::array(), confirmed = nlohmann::json::array();
+    std::vector<std::pair<EntityId, Plane>> known;
+    for (EntityId e : state.Children(object, EntityKind::kSurface)) {
+      if (const Descriptor* d = state.Current(e, "surface.plane"))
+        known.emplace_back(e, std::get<Plane>(d->value));
+    }
+    for (const PlanarPatch& patch : seg.patches) {
+      const Plane& plane = patch.plane;
+      if (plane.normal().z() > 0.99 &&
+          std::abs(plane.offset() / plane.normal().z() - table) < 0.0015) {
+        rejected.push_back({{"points", patch.points.size()}, {"why", "the table"}});
+        continue;
+      }
+      std::vector<Vec3> on;
+      for (const Vec3& x : patch.points) {
+        if (ours(x)) on.push_back(x);
+      }
+      if (on.size() < kMinPoints || on.size() * 10 < patch.points.size() * 7) {
+        rejected.push_back({{"points", patch.points.size()},
+                            {"on_object", on.size()},
+                            {"why", "not on the object (another's, or beyond its box)"}});
+        continue;
+      }
+      Result<PlaneFit> fit = FitPlane(on);
+      if (!fit.ok()) continue;
+      Plane measured =
+          fit->plane.normal().dot(grid.toward_sensor) >= 0 ? fit->plane : fit->plane.Flipped();
+      const double baseline = std::max(0.004, 3.5 * fit->spread_m);
+      // A surface already known there: confirmed, its plane measured again.
+      EntityId same = 0;
+      for (const auto& [e, q] : known) {
+        double off = 0;
+        for (const Vec3& x : on) off += std::abs(q.SignedDistance(x));
+        off /= static_cast<double>(on.size());
+        if (q.AngleTo(measured) < geometry::Radians(4) && off < 0.0015) same = e;
+      }
+      if (same != 0) {
+        const Descriptor* old = state.Current(same, "surface.plane");
+        PostOptions p = PlaneOptions(baseline, DescriptorStatus::kVerified);
+        p.supersedes = old->id;
+        batch->PostDescriptor(same, "surface.plane", measured, p);
+        if (const Descriptor* pts = state.Current(same, "surface.points")) {
+          std::vector<Vec3> more = std::get<std::vector<Vec3>>(pts->value);
+          const std::vector<Vec3> add = Subsample(on, 60);
+          more.insert(more.end(), add.begin(), add.end());
+          batch->PostDescriptor(same, "surface.points", Subsample(more, 160),
+                                PostOptions::Superseding(pts->id));
+        } else {
+          batch->PostDescriptor(same, "surface.points", Subsample(on, 60));
+        }
+        confirmed.push_back(same);
+        continue;
+      }
+      // A new face: verified when it faces as the model's face did.
+      const bool as_expected =
+          measured.normal().dot(target.normal) > std::cos(geometry::Radians(30));
+      EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
+      batch->PostDescriptor(s, "surface.plane", measured,
+                            PlaneOptions(baseline, as_expected ? DescriptorStatus::kVerified
+                                                               : DescriptorStatus::kHypothesized));
+      batch->PostDescriptor(s, "surface.points", Subsample(on, 60));
+      known.emplace_back(0, measured);
+      found.push_back(
+          {{"normal", {measured.normal().x(), measured.normal().y(), measured.normal().z()}},
+           {"offset", measured.offset()},
+           {"points", on.size()},
+           {"rms_m", fit->rms_m}});
+    }
+    view["rejected_patches"] = rejected;
+    view["new_surfaces"] = found;
+    view["confirmed_surfaces"] = confirmed;
+    view["outcome"] = !found.empty() ? "measured" : !confirmed.empty() ? "confirmed" : "nothing";
+    if (found.empty() && confirmed.empty())
+      view["reason"] = "no planar patch of the object in the view (" +
+                       std::to_string(seg.patches.size()) + " patches in all)";
+    Record(state, object, view, batch);
+  }
+
+ private:
+  static constexpr size_t kMaxViews = 16;
+  static constexpr size_t kMinPoints = 20;
+
+  static Vec3 ToVec(const nlohmann::json& j) {
+    return j.is_array() && j.size() == 3 && j[0].is_number() && j[1].is_number() && j[2].is_number()
+               ? Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>())
+               : Vec3(Vec3::Zero());
+  }
+
+  static nlohmann::json Views(const State& state, EntityId object) {
+    const Descriptor* p = state.Current(object, "object.views");
+    if (p == nullptr) return nlohmann::json::array();
+    nlohmann::json j = nlohmann::json::parse(std::get<JsonText>(p->value).text, nullptr, false);
+    return j.is_array() ? j : nlohmann::json::array();
+  }
+
+  // The largest face the integration asks to measure that no view took or covered: a view
+  // covers a face whose centre lay inside its grid, seen from within 20 deg of the direction
+  // this face would be looked at from; a view that could not be taken covers the face it was
+  // for (its normal within 10 deg, its centre within 10 mm).
+  static nlohmann::json NextFace(const State& state, EntityId object) {
+    const Descriptor* v = state.Current(object, "object.verification");
+    if (v == nullptr) return nullptr;
+    const nlohmann::json j =
+        nlohmann::json::parse(std::get<JsonText>(v->value).text, nullptr, false);
+    if (!j.is_object() || !j.contains("faces") || !j["faces"].is_array()) return nullptr;
+    const nlohmann::json views = Views(state, object);
+    const FaceViewOptions options;
+    for (const nlohmann::json& f : j["faces"]) {
+      if (!f.is_object() || !f.contains("point") || !f.contains("normal") ||
+          !f.contains("corners") || !f["corners"].is_array())
+        continue;
+      FaceToView face;
+      face.point = ToVec(f["point"]);
+      face.normal = ToVec(f["normal"]);
+      if (face.normal.norm() < 0.5) continue;
+      face.normal.normalize();
+      const FaceView plan = PlanFaceView(face, options, options.max_tilt_rad);
+      bool covered = false;
+      for (const nlohmann::json& w : views) {
+        if (!w.is_object() || !w.contains("face")) continue;
+        const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
+        const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
+        if (wn.dot(face.normal) > std::cos(geometry::Radians(10)) &&
+            (wp - face.point).norm() < 0.01) {
+          covered = true;
+          break;
+        }
+        if (!w.contains("beam") || !plan.possible) continue;
+        const Vec3 beam = ToVec(w["beam"]);
+        if (beam.dot(plan.beam) > std::cos(geometry::Radians(20)) &&
+            ViewCovers(beam, ToVec(w["corner"]), ToVec(w["along_row"]), ToVec(w["along_col"]),
+                       face.point, 0.003)) {
+          covered = true;
+          break;
+        }
+      }
+      if (!covered) return f;
+    }
+    return nullptr;
+  }
+
+  // Whether the arm can put the window at every corner of every layer of the grid and at its
+  // middle (the reach is a shell about the shoulder); why not, when not.
+  static bool GridReachable(const Laser& laser, const FaceView& plan, std::string* why) {
+    for (const Vec3& c : plan.corners) {
+      for (const auto& [a, b] : {std::pair{0.0, 0.0}, std::pair{1.0, 0.0}, std::pair{0.0, 1.0},
+                                 std::pair{1.0, 1.0}, std::pair{0.5, 0.5}}) {
+        const Vec3 at = c + a * plan.along_row + b * plan.along_col;
+        if (!laser.arm->Reachable(FlangeFor(laser.mount, at, plan.beam), why)) return false;
+      }
+    }
+    return true;
+  }
+
+  // To `target` without passing through the object: up over everything first, across, then
+  // down, where the straight way is blocked.
+  static Status MoveClear(const Laser& laser, const Box3& box, double table, const Pose& target) {
+    Result<drivers::Motion> direct = laser.arm->MoveTo(target, 0);
+    if (direct.ok() || direct.status().code() == StatusCode::kAborted) return direct.status();
+    const double clear_z = std::max(box.max().z() + 0.1, table + 0.15);
+    const Pose now = laser.arm->CurrentPose();
+    for (const Pose& via :
+         {Pose(now.rotation(), Vec3(now.translation().x(), now.translation().y(),
+                                    std::max(now.translation().z(), clear_z))),
+          Pose(target.rotation(), Vec3(target.translation().x(), target.translation().y(),
+                                       std::max(target.translation().z(), clear_z)))}) {
+      Result<drivers::Motion> moved = laser.arm->MoveTo(via, 0);
+      if (!moved.ok()) return moved.status();
+    }
+    return laser.arm->MoveTo(target, 0).status();
+  }
+
+  static void Record(const State& state, EntityId object, const nlohmann::json& view,
+                     ActionBatch* batch) {
+    nlohmann::json all = Views(state, object);
+    all.push_back(view);
+    const Descriptor* old = state.Current(object, "object.views");
+    batch->PostDescriptor(object, "object.views", JsonText{all.dump()},
+                          old ? PostOptions::Superseding(old->id) : PostOptions{});
+  }
+
+  Spec spec_{"range.view_faces",
+             "range",
+             {"object.position", "object.bbox", "object.verification"},
+             {"surface.plane", "surface.points", "object.views"}};
+};
+
 // --- range.segment_image -------------------------------------------------------------------
 
 class SegmentImageSource final : public KnowledgeSource {
@@ -841,6 +1285,7 @@ void AddRangeSources(KnowledgeSourceList* list) {
   list->push_back(std::make_unique<SurfaceCountSource>());
   list->push_back(std::make_unique<SurfaceNormalSource>());
   list->push_back(std::make_unique<SurfaceTypeSource>());
+  list->push_back(std::make_unique<ViewFacesSource>());
   list->push_back(std::make_unique<VerifySurfaceSource>());
 }
 

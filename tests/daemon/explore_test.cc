@@ -137,8 +137,8 @@ TEST(ExploreTest, Experiment7sTwoOrderingsGiveTheSameModelFeatures) {
 
 // Auto mode against the reference's fixed sequence (every task on every target in the order of
 // section 5.3, scenes/orders/reference.json): fewer sensing actions over the eight scenes, and
-// the same accuracy — the same features for every object the two model alike (give or take a
-// split corner) and volumes within 0.05
+// no less accuracy — the same features for every object the two model alike (give or take a
+// split corner) unless auto's are the truth's, and volumes no more than 0.05 below
 // (the thin ones have no solid model to compare, and a curved or concave one's features are
 // noisy either way).
 TEST(ExploreTest, AutoNeedsNoMoreActionsThanTheReferenceSequenceAtEqualAccuracy) {
@@ -158,10 +158,15 @@ TEST(ExploreTest, AutoNeedsNoMoreActionsThanTheReferenceSequenceAtEqualAccuracy)
     for (const auto& [id, x] : ao) {
       if (!fo.count(id) || x["model"].is_null() || x["category"] == "thin") continue;
       const nlohmann::json& y = fo.at(id);
-      EXPECT_NEAR(x["truth"]["errors"]["volume_iou"].get<double>(),
-                  y["truth"]["errors"]["volume_iou"].get<double>(), 0.05)
+      // Auto may model more than the sequence does (it looks at the faces the sequence's
+      // mechanisms leave unmeasured): never less well.
+      EXPECT_GE(x["truth"]["errors"]["volume_iou"].get<double>(),
+                y["truth"]["errors"]["volume_iou"].get<double>() - 0.05)
           << scene << " " << id;
-      if (x["category"] == "convex" && y["category"] == "convex" && id != "foam_cylinder") {
+      const bool as_truth = Features(x)[0] == x["truth"]["features"]["surfaces"] &&
+                            Features(x)[1] == x["truth"]["features"]["vertices"];
+      if (x["category"] == "convex" && y["category"] == "convex" && id != "foam_cylinder" &&
+          !as_truth) {
         // The same surfaces and parallel pairs; a box corner may split into two vertices (one
         // more edge) when the noise of the planes meeting there lands badly, either way.
         const nlohmann::json fx = Features(x), fy = Features(y);
