@@ -23,11 +23,13 @@ Result<Order> LoadOrder(const std::string& path) {
     if (!name.ok()) return name.status();
     const std::string targets =
         s.contains("targets") && s["targets"].is_string() ? s["targets"].get<std::string>() : "?";
-    if (s.contains("targets") && targets != "each" && targets != "first") {
-      return where.At("targets").Error("expected \"each\" or \"first\", got " +
+    if (s.contains("targets") && targets != "each" && targets != "first" &&
+        targets != "until_done") {
+      return where.At("targets").Error("expected \"each\", \"first\" or \"until_done\", got " +
                                        Shown(s["targets"]));
     }
-    order.steps.push_back({*name, !s.contains("targets") || targets == "each"});
+    order.steps.push_back(
+        {*name, !s.contains("targets") || targets != "first", targets == "until_done"});
   }
   return order;
 }
@@ -53,7 +55,7 @@ bool OrderReplayer::ChooseNext(Engine& engine) {
     for (const scheduler::Activation& a : engine.Offer().activations) {
       if (a.knowledge_source == step.knowledge_source && !done_in_step_.count(a.target)) {
         chose = engine.Choose(a.knowledge_source, a.target, "order", order_.path).ok();
-        done_in_step_.insert(a.target);
+        if (!step.until_done || !chose) done_in_step_.insert(a.target);
         break;
       }
     }

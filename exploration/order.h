@@ -1,6 +1,7 @@
 // A fixed order of steps to replay (aex-order/1), as the operator of the reference's
 // experiment 7 chose the tasks by hand: each step names a knowledge source and runs it on
-// every target it is offered for ("each") or on the first ("first"), in the order of the file.
+// every target it is offered for ("each"), on the first ("first"), or on every target again and
+// again while it is offered ("until_done"), in the order of the file.
 //
 //   {"format": "aex-order/1", "steps": [{"knowledge_source": "vision.localize_objects",
 //                                        "targets": "first"}, ...]}
@@ -22,6 +23,7 @@ class Engine;
 struct OrderStep {
   std::string knowledge_source;
   bool each = true;
+  bool until_done = false;  // on each target again while it is offered ("until_done")
 };
 
 struct Order {

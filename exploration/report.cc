@@ -137,6 +137,9 @@ Result<std::string> BuildReport(const State& s, SessionId session, const Truth* 
     const Entity* workspace = s.entity(object->parent);
     const Action* found_by = workspace != nullptr ? s.action(workspace->action) : nullptr;
     if (found_by != nullptr && found_by->session != session) continue;  // another session's
+    // An object found to be part of another (its position rejected) is no object.
+    if (s.Current(o, "object.position") == nullptr && !s.History(o, "object.position").empty())
+      continue;
     json obj = ObjectJson(s, o);
     if (truth != nullptr && !obj["position"].is_null()) {
       const json& p = obj["position"];

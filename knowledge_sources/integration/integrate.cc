@@ -296,12 +296,15 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     for (size_t g = 0; g < groups.size(); ++g) {
       if (status[g] == DescriptorStatus::kHypothesized) surfaces.push_back(survivor[g]);
     }
-    // Faces of the model that no sensor measured (the bounding box closes it there), largest
-    // first, each with its reason, its centre, outward normal and corners, for a measurement
-    // that settles it: the model-driven verification of reference section 5.3, made general.
-    json faces = json::array();
+    // Faces of the model that no sensor measured (the bounding box closes it there), then
+    // those measured but not verified, each kind largest first, each with its reason, its
+    // centre, outward normal and corners, for a measurement that settles it: the model-driven
+    // verification of reference section 5.3, made general.
+    json faces = json::array(), unverified = json::array();
     for (const auto& f : poly.faces) {
-      if (is_sensed[f.plane] || f.is_hole || f.loop.size() < 3) continue;
+      if (f.is_hole || f.loop.size() < 3) continue;
+      const int g = group_of[f.plane];
+      if (is_sensed[f.plane] && (g < 0 || status[g] == DescriptorStatus::kVerified)) continue;
       Vec3 centroid = Vec3::Zero(), twice_area = Vec3::Zero();
       json corners = json::array();
       for (size_t i = 0; i < f.loop.size(); ++i) {
@@ -314,16 +317,23 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
       const Vec3 n = poly.planes[f.plane].normal();
       // Slivers the box cuts; the base on the table (it rests there).
       if (area < options.least_face_m2 || n.z() < -0.99) continue;
-      faces.push_back(
-          {{"point", Vec(centroid)},
-           {"normal", Vec(n)},
-           {"area_m2", area},
-           {"corners", corners},
-           {"reason", "no sensor measured it: the bounding box closes the model there"}});
+      json face = {
+          {"point", Vec(centroid)}, {"normal", Vec(n)}, {"area_m2", area}, {"corners", corners}};
+      if (!is_sensed[f.plane]) {
+        face["reason"] = "no sensor measured it: the bounding box closes the model there";
+        faces.push_back(face);
+      } else {
+        face["surface"] = survivor[g];
+        face["reason"] = "measured once, not verified";
+        unverified.push_back(face);
+      }
     }
-    std::stable_sort(faces.begin(), faces.end(), [](const json& a, const json& b) {
-      return a["area_m2"].get<double>() > b["area_m2"].get<double>();
-    });
+    for (json* list : {&faces, &unverified}) {
+      std::stable_sort(list->begin(), list->end(), [](const json& a, const json& b) {
+        return a["area_m2"].get<double>() > b["area_m2"].get<double>();
+      });
+    }
+    for (json& f : unverified) faces.push_back(std::move(f));
     const std::string pending_text =
         json{{"vertices", requests}, {"surfaces", surfaces}, {"faces", faces}}.dump();
     const Descriptor* old_pending = s->Current(object, "object.verification");

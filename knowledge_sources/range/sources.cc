@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "geometry/angles.h"
+#include "geometry/polygon.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/range/face_view.h"
@@ -322,15 +323,34 @@ class SurfaceTypeSource final : public KnowledgeSource {
       "range.surface_type", "range", {"object.position", "object.bbox"}, {"object.surface_type"}};
 };
 
-// Splits the scans' pieces into groups whose points lie within 7 mm of one another in plan
-// (the lines are 6.35 mm apart); with two or more groups of 30 points or more, each 10 mm
-// across, the largest stays with `object` (`seen` becomes its extent) and each other is posted
-// as a new object beside it. False when the scans measured one object.
-bool SplitApart(const State& state, EntityId object, double table,
-                const std::vector<ScanPiece>& pieces, Box3* seen, ActionBatch* batch) {
+// Splits what the scan lines measured above the table into groups: readings within 7 mm of
+// one another in plan (the lines are 6.35 mm apart) are one group, and so are two groups that a
+// line passes from one to the other without meeting the table between them (a steep face the
+// beam cannot read leaves a gap, not the table). Groups of 30 readings or more, 10 mm across,
+// with their middle inside the object's box and outside every other object's, are objects:
+// with two or more, the largest stays with `object` (`seen` becomes its extent) and each other
+// is posted as a new object beside it. False when the scans measured one object in its box.
+bool SplitApart(const State& state, EntityId object, const Box3& box, double table,
+                const std::vector<std::vector<drivers::RangeReading>>& lines, Box3* seen,
+                ActionBatch* batch) {
+  constexpr double kTableBand = 0.0015;
   std::vector<Vec3> points;
-  for (const ScanPiece& piece : pieces)
-    points.insert(points.end(), piece.points.begin(), piece.points.end());
+  std::vector<std::vector<int>> on_line;  // per line: the index of each reading's point, -1 for
+                                          // the table, -2 for none
+  for (const auto& line : lines) {
+    std::vector<int> idx;
+    for (const drivers::RangeReading& r : line) {
+      if (!r.valid) {
+        idx.push_back(-2);
+      } else if (r.point.z() <= table + kTableBand) {
+        idx.push_back(-1);
+      } else {
+        idx.push_back(static_cast<int>(points.size()));
+        points.push_back(r.point);
+      }
+    }
+    on_line.push_back(std::move(idx));
+  }
   const size_t n = points.size();
   if (n < 60) return false;
   std::vector<int> parent(n);
@@ -362,13 +382,75 @@ bool SplitApart(const State& state, EntityId object, double table,
       }
     }
   }
+  for (const std::vector<int>& idx : on_line) {
+    int last = -1;
+    for (int k : idx) {
+      if (k == -1) last = -1;  // the table between
+      if (k < 0) continue;
+      if (last >= 0) parent[find(last)] = find(k);
+      last = k;
+    }
+  }
   std::map<int, std::vector<int>> groups;
   for (size_t i = 0; i < n; ++i) groups[find(static_cast<int>(i))].push_back(static_cast<int>(i));
+  std::vector<Box3> others;
+  const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
+  // The group with the most readings in the object's own box is the object; when it goes on
+  // beyond that box (3 mm and more) into the box of another object that nothing has measured
+  // yet (the camera saw one object as two), that one is this one: its position and box are
+  // rejected and this box grows over it, for scans again.
+  int main = -1;
+  size_t most = 0;
+  for (const auto& [root, members] : groups) {
+    size_t in = 0;
+    for (int i : members) in += own.Contains(points[i].head<2>());
+    if (in > most) most = in, main = root;
+  }
+  bool merged = false;
+  Box3 grown = box;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
+    if (b == nullptr) continue;
+    const Box3 other = std::get<Box3>(b->value);
+    const geometry::Box2 plan =
+        geometry::Box2(other.min().head<2>(), other.max().head<2>()).Inflated(-0.001);
+    // Readings of the object beyond its own box (3 mm and more) in the other's.
+    size_t in = 0;
+    const geometry::Box2 near = own.Inflated(0.003);
+    if (main >= 0) {
+      for (int i : groups[main])
+        in += plan.Contains(points[i].head<2>()) && !near.Contains(points[i].head<2>());
+    }
+    const Descriptor* p = state.Current(o, "object.position");
+    if (in >= 10 && state.Children(o, EntityKind::kSurface).empty() && p != nullptr &&
+        b->provenance.sensor == "vision") {
+      const std::string why = "the laser measured it as one with object " + std::to_string(object);
+      batch->ChangeStatus(b->id, DescriptorStatus::kRejected, why);
+      batch->ChangeStatus(p->id, DescriptorStatus::kRejected, why);
+      grown.Extend(other.min());
+      grown.Extend(other.max());
+      merged = true;
+      continue;
+    }
+    others.push_back(other);
+  }
+  if (merged) {
+    *seen =
+        Box3(Vec3(grown.min().x(), grown.min().y(), table),
+             Vec3(grown.max().x(), grown.max().y(), std::max(grown.max().z(), seen->max().z())));
+    return true;
+  }
   std::vector<std::vector<int>> big;
   for (auto& [root, members] : groups) {
     Box3 b;
     for (int i : members) b.Extend(points[i]);
-    if (members.size() >= 30 && b.Size().head<2>().maxCoeff() >= 0.010)
+    const geometry::Vec2 middle = b.Center().head<2>();
+    bool elsewhere = !own.Contains(middle);
+    for (const Box3& other : others) {
+      elsewhere = elsewhere ||
+                  geometry::Box2(other.min().head<2>(), other.max().head<2>()).Contains(middle);
+    }
+    if (members.size() >= 30 && b.Size().head<2>().maxCoeff() >= 0.010 && !elsewhere)
       big.push_back(std::move(members));
   }
   if (big.size() < 2) return false;
@@ -417,6 +499,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     const double window = WindowHeight(table, box.max().z());
     std::vector<int> counts[2];
     std::vector<ScanPiece> pieces;
+    std::vector<std::vector<drivers::RangeReading>> lines;
     Box3 seen;
     for (int axis = 0; axis < 2; ++axis) {
       const int other = 1 - axis;
@@ -436,6 +519,7 @@ class SurfaceCountSource final : public KnowledgeSource {
           laser.SetTime(batch);
           return batch->Fail(FailureOf(profile.status()));
         }
+        lines.push_back(profile->readings);
         const LineCount line =
             CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
         counts[axis].push_back(line.surfaces);
@@ -462,8 +546,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     // What the scans measured falls apart into pieces with the table between them (the
     // camera saw two objects close together as one): the largest piece is this object, each
     // other a new one, with its own box, for its own scans.
-    if (state.Current(object, "object.bbox")->provenance.sensor == "vision" &&
-        SplitApart(state, object, table, pieces, &seen, batch)) {
+    if (SplitApart(state, object, box, table, lines, &seen, batch)) {
       PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
       batch->PostDescriptor(
           object, "object.bbox",
@@ -860,15 +943,17 @@ class SideSurfacesSource final : public KnowledgeSource {
 
 // The model-driven verification (the reference's hypothesise-and-verify of section 5.3, made
 // general): the data integration lists the faces of an object's model that no sensor measured
-// (object.verification "faces": the bounding box closes the model there). This takes the
-// largest one that no view has covered and looks at it: a range image with the beam along the
-// face's inward normal (tilted at most 55 deg from the vertical), over its corners and a margin,
-// in as many depth layers as the face spans along the beam; the image's planar patches (region
-// growing under the laser's noise, so never across an edge) are the object's faces there. A
-// patch on a known surface confirms it (its plane verified, measured again); a new one is a
-// new surface, verified when it faces as the model's face did (the face was there, where the box
-// closed it). What each view saw, or why it could not be taken (which limit, by how much), is
-// kept on the object (object.views), so that no face is looked at twice from the same side.
+// (the bounding box closes the model there) and those measured once but not verified
+// (object.verification "faces"). This takes the first one that no view has covered and looks
+// at it from the direction, of those that meet it within the incidence limit, that sees the
+// most of the listed faces (by area, the more squarely the better): a range image over their
+// corners and a margin, in as many depth layers as they span along the beam. The image's planar
+// patches (region growing under the laser's noise, so never across an edge) are the object's
+// faces there. A patch on a known surface (its plane within 4 deg and 1.5 mm, or the surface's
+// own measured points on the patch's plane) verifies it, with the plane the patch measured; a
+// new one is a new surface, verified when it faces as a listed face did (the face was there).
+// What each view saw, or why it could not be taken (which limit, by how much), is kept on the
+// object (object.views), so that no face is looked at twice from the same side.
 class ViewFacesSource final : public KnowledgeSource {
  public:
   const Spec& spec() const override { return spec_; }
@@ -880,7 +965,7 @@ class ViewFacesSource final : public KnowledgeSource {
         const std::string& category = std::get<std::string>(c->value);
         if (category == "thin" || category == "compliant") continue;
       }
-      if (Views(state, o).size() < kMaxViews && NextFace(state, o).is_object()) out.push_back(o);
+      if (Views(state, o).size() < kMaxViews && !Pending(state, o).empty()) out.push_back(o);
     }
     return out;
   }
@@ -892,46 +977,63 @@ class ViewFacesSource final : public KnowledgeSource {
     double table = 0;
     if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
       return;
-    const nlohmann::json face = NextFace(state, object);
-    if (!face.is_object())
+    const std::vector<FaceToView> pending = Pending(state, object);
+    if (pending.empty())
       return batch->Fail(FailureKind::kTargetGone,
                          "target vanished: no face of the model waits for a view");
-    FaceToView target;
-    target.point = ToVec(face["point"]);
-    target.normal = ToVec(face["normal"]).normalized();
-    for (const nlohmann::json& c : face["corners"]) target.corners.push_back(ToVec(c));
-    nlohmann::json view = {{"face", {{"point", face["point"]}, {"normal", face["normal"]}}}};
-
-    // The plan: the face's own direction, else from higher up or turned, until the arm reaches
-    // every window of the grid.
+    const FaceToView& first = pending.front();
+    nlohmann::json view = {
+        {"face", {{"point", Json(first.point)}, {"normal", Json(first.normal)}}}};
     const FaceViewOptions options;
-    FaceView plan;
+
+    // The directions that meet the first face, best first: those that see the most of the
+    // listed faces, weighted by area and by how squarely.
     std::string why;
-    for (const auto& [tilt, turn] :
-         {std::pair{55.0, 0.0}, std::pair{45.0, 0.0}, std::pair{55.0, 30.0}, std::pair{55.0, -30.0},
-          std::pair{35.0, 0.0}}) {
-      FaceView p = PlanFaceView(target, options, geometry::Radians(tilt), geometry::Radians(turn));
-      if (!p.possible) {
-        if (why.empty()) why = p.why;
-        continue;
-      }
-      std::string unreachable;
-      if (GridReachable(laser, p, &unreachable)) {
-        plan = p;
-        break;
-      }
-      if (why.empty() || why.rfind("incidence", 0) == 0) why = unreachable;
-    }
-    if (!plan.possible) {
-      view["outcome"] = why.rfind("incidence", 0) == 0 ? "impossible" : "unreachable";
+    std::vector<Vec3> beams = CandidateBeams(first, options);
+    if (beams.empty()) {
+      (void)BeamFor(first, options, options.max_tilt_rad, 0, &why);
+      view["outcome"] = "impossible";
       view["reason"] = why;
       laser.SetTime(batch);
       return Record(state, object, view, batch);
     }
-    view["beam"] = {plan.beam.x(), plan.beam.y(), plan.beam.z()};
-    view["corner"] = {plan.corners[0].x(), plan.corners[0].y(), plan.corners[0].z()};
-    view["along_row"] = {plan.along_row.x(), plan.along_row.y(), plan.along_row.z()};
-    view["along_col"] = {plan.along_col.x(), plan.along_col.y(), plan.along_col.z()};
+    std::vector<std::pair<double, size_t>> order;
+    for (size_t i = 0; i < beams.size(); ++i) {
+      double score = 0;
+      for (const FaceToView& f : pending) {
+        const double inc = Incidence(beams[i], f.normal);
+        if (inc <= options.max_incidence_rad) score += f.area_m2 * std::cos(inc);
+      }
+      order.emplace_back(-score, i);
+    }
+    std::stable_sort(order.begin(), order.end());
+    FaceView plan;
+    bool planned = false;
+    for (size_t k = 0; k < order.size() && k < 8 && !planned; ++k) {
+      const Vec3& beam = beams[order[k].second];
+      std::vector<FaceToView> seen;
+      for (const FaceToView& f : pending) {
+        if (Incidence(beam, f.normal) <= options.max_incidence_rad) seen.push_back(f);
+      }
+      const FaceView p = PlanView(seen, beam, options);
+      std::string unreachable;
+      if (GridReachable(laser, p, &unreachable)) {
+        plan = p;
+        planned = true;
+      } else if (why.empty()) {
+        why = unreachable;
+      }
+    }
+    if (!planned) {
+      view["outcome"] = "unreachable";
+      view["reason"] = why;
+      laser.SetTime(batch);
+      return Record(state, object, view, batch);
+    }
+    view["beam"] = Json(plan.beam);
+    view["corner"] = Json(plan.corners[0]);
+    view["along_row"] = Json(plan.along_row);
+    view["along_col"] = Json(plan.along_col);
     view["rows"] = plan.rows;
     view["cols"] = plan.cols;
     view["layers"] = plan.corners.size();
@@ -971,12 +1073,122 @@ class ViewFacesSource final : public KnowledgeSource {
     }
     laser.SetTime(batch);
     batch->AddObservation(ScanObservation(all, "range_view", view.dump()));
+    Interpret(state, object, box, table, grid, plan, pending, &view, batch);
+    Record(state, object, view, batch);
+  }
 
-    // The patches on this object: the table is not, nor what lies nearer another object's box
-    // than this one's, or farther than 12 mm from it (the box may stop short of a face that no
-    // sensor measured, so it is no tight limit).
+ private:
+  static constexpr size_t kMaxViews = 16;
+  static constexpr size_t kMinPoints = 20;
+  static constexpr double kMountTiltRad = 0.0087;
+
+  static nlohmann::json Json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+  static Vec3 ToVec(const nlohmann::json& j) {
+    return j.is_array() && j.size() == 3 && j[0].is_number() && j[1].is_number() && j[2].is_number()
+               ? Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>())
+               : Vec3(Vec3::Zero());
+  }
+
+  static nlohmann::json Views(const State& state, EntityId object) {
+    const Descriptor* p = state.Current(object, "object.views");
+    if (p == nullptr) return nlohmann::json::array();
+    nlohmann::json j = nlohmann::json::parse(std::get<JsonText>(p->value).text, nullptr, false);
+    return j.is_array() ? j : nlohmann::json::array();
+  }
+
+  // The faces the integration asks to measure, in its order, that no view covered: a view
+  // covers a face it met within the incidence limit with the face's centre inside its grid; a
+  // view that could not be taken covers the face it was for (its normal within 10 deg, its
+  // centre within 10 mm).
+  static std::vector<FaceToView> Pending(const State& state, EntityId object) {
+    std::vector<FaceToView> out;
+    const Descriptor* v = state.Current(object, "object.verification");
+    nlohmann::json j =
+        v != nullptr ? nlohmann::json::parse(std::get<JsonText>(v->value).text, nullptr, false)
+                     : nlohmann::json();
+    if (!j.is_object() || !j.contains("faces") || !j["faces"].is_array())
+      j = BoxFaces(state, object);
+    if (!j.is_object() || !j.contains("faces") || !j["faces"].is_array()) return out;
+    const nlohmann::json views = Views(state, object);
+    const FaceViewOptions options;
+    for (const nlohmann::json& f : j["faces"]) {
+      if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;
+      FaceToView face;
+      face.point = ToVec(f.value("point", nlohmann::json()));
+      face.normal = ToVec(f.value("normal", nlohmann::json()));
+      face.area_m2 = f.value("area_m2", 0.0);
+      face.surface = f.value("surface", int64_t{0});
+      if (face.normal.norm() < 0.5) continue;
+      face.normal.normalize();
+      for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
+      bool covered = false;
+      for (const nlohmann::json& w : views) {
+        if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
+        const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
+        const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
+        if (!w.contains("beam")) {
+          covered = wn.dot(face.normal) > std::cos(geometry::Radians(10)) &&
+                    (wp - face.point).norm() < 0.01;
+        } else {
+          const Vec3 beam = ToVec(w["beam"]);
+          covered = beam.norm() > 0.5 &&
+                    Incidence(beam, face.normal) <= options.max_incidence_rad &&
+                    ViewCovers(beam, ToVec(w["corner"]), ToVec(w["along_row"]),
+                               ToVec(w["along_col"]), face.point, 0.003);
+        }
+        if (covered) break;
+      }
+      if (!covered) out.push_back(std::move(face));
+    }
+    return out;
+  }
+
+  // An object with a box that has a height but no model yet (no plane measured): the box's
+  // top and sides are the faces to look at, as the integration would list them.
+  static nlohmann::json BoxFaces(const State& state, EntityId object) {
+    if (state.Current(object, "object.model") != nullptr) return nullptr;
+    const Descriptor* b = state.Current(object, "object.bbox");
+    if (b == nullptr) return nullptr;
+    const Box3 box = std::get<Box3>(b->value);
+    if (box.Size().minCoeff() <= 0) return nullptr;
+    nlohmann::json faces = nlohmann::json::array();
+    const Vec3 lo = box.min(), hi = box.max();
+    const auto face = [&](const Vec3& n, std::vector<Vec3> corners) {
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& x : corners) c += x / static_cast<double>(corners.size());
+      nlohmann::json list = nlohmann::json::array();
+      for (const Vec3& x : corners) list.push_back(Json(x));
+      const double area = (corners[1] - corners[0]).cross(corners[3] - corners[0]).norm();
+      faces.push_back(
+          {{"point", Json(c)}, {"normal", Json(n)}, {"area_m2", area}, {"corners", list}});
+    };
+    face(Vec3::UnitZ(), {Vec3(lo.x(), lo.y(), hi.z()), Vec3(hi.x(), lo.y(), hi.z()),
+                         Vec3(hi.x(), hi.y(), hi.z()), Vec3(lo.x(), hi.y(), hi.z())});
+    face(-Vec3::UnitX(), {Vec3(lo.x(), lo.y(), lo.z()), Vec3(lo.x(), hi.y(), lo.z()),
+                          Vec3(lo.x(), hi.y(), hi.z()), Vec3(lo.x(), lo.y(), hi.z())});
+    face(Vec3::UnitX(), {Vec3(hi.x(), lo.y(), lo.z()), Vec3(hi.x(), hi.y(), lo.z()),
+                         Vec3(hi.x(), hi.y(), hi.z()), Vec3(hi.x(), lo.y(), hi.z())});
+    face(-Vec3::UnitY(), {Vec3(lo.x(), lo.y(), lo.z()), Vec3(hi.x(), lo.y(), lo.z()),
+                          Vec3(hi.x(), lo.y(), hi.z()), Vec3(lo.x(), lo.y(), hi.z())});
+    face(Vec3::UnitY(), {Vec3(lo.x(), hi.y(), lo.z()), Vec3(hi.x(), hi.y(), lo.z()),
+                         Vec3(hi.x(), hi.y(), hi.z()), Vec3(lo.x(), hi.y(), hi.z())});
+    return {{"faces", faces}};
+  }
+
+  // The view's patches on the blackboard: the table is no face of the object, nor what lies
+  // nearer another object's box than this one's, or farther than 12 mm from it (the box may
+  // stop short of a face no sensor measured, so it is no tight limit).
+  static void Interpret(const State& state, EntityId object, const Box3& box, double table,
+                        const PointGrid& grid, const FaceView& plan,
+                        const std::vector<FaceToView>& pending, nlohmann::json* view,
+                        ActionBatch* batch) {
     PatchOptions patch_options;
-    patch_options.noise_m = 5e-5 / std::max(0.3, std::cos(plan.incidence_rad));
+    double worst = 0;
+    for (const FaceToView& f : pending) {
+      const double inc = Incidence(plan.beam, f.normal);
+      if (inc <= FaceViewOptions().max_incidence_rad) worst = std::max(worst, inc);
+    }
+    patch_options.noise_m = 5e-5 / std::max(0.3, std::cos(worst));
     const PatchSegmentation seg = SegmentPointGrid(grid, patch_options);
     std::vector<Box3> others;
     for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
@@ -991,14 +1203,24 @@ class ViewFacesSource final : public KnowledgeSource {
       }
       return true;
     };
-    nlohmann::json rejected = nlohmann::json::array();
-    int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
-    nlohmann::json found = nlohmann::json::array(), confirmed = nlohmann::json::array();
-    std::vector<std::pair<EntityId, Plane>> known;
+    struct Known {
+      EntityId surface;
+      Plane plane;
+      std::vector<Vec3> points;
+    };
+    std::vector<Known> known;
     for (EntityId e : state.Children(object, EntityKind::kSurface)) {
-      if (const Descriptor* d = state.Current(e, "surface.plane"))
-        known.emplace_back(e, std::get<Plane>(d->value));
+      const Descriptor* d = state.Current(e, "surface.plane");
+      if (d == nullptr) continue;
+      Known k{e, std::get<Plane>(d->value), {}};
+      if (const Descriptor* p = state.Current(e, "surface.points"))
+        k.points = std::get<std::vector<Vec3>>(p->value);
+      known.push_back(std::move(k));
     }
+    int next = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
+    nlohmann::json found = nlohmann::json::array(), confirmed = nlohmann::json::array(),
+                   rejected = nlohmann::json::array();
+    std::vector<EntityId> taken;
     for (const PlanarPatch& patch : seg.patches) {
       const Plane& plane = patch.plane;
       if (plane.normal().z() > 0.99 &&
@@ -1018,120 +1240,130 @@ class ViewFacesSource final : public KnowledgeSource {
       }
       Result<PlaneFit> fit = FitPlane(on);
       if (!fit.ok()) continue;
-      Plane measured =
+      const Plane measured =
           fit->plane.normal().dot(grid.toward_sensor) >= 0 ? fit->plane : fit->plane.Flipped();
       const double baseline = std::max(0.004, 3.5 * fit->spread_m);
-      // A surface already known there: confirmed, its plane measured again.
+      // The mount's calibrated tilt (about 0.5 deg) shears what a beam at a steep incidence
+      // reads: the plane's normal is known no better than that share of it.
+      const double sigma_n = kMountTiltRad * std::sin(Incidence(plan.beam, measured.normal()));
+      // A surface already known there: the same plane, or its own points on this one.
       EntityId same = 0;
-      for (const auto& [e, q] : known) {
+      for (const Known& k : known) {
+        if (std::find(taken.begin(), taken.end(), k.surface) != taken.end()) continue;
         double off = 0;
-        for (const Vec3& x : on) off += std::abs(q.SignedDistance(x));
+        for (const Vec3& x : on) off += std::abs(k.plane.SignedDistance(x));
         off /= static_cast<double>(on.size());
-        if (q.AngleTo(measured) < geometry::Radians(4) && off < 0.0015) same = e;
+        int agree = 0;
+        for (const Vec3& x : k.points) agree += std::abs(measured.SignedDistance(x)) < 0.001;
+        const bool points_on = k.points.size() >= 3 &&
+                               agree * 10 >= static_cast<int>(k.points.size()) * 8 &&
+                               k.plane.AngleTo(measured) < geometry::Radians(30);
+        if ((k.plane.AngleTo(measured) < geometry::Radians(4) && off < 0.0015) || points_on) {
+          same = k.surface;
+          break;
+        }
       }
       if (same != 0) {
+        taken.push_back(same);
         const Descriptor* old = state.Current(same, "surface.plane");
-        PostOptions p = PlaneOptions(baseline, DescriptorStatus::kVerified);
-        p.supersedes = old->id;
-        batch->PostDescriptor(same, "surface.plane", measured, p);
-        if (const Descriptor* pts = state.Current(same, "surface.points")) {
-          std::vector<Vec3> more = std::get<std::vector<Vec3>>(pts->value);
-          const std::vector<Vec3> add = Subsample(on, 60);
-          more.insert(more.end(), add.begin(), add.end());
-          batch->PostDescriptor(same, "surface.points", Subsample(more, 160),
-                                PostOptions::Superseding(pts->id));
+        const Plane& was = std::get<Plane>(old->value);
+        double off = 0;
+        for (const Vec3& x : on) off += std::abs(was.SignedDistance(x));
+        off /= static_cast<double>(on.size());
+        // A plane within what the view itself can tell is verified as it stands (a view at a
+        // steep incidence is no better than a squarer measurement); one farther off is replaced.
+        if (was.AngleTo(measured) < std::max(geometry::Radians(1.0), 2 * sigma_n) && off < 0.0008) {
+          if (old->status != DescriptorStatus::kVerified)
+            batch->ChangeStatus(old->id, DescriptorStatus::kVerified,
+                                "confirmed by a view of the laser (range.view_faces)");
         } else {
-          batch->PostDescriptor(same, "surface.points", Subsample(on, 60));
+          PostOptions p = PlaneOptions(baseline, DescriptorStatus::kVerified);
+          p.uncertainty.covariance[0] = std::max(p.uncertainty.covariance[0], sigma_n * sigma_n);
+          p.supersedes = old->id;
+          batch->PostDescriptor(same, "surface.plane", measured, p);
+          // Its points: those of the old that lie on the plane measured (a patch that reached
+          // over an edge had some off it), and the view's.
+          std::vector<Vec3> points = Subsample(on, 60);
+          const Descriptor* pts = state.Current(same, "surface.points");
+          if (pts != nullptr) {
+            for (const Vec3& x : std::get<std::vector<Vec3>>(pts->value)) {
+              if (std::abs(measured.SignedDistance(x)) < 0.001) points.push_back(x);
+            }
+          }
+          batch->PostDescriptor(same, "surface.points", points,
+                                pts != nullptr ? PostOptions::Superseding(pts->id) : PostOptions{});
         }
         confirmed.push_back(same);
         continue;
       }
-      // A new face: verified when it faces as the model's face did.
-      const bool as_expected =
-          measured.normal().dot(target.normal) > std::cos(geometry::Radians(30));
-      EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
-      batch->PostDescriptor(s, "surface.plane", measured,
-                            PlaneOptions(baseline, as_expected ? DescriptorStatus::kVerified
-                                                               : DescriptorStatus::kHypothesized));
+      // A new face: verified when it faces as a listed face did (the face was there), or when
+      // the view measured it squarely and densely enough to stand alone (within 50 deg of its
+      // normal, 100 readings or more, their residuals within twice the noise).
+      bool as_expected = Incidence(plan.beam, measured.normal()) <= geometry::Radians(50) &&
+                         on.size() >= 100 && fit->rms_m <= 2 * patch_options.noise_m;
+      for (const FaceToView& f : pending)
+        as_expected =
+            as_expected || measured.normal().dot(f.normal) > std::cos(geometry::Radians(30));
+      EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++next));
+      PostOptions p = PlaneOptions(
+          baseline, as_expected ? DescriptorStatus::kVerified : DescriptorStatus::kHypothesized);
+      p.uncertainty.covariance[0] = std::max(p.uncertainty.covariance[0], sigma_n * sigma_n);
+      batch->PostDescriptor(s, "surface.plane", measured, p);
       batch->PostDescriptor(s, "surface.points", Subsample(on, 60));
-      known.emplace_back(0, measured);
-      found.push_back(
-          {{"normal", {measured.normal().x(), measured.normal().y(), measured.normal().z()}},
-           {"offset", measured.offset()},
-           {"points", on.size()},
-           {"rms_m", fit->rms_m}});
+      found.push_back({{"normal", Json(measured.normal())},
+                       {"offset", measured.offset()},
+                       {"points", on.size()},
+                       {"rms_m", fit->rms_m}});
     }
-    view["rejected_patches"] = rejected;
-    view["new_surfaces"] = found;
-    view["confirmed_surfaces"] = confirmed;
-    view["outcome"] = !found.empty() ? "measured" : !confirmed.empty() ? "confirmed" : "nothing";
-    if (found.empty() && confirmed.empty())
-      view["reason"] = "no planar patch of the object in the view (" +
-                       std::to_string(seg.patches.size()) + " patches in all)";
-    Record(state, object, view, batch);
-  }
-
- private:
-  static constexpr size_t kMaxViews = 16;
-  static constexpr size_t kMinPoints = 20;
-
-  static Vec3 ToVec(const nlohmann::json& j) {
-    return j.is_array() && j.size() == 3 && j[0].is_number() && j[1].is_number() && j[2].is_number()
-               ? Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>())
-               : Vec3(Vec3::Zero());
-  }
-
-  static nlohmann::json Views(const State& state, EntityId object) {
-    const Descriptor* p = state.Current(object, "object.views");
-    if (p == nullptr) return nlohmann::json::array();
-    nlohmann::json j = nlohmann::json::parse(std::get<JsonText>(p->value).text, nullptr, false);
-    return j.is_array() ? j : nlohmann::json::array();
-  }
-
-  // The largest face the integration asks to measure that no view took or covered: a view
-  // covers a face whose centre lay inside its grid, seen from within 20 deg of the direction
-  // this face would be looked at from; a view that could not be taken covers the face it was
-  // for (its normal within 10 deg, its centre within 10 mm).
-  static nlohmann::json NextFace(const State& state, EntityId object) {
-    const Descriptor* v = state.Current(object, "object.verification");
-    if (v == nullptr) return nullptr;
-    const nlohmann::json j =
-        nlohmann::json::parse(std::get<JsonText>(v->value).text, nullptr, false);
-    if (!j.is_object() || !j.contains("faces") || !j["faces"].is_array()) return nullptr;
-    const nlohmann::json views = Views(state, object);
-    const FaceViewOptions options;
-    for (const nlohmann::json& f : j["faces"]) {
-      if (!f.is_object() || !f.contains("point") || !f.contains("normal") ||
-          !f.contains("corners") || !f["corners"].is_array())
+    // A surface measured once that this view saw squarely enough, where no patch confirmed
+    // it: when the readings where its face would be lie mostly off its plane, the plane was
+    // wrong (a patch that reached over an edge); it is rejected, with what the view read.
+    nlohmann::json contradicted = nlohmann::json::array();
+    for (const FaceToView& f : pending) {
+      if (f.surface == 0 || std::find(taken.begin(), taken.end(), f.surface) != taken.end() ||
+          Incidence(plan.beam, f.normal) > FaceViewOptions().max_incidence_rad ||
+          f.corners.size() < 3)
         continue;
-      FaceToView face;
-      face.point = ToVec(f["point"]);
-      face.normal = ToVec(f["normal"]);
-      if (face.normal.norm() < 0.5) continue;
-      face.normal.normalize();
-      const FaceView plan = PlanFaceView(face, options, options.max_tilt_rad);
-      bool covered = false;
-      for (const nlohmann::json& w : views) {
-        if (!w.is_object() || !w.contains("face")) continue;
-        const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
-        const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
-        if (wn.dot(face.normal) > std::cos(geometry::Radians(10)) &&
-            (wp - face.point).norm() < 0.01) {
-          covered = true;
-          break;
-        }
-        if (!w.contains("beam") || !plan.possible) continue;
-        const Vec3 beam = ToVec(w["beam"]);
-        if (beam.dot(plan.beam) > std::cos(geometry::Radians(20)) &&
-            ViewCovers(beam, ToVec(w["corner"]), ToVec(w["along_row"]), ToVec(w["along_col"]),
-                       face.point, 0.003)) {
-          covered = true;
-          break;
-        }
+      const Descriptor* d = state.Current(f.surface, "surface.plane");
+      if (d == nullptr || d->status != DescriptorStatus::kHypothesized) continue;
+      const Plane& plane = std::get<Plane>(d->value);
+      const auto [t1, t2] = geometry::PlaneBasis(plane.normal());
+      std::vector<Vec2> outline;
+      for (const Vec3& c : f.corners) outline.emplace_back(c.dot(t1), c.dot(t2));
+      const geometry::Polygon2 polygon(outline);
+      int inside = 0, on = 0;
+      for (size_t i = 0; i < grid.points.size(); ++i) {
+        if (!grid.valid[i]) continue;
+        const Vec3& x = grid.points[i];
+        // Where the beam through this reading meets the plane.
+        const double along = plane.SignedDistance(x) / plane.normal().dot(plan.beam);
+        const Vec3 hit = x - along * plan.beam;
+        const Vec2 q(hit.dot(t1), hit.dot(t2));
+        if (!polygon.Contains(q)) continue;
+        double edge = 1e9;
+        for (size_t k = 0; k < outline.size(); ++k)
+          edge = std::min(
+              edge, geometry::SegmentDistance(q, outline[k], outline[(k + 1) % outline.size()]));
+        if (edge < 0.002) continue;
+        ++inside;
+        on += std::abs(plane.SignedDistance(x)) < 0.001;
       }
-      if (!covered) return f;
+      if (inside >= static_cast<int>(kMinPoints) && on * 10 < inside * 3) {
+        batch->ChangeStatus(d->id, DescriptorStatus::kRejected,
+                            "a view of the laser read " + std::to_string(inside) +
+                                " points where the face would be, " + std::to_string(on) +
+                                " of them on its plane");
+        contradicted.push_back({{"surface", f.surface}, {"readings", inside}, {"on_plane", on}});
+      }
     }
-    return nullptr;
+    (*view)["rejected_surfaces"] = contradicted;
+    (*view)["rejected_patches"] = rejected;
+    (*view)["new_surfaces"] = found;
+    (*view)["confirmed_surfaces"] = confirmed;
+    (*view)["outcome"] = !found.empty() ? "measured" : !confirmed.empty() ? "confirmed" : "nothing";
+    if (found.empty() && confirmed.empty())
+      (*view)["reason"] = "no planar patch of the object in the view (" +
+                          std::to_string(seg.patches.size()) + " patches in all)";
   }
 
   // Whether the arm can put the window at every corner of every layer of the grid and at its

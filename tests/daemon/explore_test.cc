@@ -88,6 +88,38 @@ TEST(ExploreTest, AFixedOrderIsReplayedAndThenStops) {
   EXPECT_EQ(r["actions"]["by_knowledge_source"]["range.centroid_height"], r["objects"].size());
 }
 
+// "until_done" runs a step on a target again while it is offered: the views of experiment 1's
+// block go on until every face of its model was measured; "each" takes one. A step with any other
+// word for its targets is refused, naming it.
+TEST(ExploreTest, AnUntilDoneStepRunsWhileItIsOffered) {
+  const std::string order = ::testing::TempDir() + "/until-done.json";
+  const auto run = [&](const std::string& views) {
+    std::ofstream(order) << R"({"format": "aex-order/1", "steps": [
+      {"knowledge_source": "vision.localize_objects", "targets": "first"},
+      {"knowledge_source": "range.surface_count", "targets": "each"},
+      {"knowledge_source": "range.surface_normal", "targets": "each"},
+      {"knowledge_source": "range.view_faces", "targets": ")" +
+                                views + R"("}]})";
+    ExploreOptions o = Options("experiment-1.json");
+    o.order_path = order;
+    return Explore(o);
+  };
+  Result<ExploreResult> each = run("each"), until_done = run("until_done");
+  ASSERT_TRUE(each.ok() && until_done.ok());
+  const nlohmann::json once = nlohmann::json::parse(each->report_json),
+                       all = nlohmann::json::parse(until_done->report_json);
+  EXPECT_EQ(once["actions"]["by_knowledge_source"]["range.view_faces"], 1);
+  EXPECT_GE(all["actions"]["by_knowledge_source"]["range.view_faces"].get<int>(), 2);
+  // The truth's eight but the base on the table (no view looks at it; the side-surface
+  // mechanism, not in this order, posts the table's plane for it).
+  EXPECT_EQ(all["objects"][0]["features"]["surfaces"], 7);
+  EXPECT_LT(once["objects"][0]["features"]["surfaces"].get<int>(), 7);
+  EXPECT_NE(run("often").status().message().find(
+                "steps[3].targets: expected \"each\", \"first\" or \"until_done\", got \"often\""),
+            std::string::npos)
+      << run("often").status().message();
+}
+
 // Knowledge-source actions (the data integration's are not sensing).
 int Sensing(const nlohmann::json& r) {
   return r["actions"]["total"].get<int>() -

@@ -9,6 +9,7 @@
 
 #include "drivers/sim/scene.h"
 #include "geometry/angles.h"
+#include "knowledge_sources/integration/integrate.h"
 #include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/range/surface_count.h"
 #include "support/sim_cell.h"
@@ -362,6 +363,59 @@ TEST(SegmentImageTest, ATopWithThreeSlopesIsFourSurfaces) {
   }
   EXPECT_EQ(faces.size(), 4u);
   EXPECT_EQ(s->Children(o, EntityKind::kSurface).size(), 4u);
+}
+
+// A block with a face sloping 35 degrees, one undercut 20 degrees below the horizon and one
+// turned 30 degrees about the vertical: after the coarse scans, the views of what the model
+// has not measured or verified go on (each followed by the data integration) until none is
+// left, and then every face but the base has a surface with a verified plane within 1 degree
+// of it; nothing the views measured lies off the object's faces.
+TEST(ViewFacesTest, EveryFaceOfASlopedAndUndercutBlockIsMeasuredAndVerified) {
+  const auto plane = [](double tilt_deg, double azimuth_deg, double d) {
+    const double t = geometry::Radians(tilt_deg), a = geometry::Radians(azimuth_deg);
+    return "[" + std::to_string(std::sin(t) * std::cos(a)) + ", " +
+           std::to_string(std::sin(t) * std::sin(a)) + ", " + std::to_string(std::cos(t)) + ", " +
+           std::to_string(d) + "]";
+  };
+  SimCell cell(R"({"format": "aex-scene/1", "name": "views",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "gem", "shape": {"type": "halfspaces", "planes": [
+      [-1, 0, 0, 0.03], [0, -1, 0, 0.03], [0, 0, 1, 0.04], [0, 0, -1, 0], )" +
+                   plane(55, 0, 0.03) + ", " + plane(110, 90, 0.028) + ", " +
+                   plane(90, 210, 0.032) + R"(]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "views");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  int views = 0;
+  for (; views < 12 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
+    ASSERT_FALSE(r.failed) << r.reason;
+    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  EXPECT_LT(views, 12) << "the views never ended";
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
+  Snapshot s = cell.snapshot();
+  for (const Plane& face : truth.polyhedron.planes) {
+    if (face.normal().z() < -0.99) continue;  // the base
+    double best = 180;
+    for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+      const Descriptor* p = s->Current(surface, "surface.plane");
+      if (p == nullptr || p->status != DescriptorStatus::kVerified) continue;
+      best = std::min(best, geometry::Degrees(std::get<Plane>(p->value).AngleTo(face)));
+    }
+    EXPECT_LT(best, 1.0) << "face (" << face.normal().transpose() << ")";
+  }
+  const nlohmann::json record =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.views")->value).text);
+  EXPECT_EQ(static_cast<int>(record.size()), views);
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    const Descriptor* p = s->Current(surface, "surface.points");
+    if (p == nullptr || p->provenance.knowledge_source != "range.view_faces") continue;
+    EXPECT_GE(TrueFaceOf(truth, std::get<std::vector<Vec3>>(p->value)), 0);
+  }
 }
 
 TEST(ScanWorkspaceTest, FindsTheThreeLargerObjectsOfScene8WithoutTheCamera) {
