@@ -111,8 +111,13 @@ std::vector<Candidate> Controller::Filter(const State& state,
                                        " times on this target; last: " + f->second.last});
       continue;
     }
-    auto done = finished_.find(ObjectOf(state, c.target));
-    if (done != finished_.end() && !c.settles) {
+    // A finished object is left alone by what was tried on it; a mechanism not yet tried there
+    // may still find what the others could not (its first action that changes nothing ends it).
+    const EntityId object = ObjectOf(state, c.target);
+    auto done = finished_.find(object);
+    auto tried = tried_.find(object);
+    if (done != finished_.end() && !c.settles && tried != tried_.end() &&
+        tried->second.count(c.knowledge_source)) {
       dropped->push_back({c, "the object is finished: " + done->second});
       continue;
     }
@@ -294,6 +299,7 @@ void Controller::Record(const Activation& ran, const Outcome& outcome, const Sta
   CountFailure(ran.knowledge_source, ran.sensor, ran.target,
                outcome.failed ? outcome.failure : blackboard::FailureKind::kNone, outcome.reason);
   const EntityId object = ObjectOf(after, ran.target);
+  if (object != 0 && !ran.settles) tried_[object].insert(ran.knowledge_source);
   std::optional<Held> before;
   if (held_before_ && held_before_->first == object) before = std::move(held_before_->second);
   held_before_.reset();
@@ -317,6 +323,7 @@ void Controller::Record(const Activation& ran, const Outcome& outcome, const Sta
 void Controller::Progressed(EntityId object, bool changed) {
   std::vector<bool>& p = progress_[object];
   p.push_back(changed);
+  if (changed) finished_.erase(object);
   const int w = policy_.progress_window;
   if (static_cast<int>(p.size()) >= w &&
       std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {

@@ -183,6 +183,7 @@ class Controller {
   // a change, the object is finished.
   void Progressed(blackboard::EntityId object, bool changed);
   std::map<blackboard::EntityId, std::string> finished_;
+  std::map<blackboard::EntityId, std::set<std::string>> tried_;  // knowledge sources, by object
   std::vector<Override> overrides_;
   int actions_ = 0;
 };

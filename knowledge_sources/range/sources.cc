@@ -631,7 +631,14 @@ class SurfaceNormalSource final : public KnowledgeSource {
   std::vector<EntityId> Targets(const State& state) const override {
     std::vector<EntityId> out;
     for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
-      // A surface whose plane was folded into another's by the data integration has been measured.
+      // A surface whose plane was folded into another's by the data integration has been
+      // measured; a thin object's top is no face for a patch (the pad's imprint takes it).
+      // (a box under 6 mm tall, as the data integration calls an object thin).
+      const Entity* object = state.AncestorOfKind(s, EntityKind::kObject);
+      const Descriptor* box =
+          object != nullptr ? state.Current(object->id, "object.bbox") : nullptr;
+      const double height = box != nullptr ? std::get<Box3>(box->value).Size().z() : 0;
+      if (height > 0 && height < 0.006) continue;
       if (state.Current(s, "surface.points") != nullptr &&
           state.History(s, "surface.plane").empty()) {
         out.push_back(s);
@@ -667,9 +674,29 @@ class SurfaceNormalSource final : public KnowledgeSource {
                                                        static_cast<double>(points.size()));
     const Vec2 u = eig.eigenvectors().col(1), v = eig.eigenvectors().col(0);
     const Vec3 t1(u.x(), u.y(), 0), t2(v.x(), v.y(), 0);
+    // The patch must agree with what the scans measured on the surface (four in five of its
+    // points within 0.5 mm of the plane): one that reached over an edge onto the next face is
+    // measured again, half as wide, twice at most.
+    const auto agreement = [&](const Plane& plane) {
+      int on = 0;
+      for (const Vec3& p : points) on += std::abs(plane.SignedDistance(p)) < 0.0005;
+      return static_cast<double>(on) / static_cast<double>(points.size());
+    };
     Result<Patch> patch = MeasurePatch(laser, aim, -Vec3::UnitZ(), t1, t2, 0.5 * kInch);
+    for (double r = 0.25 * kInch; patch.ok() && agreement(patch->plane) < 0.8 && r > 0.1 * kInch;
+         r *= 0.5) {
+      patch = MeasurePatch(laser, aim, -Vec3::UnitZ(), t1, t2, r);
+    }
     laser.SetTime(batch);
     if (!patch.ok()) return batch->Fail(FailureOf(patch.status()));
+    if (agreement(patch->plane) < 0.8) {
+      return batch->Fail(
+          FailureKind::kNoResult,
+          "no plane: the patch measured and the surface's scanned points disagree (" +
+              std::to_string(static_cast<int>(100 * agreement(patch->plane))) +
+              " % of them within 0.5 mm of it): the surface is smaller than the "
+              "patch, or two faces");
+    }
     const AlignmentAngles angles = Alignment(patch->plane.normal());
     batch->AddObservation(ScanObservation(
         patch->readings, "range_points",
@@ -1316,8 +1343,9 @@ class ViewFacesSource final : public KnowledgeSource {
                        {"rms_m", fit->rms_m}});
     }
     // A surface measured once that this view saw squarely enough, where no patch confirmed
-    // it: when the readings where its face would be lie mostly off its plane, the plane was
-    // wrong (a patch that reached over an edge); it is rejected, with what the view read.
+    // it: when fewer than 60 % of the object's readings where its face would be lie on its
+    // plane (within 1 mm; a face that is there has nearly all of them), the plane was wrong (a
+    // patch that reached over an edge); it is rejected, with what the view read.
     nlohmann::json contradicted = nlohmann::json::array();
     for (const FaceToView& f : pending) {
       if (f.surface == 0 || std::find(taken.begin(), taken.end(), f.surface) != taken.end() ||
@@ -1333,7 +1361,7 @@ class ViewFacesSource final : public KnowledgeSource {
       const geometry::Polygon2 polygon(outline);
       int inside = 0, on = 0;
       for (size_t i = 0; i < grid.points.size(); ++i) {
-        if (!grid.valid[i]) continue;
+        if (!grid.valid[i] || !ours(grid.points[i])) continue;
         const Vec3& x = grid.points[i];
         // Where the beam through this reading meets the plane.
         const double along = plane.SignedDistance(x) / plane.normal().dot(plan.beam);
@@ -1348,7 +1376,7 @@ class ViewFacesSource final : public KnowledgeSource {
         ++inside;
         on += std::abs(plane.SignedDistance(x)) < 0.001;
       }
-      if (inside >= static_cast<int>(kMinPoints) && on * 10 < inside * 3) {
+      if (inside >= static_cast<int>(kMinPoints) && on * 10 < inside * 6) {
         batch->ChangeStatus(d->id, DescriptorStatus::kRejected,
                             "a view of the laser read " + std::to_string(inside) +
                                 " points where the face would be, " + std::to_string(on) +

@@ -239,7 +239,7 @@ TEST(ExploreInterventionTest, ARulesReloadOnRequestAppliesTheNewRulesAndABadFile
   o.rules_dir = rules.string();
   const json baseline = Explored(o);
   ASSERT_EQ(Count(baseline, "range.surface_type"), 4);
-  ASSERT_EQ(Count(baseline, "range.surface_normal"), 4);
+  ASSERT_EQ(Count(baseline, "range.surface_normal"), 3);  // the key, thin, gets none
 
   std::ifstream in(rules / "scheduling.json");
   json policy = json::parse(in);
@@ -265,7 +265,8 @@ TEST(ExploreInterventionTest, ARulesReloadOnRequestAppliesTheNewRulesAndABadFile
   EXPECT_EQ(r["reloads"][1]["ok"], false);
   EXPECT_NE(r["reloads"][1]["error"].get<std::string>().find("scheduling.json"), std::string::npos);
   EXPECT_EQ(Count(r, "range.surface_type"), 0);
-  EXPECT_EQ(Count(r, "range.surface_normal"), 4);  // the rest of the agenda is as it was
+  // The rest of the agenda is as it was.
+  EXPECT_EQ(Count(r, "range.surface_normal"), Count(baseline, "range.surface_normal"));
   EXPECT_EQ(r["stop_reason"], "nothing applicable is left");
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "blackboard/blackboard.h"
 #include "scheduler/controller.h"
@@ -386,16 +387,26 @@ TEST(ControllerTest, EveryStopReason) {
   {
     policy.progress_window = 2;
     Controller c(&b.rules, policy);
+    std::set<std::string> ran;
     for (int i = 0; i < 2; ++i) {
       const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
       ASSERT_TRUE(choice.run.has_value());
+      ran.insert(choice.run->knowledge_source);
       c.Record(*choice.run, {false, FailureKind::kNone, "", 0, 1.0},
                *b.bb->snapshot());  // succeeded, changed nothing
     }
-    // Measured once what they found is settled: at the next decision, none being offered.
-    EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
-              "nothing applicable is left");
+    // Measured once what they found is settled (at the next decision): the object is finished,
+    // and left to what was not tried on it yet; once that changes nothing too, nothing is
+    // offered.
+    Choice next = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
     EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+    if (ran.size() < 2) {
+      ASSERT_TRUE(next.run.has_value());
+      EXPECT_EQ(ran.count(next.run->knowledge_source), 0u);
+      c.Record(*next.run, {false, FailureKind::kNone, "", 0, 1.0}, *b.bb->snapshot());
+      next = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+    }
+    EXPECT_EQ(next.stop_reason, "nothing applicable is left");
   }
 }
 
