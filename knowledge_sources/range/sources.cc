@@ -1011,7 +1011,14 @@ class ViewFacesSource final : public KnowledgeSource {
     const FaceToView& first = pending.front();
     nlohmann::json view = {
         {"face", {{"point", Json(first.point)}, {"normal", Json(first.normal)}}}};
-    const FaceViewOptions options;
+    // A face a wide view covered and left unsettled is looked at alone, every millimetre.
+    const bool focused = CoveredBy(first, Views(state, object)) == Coverage::kWide;
+    FaceViewOptions options;
+    if (focused) {
+      options.step_m = 0.001;
+      options.max_cells = 60;
+      view["focused"] = true;
+    }
 
     // The directions that meet the first face, best first: those that see the most of the
     // listed faces, weighted by area and by how squarely.
@@ -1033,14 +1040,15 @@ class ViewFacesSource final : public KnowledgeSource {
       }
       order.emplace_back(-score, i);
     }
-    std::stable_sort(order.begin(), order.end());
+    if (!focused) std::stable_sort(order.begin(), order.end());
     FaceView plan;
     bool planned = false;
     for (size_t k = 0; k < order.size() && k < 8 && !planned; ++k) {
       const Vec3& beam = beams[order[k].second];
       std::vector<FaceToView> seen;
       for (const FaceToView& f : pending) {
-        if (Incidence(beam, f.normal) <= options.max_incidence_rad) seen.push_back(f);
+        if (Incidence(beam, f.normal) <= options.max_incidence_rad && (!focused || &f == &first))
+          seen.push_back(f);
       }
       const FaceView p = PlanView(seen, beam, options);
       std::string unreachable;
@@ -1148,24 +1156,36 @@ class ViewFacesSource final : public KnowledgeSource {
       if (face.normal.norm() < 0.5) continue;
       face.normal.normalize();
       for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
-      bool covered = false;
-      for (const nlohmann::json& w : views) {
-        if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
-        const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
-        const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
-        if (!w.contains("beam")) {
-          covered = wn.dot(face.normal) > std::cos(geometry::Radians(10)) &&
-                    (wp - face.point).norm() < 0.01;
-        } else {
-          const Vec3 beam = ToVec(w["beam"]);
-          covered = beam.norm() > 0.5 &&
-                    Incidence(beam, face.normal) <= options.max_incidence_rad &&
-                    ViewCovers(beam, ToVec(w["corner"]), ToVec(w["along_row"]),
-                               ToVec(w["along_col"]), face.point, 0.003);
-        }
-        if (covered) break;
-      }
-      if (!covered) out.push_back(std::move(face));
+      // A face no sensor measured that a view covered, and that is still there, gets a look
+      // of its own (a view aimed at it alone, with a finer grid: a small face a wide view
+      // passed over).
+      const Coverage covered = CoveredBy(face, views);
+      if (covered == Coverage::kNone || (covered == Coverage::kWide && face.surface == 0))
+        out.push_back(std::move(face));
+    }
+    return out;
+  }
+
+  enum class Coverage { kNone, kWide, kAimed };
+  // How the views covered a face: a view aimed at it (its normal within 10 deg, its centre
+  // within 10 mm), taken or not; or one that met it within the incidence limit with its
+  // centre inside the grid.
+  static Coverage CoveredBy(const FaceToView& face, const nlohmann::json& views) {
+    const FaceViewOptions options;
+    Coverage out = Coverage::kNone;
+    for (const nlohmann::json& w : views) {
+      if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
+      const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
+      const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
+      if (wn.dot(face.normal) > std::cos(geometry::Radians(10)) &&
+          (wp - face.point).norm() < 0.01 && (w.value("focused", false) || !w.contains("beam")))
+        return Coverage::kAimed;
+      if (!w.contains("beam")) continue;
+      const Vec3 beam = ToVec(w["beam"]);
+      if (beam.norm() > 0.5 && Incidence(beam, face.normal) <= options.max_incidence_rad &&
+          ViewCovers(beam, ToVec(w["corner"]), ToVec(w["along_row"]), ToVec(w["along_col"]),
+                     face.point, 0.003))
+        out = Coverage::kWide;
     }
     return out;
   }
