@@ -62,7 +62,9 @@ Controller::Held Controller::HeldBy(const State& state, EntityId object) {
   while (!open.empty()) {
     const EntityId e = open.back();
     open.pop_back();
-    for (const blackboard::Descriptor* d : state.Descriptors(e)) h.descriptors.insert({e, d->name});
+    // A descriptor verified (or rejected) since counts as progress, as a new one does.
+    for (const blackboard::Descriptor* d : state.Descriptors(e))
+      h.descriptors.insert({e, d->name + "@" + blackboard::Name(d->status)});
     for (const blackboard::EntityKind kind :
          {blackboard::EntityKind::kSurface, blackboard::EntityKind::kEdge,
           blackboard::EntityKind::kVertex}) {
@@ -323,7 +325,10 @@ void Controller::Record(const Activation& ran, const Outcome& outcome, const Sta
 void Controller::Progressed(EntityId object, bool changed) {
   std::vector<bool>& p = progress_[object];
   p.push_back(changed);
-  if (changed) finished_.erase(object);
+  if (changed) {  // alive again: what was tried may be tried again
+    finished_.erase(object);
+    tried_.erase(object);
+  }
   const int w = policy_.progress_window;
   if (static_cast<int>(p.size()) >= w &&
       std::none_of(p.end() - w, p.end(), [](bool c) { return c; })) {
