@@ -51,6 +51,53 @@ void HapticEdges(const State& s, EntityId object, json* features) {
   (*features)["haptic_edge_angles_deg"] = angles;
 }
 
+// The model's faces that no sensor measured (the box closes it there), each with why: what the view
+// of the laser aimed at it found or which limit stopped it (object.views), the table for the base,
+// else that no mechanism reached it.
+json Unsensed(const State& s, EntityId o, const json& model) {
+  json views = json::array();
+  if (const Descriptor* v = s.Current(o, "object.views")) {
+    views = json::parse(std::get<JsonText>(v->value).text, nullptr, false);
+    if (!views.is_array()) views = json::array();
+  }
+  const auto vec = [](const json& j) {
+    return j.is_array() && j.size() == 3 && j[0].is_number() && j[1].is_number() && j[2].is_number()
+               ? Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>())
+               : Vec3(Vec3::Zero());
+  };
+  std::set<size_t> bounding;  // planes that carry a face of the model
+  for (const json& f : model["faces"]) {
+    if (f.is_object() && f.contains("plane") && f["plane"].is_number_unsigned())
+      bounding.insert(f["plane"].get<size_t>());
+  }
+  json out = json::array();
+  for (size_t q = 0; q < model["planes"].size(); ++q) {
+    const json& p = model["planes"][q];
+    if (p.value("status", "") != "bounding_box" || !p.contains("normal") || !bounding.count(q))
+      continue;
+    const Vec3 n = vec(p["normal"]);
+    const double offset = p.value("offset", 0.0);
+    std::string reason;
+    for (const json& w : views) {
+      if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
+      const Vec3 wn = vec(w["face"].value("normal", json())),
+                 wp = vec(w["face"].value("point", json()));
+      if (wn.dot(n) < std::cos(geometry::Radians(10)) || std::abs(n.dot(wp) - offset) > 0.005)
+        continue;
+      const std::string outcome = w.value("outcome", "");
+      reason = outcome == "impossible" || outcome == "unreachable" || outcome == "blocked"
+                   ? w.value("reason", outcome)
+                   : "a view of the laser aimed at it found " +
+                         (outcome == "nothing" ? std::string("no face there")
+                                               : "only faces measured elsewhere");
+    }
+    if (reason.empty())
+      reason = n.z() < -0.99 ? "it rests on the table" : "no mechanism measured it";
+    out.push_back({{"plane", q}, {"reason", reason}});
+  }
+  return out;
+}
+
 json ObjectJson(const State& s, EntityId o) {
   json obj;
   obj["id"] = s.entity(o)->label;
@@ -73,6 +120,7 @@ json ObjectJson(const State& s, EntityId o) {
           {{"normal", p["normal"]}, {"offset", p["offset"]}, {"status", p["status"]}});
     }
     for (const json& f : stored["faces"]) model["faces"].push_back(f["loop"]);
+    obj["unsensed"] = Unsensed(s, o, stored);
     obj["features"] = NoFeatures(0);
     for (const char* k : {"surfaces", "vertices", "edges", "parallel_pairs"})
       obj["features"][k] = stored["features"][k];

@@ -74,6 +74,12 @@ bool ObjectBox(const State& state, EntityId object, ActionBatch* batch, Box3* bo
   return true;
 }
 
+// The laser, and the object's box and table height; false (the batch failed) without them.
+bool OpenOnObject(const State& state, EntityId object, const Devices& devices, ActionBatch* batch,
+                  Laser* laser, Box3* box, double* table_z) {
+  return OpenLaser(devices, batch, laser) && ObjectBox(state, object, batch, box, table_z);
+}
+
 // Points measured on a known surface of `object` near these (within 1.5 mm of its plane or
 // its points): the find is not new.
 bool KnownSurface(const State& state, EntityId object, const std::vector<Vec3>& points) {
@@ -285,8 +291,7 @@ class SurfaceTypeSource final : public KnowledgeSource {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
-      return;
+    if (!OpenOnObject(state, object, devices, batch, &laser, &box, &table)) return;
     // One profile through the box's centre along its longer side, 8 mm beyond it each way,
     // a reading every millimetre.
     const Vec3 c = box.Center(), size = box.Size();
@@ -493,8 +498,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
-      return;
+    if (!OpenOnObject(state, object, devices, batch, &laser, &box, &table)) return;
     const double margin = 0.006, spacing = 0.25 * kInch, step = 0.001;
     const double window = WindowHeight(table, box.max().z());
     std::vector<int> counts[2];
@@ -833,8 +837,7 @@ class SideSurfacesSource final : public KnowledgeSource {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
-      return;
+    if (!OpenOnObject(state, object, devices, batch, &laser, &box, &table)) return;
     std::vector<Vec3> points;
     for (EntityId s : state.Children(object, EntityKind::kSurface)) {
       if (const Descriptor* p = state.Current(s, "surface.points")) {
@@ -1002,8 +1005,7 @@ class ViewFacesSource final : public KnowledgeSource {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
-      return;
+    if (!OpenOnObject(state, object, devices, batch, &laser, &box, &table)) return;
     const std::vector<FaceToView> pending = Pending(state, object);
     if (pending.empty())
       return batch->Fail(FailureKind::kTargetGone,
@@ -1480,8 +1482,7 @@ class SegmentImageSource final : public KnowledgeSource {
     Laser laser;
     Box3 box;
     double table = 0;
-    if (!OpenLaser(devices, batch, &laser) || !ObjectBox(state, object, batch, &box, &table))
-      return;
+    if (!OpenOnObject(state, object, devices, batch, &laser, &box, &table)) return;
     const geometry::Box2 region =
         geometry::Box2(box.min().head<2>(), box.max().head<2>()).Inflated(0.004);
     const std::optional<RangeImage> image =

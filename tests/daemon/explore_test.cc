@@ -89,7 +89,8 @@ TEST(ExploreTest, AFixedOrderIsReplayedAndThenStops) {
 }
 
 // "until_done" runs a step on a target again while it is offered: the views of experiment 1's
-// block go on until every face of its model was measured; "each" takes one. A step with any other
+// block go on until every face of its model was measured; "each" takes one. The report lists
+// the faces left unmeasured with why. A step with any other
 // word for its targets is refused, naming it.
 TEST(ExploreTest, AnUntilDoneStepRunsWhileItIsOffered) {
   const std::string order = ::testing::TempDir() + "/until-done.json";
@@ -114,6 +115,18 @@ TEST(ExploreTest, AnUntilDoneStepRunsWhileItIsOffered) {
   // mechanism, not in this order, posts the table's plane for it).
   EXPECT_EQ(all["objects"][0]["features"]["surfaces"], 7);
   EXPECT_LT(once["objects"][0]["features"]["surfaces"].get<int>(), 7);
+  // The report says which faces of the model no sensor measured, and why: after one view, those
+  // no mechanism reached; after all of them, only the base on the table.
+  const nlohmann::json& left = once["objects"][0]["unsensed"];
+  ASSERT_FALSE(left.empty());
+  for (const nlohmann::json& u : left) {
+    EXPECT_EQ(once["objects"][0]["model"]["planes"][u["plane"].get<size_t>()]["status"],
+              "bounding_box");
+  }
+  EXPECT_EQ(left.back()["reason"], "it rests on the table");
+  EXPECT_EQ(left.front()["reason"], "no mechanism measured it");
+  ASSERT_EQ(all["objects"][0]["unsensed"].size(), 1u);
+  EXPECT_EQ(all["objects"][0]["unsensed"][0]["reason"], "it rests on the table");
   EXPECT_NE(run("often").status().message().find(
                 "steps[3].targets: expected \"each\", \"first\" or \"until_done\", got \"often\""),
             std::string::npos)

@@ -329,23 +329,26 @@ TEST(SegmentImageTest, TheHousesRoofIsTwoSurfacesOnItsTwoSlopes) {
   EXPECT_TRUE(ks["range.segment_image"].Targets(*s).empty());
 }
 
+// A scene's plane [nx, ny, nz, d] with its normal `tilt_deg` from the vertical, turned
+// `azimuth_deg` about it.
+std::string PlaneText(double tilt_deg, double azimuth_deg, double d) {
+  const double t = geometry::Radians(tilt_deg), a = geometry::Radians(azimuth_deg);
+  return "[" + std::to_string(std::sin(t) * std::cos(a)) + ", " +
+         std::to_string(std::sin(t) * std::sin(a)) + ", " + std::to_string(std::cos(t)) + ", " +
+         std::to_string(d) + "]";
+}
+
 // A block with a level top and three faces sloping 30, 40 and 50 degrees (cut off its top
 // edges): the range image gives each up-facing face a surface of its own, every point on it
 // (within 1 mm: the laser's mount is calibrated to 0.3 mm and 0.5 degrees).
 TEST(SegmentImageTest, ATopWithThreeSlopesIsFourSurfaces) {
-  const auto plane = [](double tilt_deg, double azimuth_deg, double d) {
-    const double t = geometry::Radians(tilt_deg), a = geometry::Radians(azimuth_deg);
-    return "[" + std::to_string(std::sin(t) * std::cos(a)) + ", " +
-           std::to_string(std::sin(t) * std::sin(a)) + ", " + std::to_string(std::cos(t)) + ", " +
-           std::to_string(d) + "]";
-  };
   SimCell cell(R"({"format": "aex-scene/1", "name": "slopes",
     "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
     "objects": [{"id": "gem", "shape": {"type": "halfspaces", "planes": [
       [1, 0, 0, 0.03], [-1, 0, 0, 0.03], [0, 1, 0, 0.03], [0, -1, 0, 0.03], [0, 0, 1, 0.04],
       [0, 0, -1, 0], )" +
-                   plane(30, 0, 0.045) + ", " + plane(40, 120, 0.045) + ", " +
-                   plane(50, 240, 0.04) + R"(]},
+                   PlaneText(30, 0, 0.045) + ", " + PlaneText(40, 120, 0.045) + ", " +
+                   PlaneText(50, 240, 0.04) + R"(]},
       "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
                "slopes");
   Sources ks;
@@ -371,18 +374,12 @@ TEST(SegmentImageTest, ATopWithThreeSlopesIsFourSurfaces) {
 // left, and then every face but the base has a surface with a verified plane within 1 degree
 // of it; nothing the views measured lies off the object's faces.
 TEST(ViewFacesTest, EveryFaceOfASlopedAndUndercutBlockIsMeasuredAndVerified) {
-  const auto plane = [](double tilt_deg, double azimuth_deg, double d) {
-    const double t = geometry::Radians(tilt_deg), a = geometry::Radians(azimuth_deg);
-    return "[" + std::to_string(std::sin(t) * std::cos(a)) + ", " +
-           std::to_string(std::sin(t) * std::sin(a)) + ", " + std::to_string(std::cos(t)) + ", " +
-           std::to_string(d) + "]";
-  };
   SimCell cell(R"({"format": "aex-scene/1", "name": "views",
     "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
     "objects": [{"id": "gem", "shape": {"type": "halfspaces", "planes": [
       [-1, 0, 0, 0.03], [0, -1, 0, 0.03], [0, 0, 1, 0.04], [0, 0, -1, 0], )" +
-                   plane(55, 0, 0.03) + ", " + plane(110, 90, 0.028) + ", " +
-                   plane(90, 210, 0.032) + R"(]},
+                   PlaneText(55, 0, 0.03) + ", " + PlaneText(110, 90, 0.028) + ", " +
+                   PlaneText(90, 210, 0.032) + R"(]},
       "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
                "views");
   Sources ks;
