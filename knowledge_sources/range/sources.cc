@@ -74,6 +74,14 @@ bool ObjectBox(const State& state, EntityId object, ActionBatch* batch, Box3* bo
   return true;
 }
 
+// Whether the object's box is under 6 mm tall: a thin object's (as the data integration calls
+// it, before it has), for the pad's composite imprint rather than the laser's faces.
+bool ThinBox(const State& state, EntityId object) {
+  const Descriptor* b = state.Current(object, "object.bbox");
+  const double height = b != nullptr ? std::get<Box3>(b->value).Size().z() : 0;
+  return height > 0 && height < 0.006;
+}
+
 // The laser, and the object's box and table height; false (the batch failed) without them.
 bool OpenOnObject(const State& state, EntityId object, const Devices& devices, ActionBatch* batch,
                   Laser* laser, Box3* box, double* table_z) {
@@ -637,12 +645,8 @@ class SurfaceNormalSource final : public KnowledgeSource {
     for (EntityId s : state.EntitiesOfKind(EntityKind::kSurface)) {
       // A surface whose plane was folded into another's by the data integration has been
       // measured; a thin object's top is no face for a patch (the pad's imprint takes it).
-      // (a box under 6 mm tall, as the data integration calls an object thin).
       const Entity* object = state.AncestorOfKind(s, EntityKind::kObject);
-      const Descriptor* box =
-          object != nullptr ? state.Current(object->id, "object.bbox") : nullptr;
-      const double height = box != nullptr ? std::get<Box3>(box->value).Size().z() : 0;
-      if (height > 0 && height < 0.006) continue;
+      if (object != nullptr && ThinBox(state, object->id)) continue;
       if (state.Current(s, "surface.points") != nullptr &&
           state.History(s, "surface.plane").empty()) {
         out.push_back(s);
@@ -995,6 +999,7 @@ class ViewFacesSource final : public KnowledgeSource {
         const std::string& category = std::get<std::string>(c->value);
         if (category == "thin" || category == "compliant") continue;
       }
+      if (ThinBox(state, o)) continue;
       if (Views(state, o).size() < kMaxViews && !Pending(state, o).empty()) out.push_back(o);
     }
     return out;

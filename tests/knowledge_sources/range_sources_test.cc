@@ -415,6 +415,22 @@ TEST(ViewFacesTest, EveryFaceOfASlopedAndUndercutBlockIsMeasuredAndVerified) {
   }
 }
 
+// A box under 6 mm tall is a thin object's (the pad's composite imprint takes it): no view is
+// offered for it, while one is for a block's box with its height, before any model.
+TEST(ViewFacesTest, AThinObjectsBoxGetsNoView) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  const auto post = [&](int i) {
+    const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[i]);
+    const Box3 b = truth.polyhedron.Bounds();
+    return cell->PostObject(truth.id, b.Center(), b);
+  };
+  const EntityId key = post(3), block = post(1);
+  const std::vector<EntityId> targets = ks["range.view_faces"].Targets(*cell->snapshot());
+  EXPECT_EQ(std::count(targets.begin(), targets.end(), key), 0);
+  EXPECT_EQ(std::count(targets.begin(), targets.end(), block), 1);
+}
+
 TEST(ScanWorkspaceTest, FindsTheThreeLargerObjectsOfScene8WithoutTheCamera) {
   auto cell = SimCell::FromSceneFile("experiment-8.json");
   Sources ks;
