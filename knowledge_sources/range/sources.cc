@@ -9,6 +9,7 @@
 
 #include "geometry/angles.h"
 #include "geometry/polygon.h"
+#include "geometry/polytope.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/range/face_view.h"
@@ -342,10 +343,11 @@ class SurfaceTypeSource final : public KnowledgeSource {
 // beam cannot read leaves a gap, not the table). Groups of 30 readings or more, 10 mm across,
 // with their middle inside the object's box and outside every other object's, are objects:
 // with two or more, the largest stays with `object` (`seen` becomes its extent) and each other
-// is posted as a new object beside it. False when the scans measured one object in its box.
-bool SplitApart(const State& state, EntityId object, const Box3& box, double table,
-                const std::vector<std::vector<drivers::RangeReading>>& lines, Box3* seen,
-                ActionBatch* batch) {
+// is posted as a new object beside it; a camera object the object runs on into is merged into
+// it (`seen` becomes both boxes). False when the scans measured one object in its box.
+bool Regroup(const State& state, EntityId object, const Box3& box, double table,
+             const std::vector<std::vector<drivers::RangeReading>>& lines, Box3* seen,
+             ActionBatch* batch) {
   constexpr double kTableBand = 0.0015;
   std::vector<Vec3> points;
   std::vector<std::vector<int>> on_line;  // per line: the index of each reading's point, -1 for
@@ -558,7 +560,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     // What the scans measured falls apart into pieces with the table between them (the
     // camera saw two objects close together as one): the largest piece is this object, each
     // other a new one, with its own box, for its own scans.
-    if (SplitApart(state, object, box, table, lines, &seen, batch)) {
+    if (Regroup(state, object, box, table, lines, &seen, batch)) {
       PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
       batch->PostDescriptor(
           object, "object.bbox",
@@ -1198,7 +1200,8 @@ class ViewFacesSource final : public KnowledgeSource {
   }
 
   // An object with a box that has a height but no model yet (no plane measured): the box's
-  // top and sides are the faces to look at, as the integration would list them.
+  // top and sides (ConvexPolytope::FromBox's faces but the base) are the faces to look at, as
+  // the integration would list them.
   static nlohmann::json BoxFaces(const State& state, EntityId object) {
     if (state.Current(object, "object.model") != nullptr) return nullptr;
     const Descriptor* b = state.Current(object, "object.bbox");
@@ -1206,26 +1209,27 @@ class ViewFacesSource final : public KnowledgeSource {
     const Box3 box = std::get<Box3>(b->value);
     if (box.Size().minCoeff() <= 0) return nullptr;
     nlohmann::json faces = nlohmann::json::array();
-    const Vec3 lo = box.min(), hi = box.max();
-    const auto face = [&](const Vec3& n, std::vector<Vec3> corners) {
+    const geometry::ConvexPolytope cube = geometry::ConvexPolytope::FromBox(box);
+    for (const geometry::ConvexPolytope::Face& f : cube.faces()) {
+      if (f.plane.normal().z() < -0.5 || f.loop.size() < 3) continue;  // the base
+      std::vector<Vec3> corners;
+      for (int i : f.loop) corners.push_back(cube.vertices()[i]);
+      const auto [t1, t2] = geometry::PlaneBasis(f.plane.normal());
+      std::vector<geometry::Vec2> outline;
       Vec3 c = Vec3::Zero();
-      for (const Vec3& x : corners) c += x / static_cast<double>(corners.size());
       nlohmann::json list = nlohmann::json::array();
-      for (const Vec3& x : corners) list.push_back(Json(x));
-      const double area = (corners[1] - corners[0]).cross(corners[3] - corners[0]).norm();
-      faces.push_back(
-          {{"point", Json(c)}, {"normal", Json(n)}, {"area_m2", area}, {"corners", list}});
-    };
-    face(Vec3::UnitZ(), {Vec3(lo.x(), lo.y(), hi.z()), Vec3(hi.x(), lo.y(), hi.z()),
-                         Vec3(hi.x(), hi.y(), hi.z()), Vec3(lo.x(), hi.y(), hi.z())});
-    face(-Vec3::UnitX(), {Vec3(lo.x(), lo.y(), lo.z()), Vec3(lo.x(), hi.y(), lo.z()),
-                          Vec3(lo.x(), hi.y(), hi.z()), Vec3(lo.x(), lo.y(), hi.z())});
-    face(Vec3::UnitX(), {Vec3(hi.x(), lo.y(), lo.z()), Vec3(hi.x(), hi.y(), lo.z()),
-                         Vec3(hi.x(), hi.y(), hi.z()), Vec3(hi.x(), lo.y(), hi.z())});
-    face(-Vec3::UnitY(), {Vec3(lo.x(), lo.y(), lo.z()), Vec3(hi.x(), lo.y(), lo.z()),
-                          Vec3(hi.x(), lo.y(), hi.z()), Vec3(lo.x(), lo.y(), hi.z())});
-    face(Vec3::UnitY(), {Vec3(lo.x(), hi.y(), lo.z()), Vec3(hi.x(), hi.y(), lo.z()),
-                         Vec3(hi.x(), hi.y(), hi.z()), Vec3(lo.x(), hi.y(), hi.z())});
+      for (const Vec3& x : corners) {
+        outline.emplace_back(x.dot(t1), x.dot(t2));
+        c += x / static_cast<double>(corners.size());
+        list.push_back(Json(x));
+      }
+      faces.push_back({{"point", Json(c)},
+                       {"normal", Json(f.plane.normal())},
+                       {"area_m2", geometry::Polygon2(outline).Area()},
+                       {"corners", list}});
+    }
+    // The top first (the polytope lists it last), then the sides in its order.
+    if (!faces.empty()) std::rotate(faces.begin(), faces.end() - 1, faces.end());
     return {{"faces", faces}};
   }
 
