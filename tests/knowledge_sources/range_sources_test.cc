@@ -415,6 +415,51 @@ TEST(ViewFacesTest, EveryFaceOfASlopedAndUndercutBlockIsMeasuredAndVerified) {
   }
 }
 
+// A block 110 mm tall, beyond the 70 mm the first window reads down to the table: the coarse
+// scans read its top from higher up, so its box reaches the top (within 1 mm), not 70 mm.
+TEST(SurfaceCountTest, ATallObjectsTopIsReadFromHigherUp) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "tower",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "tower", "shape": {"type": "box", "size": [0.04, 0.04, 0.11]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "tower");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  const Box3 box = std::get<Box3>(cell.snapshot()->Current(o, "object.bbox")->value);
+  EXPECT_NEAR(box.max().z(), 0.11, 0.001);
+}
+
+// Two blocks 12 mm apart that the camera saw as one object: the coarse scans find the table
+// between them, so the object keeps one block (its box shrinks to it) and the other is a new
+// object at that block's centre; neither has surfaces yet (each is scanned again in its box).
+TEST(SurfaceCountTest, TwoBlocksTheCameraSawAsOneAreTwoObjects) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "pair",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "a", "shape": {"type": "box", "size": [0.03, 0.03, 0.03]},
+       "pose": {"position": [0.12, 0.15, 0], "rpy_deg": [0, 0, 0]}},
+      {"id": "b", "shape": {"type": "box", "size": [0.03, 0.03, 0.03]},
+       "pose": {"position": [0.162, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "pair");
+  Sources ks;
+  const EntityId o = cell.PostObject("ab", Vec3(0.141, 0.15, 0),
+                                     Box3(Vec3(0.105, 0.135, 0), Vec3(0.177, 0.165, 0)));
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  Snapshot s = cell.snapshot();
+  const std::vector<EntityId> objects = s->EntitiesOfKind(EntityKind::kObject);
+  ASSERT_EQ(objects.size(), 2u);
+  const Box3 kept = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  EXPECT_LT(kept.Size().x(), 0.04);
+  const EntityId other = objects[0] == o ? objects[1] : objects[0];
+  const Vec3 at = std::get<Vec3>(s->Current(other, "object.position")->value);
+  const double expected_x = kept.Center().x() < 0.141 ? 0.162 : 0.12;
+  EXPECT_NEAR(at.x(), expected_x, 0.003);
+  EXPECT_NEAR(at.y(), 0.15, 0.003);
+  EXPECT_TRUE(s->Children(o, EntityKind::kSurface).empty());
+  EXPECT_EQ(s->Current(o, "object.surface_count"), nullptr);
+}
+
 // A box under 6 mm tall is a thin object's (the pad's composite imprint takes it): no view is
 // offered for it, while one is for a block's box with its height, before any model.
 TEST(ViewFacesTest, AThinObjectsBoxGetsNoView) {
