@@ -1,9 +1,16 @@
 #include "daemon/explore.h"
 
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
 #include "daemon/sim_cell.h"
 #include "exploration/engine.h"
 #include "exploration/order.h"
 #include "exploration/report.h"
+#include "knowledge_sources/force/probe.h"
 
 namespace aex::daemon {
 
@@ -26,6 +33,23 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   if (!cell.ok()) return cell.status();
 
   exploration::EngineOptions engine_options;
+  if (!options.force_calibration_path.empty()) {
+    std::ifstream in(options.force_calibration_path);
+    if (!in) {
+      return NotFound("cannot read the force calibration file '" + options.force_calibration_path +
+                      "'");
+    }
+    std::stringstream text;
+    text << in.rdbuf();
+    const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+    Result<knowledge_sources::force::ForceCalibration> c =
+        knowledge_sources::force::CalibrationFromJson(j);
+    if (!c.ok()) {
+      return InvalidArgument(options.force_calibration_path + ": " +
+                             (j.is_discarded() ? std::string("not JSON") : c.status().message()));
+    }
+    engine_options.force_calibration_json = j.dump();
+  }
   engine_options.rules_dir = options.rules_dir;
   engine_options.plugin_dir = options.plugin_dir;
   engine_options.db_path = options.db_path;
@@ -37,6 +61,10 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   if (!opened.ok()) return opened.status();
   exploration::Engine& engine = **opened;
   if (replayer) AEX_RETURN_IF_ERROR(replayer->Check(engine));
+  for (const auto& [rule, weight] : options.rule_weights) {
+    AEX_RETURN_IF_ERROR(
+        engine.controller().SetRuleWeight(rule, weight, "aexd", "asked on the command line"));
+  }
 
   // Asks the hook in; a reload it requests is made here (a rules file with a mistake is
   // refused with why, and the rules in force stay).
@@ -76,7 +104,71 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   ExploreResult result;
   result.report_json = std::move(*report);
   for (const std::string& line : engine.log()) result.summary += line + "\n";
+  const blackboard::Snapshot end = engine.snapshot();
+  for (blackboard::EntityId w : end->EntitiesOfKind(blackboard::EntityKind::kWorkspace)) {
+    if (const blackboard::Descriptor* d = end->Current(w, "workspace.force_calibration"))
+      result.force_calibration_json = std::get<blackboard::JsonText>(d->value).text;
+  }
   return result;
+}
+
+Result<ExploreResult> CalibrateForce(ExploreOptions options) {
+  options.rule_weights.push_back({"calibrate-on-request", 1.0});
+  Result<ExploreResult> r = Explore(options);
+  if (!r.ok()) return r;
+  const nlohmann::json report = nlohmann::json::parse(r->report_json);
+  const nlohmann::json& c = report["force_calibration"];
+  if (c.value("state", "") != "calibrated") {
+    // Why: the last line of the log about the calibration, or that it was never offered.
+    std::string why = "force.calibration never ran (it needs ten rigid faces the laser verified)";
+    const size_t at = r->summary.rfind("force.calibration");
+    if (at != std::string::npos) {
+      const size_t begin = r->summary.rfind('\n', at);
+      const size_t from = begin == std::string::npos ? 0 : begin + 1;
+      why = r->summary.substr(from, r->summary.find('\n', at) - from);
+    }
+    return FailedPrecondition("no force calibration was made: " + why);
+  }
+  return r;
+}
+
+std::string CalibrationTable(const std::string& report_json) {
+  const nlohmann::json report = nlohmann::json::parse(report_json);
+  const nlohmann::json& c = report["force_calibration"];
+  std::string out;
+  char line[256];
+  const nlohmann::json& s = c["scale"];
+  std::snprintf(line, sizeof line,
+                "force calibration %s (%s): scale factors x %.4f y %.4f z %.4f (relative to z), "
+                "friction %.3f, residual %.2f deg rms (worst %.2f) over %d pushes on %d faces\n",
+                c.value("date", "").c_str(), c.value("state", "").c_str(), s[0].get<double>(),
+                s[1].get<double>(), s[2].get<double>(), c.value("friction_mu", 0.0),
+                c.value("residual_deg", 0.0), c.value("worst_deg", 0.0), c.value("samples", 0),
+                c.value("training_faces", 0));
+  out += line;
+  if (c.contains("truth")) {
+    const nlohmann::json& t = c["truth"];
+    std::snprintf(line, sizeof line, "truth: scale factors x %.4f y %.4f z 1, friction %.3f\n",
+                  t["scale"][0].get<double>(), t["scale"][1].get<double>(),
+                  t.value("friction_mu", 0.0));
+    out += line;
+  }
+  out +=
+      "Table 4.3: theta (azimuth) and phi (from the vertical) of each test face's normal, deg\n"
+      "  force theta  phi | position theta  phi | truth theta  phi | error force  position\n";
+  for (const nlohmann::json& row : c["test"]) {
+    const nlohmann::json truth = row.value("truth", nlohmann::json::object());
+    std::snprintf(line, sizeof line,
+                  "        %6.1f %5.1f |          %6.1f %5.1f |       %6.1f %5.1f |       %5.2f "
+                  "    %5.2f\n",
+                  row["force"]["theta_deg"].get<double>(), row["force"]["phi_deg"].get<double>(),
+                  row["position"]["theta_deg"].get<double>(),
+                  row["position"]["phi_deg"].get<double>(), truth.value("theta_deg", NAN),
+                  truth.value("phi_deg", NAN), row.value("force_error_deg", NAN),
+                  row.value("position_error_deg", NAN));
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace aex::daemon

@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "base/status.h"
@@ -44,16 +45,31 @@ struct ExploreOptions {
   std::string order_path;             // a fixed sequence of steps (aex-order/1), or empty
   std::vector<std::string> disabled;  // sensors not to use
   std::string db_path;                // the blackboard's database; empty: in memory
+  // Scheduling rules given an operator's weight before the first decision (a weight lifts a
+  // rule's exclusion: {"calibrate-on-request", 1} lets the wrist's calibration run).
+  std::vector<std::pair<std::string, double>> rule_weights;
+  // A calibration file of the wrist (aexd calibrate force --out), carried into this cell.
+  std::string force_calibration_path;
   std::function<void(Intervention&)> intervene;  // may be empty
 };
 
 struct ExploreResult {
   std::string report_json;  // aex-report/1
   std::string summary;      // for the operator: each decision and the stop reason
+  // The wrist's calibration the blackboard holds at the end (a calibration file's text, as
+  // `aexd calibrate force --out` writes it), or empty.
+  std::string force_calibration_json;
 };
 
-// Errors: a scene, rules, order or plugin directory that cannot be read, an unknown sensor or
-// mode, each named.
+// Errors: a scene, rules, order, plugin directory or calibration file that cannot be read, an
+// unknown sensor or mode, each named.
 Result<ExploreResult> Explore(const ExploreOptions& options);
+
+// `aexd calibrate force`: explores the scene (a calibration fixture: scenes/calibration-
+// force.json) with the wrist's calibration let run, and gives the report; CalibrationTable
+// prints its "force_calibration" as the reference's Table 4.3. Errors: Explore's, and a
+// calibration that was not made (with the failure the action gave).
+Result<ExploreResult> CalibrateForce(ExploreOptions options);
+std::string CalibrationTable(const std::string& report_json);
 
 }  // namespace aex::daemon

@@ -121,6 +121,18 @@ void InterveneFromSignals(daemon::Intervention& in) {
   }
 }
 
+// A one-shot exploration's directories, and the signals that reach it: SIGHUP reloads the
+// scheduling rules, SIGINT and SIGTERM abort it (its report is still written).
+void OneShot(const std::string& rules_dir, const std::string& plugin_dir,
+             daemon::ExploreOptions* options) {
+  options->rules_dir = rules_dir;
+  options->plugin_dir = plugin_dir;
+  options->intervene = InterveneFromSignals;
+  std::signal(SIGHUP, OnSignal);
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -190,9 +202,32 @@ int main(int argc, char** argv) {
       "a fixed sequence of steps to replay (aex-order/1: knowledge source and targets each/first)");
   explore->add_option("--disable", explore_options.disabled,
                       "sensors not to use (vision, range, force, tactile)");
+  explore->add_option("--force-calibration", explore_options.force_calibration_path,
+                      "the wrist's calibration file (aexd calibrate force --out)");
   explore->add_option("--db", explore_options.db_path,
                       "keep the blackboard in this database (default: in memory)");
   explore->add_option("--plugins", plugin_dir, "plugin directory")->capture_default_str();
+  daemon::ExploreOptions calibrate_options;
+  calibrate_options.scene_path = "scenes/calibration-force.json";
+  std::string calibrate_sensor, calibrate_report;
+  auto* calibrate = app.add_subcommand(
+      "calibrate",
+      "calibrate a sensor on a simulated fixture: 'force' explores the fixture, pushes the tool "
+      "onto ten faces the laser verified, keeps the wrist's scale factors and friction on the "
+      "blackboard and prints the reference's Table 4.3 for ten more");
+  calibrate->add_option("sensor", calibrate_sensor, "the sensor to calibrate: force")
+      ->required()
+      ->check(CLI::IsMember({"force"}));
+  calibrate->add_option("--scene", calibrate_options.scene_path, "the fixture's scene file")
+      ->capture_default_str();
+  calibrate->add_option("--db", calibrate_options.db_path,
+                        "keep the blackboard (and the calibration) in this database");
+  calibrate->add_option("--report", calibrate_report, "also write the report here (- for stdout)");
+  std::string calibrate_out;
+  calibrate->add_option("--out", calibrate_out,
+                        "write the calibration file here, for explorations of other cells "
+                        "(aexd explore --force-calibration)");
+  calibrate->add_option("--plugins", plugin_dir, "plugin directory")->capture_default_str();
   std::string report_db, report_scene, report_out = "-";
   auto* report =
       app.add_subcommand("report",
@@ -268,16 +303,26 @@ int main(int argc, char** argv) {
   }
 
   if (app.got_subcommand("explore")) {
-    explore_options.rules_dir = rules_dir;
-    explore_options.plugin_dir = plugin_dir;
-    explore_options.intervene = InterveneFromSignals;
-    std::signal(SIGHUP, OnSignal);
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    OneShot(rules_dir, plugin_dir, &explore_options);
     Result<daemon::ExploreResult> r = daemon::Explore(explore_options);
     if (!r.ok()) return Fail(r.status());
     std::cerr << r->summary;
     return WriteReport(report_path, r->report_json);
+  }
+
+  if (app.got_subcommand("calibrate")) {
+    OneShot(rules_dir, plugin_dir, &calibrate_options);
+    Result<daemon::ExploreResult> r = daemon::CalibrateForce(calibrate_options);
+    if (!r.ok()) return Fail(r.status());
+    std::cout << daemon::CalibrationTable(r->report_json);
+    if (!calibrate_out.empty()) {
+      std::ofstream out(calibrate_out);
+      out << r->force_calibration_json << "\n";
+      if (!out)
+        return Fail(InvalidArgument("cannot write the calibration file '" + calibrate_out + "'"));
+    }
+    if (!calibrate_report.empty()) return WriteReport(calibrate_report, r->report_json);
+    return 0;
   }
 
   if (app.got_subcommand("rules")) return PrintRules(rules_dir);

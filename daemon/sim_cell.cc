@@ -17,8 +17,27 @@ using nlohmann::json;
 // The scene's objects as the truth a report compares with.
 class SimTruth : public exploration::Truth {
  public:
-  SimTruth(std::vector<drivers::sim::TruthObject> objects, const drivers::sim::World* world)
-      : objects_(std::move(objects)), world_(world) {}
+  SimTruth(std::vector<drivers::sim::TruthObject> objects, const drivers::sim::World* world,
+           const drivers::sim::Profiles* profiles)
+      : objects_(std::move(objects)), world_(world), profiles_(profiles) {}
+
+  std::optional<Vec3> FaceNormal(int index, const Vec3& normal) const override {
+    std::optional<Vec3> best;
+    double best_cos = std::cos(20 * M_PI / 180);
+    for (const geometry::Plane& q : objects_.at(index).polyhedron.planes) {
+      if (q.normal().dot(normal) > best_cos) best_cos = q.normal().dot(normal), best = q.normal();
+    }
+    return best;
+  }
+
+  std::string ForceSensorJson() const override {
+    const double z = profiles_->sensor("force", "scale_z");
+    return json{{"scale",
+                 {profiles_->sensor("force", "scale_x") / z,
+                  profiles_->sensor("force", "scale_y") / z, 1.0}},
+                {"friction_mu", profiles_->sensor("force", "friction_mu")}}
+        .dump();
+  }
 
   std::vector<std::string> ids() const override {
     std::vector<std::string> out;
@@ -144,6 +163,7 @@ class SimTruth : public exploration::Truth {
 
   std::vector<drivers::sim::TruthObject> objects_;
   const drivers::sim::World* world_;
+  const drivers::sim::Profiles* profiles_;
 };
 
 }  // namespace
@@ -167,7 +187,8 @@ Result<std::unique_ptr<SimCell>> SimCell::Open(const std::string& scene_path,
     if (!t.ok()) return t.status();
     truths.push_back(std::move(*t));
   }
-  cell->truth_ = std::make_unique<SimTruth>(std::move(truths), cell->workcell_->world.get());
+  cell->truth_ = std::make_unique<SimTruth>(std::move(truths), cell->workcell_->world.get(),
+                                            &cell->workcell_->profiles);
   return cell;
 }
 

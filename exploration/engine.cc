@@ -126,6 +126,11 @@ Status Engine::StartOrResume() {
   ActionBatch ws;
   EntityRef w = ws.NewEntity(EntityKind::kWorkspace, {}, "cell");
   ws.PostDescriptor(w, "workspace.bounds", cell_->workspace());
+  if (!options_.force_calibration_json.empty()) {
+    ws.PostDescriptor(w, "workspace.force_calibration",
+                      blackboard::JsonText{options_.force_calibration_json},
+                      blackboard::PostOptions::WithStatus(DescriptorStatus::kVerified));
+  }
   Result<CommitReceipt> r = bb_->Commit(*setup, std::move(ws));
   return r.ok() ? Status::Ok() : r.status();
 }
@@ -154,6 +159,9 @@ std::vector<scheduler::Candidate> Engine::Offered(const State& at) const {
     for (EntityId t : ks->Targets(at)) {
       scheduler::Candidate c{spec.name, spec.sensor, t, spec.produces, reach(t, spec.sensor)};
       c.settles = spec.settles;
+      for (const std::string& d : spec.produces) {
+        if (auto x = ks->Expected(at, d)) c.expected[d] = {x->error, x->why};
+      }
       out.push_back(std::move(c));
     }
   }

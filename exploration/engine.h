@@ -45,6 +45,9 @@ struct EngineOptions {
   scheduler::Mode mode = scheduler::Mode::kAuto;
   // Sensors not to use, each with why ("disabled on the command line").
   std::vector<std::pair<std::string, std::string>> disabled;
+  // A calibration made elsewhere (aex-force-calibration/1 JSON, checked by the caller), posted
+  // on the workspace when a session starts: the wrist's calibration carried into this cell.
+  std::string force_calibration_json;
 };
 
 // What one Step() did.

@@ -1,6 +1,7 @@
 #include "exploration/report.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "geometry/angles.h"
 #include "geometry/box.h"
 #include "geometry/ray.h"
+#include "knowledge_sources/force/probe.h"
 
 namespace aex::exploration {
 
@@ -149,6 +151,85 @@ json ObjectJson(const State& s, EntityId o) {
   return obj;
 }
 
+// theta (the normal's azimuth, 0-360) and phi (its angle from the vertical), in degrees: the
+// two angles of Table 4.3 that turn the tool onto the normal.
+json ThetaPhi(const Vec3& n) {
+  double theta = geometry::Degrees(std::atan2(n.y(), n.x()));
+  if (theta < 0) theta += 360;
+  return {{"theta_deg", theta},
+          {"phi_deg", geometry::Degrees(std::acos(std::clamp(n.z(), -1.0, 1.0)))}};
+}
+
+double AngleDeg(const Vec3& a, const Vec3& b) {
+  return geometry::Degrees(std::atan2(a.cross(b).norm(), a.dot(b)));
+}
+
+std::optional<Vec3> VecOf(const json& j, const char* key) {
+  if (!j.is_object() || !j.contains(key)) return std::nullopt;
+  const json& v = j[key];
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+    return std::nullopt;
+  return Vec3(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+}
+
+// The wrist's calibration on the blackboard (force.calibration's "workspace.force_calibration")
+// and how it stands now; with truth, the true factors and each tested face's true normal
+// (Table 4.3's physically measured column).
+json ForceCalibrationJson(const State& s, const Truth* truth, double now_s) {
+  using knowledge_sources::force::StoredCalibration;
+  const StoredCalibration stored = knowledge_sources::force::ReadCalibration(s, now_s);
+  json out = {{"state", stored.state == StoredCalibration::State::kFresh   ? "calibrated"
+                        : stored.state == StoredCalibration::State::kStale ? "stale"
+                                                                           : "uncalibrated"},
+              {"why", stored.why}};
+  if (stored.state == StoredCalibration::State::kNone) return out;
+  const Descriptor* newest = nullptr;
+  for (EntityId w : s.EntitiesOfKind(EntityKind::kWorkspace)) {
+    const Descriptor* d = s.Current(w, "workspace.force_calibration");
+    if (d != nullptr && (newest == nullptr || d->recorded_at > newest->recorded_at)) newest = d;
+  }
+  const json c = json::parse(std::get<JsonText>(newest->value).text);
+  for (const char* key :
+       {"date", "valid_days", "scale", "friction_mu", "residual_deg", "worst_deg", "samples"})
+    if (c.contains(key)) out[key] = c[key];
+  out["training_faces"] =
+      c.contains("training") && c["training"].is_array() ? c["training"].size() : 0;
+  // The tests' faces are this blackboard's only where the calibration was made here (one
+  // carried in from another cell's names that cell's entities).
+  const bool made_here = newest->provenance.knowledge_source == "force.calibration";
+  out["made_here"] = made_here;
+  json tests = json::array();
+  const json none = json::array();
+  for (const json& t : c.contains("test") && c["test"].is_array() ? c["test"] : none) {
+    const std::optional<Vec3> position = VecOf(t, "position"), force = VecOf(t, "force"),
+                              known = VecOf(t, "known");
+    if (!position || !force || !known) continue;
+    json row;
+    row["position"] = ThetaPhi(*position);
+    row["force"] = ThetaPhi(*force);
+    row["known"] = ThetaPhi(*known);
+    row["position_off_known_deg"] = AngleDeg(*position, *known);
+    row["force_off_known_deg"] = AngleDeg(*force, *known);
+    const Entity* object = made_here && t.contains("object") && t["object"].is_number_integer()
+                               ? s.entity(t["object"].get<EntityId>())
+                               : nullptr;
+    const Descriptor* p = object != nullptr ? s.Current(object->id, "object.position") : nullptr;
+    if (truth != nullptr && p != nullptr) {
+      if (const std::optional<int> index = truth->Nearest(std::get<Vec3>(p->value))) {
+        if (const std::optional<Vec3> n = truth->FaceNormal(*index, *known)) {
+          row["truth"] = ThetaPhi(*n);
+          row["position_error_deg"] = AngleDeg(*position, *n);
+          row["force_error_deg"] = AngleDeg(*force, *n);
+        }
+      }
+    }
+    tests.push_back(row);
+  }
+  out["test"] = tests;
+  if (truth != nullptr) out["truth"] = json::parse(truth->ForceSensorJson());
+  return out;
+}
+
 }  // namespace
 
 Result<std::string> BuildReport(const State& s, SessionId session, const Truth* truth) {
@@ -230,6 +311,9 @@ Result<std::string> BuildReport(const State& s, SessionId session, const Truth* 
   report["mode"] = stop.is_null() ? "auto" : stop.value("mode", "auto");
   report["degraded"] = stop.is_null() ? json::object() : stop.value("degraded", json::object());
   report["decisions"] = decisions;
+  report["force_calibration"] = ForceCalibrationJson(
+      s, truth,
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
   if (!stop.is_null() && !stop.value("reloads", json::array()).empty())
     report["reloads"] = stop["reloads"];
   return report.dump(2);

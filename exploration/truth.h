@@ -24,6 +24,13 @@ class Truth {
   // report's "imprint").
   virtual std::string CompareJson(int index, const std::string& model_json,
                                   const std::string& imprint_json) const = 0;
+  // The normal of the face of scene object `index` nearest in direction to `normal` (unit,
+  // robot frame), or nothing when the object has no face within 20 deg of it.
+  virtual std::optional<geometry::Vec3> FaceNormal(int index,
+                                                   const geometry::Vec3& normal) const = 0;
+  // The wrist sensor's true scale factors (relative to z's, as a calibration gives them) and
+  // friction coefficient, as JSON text: {"scale": [x, y, 1], "friction_mu": mu}.
+  virtual std::string ForceSensorJson() const = 0;
 };
 
 }  // namespace aex::exploration

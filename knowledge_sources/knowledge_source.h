@@ -13,6 +13,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,12 +53,25 @@ class KnowledgeSource {
   // the batch; should it throw, the engine catches it and the action fails (kCrashed).
   virtual void Run(blackboard::EntityId target, const blackboard::State& state,
                    const Devices& devices, blackboard::ActionBatch* batch) = 0;
+
+  // The error it expects of `descriptor` now, where the cell has measured it (a calibration on
+  // the blackboard) or knows it worse than the rules say (a calibration missing or stale): the
+  // scheduler rates it by this instead of rules/costs.json's accuracy and says why. Nothing:
+  // the rules' figure holds, unremarked.
+  struct ExpectedError {
+    std::optional<double> error;  // in the descriptor's unit; nothing: costs.json's figure
+    std::string why;
+  };
+  virtual std::optional<ExpectedError> Expected(const blackboard::State& /*state*/,
+                                                const std::string& /*descriptor*/) const {
+    return std::nullopt;
+  }
 };
 
 using KnowledgeSourceList = std::vector<std::unique_ptr<KnowledgeSource>>;
 
 // The plugin interface version this build speaks.
-inline constexpr int kPluginApiVersion = 1;
+inline constexpr int kPluginApiVersion = 2;
 
 }  // namespace aex::knowledge_sources
 

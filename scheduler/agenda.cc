@@ -164,17 +164,25 @@ Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, con
       a.contributions.push_back(
           {"reliability", "divided by the chance one attempt succeeds", 1.0 / e->reliability});
       rating /= e->reliability;
-      // The least expected error any sensor reaches for this descriptor.
-      double best_error = e->accuracy;
+      // The error expected of this sensor (what the cell measured, where the knowledge source
+      // knows it), against the least any sensor's rules give for this descriptor.
+      double error = e->accuracy;
+      std::string why;
+      if (auto x = c.expected.find(best_descriptor); x != c.expected.end()) {
+        if (x->second.error) error = *x->second.error;
+        why = " (" + (x->second.error ? std::string("measured: ") : "rules/costs.json's: ") +
+              x->second.why + ")";
+      }
+      double best_error = error;
       for (const Extraction& x : rules.extractions()) {
         if (x.descriptor == best_descriptor && x.cost > 0 && x.accuracy > 0)
           best_error = std::min(best_error, x.accuracy);
       }
-      if (policy.accuracy_exponent > 0 && e->accuracy > 0 && best_error > 0 &&
-          e->accuracy > best_error) {
-        const double f = std::pow(e->accuracy / best_error, policy.accuracy_exponent);
+      if (policy.accuracy_exponent > 0 && error > 0 && best_error > 0 &&
+          (error > best_error || !why.empty())) {
+        const double f = std::pow(error / best_error, policy.accuracy_exponent);
         a.contributions.push_back({"accuracy",
-                                   "expected error " + Number(e->accuracy) +
+                                   "expected error " + Number(error) + why +
                                        " against the best sensor's " + Number(best_error) +
                                        ", to the power " + Number(policy.accuracy_exponent),
                                    f});
@@ -190,7 +198,8 @@ Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, con
     bool excluded = false;
     for (const SchedulingRule& r : policy.rules) {
       if (!RuleHolds(r, state, c)) continue;
-      if (r.exclude) {
+      // An operator's weight for an excluding rule lifts the exclusion (the weight applies).
+      if (r.exclude && !control.rule_weight.count(r.name)) {
         exclude("rule " + r.name + " excludes it: " + r.about);
         excluded = true;
         break;

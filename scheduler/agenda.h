@@ -16,6 +16,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -38,6 +39,14 @@ struct Candidate {
   // evidence changed): rated whatever its products, and run before anything is chosen, in
   // every mode (see Controller::Decide).
   bool settles = false;
+  // What the knowledge source expects of a product now (a calibration measured it), in place
+  // of rules/costs.json's accuracy: descriptor -> (expected error, or none for the rules'
+  // figure; why).
+  struct Expected {
+    std::optional<double> error;
+    std::string why;
+  };
+  std::map<std::string, Expected> expected = {};
 };
 
 // The operator's standing overrides.
@@ -45,7 +54,8 @@ struct Control {
   std::set<std::string> disabled_sources;
   std::set<std::string> banned_sensors;
   std::map<std::string, double> sensor_preference;  // multiplies the rating: < 1 prefers
-  std::map<std::string, double> rule_weight;        // replaces a rule's factor, by rule name
+  // Replaces a rule's factor, by rule name; for a rule that excludes, lifts the exclusion.
+  std::map<std::string, double> rule_weight;
 };
 
 struct Contribution {

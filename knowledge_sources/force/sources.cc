@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "knowledge_sources/common/flange.h"
-#include "knowledge_sources/common/observation.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
+#include "knowledge_sources/force/calibration.h"
+#include "knowledge_sources/force/probe.h"
 
 namespace aex::knowledge_sources::force {
 
@@ -27,55 +27,6 @@ constexpr double kThinM = 0.006;
 constexpr double kApproachM = 0.02, kUnknownTopM = 0.1;
 // The light force that marks first contact, and the firm one the compliance press goes to.
 constexpr double kTouchN = 0.5, kPressN = 8.0;
-
-// The wrist sensor and the arm (the tool tip is the probe).
-using Probe = Mounted<drivers::ForceTorqueSensor>;
-
-bool OpenProbe(const Devices& devices, ActionBatch* batch, Probe* probe) {
-  return OpenMounted(devices.force, devices.arm, "force", "wrist force sensor", batch, probe);
-}
-
-// The tool pointing straight down with its tip at `tip`.
-Pose Down(const Vec3& tip) { return Pose::FromRpy(tip, M_PI, 0, 0); }
-
-struct Touch {
-  Vec3 point;                 // the tool tip where the force passed the limit
-  Vec3 force = Vec3::Zero();  // what the wrist read there (its own frame, its own scale)
-};
-
-// From above `at`, down until the force passes `limit_n`, but not onto the table (1 mm above
-// `table_z`): contact there is no contact with the object. The wrist is read at the stop.
-Result<Touch> TouchDown(const Probe& probe, const Vec3& at, double limit_n, double table_z) {
-  Result<drivers::Motion> over = probe.arm->MoveTo(Down(at), 0);
-  if (!over.ok()) return over.status();
-  const double search_m = over->reached.translation().z() - (table_z + 0.001);
-  Result<drivers::GuardedMotion> g = probe.arm->GuardedMove(-Vec3::UnitZ(), search_m, limit_n, 0);
-  if (!g.ok()) return g.status();
-  if (!g->contact) {
-    char where[64];
-    std::snprintf(where, sizeof where, " at (%.4f, %.4f)", at.x(), at.y());
-    return NotFound("no contact: nothing under the tool above the table" + std::string(where));
-  }
-  Result<drivers::Wrench> w = RetryOnTimeout([&] { return probe.sensor->Read(); });
-  if (!w.ok()) return w.status();
-  return Touch{g->reached.translation(), w->force_n};
-}
-
-nlohmann::json Json(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-
-// An observation of the wrist's readings, the numbers in its meta JSON (and as its data).
-Observation Readings(const std::string& kind, const nlohmann::json& meta) {
-  const std::string text = meta.dump();
-  return JsonObservation(kind, "force", text, text);
-}
-
-// Lifts the tool straight up to `clear_z`, out of the contact (a guarded move: a planned
-// motion would count the touched surface as a collision). Best effort: the outcome of the
-// action does not depend on it, and the next action's first motion fails if it did not work.
-void Lift(const Probe& probe, double clear_z) {
-  const double up = clear_z - probe.arm->CurrentPose().translation().z();
-  if (up > 0) (void)probe.arm->GuardedMove(Vec3::UnitZ(), up, 1e6, 0);
-}
 
 // Objects with a position and a box that is not a thin one's: taller than thin, or of a height
 // not known yet (a camera's box is flat; the touch finds the top).
@@ -180,6 +131,17 @@ class ComplianceSource final : public KnowledgeSource {
 
 // --- force.surface_normal ------------------------------------------------------------------
 
+// The normal's error from four touches `d` apart on a face sloped `slope_rad`: each touch's
+// height is known to the guarded move's step (0.2 mm, uniform) and, on a slope, the arm's
+// repeatability across it (0.2 mm) turns into height too.
+double TouchSigma(double d, double slope_rad) {
+  const double point = std::hypot(0.0002 / std::sqrt(12.0), 0.0002 * std::tan(slope_rad));
+  return std::max(0.001, std::sqrt(2.0) * point / d);
+}
+
+// Two independent estimates' errors, weighted together.
+double Fused(double a, double b) { return 1 / std::sqrt(1 / (a * a) + 1 / (b * b)); }
+
 class SurfaceNormalSource final : public KnowledgeSource {
  public:
   const Spec& spec() const override { return spec_; }
@@ -192,6 +154,16 @@ class SurfaceNormalSource final : public KnowledgeSource {
       if (state.Children(o, EntityKind::kSurface).empty()) out.push_back(o);
     }
     return out;
+  }
+
+  // The normal's error: from the touches of a 15 mm square, and with the wrist calibrated from
+  // the force of four pushes as well.
+  std::optional<ExpectedError> Expected(const State& state,
+                                        const std::string& descriptor) const override {
+    if (descriptor != "surface.plane") return std::nullopt;
+    const StoredCalibration c = ReadCalibration(state, NowS());
+    if (c.state != StoredCalibration::State::kFresh) return ExpectedError{std::nullopt, c.why};
+    return ExpectedError{Fused(TouchSigma(0.015, 0), ForceNormalSigma(c.calibration, 4)), c.why};
   }
 
   void Run(EntityId object, const State& state, const Devices& devices,
@@ -241,12 +213,36 @@ class SurfaceNormalSource final : public KnowledgeSource {
     nlohmann::json meta{{"square_m", d}, {"touches", nlohmann::json::array()}};
     for (const Touch& t : touches)
       meta["touches"].push_back({{"point", Json(t.point)}, {"force", Json(t.force)}});
+    meta["position_normal"] = Json(plane->normal());
+    double sigma_n = TouchSigma(d, std::acos(std::clamp(std::abs(plane->normal().z()), 0.0, 1.0)));
+    Vec3 normal = plane->normal();
+    // With the wrist calibrated: four pushes at the square's middle about the touched normal,
+    // from four sides; the corrected force normal and the touched one, each weighted by its
+    // expected error.
+    const StoredCalibration c = ReadCalibration(state, NowS());
+    meta["calibration"] = c.why;
+    if (c.state == StoredCalibration::State::kFresh) {
+      Vec3 middle = Vec3::Zero();
+      for (const Vec3& x : points) middle += x / 4.0;
+      const double tilt = 30 * M_PI / 180;
+      nlohmann::json log = nlohmann::json::array();
+      const std::vector<ForceSample> pushes = PushesOnFace(
+          probe, *plane, middle, normal,
+          {{tilt, 0, 0}, {tilt, M_PI / 2, M_PI / 2}, {tilt, M_PI, 0}, {tilt, -M_PI / 2, M_PI / 2}},
+          4, start, kPushN, &log);
+      probe.SetTime(batch);
+      meta["pushes"] = log;
+      if (std::optional<Vec3> f = ForceNormal(pushes, c.calibration)) {
+        const double sigma_f = ForceNormalSigma(c.calibration, static_cast<int>(pushes.size()));
+        meta["force_normal"] = Json(*f);
+        normal = (normal / (sigma_n * sigma_n) + *f / (sigma_f * sigma_f)).normalized();
+        sigma_n = Fused(sigma_n, sigma_f);
+        plane = Plane::FromPointNormal(middle, normal);
+      }
+    }
     batch->AddObservation(Readings("force_touches", meta));
     EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "top");
     PostOptions p = PostOptions::WithStatus(DescriptorStatus::kHypothesized);
-    // Four touches d apart, each known to about 0.2 mm (the guarded move's step) and the arm's
-    // repeatability.
-    const double sigma_n = std::max(0.003, 0.0003 / d);
     p.uncertainty.covariance = {sigma_n * sigma_n, 0, 0, 0.0003 * 0.0003};
     batch->PostDescriptor(s, "surface.plane", *plane, p);
     batch->PostDescriptor(s, "surface.points", points);
@@ -264,6 +260,7 @@ class SurfaceNormalSource final : public KnowledgeSource {
 void AddForceSources(KnowledgeSourceList* list) {
   list->push_back(std::make_unique<ComplianceSource>());
   list->push_back(std::make_unique<SurfaceNormalSource>());
+  list->push_back(MakeCalibrationSource());
 }
 
 }  // namespace aex::knowledge_sources::force

@@ -8,7 +8,11 @@
 //                         object's position (section 4.3.2: (x, y), (x + dx, y), (x + dx, y + dy),
 //                         (x, y + dy)), the plane by Newell's method (d7) — for an object no
 //                         other mechanism has found a surface of (the laser unavailable); the
-//                         wrist's force direction at each touch is kept with it.
+//                         wrist's force direction at each touch is kept with it. With the wrist
+//                         calibrated, four pushes at the square's middle from four sides give
+//                         the force normal too (force_normal.h), weighted in by its error.
+//   force.calibration     the wrist's scale factors and friction from pushes on faces of known
+//                         normal, on request (calibration.h).
 #pragma once
 
 #include "knowledge_sources/knowledge_source.h"

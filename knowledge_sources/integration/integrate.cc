@@ -46,12 +46,17 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
   if (const Descriptor* c = s.Current(object, "object.compliance")) {
     if (std::get<double>(c->value) < o.compliant_below_n_per_m) return "compliant";
   }
-  // The height: the box's, or for a flat box (a camera's) the model's.
-  double height = 0;
-  if (const Descriptor* b = s.Current(object, "object.bbox"))
+  // The height: the box's, or for a flat box (a camera's, on the table) the model's top over
+  // it (the model's own bounds reach a margin below the table).
+  double height = 0, base = NAN;
+  if (const Descriptor* b = s.Current(object, "object.bbox")) {
     height = std::get<geometry::Box3>(b->value).Size().z();
-  if (height <= 0 && model != nullptr && model->ok())
-    height = model->polyhedron.Bounds().Size().z();
+    base = std::get<geometry::Box3>(b->value).min().z();
+  }
+  if (height <= 0 && model != nullptr && model->ok()) {
+    const geometry::Box3 bounds = model->polyhedron.Bounds();
+    height = bounds.max().z() - (std::isnan(base) ? bounds.min().z() : base);
+  }
   if (height > 0 && height < o.thin_height_m) return "thin";
   if (model == nullptr || !model->ok()) return "unknown";
   return concave_evidence ? "concave" : "convex";

@@ -250,6 +250,98 @@ TEST(ExploreTest, ExploringAKeptDatabaseAgainResumesItsSession) {
     std::remove((o.db_path + suffix).c_str());
 }
 
+// The wrist's calibration on its fixture (section 4.3.2): the factors and the friction against
+// the simulator's, and the reference's Table 4.3 — ten test faces, each from four touched
+// points and from the corrected force — against the true normals.
+TEST(CalibrateForceTest, TheFixtureGivesTheFactorsAndForceNormalsWithinAFewTenthsOfADegree) {
+  ExploreOptions o = Options("calibration-force.json");
+  o.db_path = ::testing::TempDir() + "/aex-calibrate-" + std::to_string(::getpid()) + ".sqlite";
+  std::remove(o.db_path.c_str());
+  Result<ExploreResult> r = CalibrateForce(o);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  const nlohmann::json report = nlohmann::json::parse(r->report_json);
+  const nlohmann::json& c = report["force_calibration"];
+  std::printf("%s", CalibrationTable(r->report_json).c_str());
+  EXPECT_EQ(c["state"], "calibrated");
+  EXPECT_EQ(c["made_here"], true);
+  EXPECT_GE(c["training_faces"].get<int>(), 10);
+  EXPECT_GE(c["samples"].get<int>(), 20);
+  const nlohmann::json& truth = c["truth"];
+  // The factors to a per cent and a half (the mount's own small error, fitted with them, takes
+  // some of their part); the normals they give are what counts.
+  EXPECT_NEAR(c["scale"][0].get<double>(), truth["scale"][0].get<double>(), 0.015);
+  EXPECT_NEAR(c["scale"][1].get<double>(), truth["scale"][1].get<double>(), 0.015);
+  EXPECT_NEAR(c["friction_mu"].get<double>(), truth["friction_mu"].get<double>(), 0.02);
+  EXPECT_LT(c["residual_deg"].get<double>(), 0.5);
+  ASSERT_EQ(c["test"].size(), 10u);
+  double force_sum = 0;
+  for (const nlohmann::json& row : c["test"]) {
+    ASSERT_TRUE(row.contains("truth")) << row.dump();
+    EXPECT_LT(row["force_error_deg"].get<double>(), 3.0) << row.dump();  // the aim
+    force_sum += row["force_error_deg"].get<double>();
+  }
+  EXPECT_LT(force_sum / 10, 0.5);
+  // Every frustum of the fixture is modelled whole on the way.
+  for (const nlohmann::json& obj : report["objects"])
+    EXPECT_EQ(obj["features"]["surfaces"], obj["truth"]["features"]["surfaces"]) << obj["id"];
+
+  // The database keeps it, with its date, residual and the faces it used.
+  ExploreOptions again = o;
+  const nlohmann::json kept = nlohmann::json::parse(r->force_calibration_json);
+  EXPECT_EQ(kept["format"], "aex-force-calibration/1");
+  EXPECT_EQ(kept["date"], c["date"]);
+  EXPECT_EQ(kept["training"].size(), 10u);
+  EXPECT_EQ(kept["residual_deg"], c["residual_deg"]);
+  const nlohmann::json resumed = Report(again);  // the same cell: resumed, not calibrated again
+  EXPECT_EQ(resumed["force_calibration"]["date"], c["date"]);
+  EXPECT_EQ(resumed["actions"]["by_knowledge_source"]["force.calibration"], 1);
+  for (const char* suffix : {"", "-wal", "-shm", "-aexlock"})
+    std::remove((o.db_path + suffix).c_str());
+
+  // Carried into another cell, it corrects the wrist there: without the laser, scene 6's block
+  // tops come from touches and, calibrated, from four pushes each as well.
+  const std::string file =
+      ::testing::TempDir() + "/aex-force-calibration-" + std::to_string(::getpid()) + ".json";
+  std::ofstream(file) << r->force_calibration_json;
+  const auto tops = [&](const std::string& calibration) {
+    ExploreOptions e = Options("experiment-6.json");
+    e.disabled = {"range"};
+    e.force_calibration_path = calibration;
+    const nlohmann::json rep = Report(e);
+    double worst = 0;
+    for (const nlohmann::json& obj : rep["objects"]) {
+      if (obj["truth"]["id"] == "block_a" || obj["truth"]["id"] == "block_b")
+        worst = std::max(worst, obj["truth"]["errors"]["normal_deg_max"].get<double>());
+    }
+    return std::pair{rep["force_calibration"], worst};
+  };
+  const auto [uncalibrated, touched_only] = tops("");
+  const auto [calibrated, with_force] = tops(file);
+  EXPECT_EQ(uncalibrated["state"], "uncalibrated");
+  EXPECT_EQ(calibrated["state"], "calibrated");
+  EXPECT_EQ(calibrated["made_here"], false);
+  std::printf("scene 6 block tops without the laser: %.2f deg touched only, %.2f calibrated\n",
+              touched_only, with_force);
+  EXPECT_LT(with_force, touched_only);
+  EXPECT_LT(with_force, 0.3);
+
+  // Old: reported stale, and the wrist rated as uncalibrated.
+  nlohmann::json old = kept;
+  old["date"] = "2026-01-02T03:04:05Z";
+  std::ofstream(file) << old.dump();
+  EXPECT_EQ(tops(file).first["state"], "stale");
+  EXPECT_NE(tops(file).first["why"].get<std::string>().find("days old, beyond the 30 days"),
+            std::string::npos);
+  // Broken: refused with the file and what is wrong.
+  old.erase("friction_mu");
+  std::ofstream(file) << old.dump();
+  ExploreOptions bad = Options("experiment-6.json");
+  bad.force_calibration_path = file;
+  EXPECT_EQ(Explore(bad).status().message(),
+            file + ": calibration: 'friction_mu' must be a number");
+  std::remove(file.c_str());
+}
+
 TEST(ExploreTest, BadInputIsAClearError) {
   ExploreOptions o = Options("experiment-1.json");
   o.mode = "fast";

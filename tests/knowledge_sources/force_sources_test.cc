@@ -6,6 +6,7 @@
 
 #include "drivers/sim/scene.h"
 #include "geometry/angles.h"
+#include "knowledge_sources/force/probe.h"
 #include "knowledge_sources/force/sources.h"
 #include "support/sim_cell.h"
 
@@ -120,6 +121,57 @@ TEST(ForceFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
     EXPECT_TRUE(far.failed) << name;
     EXPECT_EQ(far.reason.rfind("unreachable: ", 0), 0u) << far.reason;
   }
+}
+
+// A calibration posted on the workspace as force.calibration would post it.
+void PostCalibration(SimCell& cell, const std::string& date, double residual_deg) {
+  ForceCalibration c;
+  c.scale = Vec3(1.02, 0.95, 1);
+  c.friction_mu = 0.3;
+  c.residual_rad = geometry::Radians(residual_deg);
+  c.samples = 30;
+  nlohmann::json j = CalibrationJson(c);
+  j["date"] = date;
+  const ActionId a =
+      *cell.bb->BeginAction({cell.session, "force.calibration", "force", cell.workspace});
+  ActionBatch batch;
+  batch.PostDescriptor(cell.workspace, "workspace.force_calibration", JsonText{j.dump()},
+                       PostOptions::WithStatus(DescriptorStatus::kVerified));
+  ASSERT_TRUE(cell.bb->Commit(a, std::move(batch)).ok());
+}
+
+TEST(ForceCalibrationStateTest, TheWristsNormalsAreRatedByTheCalibrationWhileItIsInDate) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  const KnowledgeSource& normal = ks["force.surface_normal"];
+  // None: the rules' figure stands, and why.
+  std::optional<KnowledgeSource::ExpectedError> e =
+      normal.Expected(*cell->snapshot(), "surface.plane");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_FALSE(e->error.has_value());
+  EXPECT_NE(e->why.find("uncalibrated: no force calibration"), std::string::npos) << e->why;
+  EXPECT_FALSE(normal.Expected(*cell->snapshot(), "surface.points").has_value());
+
+  // In date: touches and pushes together, better than either.
+  const double now = NowS();
+  PostCalibration(*cell, IsoDate(now - 86400), 0.2);
+  e = normal.Expected(*cell->snapshot(), "surface.plane");
+  ASSERT_TRUE(e.has_value() && e->error.has_value());
+  EXPECT_LT(*e->error, geometry::Radians(0.2));
+  EXPECT_NE(e->why.find("calibrated " + IsoDate(now - 86400)), std::string::npos) << e->why;
+  EXPECT_TRUE(ks["force.calibration"].Targets(*cell->snapshot()).empty());
+  // A month on it is stale.
+  const StoredCalibration later = ReadCalibration(*cell->snapshot(), now + 30 * 86400);
+  EXPECT_EQ(later.state, StoredCalibration::State::kStale);
+  EXPECT_NE(later.why.find("31 days old, beyond the 30 days"), std::string::npos) << later.why;
+
+  // A stale one: the rules' figure again, said why.
+  PostCalibration(*cell, "2025-06-01T00:00:00Z", 0.2);
+  e = normal.Expected(*cell->snapshot(), "surface.plane");
+  ASSERT_TRUE(e.has_value());
+  EXPECT_FALSE(e->error.has_value());
+  EXPECT_NE(e->why.find("stale: the force calibration of 2025-06-01T00:00:00Z"), std::string::npos)
+      << e->why;
 }
 
 }  // namespace

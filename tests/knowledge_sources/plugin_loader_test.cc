@@ -29,8 +29,9 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
   const std::vector<std::string> refused = registry.LoadDirectory(AEX_PLUGIN_DIR, Rules());
   EXPECT_TRUE(refused.empty()) << refused.front();
   ASSERT_EQ(registry.plugins().size(), 4u);  // in file-name order
-  EXPECT_EQ(registry.plugins()[0].knowledge_sources,
-            (std::vector<std::string>{"force.compliance", "force.surface_normal"}));
+  EXPECT_EQ(
+      registry.plugins()[0].knowledge_sources,
+      (std::vector<std::string>{"force.compliance", "force.surface_normal", "force.calibration"}));
   EXPECT_EQ(registry.plugins()[1].knowledge_sources,
             (std::vector<std::string>{
                 "range.centroid_height", "range.scan_workspace", "range.segment_image",
@@ -88,7 +89,7 @@ TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
   EXPECT_NE(refused[1].find("libjunk.so: refused: cannot load it"), std::string::npos)
       << refused[1];
   EXPECT_NE(refused[2].find("libold_version.so: refused: built for plugin API version 0, this aexd "
-                            "speaks version 1; rebuild it"),
+                            "speaks version 2; rebuild it"),
             std::string::npos)
       << refused[2];
   ASSERT_EQ(registry.knowledge_sources().size(), 1u);

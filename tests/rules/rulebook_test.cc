@@ -24,15 +24,15 @@ TEST(RulebookTest, TheProjectRulesLoadAsTables34And35) {
   EXPECT_EQ(rules->cost("vertex.location", "vision"), 0);
   EXPECT_EQ(rules->cost("object.compliance", "range"), 0);
   // Table 3.5's eighteen cells, and the four aex adds for the laser (surface count, measured
-  // surface points, the outline, the views of the model's unmeasured faces), one for the wrist
-  // (the points it touched) and one for the pad (the composite imprint).
+  // surface points, the outline, the views of the model's unmeasured faces), two for the wrist
+  // (the points it touched, its own calibration) and one for the pad (the composite imprint).
   int cells = 0, table_35 = 0;
   for (const auto& x : rules->extractions()) {
     cells += x.cost > 0;
     table_35 += x.cost > 0 && !rules->descriptor(x.descriptor)->reference.empty();
   }
   EXPECT_EQ(table_35, 4 + 7 + 2 + 5);
-  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 4 + 1 + 1);
+  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 4 + 1 + 1 + 1);
   // The three measures stay apart from the cost.
   const Extraction* plr_normal = rules->extraction("surface.plane", "range");
   ASSERT_NE(plr_normal, nullptr);

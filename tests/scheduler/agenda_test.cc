@@ -112,6 +112,53 @@ TEST(AgendaTest, ALessAccurateSensorIsRatedByItsErrorAgainstTheBest) {
   EXPECT_TRUE(has_accuracy(agenda.activations[1]));
 }
 
+TEST(AgendaTest, AnErrorTheCellMeasuredReplacesTheRulesFigureAndSaysWhy) {
+  Board b;
+  const SchedulingPolicy policy = Policy(b.rules);
+  // The wrist's top plane (d7): Table 3.5's 0.12 rad against the laser's 0.009 ...
+  Candidate touch{"force.surface_normal", "force", b.object, {"surface.plane"}};
+  touch.expected["surface.plane"] = {std::nullopt, "uncalibrated: no force calibration"};
+  const auto accuracy = [&](const Candidate& c) {
+    const Agenda a = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), {c});
+    EXPECT_EQ(a.activations.size(), 1u);
+    for (const Contribution& x : a.activations.at(0).contributions)
+      if (x.source == "accuracy") return x;
+    return Contribution{};
+  };
+  Contribution x = accuracy(touch);
+  EXPECT_NEAR(x.value, std::sqrt(0.12 / 0.009), 1e-9);
+  EXPECT_NE(x.detail.find("rules/costs.json's: uncalibrated: no force calibration"),
+            std::string::npos)
+      << x.detail;
+  // ... and calibrated, what the calibration measured: 0.004 rad, better than the laser's.
+  touch.expected["surface.plane"] = {0.004, "calibrated 2026-12-18T06:00:00Z"};
+  x = accuracy(touch);
+  EXPECT_NEAR(x.value, 1.0, 1e-9);
+  EXPECT_NE(x.detail.find("expected error 0.004 (measured: calibrated 2026-12-18"),
+            std::string::npos)
+      << x.detail;
+  // Measured, but worse than the rules' best: rated by the measurement.
+  touch.expected["surface.plane"] = {0.036, "calibrated, 2 deg rms"};
+  EXPECT_NEAR(accuracy(touch).value, 2.0, 1e-9);
+}
+
+TEST(AgendaTest, AnOperatorsWeightLiftsARulesExclusion) {
+  Board b;
+  const SchedulingPolicy policy = Policy(b.rules);
+  const std::vector<Candidate> calibration = {
+      {"force.calibration", "force", b.workspace, {"workspace.force_calibration"}}};
+  Control control;
+  Agenda agenda = RateCandidates(b.rules, policy, control, kAll, *b.bb->snapshot(), calibration);
+  ASSERT_EQ(agenda.excluded.size(), 1u);
+  EXPECT_NE(agenda.excluded[0].reason.find("rule calibrate-on-request excludes it"),
+            std::string::npos);
+  control.rule_weight["calibrate-on-request"] = 1.0;
+  agenda = RateCandidates(b.rules, policy, control, kAll, *b.bb->snapshot(), calibration);
+  ASSERT_EQ(agenda.activations.size(), 1u);
+  EXPECT_EQ(agenda.activations[0].contributions.back().source, "rule:calibrate-on-request");
+  EXPECT_EQ(agenda.activations[0].contributions.back().value, 1.0);
+}
+
 TEST(AgendaTest, RulesMultiplyOrExcludeAndTheOperatorCanReweight) {
   Board b;
   const SchedulingPolicy policy = Policy(b.rules);
