@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "base/json_file.h"
+#include "daemon/explore.h"
 
 namespace aex::daemon {
 
@@ -73,9 +74,9 @@ Status LoadConfig(const std::string& path, ServiceConfig* config) {
   Result<json> j = ReadJsonFile(path, "configuration file");
   if (!j.ok()) return j.status();
   const JsonPath root(path);
-  AEX_RETURN_IF_ERROR(CheckKeys(
-      root, *j, {},
-      {"format", "listen", "state_dir", "scene", "rules_dir", "plugin_dir", "token", "limits"}));
+  AEX_RETURN_IF_ERROR(CheckKeys(root, *j, {},
+                                {"format", "listen", "state_dir", "scene", "rules_dir",
+                                 "plugin_dir", "token", "force_calibration", "limits"}));
   if (j->contains("format") && (*j)["format"] != "aex-config/1") {
     return root.At("format").Error("expected \"aex-config/1\", got " + Shown((*j)["format"]));
   }
@@ -91,6 +92,7 @@ Status LoadConfig(const std::string& path, ServiceConfig* config) {
   AEX_RETURN_IF_ERROR(ReadString(root, *j, "rules_dir", &config->rules_dir));
   AEX_RETURN_IF_ERROR(ReadString(root, *j, "plugin_dir", &config->plugin_dir));
   AEX_RETURN_IF_ERROR(ReadString(root, *j, "token", &config->token));
+  AEX_RETURN_IF_ERROR(ReadString(root, *j, "force_calibration", &config->force_calibration_path));
   if (j->contains("token") && config->token.size() < 16) {
     return root.At("token").Error("a token of " + std::to_string(config->token.size()) +
                                   " characters is too easy to guess; expected 16 or more");
@@ -119,6 +121,10 @@ Status CheckConfig(const ServiceConfig& c) {
     return InvalidArgument("no state directory: give --state-dir or 'state_dir'");
   if (c.scene_path.empty()) {
     return InvalidArgument("no workcell: give the simulated cell's scene with --scene or 'scene'");
+  }
+  if (!c.force_calibration_path.empty()) {
+    Result<std::string> calibration = ReadForceCalibration(c.force_calibration_path);
+    if (!calibration.ok()) return calibration.status();
   }
   if (!IsLoopback(c.listen_host) && c.token.empty()) {
     return InvalidArgument(

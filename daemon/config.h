@@ -7,6 +7,8 @@
 //    "scene": "scenes/experiment-1.json",  the simulated workcell's scene
 //    "rules_dir": "...", "plugin_dir": "...",
 //    "token": "...",                    instead of the generated one (state_dir/token)
+//    "force_calibration": "/var/lib/aexd/force-calibration.json",  the wrist's calibration
+//                                       (aexd calibrate force --out), posted on each session
 //    "limits": {"max_message_bytes": 1048576, "max_depth": 64, "idle_timeout_s": 300,
 //               "read_timeout_s": 10, "max_connections": 64, "max_queued_messages": 1024}}
 //
@@ -36,7 +38,8 @@ struct ServiceConfig {
   std::string scene_path;
   std::string rules_dir;
   std::string plugin_dir;
-  std::string token;  // empty: generated at first start into state_dir/token
+  std::string token;                   // empty: generated at first start into state_dir/token
+  std::string force_calibration_path;  // empty: the wrist uncalibrated
   ServiceLimits limits;
 };
 
@@ -48,7 +51,7 @@ Status ParseListen(const std::string& text, std::string* host, int* port);
 Status LoadConfig(const std::string& path, ServiceConfig* config);
 
 // The whole configuration checked: a state directory and a scene given, a listen address beyond
-// loopback only with a configured token.
+// loopback only with a configured token, a force calibration file that reads.
 Status CheckConfig(const ServiceConfig& config);
 
 // True for 127.0.0.0/8, ::1 and "localhost".

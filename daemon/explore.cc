@@ -34,21 +34,9 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
 
   exploration::EngineOptions engine_options;
   if (!options.force_calibration_path.empty()) {
-    std::ifstream in(options.force_calibration_path);
-    if (!in) {
-      return NotFound("cannot read the force calibration file '" + options.force_calibration_path +
-                      "'");
-    }
-    std::stringstream text;
-    text << in.rdbuf();
-    const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
-    Result<knowledge_sources::force::ForceCalibration> c =
-        knowledge_sources::force::CalibrationFromJson(j);
-    if (!c.ok()) {
-      return InvalidArgument(options.force_calibration_path + ": " +
-                             (j.is_discarded() ? std::string("not JSON") : c.status().message()));
-    }
-    engine_options.force_calibration_json = j.dump();
+    Result<std::string> c = ReadForceCalibration(options.force_calibration_path);
+    if (!c.ok()) return c.status();
+    engine_options.force_calibration_json = *c;
   }
   engine_options.rules_dir = options.rules_dir;
   engine_options.plugin_dir = options.plugin_dir;
@@ -110,6 +98,21 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
       result.force_calibration_json = std::get<blackboard::JsonText>(d->value).text;
   }
   return result;
+}
+
+Result<std::string> ReadForceCalibration(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return NotFound("cannot read the force calibration file '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  Result<knowledge_sources::force::ForceCalibration> c =
+      knowledge_sources::force::CalibrationFromJson(j);
+  if (!c.ok()) {
+    return InvalidArgument(path + ": " +
+                           (j.is_discarded() ? std::string("not JSON") : c.status().message()));
+  }
+  return j.dump();
 }
 
 Result<ExploreResult> CalibrateForce(ExploreOptions options) {

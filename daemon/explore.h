@@ -72,4 +72,8 @@ Result<ExploreResult> Explore(const ExploreOptions& options);
 Result<ExploreResult> CalibrateForce(ExploreOptions options);
 std::string CalibrationTable(const std::string& report_json);
 
+// A force calibration file (aex-force-calibration/1), checked; its JSON text. Errors name the
+// file and the key that is wrong.
+Result<std::string> ReadForceCalibration(const std::string& path);
+
 }  // namespace aex::daemon

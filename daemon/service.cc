@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "base/base64.h"
+#include "daemon/explore.h"
 #include "exploration/report.h"
 #include "knowledge_sources/common/png.h"
 #include "knowledge_sources/plugin_loader.h"
@@ -213,6 +214,11 @@ Result<std::shared_ptr<Service::Active>> Service::Open(const std::string& db_pat
   options.plugin_dir = config_.plugin_dir;
   options.db_path = db_path;
   options.mode = scheduler::Mode::kOperator;
+  if (!config_.force_calibration_path.empty()) {
+    Result<std::string> calibration = ReadForceCalibration(config_.force_calibration_path);
+    if (!calibration.ok()) return calibration.status();
+    options.force_calibration_json = *calibration;
+  }
   Result<std::unique_ptr<exploration::Engine>> engine =
       exploration::Engine::Open(a->cell.get(), options);
   if (!engine.ok()) return engine.status();

@@ -479,7 +479,7 @@ TEST(ServiceTest, ConfigurationMistakesNameTheKey) {
             path +
                 ": unknown key 'listn' (did you mean 'listen'?); expected one of "
                 "format, listen, state_dir, scene, rules_dir, plugin_dir, token, "
-                "limits");
+                "force_calibration, limits");
   std::ofstream(path) << R"({"limits": {"max_connections": 0}})";
   EXPECT_EQ(LoadConfig(path, &c).message(),
             path + ": limits.max_connections: expected a number in [1, 10000], got 0");
@@ -494,6 +494,16 @@ TEST(ServiceTest, ConfigurationMistakesNameTheKey) {
             "listening on 0.0.0.0 (beyond loopback) needs a configured token ('token' in the "
             "configuration); "
             "refusing to start without one");
+  // A force calibration file that does not read is refused before the service starts.
+  std::ofstream(dir.File("fc.json")) << R"({"format": "aex-force-calibration/1"})";
+  std::ofstream(path) << R"({"state_dir": "/tmp/x", "scene": "s.json", "force_calibration": ")" +
+                             dir.File("fc.json") + "\"}";
+  ServiceConfig calibrated;
+  ASSERT_TRUE(LoadConfig(path, &calibrated).ok());
+  EXPECT_EQ(CheckConfig(calibrated).message(),
+            dir.File("fc.json") +
+                ": calibration: 'date' must be the time it was made, as 2026-12-18T06:30:00Z");
+  std::ofstream(path) << R"({"listen": "0.0.0.0:7707", "state_dir": "/tmp/x", "scene": "s.json"})";
   int rc = -1;
   const std::string out = RunCommand(kBin + "aexd check-config " + path, &rc);
   EXPECT_EQ(rc, 0);
