@@ -130,6 +130,8 @@ struct TactileImprint {
   double full_scale_m = 0;      // how far a taxel is pressed in when it reads 1 (its calibration)
   double first_contact_m = -1;  // how far the pad travelled along its normal before it first
                                 // touched anything; -1 when nothing was touched
+  double travel_m = 0;          // how far it travelled on from first contact until it carried
+                                // the force (the arm's own reading of the press)
   std::vector<float> pressure;  // rows x cols, row-major, 0..1 of full scale
   Pose base_T_pad;              // pad frame: taxel (r, c) at ((c - 7.5) pitch, (r - 4.5) pitch, 0)
   double force_n = 0;           // the normal force actually applied

@@ -76,6 +76,7 @@ Result<TactileImprint> SimTactilePad::Press(const Pose& flange_pose, double forc
   }
   const double s = 0.5 * (lo + hi);
   imprint.force_n = force_at(s);
+  imprint.travel_m = s - first;
   std::vector<double> p(n);
   for (int i = 0; i < n; ++i) {
     // The taxel's own compression: its share of the series springs.

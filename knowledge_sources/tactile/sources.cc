@@ -342,11 +342,141 @@ class TraceEdgesSource final : public KnowledgeSource {
              {"edge.pose", "edge.length", "vertex.location"}};
 };
 
+// --- tactile.compliance ----------------------------------------------------------------------
+
+// How far the pad's taxel that took the press first (the deepest: the highest reading) is
+// pressed in; -1 when it is pressed past its full scale and the reading cannot say.
+double PadGive(const drivers::TactileImprint& imprint) {
+  float deepest = 0;
+  for (float v : imprint.pressure) deepest = std::max(deepest, v);
+  return deepest >= 0.95f ? -1 : deepest * imprint.full_scale_m;
+}
+
+// The object's stiffness from the pad alone, for a cell without the wrist (section 4.3.1's
+// compliance test by touch): two presses on the top, light and firm; the pad travels on from
+// first contact by its own taxels' give (what their readings say: reading x full-scale depth)
+// and the object's. The object's give between the two presses over the force gained is its
+// stiffness; a rigid one gives nothing the readings can tell, and its stiffness is stated as
+// the bound that leaves.
+class ComplianceSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+      const Descriptor* b = state.Current(o, "object.bbox");
+      if (state.Current(o, "object.position") == nullptr || b == nullptr ||
+          state.Current(o, "object.compliance") != nullptr)
+        continue;
+      // A top to press on: a box with a height that is not a thin object's.
+      if (std::get<Box3>(b->value).Size().z() >= kThinM) out.push_back(o);
+    }
+    return out;
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
+    Pad pad;
+    if (!OpenPad(devices, batch, &pad)) return;
+    const Descriptor* p = state.Current(object, "object.position");
+    const Descriptor* b = state.Current(object, "object.bbox");
+    if (p == nullptr || b == nullptr)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the object has no position or box any more");
+    const Vec3 at = std::get<Vec3>(p->value);
+    // Flat on the top: the pad pressed along the top's normal where a surface facing up is
+    // known (a slanted top meets a level pad on a few taxels, which the press takes past their
+    // full scale), else level over the box.
+    Vec3 window(at.x(), at.y(), std::get<Box3>(b->value).max().z() + kWindowM);
+    Vec3 press = -Vec3::UnitZ();
+    double highest = -INFINITY;
+    for (EntityId e : state.Children(object, EntityKind::kSurface)) {
+      const Descriptor* plane = state.Current(e, "surface.plane");
+      if (plane == nullptr || plane->status == DescriptorStatus::kRejected) continue;
+      const geometry::Plane q = std::get<geometry::Plane>(plane->value);
+      if (q.normal().z() < std::cos(M_PI / 6)) continue;
+      const double z = (q.offset() - q.normal().head<2>().dot(at.head<2>())) / q.normal().z();
+      if (z <= highest) continue;
+      highest = z;
+      window = Vec3(at.x(), at.y(), z) + kWindowM * q.normal();
+      press = -q.normal();
+    }
+    const Pose flange = FlangeFor(pad.mount, window, press);
+    // Light, then firm; a firm press that takes a taxel past its full scale (a top that meets
+    // the pad at a slant, on a few taxels) is made again lighter, twice at most.
+    std::vector<drivers::TactileImprint> presses;
+    double firm = kFirmN;
+    for (int attempt = 0; presses.size() < 2 && attempt < 4; ++attempt) {
+      const double force = presses.empty() ? kLightN : firm;
+      Result<drivers::TactileImprint> r =
+          RetryOnTimeout([&] { return pad.sensor->Press(flange, force); });
+      pad.SetTime(batch);
+      if (!r.ok()) return batch->Fail(FailureOf(r.status()));
+      if (r->first_contact_m < 0 || r->first_contact_m > kWindowM + 0.003) {
+        return batch->Fail(FailureKind::kNoReading,
+                           "no contact: the pad found no top within 3 mm of the box's");
+      }
+      if (PadGive(*r) < 0) {
+        if (presses.empty()) break;  // even the light press
+        firm = 0.5 * (firm + kLightN);
+        continue;
+      }
+      presses.push_back(*r);
+    }
+    if (presses.size() < 2) {
+      return batch->Fail(FailureKind::kNoResult,
+                         "no result: a taxel was pressed past its full scale at " +
+                             std::to_string(presses.empty() ? kLightN : firm) +
+                             " N (the top meets the pad on too few taxels)");
+    }
+    // The object's give under each press: the travel less the pad's own.
+    const auto give = [](const drivers::TactileImprint& i) { return i.travel_m - PadGive(i); };
+    const double gained_n = presses[1].force_n - presses[0].force_n;
+    const double depth = give(presses[1]) - give(presses[0]);
+    // What the readings can tell: their noise and cross-talk over the full-scale depth.
+    const double resolution = 0.1 * presses[0].full_scale_m;
+    const bool rigid = depth <= resolution;
+    const double k = gained_n / std::max(depth, resolution);
+    // A bound only as firm as the force the press could gain: too weak a one tells nothing.
+    if (rigid && k < kLeastBoundNPerM) {
+      return batch->Fail(FailureKind::kNoResult,
+                         "no result: the object gave nothing the pad could tell, but the press "
+                         "gained only " +
+                             std::to_string(gained_n) +
+                             " N before a taxel reached its full scale: rigid or not, it is "
+                             "stiffer than " +
+                             std::to_string(k) + " N/m, too weak a bound to tell a foam");
+    }
+    nlohmann::json meta = nlohmann::json::array();
+    for (const drivers::TactileImprint& i : presses) {
+      meta.push_back({{"force_n", i.force_n},
+                      {"first_contact_m", i.first_contact_m},
+                      {"travel_m", i.travel_m},
+                      {"pad_give_m", PadGive(i)}});
+    }
+    batch->AddObservation(JsonObservation(
+        "tactile_press", "tactile",
+        nlohmann::json{{"presses", meta}, {"depth_m", depth}, {"rigid", rigid}}.dump()));
+    PostOptions post;
+    const double sigma = rigid ? k : k * std::hypot(0.05, resolution / depth);
+    post.uncertainty.covariance = {sigma * sigma};
+    batch->PostDescriptor(object, "object.compliance", k, post);
+  }
+
+ private:
+  static constexpr double kLightN = 1.0, kFirmN = 6.0;
+  // The reference's foams are some thousands of N/m; a rigid block's bound must be well above.
+  static constexpr double kLeastBoundNPerM = 40000;
+  Spec spec_{"tactile.compliance", "tactile", {"object.position"}, {"object.compliance"}};
+};
+
 }  // namespace
 
 void AddTactileSources(KnowledgeSourceList* list) {
   list->push_back(std::make_unique<CompositeImprintSource>());
   list->push_back(std::make_unique<TraceEdgesSource>());
+  list->push_back(std::make_unique<ComplianceSource>());
 }
 
 }  // namespace aex::knowledge_sources::tactile

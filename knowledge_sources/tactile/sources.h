@@ -11,6 +11,10 @@
 //                              by Hough transform and minimum squared error, the sides merged
 //                              in order, consecutive ones meeting at the vertices (edge.pose,
 //                              edge.length, vertex.location).
+//   tactile.compliance         the object's stiffness from two presses of its top, light and
+//                              firm: the pad's travel past first contact less its own taxels'
+//                              give (object.compliance) — the compliance test for a cell
+//                              whose wrist sensor is out.
 #pragma once
 
 #include "knowledge_sources/knowledge_source.h"

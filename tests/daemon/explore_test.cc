@@ -61,6 +61,15 @@ TEST(ExploreTest, WithoutCameraAndWristTheLaserStillFindsTheThreeLargerObjectsOf
   for (const char* id : {"block_a", "block_b", "foam"}) EXPECT_TRUE(found.count(id)) << id;
   EXPECT_EQ(r["actions"]["by_sensor"].count("vision"), 0u);
   EXPECT_EQ(r["actions"]["by_knowledge_source"]["range.scan_workspace"], 1);
+  // Without the wrist the pad tells the foam by its give: compliant, the blocks rigid.
+  EXPECT_GE(r["actions"]["by_knowledge_source"].value("tactile.compliance", 0), 3);
+  for (const auto& o : r["objects"]) {
+    if (o["truth"]["id"] == "foam") {
+      EXPECT_EQ(o["category"], "compliant");
+    } else if (o["truth"]["id"] == "block_a" || o["truth"]["id"] == "block_b") {
+      EXPECT_EQ(o["category"], "convex") << o["truth"]["id"];
+    }
+  }
 }
 
 TEST(ExploreTest, DisablingASensorOnTheCommandLineDegradesToTheAlternate) {

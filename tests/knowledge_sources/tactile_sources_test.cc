@@ -108,6 +108,51 @@ TEST(CompositeImprintTest, BadCasesAreFailedOutcomesWithAReason) {
   EXPECT_EQ(r.descriptors, 0u);
 }
 
+TEST(TactileComplianceTest, ThePadsGiveTellsTheFoamsOfScene5AndARigidBlock) {
+  Sources ks;
+  auto cell = SimCell::FromSceneFile("experiment-5.json");
+  for (int i = 0; i < 2; ++i) {
+    const EntityId o = PostThinObject(*cell, i);  // position and true box
+    const SimCell::Outcome r = cell->RunOn(ks["tactile.compliance"], o);
+    ASSERT_FALSE(r.failed) << r.reason;
+    const double k = std::get<double>(cell->snapshot()->Current(o, "object.compliance")->value);
+    const double truth = cell->scene.objects[i].stiffness_n_per_m;
+    std::printf("%s: stiffness by the pad %.0f N/m (true %.0f)\n",
+                cell->scene.objects[i].id.c_str(), k, truth);
+    EXPECT_NEAR(k, truth, 0.1 * truth) << cell->scene.objects[i].id;
+    EXPECT_TRUE(ks["tactile.compliance"].Targets(*cell->snapshot()).empty());  // measured
+  }
+  // Experiment 1's block has a slanted top: pressed level, the pad meets it on a corner's few
+  // taxels, which the press takes to their full scale before it is firm enough to tell; pressed
+  // along the top's normal (the laser's surface, posted here from the truth), flat, and the
+  // bound is far above the integration's 20,000 N/m compliant limit: the block gave nothing.
+  auto rigid = SimCell::FromSceneFile("experiment-1.json");
+  const EntityId block = PostThinObject(*rigid, 0);
+  SimCell::Outcome r = rigid->RunOn(ks["tactile.compliance"], block);
+  EXPECT_TRUE(r.failed);
+  EXPECT_NE(r.reason.find("full scale"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.descriptors, 0u);
+  {
+    const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(rigid->scene.objects[0]);
+    const ActionId a = *rigid->bb->BeginAction({rigid->session, "test", "range", block});
+    ActionBatch batch;
+    EntityRef top = batch.NewEntity(EntityKind::kSurface, block, "top");
+    for (const geometry::Plane& q : truth.polyhedron.planes)
+      if (q.normal().z() > 0.9) batch.PostDescriptor(top, "surface.plane", q);
+    ASSERT_TRUE(rigid->bb->Commit(a, std::move(batch)).ok());
+  }
+  r = rigid->RunOn(ks["tactile.compliance"], block);
+  ASSERT_FALSE(r.failed) << r.reason;
+  EXPECT_GT(std::get<double>(rigid->snapshot()->Current(block, "object.compliance")->value), 5e4);
+  // Over nothing (the box where no object is) the pad says so and posts nothing.
+  const EntityId nothing = rigid->PostObject("ghost", Vec3(0.02, 0.28, 0.03),
+                                             Box3(Vec3(0.0, 0.26, 0), Vec3(0.04, 0.30, 0.03)));
+  const SimCell::Outcome none = rigid->RunOn(ks["tactile.compliance"], nothing);
+  EXPECT_TRUE(none.failed);
+  EXPECT_EQ(none.descriptors, 0u);
+  EXPECT_NE(none.reason.find("no contact"), std::string::npos) << none.reason;
+}
+
 TEST(TraceEdgesTest, TheTopsOfScene6sBlocksHaveFourEdgesAndTheirCorners) {
   auto cell = SimCell::FromSceneFile("experiment-6.json");
   Sources ks;

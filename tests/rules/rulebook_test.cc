@@ -31,8 +31,9 @@ TEST(RulebookTest, TheProjectRulesLoadAsTables34And35) {
     cells += x.cost > 0;
     table_35 += x.cost > 0 && !rules->descriptor(x.descriptor)->reference.empty();
   }
-  EXPECT_EQ(table_35, 4 + 7 + 2 + 5);
-  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 4 + 1 + 1 + 1);
+  EXPECT_EQ(table_35,
+            4 + 7 + 2 + 5 + 1);  // and the pad's compliance (d6), for a cell without the wrist
+  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 1 + 4 + 1 + 1 + 1);
   // The three measures stay apart from the cost.
   const Extraction* plr_normal = rules->extraction("surface.plane", "range");
   ASSERT_NE(plr_normal, nullptr);
