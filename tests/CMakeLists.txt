@@ -45,7 +45,7 @@ aex_test(knowledge_sources_tests
           knowledge_sources/segmentation_test.cc knowledge_sources/planar_patches_test.cc
           knowledge_sources/range_sources_test.cc
           knowledge_sources/outline_test.cc knowledge_sources/force_sources_test.cc
-          knowledge_sources/force_normal_test.cc
+          knowledge_sources/force_normal_test.cc knowledge_sources/imprint_type_test.cc
           knowledge_sources/composite_test.cc knowledge_sources/tactile_sources_test.cc
           knowledge_sources/edges_test.cc knowledge_sources/vision_sources_test.cc
   LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_ks_force aex_ks_tactile aex_sim aex_scheduler

@@ -12,6 +12,20 @@ double TableZ(const blackboard::State& state, blackboard::EntityId entity) {
   return b != nullptr ? std::get<geometry::Box3>(b->value).min().z() : 0.0;
 }
 
+bool ReadObject(const blackboard::State& state, blackboard::EntityId object,
+                blackboard::ActionBatch* batch, geometry::Vec3* position, geometry::Box3* box) {
+  const blackboard::Descriptor* p = state.Current(object, "object.position");
+  const blackboard::Descriptor* b = state.Current(object, "object.bbox");
+  if (p == nullptr || b == nullptr) {
+    batch->Fail(blackboard::FailureKind::kTargetGone,
+                "target vanished: the object has no position or box any more");
+    return false;
+  }
+  *position = std::get<geometry::Vec3>(p->value);
+  *box = std::get<geometry::Box3>(b->value);
+  return true;
+}
+
 void PostFoundObjects(blackboard::EntityId workspace, const std::vector<FoundEntity>& found,
                       const std::vector<double>& position_covariance, double count_confidence,
                       blackboard::ActionBatch* batch) {

@@ -48,20 +48,6 @@ double StartZ(const Box3& box, double table_z) {
   return box.Size().z() > 0 ? box.max().z() + kApproachM : table_z + kUnknownTopM;
 }
 
-bool ReadObject(const State& state, EntityId object, ActionBatch* batch, Vec3* position,
-                Box3* box) {
-  const Descriptor* p = state.Current(object, "object.position");
-  const Descriptor* b = state.Current(object, "object.bbox");
-  if (p == nullptr || b == nullptr) {
-    batch->Fail(FailureKind::kTargetGone,
-                "target vanished: the object has no position or box any more");
-    return false;
-  }
-  *position = std::get<Vec3>(p->value);
-  *box = std::get<Box3>(b->value);
-  return true;
-}
-
 // --- force.compliance ----------------------------------------------------------------------
 
 class ComplianceSource final : public KnowledgeSource {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <utility>
 
 #include "base/base64.h"
 #include "knowledge_sources/common/flange.h"
@@ -13,6 +14,7 @@
 #include "knowledge_sources/common/retry.h"
 #include "knowledge_sources/tactile/composite.h"
 #include "knowledge_sources/tactile/edges.h"
+#include "knowledge_sources/tactile/imprint_type.h"
 #include "modeler/render.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -109,13 +111,9 @@ class CompositeImprintSource final : public KnowledgeSource {
     if (!OpenPad(devices, batch, &pad)) return;
     const auto set_time = [&] { pad.SetTime(batch); };
     const Pose* mount = &pad.mount;
-    const Descriptor* p = state.Current(object, "object.position");
-    const Descriptor* b = state.Current(object, "object.bbox");
-    if (p == nullptr || b == nullptr)
-      return batch->Fail(FailureKind::kTargetGone,
-                         "target vanished: the object has no position or box any more");
-    const Vec3 at = std::get<Vec3>(p->value);
-    const Box3 box = std::get<Box3>(b->value);
+    Vec3 at;
+    Box3 box;
+    if (!ReadObject(state, object, batch, &at, &box)) return;
     const double table = TableZ(state, object);
     // The top: the box's, or for a flat box (a camera's) the highest point measured on the
     // object, or at worst as high as a thin object can be.
@@ -344,6 +342,56 @@ class TraceEdgesSource final : public KnowledgeSource {
 
 // --- tactile.compliance ----------------------------------------------------------------------
 
+// The highest surface of the object facing up (within 30 deg of it), or null.
+const geometry::Plane* TopSurface(const State& state, EntityId object, const Vec2& at,
+                                  double* height) {
+  const geometry::Plane* top = nullptr;
+  for (EntityId e : state.Children(object, EntityKind::kSurface)) {
+    const Descriptor* plane = state.Current(e, "surface.plane");
+    if (plane == nullptr || plane->status == DescriptorStatus::kRejected) continue;
+    const geometry::Plane& q = std::get<geometry::Plane>(plane->value);
+    if (q.normal().z() < std::cos(M_PI / 6)) continue;
+    const double z = (q.offset() - q.normal().head<2>().dot(at)) / q.normal().z();
+    if (top != nullptr && z <= *height) continue;
+    *height = z;
+    top = &q;
+  }
+  return top;
+}
+
+// Objects with a top to press on and no `descriptor` yet: a box with the height of no thin
+// object, or a flat box (a camera's) with a surface facing up that high found on it (the
+// wrist's touches).
+std::vector<EntityId> TopsWithout(const State& state, const std::string& descriptor) {
+  std::vector<EntityId> out;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    const Descriptor* p = state.Current(o, "object.position");
+    const Descriptor* b = state.Current(o, "object.bbox");
+    if (p == nullptr || b == nullptr || state.Current(o, descriptor) != nullptr) continue;
+    const Box3& box = std::get<Box3>(b->value);
+    double z = 0;
+    const bool top = box.Size().z() >= kThinM ||
+                     (box.Size().z() <= 0 &&
+                      TopSurface(state, o, std::get<Vec3>(p->value).head<2>(), &z) != nullptr &&
+                      z - box.min().z() >= kThinM);
+    if (top) out.push_back(o);
+  }
+  return out;
+}
+
+// The pad flat on the object's top over `at`, kWindowM off it: pressed along the top's normal
+// where a surface facing up is known (a slanted top meets a level pad on a few taxels, which a
+// press takes past their full scale), else level over the box.
+Pose OnTop(const State& state, EntityId object, const Vec3& at, const Box3& box,
+           const Pose& mount) {
+  double z = 0;
+  if (const geometry::Plane* top = TopSurface(state, object, at.head<2>(), &z))
+    return FlangeFor(mount, Vec3(at.x(), at.y(), z) + kWindowM * top->normal(), -top->normal());
+  const Vec3 window(at.x(), at.y(), box.max().z() + kWindowM);
+  const Vec3 press = -Vec3::UnitZ();
+  return FlangeFor(mount, window, press);
+}
+
 // How far the pad's taxel that took the press first (the deepest: the highest reading) is
 // pressed in; -1 when it is pressed past its full scale and the reading cannot say.
 double PadGive(const drivers::TactileImprint& imprint) {
@@ -352,57 +400,48 @@ double PadGive(const drivers::TactileImprint& imprint) {
   return deepest >= 0.95f ? -1 : deepest * imprint.full_scale_m;
 }
 
+// A mechanism that presses the pad flat on an object's top (OnTop) for its one product: offered
+// for the objects with a top to press on and without it.
+class TopPressSource : public KnowledgeSource {
+ public:
+  explicit TopPressSource(Spec spec) : spec_(std::move(spec)) {}
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    return TopsWithout(state, spec_.produces.front());
+  }
+
+  void Run(EntityId object, const State& state, const Devices& devices,
+           ActionBatch* batch) override {
+    Pad pad;
+    Vec3 at;
+    Box3 box;
+    if (!OpenPad(devices, batch, &pad) || !ReadObject(state, object, batch, &at, &box)) return;
+    Press(state, object, pad, OnTop(state, object, at, box, pad.mount), at, box, batch);
+  }
+
+ private:
+  // The press and what it gives, with the pad over the top at `flange`.
+  virtual void Press(const State& state, EntityId object, const Pad& pad, const Pose& flange,
+                     const Vec3& at, const Box3& box, ActionBatch* batch) = 0;
+  Spec spec_;
+};
+
 // The object's stiffness from the pad alone, for a cell without the wrist (section 4.3.1's
 // compliance test by touch): two presses on the top, light and firm; the pad travels on from
 // first contact by its own taxels' give (what their readings say: reading x full-scale depth)
 // and the object's. The object's give between the two presses over the force gained is its
 // stiffness; a rigid one gives nothing the readings can tell, and its stiffness is stated as
 // the bound that leaves.
-class ComplianceSource final : public KnowledgeSource {
+class ComplianceSource final : public TopPressSource {
  public:
-  const Spec& spec() const override { return spec_; }
+  ComplianceSource()
+      : TopPressSource(
+            {"tactile.compliance", "tactile", {"object.position"}, {"object.compliance"}}) {}
 
-  std::vector<EntityId> Targets(const State& state) const override {
-    std::vector<EntityId> out;
-    for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
-      const Descriptor* b = state.Current(o, "object.bbox");
-      if (state.Current(o, "object.position") == nullptr || b == nullptr ||
-          state.Current(o, "object.compliance") != nullptr)
-        continue;
-      // A top to press on: a box with a height that is not a thin object's.
-      if (std::get<Box3>(b->value).Size().z() >= kThinM) out.push_back(o);
-    }
-    return out;
-  }
-
-  void Run(EntityId object, const State& state, const Devices& devices,
-           ActionBatch* batch) override {
-    Pad pad;
-    if (!OpenPad(devices, batch, &pad)) return;
-    const Descriptor* p = state.Current(object, "object.position");
-    const Descriptor* b = state.Current(object, "object.bbox");
-    if (p == nullptr || b == nullptr)
-      return batch->Fail(FailureKind::kTargetGone,
-                         "target vanished: the object has no position or box any more");
-    const Vec3 at = std::get<Vec3>(p->value);
-    // Flat on the top: the pad pressed along the top's normal where a surface facing up is
-    // known (a slanted top meets a level pad on a few taxels, which the press takes past their
-    // full scale), else level over the box.
-    Vec3 window(at.x(), at.y(), std::get<Box3>(b->value).max().z() + kWindowM);
-    Vec3 press = -Vec3::UnitZ();
-    double highest = -INFINITY;
-    for (EntityId e : state.Children(object, EntityKind::kSurface)) {
-      const Descriptor* plane = state.Current(e, "surface.plane");
-      if (plane == nullptr || plane->status == DescriptorStatus::kRejected) continue;
-      const geometry::Plane q = std::get<geometry::Plane>(plane->value);
-      if (q.normal().z() < std::cos(M_PI / 6)) continue;
-      const double z = (q.offset() - q.normal().head<2>().dot(at.head<2>())) / q.normal().z();
-      if (z <= highest) continue;
-      highest = z;
-      window = Vec3(at.x(), at.y(), z) + kWindowM * q.normal();
-      press = -q.normal();
-    }
-    const Pose flange = FlangeFor(pad.mount, window, press);
+ private:
+  void Press(const State&, EntityId object, const Pad& pad, const Pose& flange, const Vec3&,
+             const Box3&, ActionBatch* batch) override {
     // Light, then firm; a firm press that takes a taxel past its full scale (a top that meets
     // the pad at a slant, on a few taxels) is made again lighter, twice at most.
     std::vector<drivers::TactileImprint> presses;
@@ -468,7 +507,56 @@ class ComplianceSource final : public KnowledgeSource {
   static constexpr double kLightN = 1.0, kFirmN = 6.0;
   // The reference's foams are some thousands of N/m; a rigid block's bound must be well above.
   static constexpr double kLeastBoundNPerM = 40000;
-  Spec spec_{"tactile.compliance", "tactile", {"object.position"}, {"object.compliance"}};
+};
+
+// --- tactile.surface_type --------------------------------------------------------------------
+
+// The object's surface type from one flat press of its top (ImprintType): a face under the pad
+// (flat, with an edge or a corner of it under the pad too) is planar; readings on no plane are
+// curved; flat readings inside a boundary no one or two straight lines make (a peg's top) are
+// planar and curved.
+class SurfaceTypeSource final : public TopPressSource {
+ public:
+  SurfaceTypeSource()
+      : TopPressSource({"tactile.surface_type",
+                        "tactile",
+                        {"object.position", "object.bbox"},
+                        {"object.surface_type"}}) {}
+
+ private:
+  void Press(const State& state, EntityId object, const Pad& pad, const Pose& flange,
+             const Vec3& at, const Box3& box, ActionBatch* batch) override {
+    // Room to press into: the top's height over the table.
+    double z = box.max().z();
+    TopSurface(state, object, at.head<2>(), &z);
+    const double room = std::max(box.Size().z(), z - box.min().z());
+    Result<FlatPress> press = PressFlat(*pad.sensor, flange, room, kMaxPressN, kWindowM + 0.003);
+    pad.SetTime(batch);
+    if (!press.ok()) return batch->Fail(FailureOf(press.status()));
+    if (press->first_contact_m < 0 || press->first_contact_m > kWindowM + 0.003) {
+      return batch->Fail(FailureKind::kNoReading,
+                         "no contact: the pad found no top within 3 mm of the box's");
+    }
+    const ImprintType type = ClassifyImprint(press->raw);
+    nlohmann::json lines = nlohmann::json::array();
+    for (const ImprintType::Line& l : type.lines) {
+      lines.push_back({{"point", {l.point.x(), l.point.y()}},
+                       {"direction", {l.direction.x(), l.direction.y()}},
+                       {"points", l.points}});
+    }
+    batch->AddObservation(JsonObservation(
+        "tactile_surface_type", "tactile",
+        nlohmann::json{
+            {"kind", type.kind}, {"why", type.why}, {"lines", lines}, {"angle_deg", type.angle_deg}}
+            .dump()));
+    if (type.kind == "none") return batch->Fail(FailureKind::kNoReading, "no contact: " + type.why);
+    PostOptions post;
+    post.uncertainty.confidence = 0.85;
+    const std::string surface = type.kind != "curved" ? "planar"
+                                : type.flat_readings  ? "planar and curved"
+                                                      : "curved";
+    batch->PostDescriptor(object, "object.surface_type", surface, post);
+  }
 };
 
 }  // namespace
@@ -477,6 +565,7 @@ void AddTactileSources(KnowledgeSourceList* list) {
   list->push_back(std::make_unique<CompositeImprintSource>());
   list->push_back(std::make_unique<TraceEdgesSource>());
   list->push_back(std::make_unique<ComplianceSource>());
+  list->push_back(std::make_unique<SurfaceTypeSource>());
 }
 
 }  // namespace aex::knowledge_sources::tactile

@@ -15,6 +15,9 @@
 //                              firm: the pad's travel past first contact less its own taxels'
 //                              give (object.compliance) — the compliance test for a cell
 //                              whose wrist sensor is out.
+//   tactile.surface_type       one flat press of the top, its imprint classified (flat, an
+//                              edge, a corner, curved: imprint_type.h): planar or curved
+//                              (object.surface_type).
 #pragma once
 
 #include "knowledge_sources/knowledge_source.h"

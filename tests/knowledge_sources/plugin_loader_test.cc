@@ -39,7 +39,7 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
                 "range.surface_type", "range.view_faces", "range.verify_surface"}));
   EXPECT_EQ(registry.plugins()[2].knowledge_sources,
             (std::vector<std::string>{"tactile.composite_imprint", "tactile.trace_edges",
-                                      "tactile.compliance"}));
+                                      "tactile.compliance", "tactile.surface_type"}));
   EXPECT_EQ(registry.plugins()[3].knowledge_sources,
             std::vector<std::string>{"vision.localize_objects"});
   const Spec& spec = Find(registry, "vision.localize_objects")->spec();

@@ -60,10 +60,10 @@ TEST(AgendaTest, RatingsFollowTables34And35WorkedByHand) {
   //  tactile: C(d5, tactile) 4 + bbox by range 2 = 6; / 0.85; + 0.01 x 20 s
   const std::vector<Candidate> candidates = {
       {"range.surface_type", "range", b.object, {"object.surface_type"}},
-      {"tactile.surface_type", "tactile", b.object, {"object.surface_type"}}};
+      {"tactile.press_type", "tactile", b.object, {"object.surface_type"}}};
   Agenda agenda = RateCandidates(b.rules, policy, {}, kAll, *b.bb->snapshot(), candidates);
   ASSERT_EQ(agenda.activations.size(), 2u);
-  EXPECT_EQ(agenda.activations[0].knowledge_source, "tactile.surface_type");
+  EXPECT_EQ(agenda.activations[0].knowledge_source, "tactile.press_type");
   EXPECT_NEAR(agenda.activations[0].rating, 6 / 0.85 + 0.2, 1e-9);
   EXPECT_NEAR(agenda.activations[1].rating, 7 / 0.9 + 0.15, 1e-9);
   EXPECT_EQ(agenda.activations[0].contributions[0].source, "cost");
@@ -244,9 +244,11 @@ TEST(SchedulingPolicyTest, EachKindOfMistakeIsNamedWithItsFileAndRule) {
 
 // --- The controller ---------------------------------------------------------------------------
 
+// Two knowledge sources that would give the surface type (d5), the pad's by a name no
+// scheduling rule holds back: Table 3.5 alone rates them.
 std::vector<Candidate> TwoCandidates(const Board& b) {
   return {{"range.surface_type", "range", b.object, {"object.surface_type"}},
-          {"tactile.surface_type", "tactile", b.object, {"object.surface_type"}}};
+          {"tactile.press_type", "tactile", b.object, {"object.surface_type"}}};
 }
 
 TEST(AgendaTest, ATargetOutOfTheArmsReachIsLeftOutWithWhy) {
@@ -267,11 +269,11 @@ TEST(ControllerTest, AutoRunsTheBestAndExplainsWhy) {
   Controller c(&b.rules, Policy(b.rules));
   const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
   ASSERT_TRUE(choice.run.has_value());
-  EXPECT_EQ(choice.run->knowledge_source, "tactile.surface_type");
+  EXPECT_EQ(choice.run->knowledge_source, "tactile.press_type");
   EXPECT_EQ(choice.chooser, "rules");
   const auto e = nlohmann::json::parse(choice.explanation_json);
   EXPECT_EQ(e["candidates"].size(), 2u);
-  EXPECT_EQ(e["winner"]["knowledge_source"], "tactile.surface_type");
+  EXPECT_EQ(e["winner"]["knowledge_source"], "tactile.press_type");
   EXPECT_EQ(e["candidates"][1]["contributions"][0]["source"], "cost");
   // Stored with the decision and retrievable.
   Decision d;
@@ -545,7 +547,7 @@ TEST(ControllerTest, TheFailureKindDecidesNotTheWords) {
 TEST(ControllerTest, AReloadReplacesTheRulesAndKeepsWhatTheControllerLearned) {
   Board b;
   Controller c(&b.rules, Policy(b.rules));
-  ASSERT_TRUE(c.DisableSource("tactile.surface_type", true, "op", "not today").ok());
+  ASSERT_TRUE(c.DisableSource("tactile.press_type", true, "op", "not today").ok());
   const Choice first = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
   ASSERT_TRUE(first.run.has_value());
   for (int i = 0; i < 3; ++i)
@@ -559,7 +561,7 @@ TEST(ControllerTest, AReloadReplacesTheRulesAndKeepsWhatTheControllerLearned) {
   // new limit applies at once.
   EXPECT_FALSE(c.sensors().at(first.run->sensor).usable);
   EXPECT_EQ(c.overrides().back().what, "reload rules");
-  EXPECT_EQ(c.overrides().front().what, "disable tactile.surface_type");
+  EXPECT_EQ(c.overrides().front().what, "disable tactile.press_type");
   EXPECT_EQ(c.Decide(*b.bb->snapshot(), TwoCandidates(b)).stop_reason,
             "action limit reached: 3 actions (rules/scheduling.json)");
 }
