@@ -203,4 +203,26 @@ std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
   return hull;
 }
 
+Extent MinAreaExtent(const std::vector<Vec2>& points) {
+  const std::vector<Vec2> hull = ConvexHull(points);
+  Extent best;
+  double best_area = INFINITY;
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const Vec2 d = hull[(i + 1) % hull.size()] - hull[i];
+    if (d.norm() < 1e-15) continue;
+    const Vec2 u = d.normalized(), v(-u.y(), u.x());
+    double lo_u = INFINITY, hi_u = -INFINITY, lo_v = INFINITY, hi_v = -INFINITY;
+    for (const Vec2& p : hull) {
+      lo_u = std::min(lo_u, p.dot(u)), hi_u = std::max(hi_u, p.dot(u));
+      lo_v = std::min(lo_v, p.dot(v)), hi_v = std::max(hi_v, p.dot(v));
+    }
+    const double a = hi_u - lo_u, b = hi_v - lo_v;
+    if (a * b < best_area) {
+      best_area = a * b;
+      best = {std::max(a, b), std::min(a, b)};
+    }
+  }
+  return best;
+}
+
 }  // namespace aex::geometry

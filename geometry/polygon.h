@@ -54,4 +54,11 @@ double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b);
 // monotone chain); fewer than three distinct points give what there is.
 std::vector<Vec2> ConvexHull(std::vector<Vec2> points);
 
+// The length and width of a shape: the sides of the smallest-area rectangle around the points
+// (one side on an edge of their hull: rotating calipers), longer first.
+struct Extent {
+  double length = 0, width = 0;
+};
+Extent MinAreaExtent(const std::vector<Vec2>& points);
+
 }  // namespace aex::geometry

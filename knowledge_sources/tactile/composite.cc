@@ -1,6 +1,5 @@
 #include "knowledge_sources/tactile/composite.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -47,6 +46,7 @@ Composite::Composite(const geometry::Box2& region, double pitch_m)
       rows_(std::max(1, static_cast<int>(std::ceil(region.Size().y() / pitch_m)))),
       cols_(std::max(1, static_cast<int>(std::ceil(region.Size().x() / pitch_m)))),
       value_(static_cast<size_t>(rows_) * cols_, 0.0f),
+      sum_(static_cast<size_t>(rows_) * cols_, 0.0),
       seen_(static_cast<size_t>(rows_) * cols_, 0) {}
 
 bool Composite::CellOf(const drivers::TactileImprint& imprint, int r, int c,
@@ -101,13 +101,28 @@ std::pair<int, int> Composite::BestShift(const drivers::TactileImprint& imprint,
 }
 
 void Composite::Add(const drivers::TactileImprint& imprint, std::pair<int, int> shift) {
+  const auto reading = [&](int r, int c) { return imprint.pressure[r * imprint.cols + c]; };
+  // A taxel that reads nothing amid neighbours in contact is dead, not off the object: it is
+  // left out rather than averaged in.
+  const auto dead = [&](int r, int c) {
+    if (reading(r, c) >= kNoise) return false;
+    int on = 0, around = 0;
+    for (auto [dr, dc] : {std::pair{-1, 0}, std::pair{1, 0}, std::pair{0, -1}, std::pair{0, 1}}) {
+      const int rr = r + dr, cc = c + dc;
+      if (rr < 0 || cc < 0 || rr >= imprint.rows || cc >= imprint.cols) continue;
+      ++around;
+      on += reading(rr, cc) > kContact;
+    }
+    return on >= 3 || (around < 4 && on == around);
+  };
   for (int r = 0; r < imprint.rows; ++r) {
     for (int c = 0; c < imprint.cols; ++c) {
       int row, col;
-      if (!CellOf(imprint, r, c, shift, &row, &col)) continue;
+      if (!CellOf(imprint, r, c, shift, &row, &col) || dead(r, c)) continue;
       const size_t i = static_cast<size_t>(row) * cols_ + col;
-      value_[i] = std::max(value_[i], imprint.pressure[r * imprint.cols + c]);
-      seen_[i] = 1;
+      sum_[i] += imprint.pressure[r * imprint.cols + c];
+      ++seen_[i];
+      value_[i] = static_cast<float>(sum_[i] / seen_[i]);
     }
   }
   ++presses_;
@@ -145,21 +160,12 @@ ImprintShape ShapeOf(const Composite& composite) {
       corners.push_back(c + d);
   }
   s.outline = geometry::ConvexHull(corners);
-  // Principal axes of the contact cells; the extents along them, a cell wide at each end.
-  Vec2 mean = Vec2::Zero();
-  for (const Vec2& c : cells) mean += c / static_cast<double>(cells.size());
-  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (const Vec2& c : cells) scatter += (c - mean) * (c - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
-  const Vec2 major = eig.eigenvectors().col(1), minor = eig.eigenvectors().col(0);
-  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
-  for (const Vec2& c : cells) {
-    const double a = (c - mean).dot(major), b = (c - mean).dot(minor);
-    lo[0] = std::min(lo[0], a), hi[0] = std::max(hi[0], a);
-    lo[1] = std::min(lo[1], b), hi[1] = std::max(hi[1], b);
-  }
-  s.length_m = hi[0] - lo[0] + composite.pitch_m();
-  s.width_m = hi[1] - lo[1] + composite.pitch_m();
+  // The sides of the smallest rectangle around the contact cells' centres, a cell longer each
+  // (half a cell beyond the last centre at either end): a bar's length and width, and a T's or
+  // an L's as a person would measure them.
+  const geometry::Extent extent = geometry::MinAreaExtent(cells);
+  s.length_m = extent.length + composite.pitch_m();
+  s.width_m = extent.width + composite.pitch_m();
   return s;
 }
 

@@ -54,7 +54,9 @@ class Composite {
   // The shift (cells, along x and y) within +-max_shift at which the imprint best overlaps what
   // the composite holds, by the least-squared error; (0, 0) when nothing overlaps yet.
   std::pair<int, int> BestShift(const drivers::TactileImprint& imprint, int max_shift) const;
-  // Adds the imprint, shifted by that many cells; each cell keeps the largest reading.
+  // Adds the imprint, shifted by that many cells; each cell keeps the mean of the readings that
+  // landed on it (the largest would grow the contact by a cell wherever two presses' taxels
+  // straddle its boundary).
   void Add(const drivers::TactileImprint& imprint, std::pair<int, int> shift);
 
   // Cell centres in contact (table plane).
@@ -70,14 +72,15 @@ class Composite {
   geometry::Vec2 origin_;
   double pitch_;
   int rows_, cols_;
-  std::vector<float> value_;
-  std::vector<uint8_t> seen_;
+  std::vector<float> value_;  // the mean of the readings that landed on the cell
+  std::vector<double> sum_;
+  std::vector<int> seen_;  // how many did
   int presses_ = 0;
 };
 
 // What the report gives of a thin object's imprint (docs/report-format.md): the outline (the convex
 // hull of the contact cells, grown by half a cell), its area (contact cells), and the length and
-// width along the principal axes.
+// width: the sides of the smallest rectangle around them.
 struct ImprintShape {
   std::vector<geometry::Vec2> outline;
   double area_m2 = 0, length_m = 0, width_m = 0;

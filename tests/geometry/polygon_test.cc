@@ -78,5 +78,25 @@ TEST(ConvexHullTest, TheHullIsCounterClockwiseAndDropsInnerAndCollinearPoints) {
   EXPECT_EQ(ConvexHull({{1, 1}, {1, 1}}).size(), 1u);
 }
 
+TEST(MinAreaExtentTest, ABarTurnedAnyWayAnLAndAT) {
+  // A 60 x 20 bar turned 25 deg: its own length and width, not the axes'.
+  std::vector<Vec2> bar;
+  const double a = 25 * M_PI / 180;
+  const Vec2 u(std::cos(a), std::sin(a)), v(-std::sin(a), std::cos(a));
+  for (const Vec2& c : {Vec2(-30, -10), Vec2(30, -10), Vec2(30, 10), Vec2(-30, 10)})
+    bar.push_back(c.x() * u + c.y() * v + Vec2(5, -7));
+  Extent e = MinAreaExtent(bar);
+  EXPECT_NEAR(e.length, 60, 1e-9);
+  EXPECT_NEAR(e.width, 20, 1e-9);
+  // An L 50 x 45 and a T 60 x 52: the sides of their bounding rectangles.
+  e = MinAreaExtent({{0, 0}, {50, 0}, {50, 14}, {14, 14}, {14, 45}, {0, 45}});
+  EXPECT_NEAR(e.length, 50, 1e-9);
+  EXPECT_NEAR(e.width, 45, 1e-9);
+  e = MinAreaExtent({{-6, -30}, {6, -30}, {6, 10}, {30, 10}, {30, 22}, {-30, 22}, {-30, 10}});
+  EXPECT_NEAR(e.length, 60, 1e-9);
+  EXPECT_NEAR(e.width, 52, 1e-9);
+  EXPECT_EQ(MinAreaExtent({}).length, 0);
+}
+
 }  // namespace
 }  // namespace aex::geometry

@@ -2,10 +2,10 @@
 // scenes' ground truth.
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/scene.h"
+#include "geometry/polygon.h"
 #include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/tactile/sources.h"
 #include "support/sim_cell.h"
@@ -30,25 +30,14 @@ EntityId PostThinObject(SimCell& cell, int i) {
   return cell.PostObject(truth.id, Vec3(truth.centroid.x(), truth.centroid.y(), b.max().z()), b);
 }
 
-// The true footprint's extent along its principal axes (from the prism's top vertices).
+// The true footprint's length and width (the smallest rectangle around its top vertices).
 std::pair<double, double> TrueLengthWidth(const drivers::sim::TruthObject& t) {
   std::vector<Vec2> top;
   for (const Vec3& v : t.polyhedron.vertices) {
     if (v.z() > t.polyhedron.Bounds().max().z() - 1e-9) top.push_back(v.head<2>());
   }
-  Vec2 mean = Vec2::Zero();
-  for (const Vec2& p : top) mean += p / static_cast<double>(top.size());
-  Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
-  for (const Vec2& p : top) s += (p - mean) * (p - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s);
-  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
-  for (const Vec2& p : top) {
-    for (int k = 0; k < 2; ++k) {
-      const double x = (p - mean).dot(eig.eigenvectors().col(1 - k));
-      lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
-    }
-  }
-  return {hi[0] - lo[0], hi[1] - lo[1]};
+  const geometry::Extent e = geometry::MinAreaExtent(top);
+  return {e.length, e.width};
 }
 
 TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
@@ -66,10 +55,10 @@ TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
     EXPECT_TRUE(j["complete"].get<bool>()) << truth.id;
     const double footprint = truth.volume_m3 / truth.polyhedron.Bounds().Size().z();
     const auto [length, width] = TrueLengthWidth(truth);
-    // At the pad's 2.54 mm pitch: the area within 10 %, length and width within 4 mm.
-    EXPECT_NEAR(j["area_m2"].get<double>(), footprint, 0.1 * footprint) << truth.id;
-    EXPECT_NEAR(j["length_m"].get<double>(), length, 0.004) << truth.id;
-    EXPECT_NEAR(j["width_m"].get<double>(), width, 0.004) << truth.id;
+    // At the pad's 2.54 mm pitch: the area within 5 %, length and width within a pitch.
+    EXPECT_NEAR(j["area_m2"].get<double>(), footprint, 0.05 * footprint) << truth.id;
+    EXPECT_NEAR(j["length_m"].get<double>(), length, 0.00254) << truth.id;
+    EXPECT_NEAR(j["width_m"].get<double>(), width, 0.00254) << truth.id;
     EXPECT_GE(j["outline"].size(), 4u);
     EXPECT_FALSE(j["image_png_base64"].get<std::string>().empty());
     std::printf(
@@ -80,6 +69,58 @@ TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
         j["width_m"].get<double>() * 1000, width * 1000, r.robot_time_s);
     targets = ks["tactile.composite_imprint"].Targets(*cell->snapshot());
     EXPECT_EQ(std::count(targets.begin(), targets.end(), o), 0);
+  }
+}
+
+// Thin objects of other outlines, 3 mm thick: a T, an L, a disc, and a block in the cell. (An L
+// 10 mm from a 30 mm block comes out 6 mm too long: not yet handled.)
+std::string ThinShapes() {
+  nlohmann::json disc = nlohmann::json::array();
+  for (int k = 0; k < 32; ++k)
+    disc.push_back({0.018 * std::cos(k * M_PI / 16), 0.018 * std::sin(k * M_PI / 16)});
+  const auto prism = [](const std::string& id, const nlohmann::json& polygon, double x, double y,
+                        double yaw) {
+    return nlohmann::json{{"id", id},
+                          {"shape", {{"type", "prism"}, {"polygon", polygon}, {"height", 0.003}}},
+                          {"pose", {{"position", {x, y, 0}}, {"rpy_deg", {0, 0, yaw}}}}};
+  };
+  nlohmann::json tee = {{-0.006, -0.03}, {0.006, -0.03}, {0.006, 0.01}, {0.03, 0.01},
+                        {0.03, 0.022},   {-0.03, 0.022}, {-0.03, 0.01}, {-0.006, 0.01}};
+  nlohmann::json ell = {{0, 0},         {0.05, 0},      {0.05, 0.014},
+                        {0.014, 0.014}, {0.014, 0.045}, {0, 0.045}};
+  return nlohmann::json{{"format", "aex-scene/1"},
+                        {"name", "thin-shapes"},
+                        {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
+                        {"objects",
+                         {prism("tee", tee, 0.08, 0.22, 15),
+                          prism("ell", ell, 0.17, 0.05, -10),
+                          prism("disc", disc, 0.08, 0.08, 0),
+                          {{"id", "block"},
+                           {"shape", {{"type", "box"}, {"size", {0.03, 0.04, 0.03}}}},
+                           {"pose", {{"position", {0.27, 0.22, 0}}, {"rpy_deg", {0, 0, -10}}}}}}}}
+      .dump();
+}
+
+TEST(CompositeImprintTest, ATeeAnEllAndADiscWithinFivePerCentAndAPitch) {
+  SimCell cell(ThinShapes(), "thin-shapes");
+  Sources ks;
+  for (int i = 0; i < 3; ++i) {
+    const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[i]);
+    const EntityId o = PostThinObject(cell, i);
+    const SimCell::Outcome r = cell.RunOn(ks["tactile.composite_imprint"], o);
+    ASSERT_FALSE(r.failed) << truth.id << ": " << r.reason;
+    const nlohmann::json j = nlohmann::json::parse(
+        std::get<JsonText>(cell.snapshot()->Current(o, "object.imprint")->value).text);
+    const double footprint = truth.volume_m3 / truth.polyhedron.Bounds().Size().z();
+    const auto [length, width] = TrueLengthWidth(truth);
+    std::printf("%s: area %.0f mm2 (true %.0f), length %.1f mm (%.1f), width %.1f mm (%.1f)\n",
+                truth.id.c_str(), j["area_m2"].get<double>() * 1e6, footprint * 1e6,
+                j["length_m"].get<double>() * 1000, length * 1000,
+                j["width_m"].get<double>() * 1000, width * 1000);
+    EXPECT_TRUE(j["complete"].get<bool>()) << truth.id;
+    EXPECT_NEAR(j["area_m2"].get<double>(), footprint, 0.05 * footprint) << truth.id;
+    EXPECT_NEAR(j["length_m"].get<double>(), length, 0.00254) << truth.id;
+    EXPECT_NEAR(j["width_m"].get<double>(), width, 0.00254) << truth.id;
   }
 }
 
