@@ -93,10 +93,10 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
   result.report_json = std::move(*report);
   for (const std::string& line : engine.log()) result.summary += line + "\n";
   const blackboard::Snapshot end = engine.snapshot();
-  for (blackboard::EntityId w : end->EntitiesOfKind(blackboard::EntityKind::kWorkspace)) {
-    if (const blackboard::Descriptor* d = end->Current(w, "workspace.force_calibration"))
-      result.force_calibration_json = std::get<blackboard::JsonText>(d->value).text;
-  }
+  if (const blackboard::Descriptor* d =
+          knowledge_sources::force::ReadCalibration(*end, knowledge_sources::force::NowS())
+              .descriptor)
+    result.force_calibration_json = std::get<blackboard::JsonText>(d->value).text;
   return result;
 }
 

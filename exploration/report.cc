@@ -161,7 +161,7 @@ json ThetaPhi(const Vec3& n) {
 }
 
 double AngleDeg(const Vec3& a, const Vec3& b) {
-  return geometry::Degrees(std::atan2(a.cross(b).norm(), a.dot(b)));
+  return geometry::Degrees(knowledge_sources::force::AngleBetween(a, b));
 }
 
 std::optional<Vec3> VecOf(const json& j, const char* key) {
@@ -183,11 +183,7 @@ json ForceCalibrationJson(const State& s, const Truth* truth, double now_s) {
                                                                            : "uncalibrated"},
               {"why", stored.why}};
   if (stored.state == StoredCalibration::State::kNone) return out;
-  const Descriptor* newest = nullptr;
-  for (EntityId w : s.EntitiesOfKind(EntityKind::kWorkspace)) {
-    const Descriptor* d = s.Current(w, "workspace.force_calibration");
-    if (d != nullptr && (newest == nullptr || d->recorded_at > newest->recorded_at)) newest = d;
-  }
+  const Descriptor* newest = stored.descriptor;
   const json c = json::parse(std::get<JsonText>(newest->value).text);
   for (const char* key :
        {"date", "valid_days", "scale", "friction_mu", "residual_deg", "worst_deg", "samples"})

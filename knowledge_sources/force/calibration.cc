@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/angles.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/force/probe.h"
 
@@ -18,8 +19,6 @@ constexpr int kTrainingFaces = 10, kTestFaces = 10;
 constexpr double kTouchN = 0.5;
 // A face's normal is known well enough to train on when it is verified or within this.
 constexpr double kKnownRad = 0.5 * M_PI / 180;
-
-constexpr double Deg(double d) { return d * M_PI / 180; }
 
 struct KnownFace {
   EntityId object = 0, surface = 0;
@@ -87,8 +86,6 @@ std::optional<Vec3> TouchedNormal(const Probe& probe, const KnownFace& face, dou
   return p->normal();
 }
 
-double Angle(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
-
 class CalibrationSource final : public KnowledgeSource {
  public:
   const Spec& spec() const override { return spec_; }
@@ -107,9 +104,10 @@ class CalibrationSource final : public KnowledgeSource {
     const std::vector<KnownFace> faces = KnownFaces(state);
     // Tilts outside the friction cone, on several sides, the tool rolled a quarter turn on
     // every other push, so that the reaction's part along the face falls on x and on y.
-    const std::vector<Vec3> training_sets = {{Deg(25), 0, 0},        {Deg(40), M_PI, M_PI / 2},
-                                             {Deg(32), M_PI / 2, 0}, {Deg(36), -M_PI / 2, M_PI / 2},
-                                             {Deg(28), M_PI, 0},     {Deg(44), 0, M_PI / 2}};
+    const std::vector<Vec3> training_sets = {
+        {geometry::Radians(25), 0, 0},        {geometry::Radians(40), M_PI, M_PI / 2},
+        {geometry::Radians(32), M_PI / 2, 0}, {geometry::Radians(36), -M_PI / 2, M_PI / 2},
+        {geometry::Radians(28), M_PI, 0},     {geometry::Radians(44), 0, M_PI / 2}};
     std::vector<ForceSample> samples;
     nlohmann::json training = nlohmann::json::array();
     size_t next = 0;
@@ -142,10 +140,10 @@ class CalibrationSource final : public KnowledgeSource {
     }
     // The reference's test (Table 4.3): further faces, each from touched points and from the
     // corrected force of pushes about that normal, from four sides.
-    const std::vector<Vec3> test_sets = {{Deg(30), 0, 0},
-                                         {Deg(30), M_PI / 2, M_PI / 2},
-                                         {Deg(30), M_PI, 0},
-                                         {Deg(30), -M_PI / 2, M_PI / 2}};
+    const std::vector<Vec3> test_sets = {{geometry::Radians(30), 0, 0},
+                                         {geometry::Radians(30), M_PI / 2, M_PI / 2},
+                                         {geometry::Radians(30), M_PI, 0},
+                                         {geometry::Radians(30), -M_PI / 2, M_PI / 2}};
     nlohmann::json tests = nlohmann::json::array();
     for (int tested = 0; next < faces.size() && tested < kTestFaces; ++next) {
       const KnownFace& f = faces[next];
@@ -157,14 +155,15 @@ class CalibrationSource final : public KnowledgeSource {
       std::optional<Vec3> from_force = ForceNormal(s, *c);
       if (!from_force) continue;
       ++tested;
-      tests.push_back({{"surface", f.surface},
-                       {"object", f.object},
-                       {"known", Json(f.plane.normal())},
-                       {"position", Json(*touched)},
-                       {"force", Json(*from_force)},
-                       {"position_deg", Angle(*touched, f.plane.normal()) * 180 / M_PI},
-                       {"force_deg", Angle(*from_force, f.plane.normal()) * 180 / M_PI},
-                       {"pushes", s.size()}});
+      tests.push_back(
+          {{"surface", f.surface},
+           {"object", f.object},
+           {"known", Json(f.plane.normal())},
+           {"position", Json(*touched)},
+           {"force", Json(*from_force)},
+           {"position_deg", geometry::Degrees(AngleBetween(*touched, f.plane.normal()))},
+           {"force_deg", geometry::Degrees(AngleBetween(*from_force, f.plane.normal()))},
+           {"pushes", s.size()}});
     }
     probe.SetTime(batch);
     nlohmann::json j = CalibrationJson(*c);

@@ -76,11 +76,11 @@ Params Solve(const std::vector<ForceSample>& samples, Params x, Normal* normal_m
   return x;
 }
 
+}  // namespace
+
 double AngleBetween(const Vec3& a, const Vec3& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
-
-}  // namespace
 
 Vec3 Reaction(const Vec3& n, const Vec3& axis, double mu) {
   const double c = axis.dot(n);

@@ -73,6 +73,9 @@ std::optional<Vec3> ForceNormal(const std::vector<ForceSample>& samples,
 // down, and what the fit leaves of the mount's error (a tenth of a degree), which does not.
 double ForceNormalSigma(const ForceCalibration& calibration, int pushes);
 
+// The angle between two directions, radians (0..pi), accurate near 0 and pi alike.
+double AngleBetween(const Vec3& a, const Vec3& b);
+
 // A push direction `tilt_rad` off -n, turned `azimuth_rad` about n.
 Vec3 TiltedPush(const Vec3& n, double tilt_rad, double azimuth_rad);
 

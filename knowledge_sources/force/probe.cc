@@ -131,6 +131,7 @@ StoredCalibration ReadCalibration(const blackboard::State& state, double now_s) 
     const Descriptor* d = state.Current(w, "workspace.force_calibration");
     if (d != nullptr && (newest == nullptr || d->recorded_at > newest->recorded_at)) newest = d;
   }
+  out.descriptor = newest;
   if (newest == nullptr) {
     out.why =
         "uncalibrated: no force calibration on the blackboard (aexd calibrate force); "

@@ -67,6 +67,8 @@ struct StoredCalibration {
   State state = State::kNone;
   ForceCalibration calibration;
   std::string why;  // "calibrated 2026-12-18T06:30:00Z: ...", "no calibration ...", "stale: ..."
+  // The newest "workspace.force_calibration" (its JSON has the faces and the tests), or null.
+  const blackboard::Descriptor* descriptor = nullptr;
 };
 // A calibration older than this is stale: the wrist's factors drift.
 inline constexpr double kCalibrationMaxAgeS = 30 * 86400.0;

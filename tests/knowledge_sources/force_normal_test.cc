@@ -11,9 +11,7 @@
 namespace aex::knowledge_sources::force {
 namespace {
 
-double AngleDeg(const Vec3& a, const Vec3& b) {
-  return geometry::Degrees(std::atan2(a.cross(b).norm(), a.dot(b)));
-}
+double AngleDeg(const Vec3& a, const Vec3& b) { return geometry::Degrees(AngleBetween(a, b)); }
 
 // The reading a wrist with `scale` gives for the push, held with the tool rolled `roll` about
 // the push axis, with `noise` per axis on a 10 N reading.
