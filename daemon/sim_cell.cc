@@ -24,7 +24,7 @@ class SimTruth : public exploration::Truth {
   std::optional<Vec3> FaceNormal(int index, const Vec3& normal) const override {
     std::optional<Vec3> best;
     double best_cos = std::cos(20 * M_PI / 180);
-    for (const geometry::Plane& q : objects_.at(index).polyhedron.planes) {
+    for (const geometry::Plane& q : At(index).polyhedron.planes) {
       if (q.normal().dot(normal) > best_cos) best_cos = q.normal().dot(normal), best = q.normal();
     }
     return best;
@@ -49,7 +49,7 @@ class SimTruth : public exploration::Truth {
     std::optional<int> best;
     double best_d = 1e9;
     for (size_t i = 0; i < objects_.size(); ++i) {
-      const double d = (objects_[i].centroid - p).head<2>().norm();
+      const double d = (At(static_cast<int>(i)).centroid - p).head<2>().norm();
       if (d < best_d) best_d = d, best = static_cast<int>(i);
     }
     return best;
@@ -57,7 +57,7 @@ class SimTruth : public exploration::Truth {
 
   std::string CompareJson(int index, const std::string& model_json,
                           const std::string& imprint_json) const override {
-    const drivers::sim::TruthObject& truth = objects_.at(index);
+    const drivers::sim::TruthObject truth = At(index);
     const json model = json::parse(model_json);
     json t = {{"id", truth.id},
               {"features",
@@ -66,6 +66,9 @@ class SimTruth : public exploration::Truth {
                 {"edges", truth.edges},
                 {"parallel_pairs", truth.parallel_pairs}}}};
     if (!model.is_null()) t["errors"] = Errors(truth, model, index);
+    // Pushed out of place during the exploration (a dislodge): compared where it is now.
+    const Vec3 moved = world_->offset(index);
+    if (moved.norm() > 0) t["moved_mm"] = {1000 * moved.x(), 1000 * moved.y(), 1000 * moved.z()};
     const json imprint = json::parse(imprint_json);
     if (!imprint.is_null()) {
       // A thin object is a prism: its footprint is its volume over its height.
@@ -77,6 +80,18 @@ class SimTruth : public exploration::Truth {
   }
 
  private:
+  // Scene object `index` where it is now (an object dislodged during the exploration moved).
+  drivers::sim::TruthObject At(int index) const {
+    drivers::sim::TruthObject t = objects_.at(index);
+    const Vec3 shift = world_->offset(index);
+    if (shift.norm() == 0) return t;
+    for (geometry::Plane& q : t.polyhedron.planes)
+      q = *geometry::Plane::Create(q.normal(), q.offset() + q.normal().dot(shift));
+    for (Vec3& v : t.polyhedron.vertices) v += shift;
+    t.centroid += shift;
+    return t;
+  }
+
   // Matched surfaces (normal angle), matched vertices (distance) and the volume overlap.
   json Errors(const drivers::sim::TruthObject& truth, const json& model, int index) const {
     double sum = 0, worst = 0;

@@ -159,6 +159,7 @@ std::vector<scheduler::Candidate> Engine::Offered(const State& at) const {
     for (EntityId t : ks->Targets(at)) {
       scheduler::Candidate c{spec.name, spec.sensor, t, spec.produces, reach(t, spec.sensor)};
       c.settles = spec.settles;
+      c.why = ks->Why(at, t);
       for (const std::string& d : spec.produces) {
         if (auto x = ks->Expected(at, d)) c.expected[d] = {x->error, x->why};
       }

@@ -130,6 +130,17 @@ json ObjectJson(const State& s, EntityId o) {
     obj["features"] = NoFeatures(s.Children(o, EntityKind::kSurface).size());
   }
   HapticEdges(s, o, &obj["features"]);
+  // Found moved (vision.check_pose): by how much, what gave it away, the entity it was.
+  if (const Descriptor* c = s.Current(o, "object.pose_check")) {
+    const json check = json::parse(std::get<JsonText>(c->value).text, nullptr, false);
+    if (check.is_object() && check.value("moved", false)) {
+      const json& shift = check["shift_m"];
+      obj["moved"] = {{"shift_mm", {1000 * shift[0].get<double>(), 1000 * shift[1].get<double>()}},
+                      {"detected", check["doubt"].value("detected", "")},
+                      {"from_entity", check["from"]},
+                      {"superseded", check["superseded"]}};
+    }
+  }
   // A thin object is modelled by its composite tactile imprint, not a solid
   // (docs/report-format.md): what the modeler closed in its box is no model of it.
   if (obj["category"] == "thin") {

@@ -1,4 +1,5 @@
-add_library(aex_ks_integration integration/integrate.cc integration/source.cc)
+add_library(aex_ks_integration integration/integrate.cc integration/pose_doubt.cc
+            integration/source.cc)
 target_link_libraries(aex_ks_integration
   PUBLIC aex_blackboard aex_modeler aex_drivers
   PRIVATE nlohmann_json::nlohmann_json)

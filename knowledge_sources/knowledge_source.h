@@ -66,12 +66,19 @@ class KnowledgeSource {
                                                 const std::string& /*descriptor*/) const {
     return std::nullopt;
   }
+
+  // Why it offers `target` now, when the rules alone do not say it (what it was asked to settle:
+  // "an object's pose is in doubt: ..."): shown in the rating and kept in the decision log.
+  virtual std::string Why(const blackboard::State& /*state*/,
+                          blackboard::EntityId /*target*/) const {
+    return {};
+  }
 };
 
 using KnowledgeSourceList = std::vector<std::unique_ptr<KnowledgeSource>>;
 
 // The plugin interface version this build speaks.
-inline constexpr int kPluginApiVersion = 2;
+inline constexpr int kPluginApiVersion = 3;
 
 }  // namespace aex::knowledge_sources
 

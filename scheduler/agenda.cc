@@ -160,6 +160,7 @@ Agenda RateCandidates(const Rulebook& rules, const SchedulingPolicy& policy, con
         {"cost",
          "C(" + best_descriptor + ", " + c.sensor + ") with missing dependencies: " + plan_text,
          best->total});
+    if (!c.why.empty()) a.contributions.push_back({"why", c.why, 1.0});
     if (const Extraction* e = rules.extraction(best_descriptor, c.sensor)) {
       a.contributions.push_back(
           {"reliability", "divided by the chance one attempt succeeds", 1.0 / e->reliability});

@@ -47,6 +47,8 @@ struct Candidate {
     std::string why;
   };
   std::map<std::string, Expected> expected = {};
+  // Why the knowledge source offers this target now (KnowledgeSource::Why), or empty.
+  std::string why = {};
 };
 
 // The operator's standing overrides.
@@ -59,7 +61,7 @@ struct Control {
 };
 
 struct Contribution {
-  std::string source;  // "cost", "reliability", "complexity", "rule:<name>", "operator"
+  std::string source;  // "cost", "reliability", "complexity", "rule:<name>", "operator", "why"
   std::string detail;
   double value = 0;  // additive for cost/complexity, a factor otherwise
 };

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "knowledge_sources/integration/pose_doubt.h"
 #include "modeler/evidence_model.h"
 #include "modeler/features.h"
 
@@ -40,6 +42,12 @@ PostOptions Posted(DescriptorStatus status, const Descriptor* old) {
 }
 
 json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+std::string Mm(double m) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f mm", 1000 * m);
+  return text;
+}
 
 std::string Category(const State& s, EntityId object, const Options& o, const modeler::Model* model,
                      bool concave_evidence) {
@@ -169,6 +177,7 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   modeler::Evidence evidence;
   evidence.patches.resize(groups.size());
   bool touched_outside = false;
+  std::vector<Contradiction> contradictions;
   for (size_t g = 0; g < groups.size(); ++g) {
     for (int m : groups[g].members) {
       if (const Descriptor* p = s->Current(estimates[m].surface, "surface.points")) {
@@ -176,11 +185,44 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
         evidence.patches[g].insert(evidence.patches[g].end(), pts.begin(), pts.end());
       }
     }
+    double worst = 0;
+    size_t worst_plane = 0;
     for (const Vec3& x : evidence.patches[g]) {
-      for (const auto& q : planes) {
-        touched_outside |= q.normal.dot(x) - q.offset > options.vertex_match_m;
+      for (size_t q = 0; q < planes.size(); ++q) {
+        const double out_m = planes[q].normal.dot(x) - planes[q].offset;
+        touched_outside |= out_m > options.vertex_match_m;
+        if (out_m > worst) worst = out_m, worst_plane = q;
       }
     }
+    if (worst > options.vertex_match_m) {
+      contradictions.push_back({"points measured on surface " + std::to_string(survivor[g]) +
+                                    " lie " + Mm(worst) + " outside surface " +
+                                    std::to_string(survivor[worst_plane]) + "'s plane",
+                                worst});
+    }
+  }
+  // Points outside the object's box across the table (a camera's silhouette contains what is
+  // on the table, a scan's box what it crossed).
+  if (const Descriptor* b = s->Current(object, "object.bbox")) {
+    const geometry::Box3& box = std::get<geometry::Box3>(b->value);
+    for (size_t g = 0; g < groups.size(); ++g) {
+      double worst = 0;
+      for (const Vec3& x : evidence.patches[g]) {
+        for (int k = 0; k < 2; ++k)
+          worst = std::max({worst, box.min()[k] - x[k], x[k] - box.max()[k]});
+      }
+      if (worst > options.outside_box_m) {
+        contradictions.push_back({"points measured on surface " + std::to_string(survivor[g]) +
+                                      " lie " + Mm(worst) + " outside the object's box (" +
+                                      b->provenance.knowledge_source + ")",
+                                  worst});
+      }
+    }
+  }
+  for (const Vec3& x : rejected) {
+    contradictions.push_back({"a vertex of the model was not found at (" + Mm(x.x()) + ", " +
+                                  Mm(x.y()) + ", " + Mm(x.z()) + ")",
+                              options.vertex_match_m});
   }
   // Sensing touched material outside the convex model of the planes, or found one of its
   // vertices absent: the object is concave. Rebuild it from the planes' arrangement with what
@@ -348,6 +390,9 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
                            Posted(DescriptorStatus::kHypothesized, old_pending));
     }
   }
+
+  // 5. A contradiction after a contact: the object may have been pushed out of place.
+  out.pose_doubt = PostPoseDoubt(*s, object, contradictions, &batch);
 
   // 3. The category.
   out.category = Category(*s, object, options, model ? &*model : nullptr, out.concave_evidence);

@@ -16,7 +16,10 @@
 //     that no sensing has confirmed, and the list of pending checks (object.verification):
 //     those vertices, the hypothesized surfaces, and the model's faces that no sensor measured
 //     (the bounding box closes the model there), largest first, each with its reason and its
-//     centre, normal and corners to aim at.
+//     centre, normal and corners to aim at;
+//  5. when what sensing found contradicts the model (points outside a measured face or the
+//     object's box, a vertex absent) after a contact with the object, post the doubt that it
+//     moved (object.pose_doubt, integration/pose_doubt.h).
 // Each change is an event, so a client watching the blackboard sees the model improve.
 //
 // It reads the blackboard only (no sensor); thread-compatible (run it from the exploration
@@ -46,6 +49,8 @@ struct Options {
   double compliant_below_n_per_m = 20000.0;
   // A sensed vertex within this distance of a model vertex confirms (or rejects) it.
   double vertex_match_m = 0.004;
+  // Points measured farther than this outside the object's box across the table contradict it.
+  double outside_box_m = 0.004;
   // A face of the model smaller than this is not asked to be verified (a sliver the box cuts).
   double least_face_m2 = 25e-6;
 };
@@ -64,6 +69,7 @@ struct Outcome {
   int vertices = 0;               // of the model
   int unconfirmed = 0;            // model vertices awaiting verification
   int requests_posted = 0;        // new vertex hypotheses this run
+  bool pose_doubt = false;        // a contradiction after a contact: object.pose_doubt posted
 };
 
 // The integration of `object` on `state`, into `batch` (which the caller commits as one

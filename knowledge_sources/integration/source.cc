@@ -19,7 +19,8 @@ class IntegrationSource : public KnowledgeSource {
     spec_.name = kName;
     spec_.sensor = "none";
     spec_.needs = {"object.bbox", "surface.plane"};
-    spec_.produces = {"object.model", "object.category", "object.verification"};
+    spec_.produces = {"object.model", "object.category", "object.verification",
+                      "object.pose_doubt"};
     spec_.settles = true;
   }
 

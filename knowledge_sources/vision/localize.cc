@@ -1,6 +1,7 @@
 #include "knowledge_sources/vision/localize.h"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "geometry/ray.h"
@@ -94,6 +95,28 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   std::sort(out.regions.begin(), out.regions.end(),
             [](const Region& a, const Region& b) { return a.pixels > b.pixels; });
   return out;
+}
+
+int MatchRegion(const std::vector<Region>& regions, const geometry::Vec3& was,
+                const geometry::Box3& was_box, const std::vector<geometry::Vec3>& others,
+                double within_m) {
+  int best = -1;
+  double best_d = within_m;
+  for (size_t i = 0; i < regions.size(); ++i) {
+    const Region& r = regions[i];
+    const double d = (r.position - was).head<2>().norm();
+    if (d > best_d) continue;
+    bool alike = true;
+    for (int k = 0; k < 2; ++k) {
+      const double a = r.bbox.Size()[k], b = was_box.Size()[k];
+      alike = alike && std::abs(a - b) <= 0.3 * std::max(a, b);
+    }
+    bool nearer_other = false;
+    for (const geometry::Vec3& o : others)
+      nearer_other = nearer_other || (r.position - o).head<2>().norm() < d;
+    if (alike && !nearer_other) best = static_cast<int>(i), best_d = d;
+  }
+  return best;
 }
 
 }  // namespace aex::knowledge_sources::vision

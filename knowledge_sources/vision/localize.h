@@ -45,4 +45,12 @@ struct LocalizeOptions {
 Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double table_z,
                                      const LocalizeOptions& options = {});
 
+// Which region of a new localisation is the object last seen at `was` with the 2-D box `was_box`:
+// the nearest one within `within_m` whose box's sides are within 30 % of the old box's (the same
+// shape on the table) and that is not nearer to another object's last position (`others`).
+// -1 when none is.
+int MatchRegion(const std::vector<Region>& regions, const geometry::Vec3& was,
+                const geometry::Box3& was_box, const std::vector<geometry::Vec3>& others,
+                double within_m);
+
 }  // namespace aex::knowledge_sources::vision

@@ -338,6 +338,74 @@ TEST(IntegrationTest, WhatWasMeasuredAboveTheBoxIsInsideTheModel) {
   EXPECT_NEAR(j["features"]["volume_m3"].get<double>(), 0.04 * 0.04 * 0.03, 1e-7);
 }
 
+// A side measured 6 mm beyond the object's box: a coarse box before any contact (no doubt);
+// after the wrist pressed the object, the doubt that it moved, with what was detected and the
+// contact; raised once for that contact, and raised again (superseding the check that stood)
+// after the next one.
+TEST(IntegrationTest, AContradictionAfterAContactRaisesTheDoubtThatTheObjectMoved) {
+  auto bb = OpenWithRules();
+  Cell c = MakeObject(*bb, Vec3(0.1, 0.1, 0.015),
+                      geometry::Box3(Vec3(0.08, 0.08, 0), Vec3(0.12, 0.12, 0.03)));
+  const auto side = [&](double x) {
+    ActionId a = *bb->BeginAction({c.session, "range.side_surfaces", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    b.PostDescriptor(surface, "surface.plane", *geometry::Plane::Create(Vec3::UnitX(), x));
+    b.PostDescriptor(surface, "surface.points",
+                     std::vector<Vec3>{{x, 0.095, 0.01}, {x, 0.105, 0.02}, {x, 0.1, 0.015}});
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  };
+  const auto press = [&] {
+    ActionId a = *bb->BeginAction({c.session, "force.compliance", "force", c.object});
+    ActionBatch b;
+    b.PostDescriptor(c.object, "object.compliance", 200000.0);
+    EXPECT_TRUE(bb->Commit(a, std::move(b)).ok());
+    return a;
+  };
+  side(0.126);
+  ASSERT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+  EXPECT_EQ(bb->snapshot()->Current(c.object, "object.pose_doubt"), nullptr);
+
+  const ActionId pressed = press();
+  side(0.1261);
+  Result<Outcome> out = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(out.ok());
+  EXPECT_TRUE(out->pose_doubt);
+  const Descriptor* doubt = bb->snapshot()->Current(c.object, "object.pose_doubt");
+  ASSERT_NE(doubt, nullptr);
+  const auto j = nlohmann::json::parse(std::get<JsonText>(doubt->value).text);
+  EXPECT_NE(j["detected"].get<std::string>().find("lie 6.1 mm outside the object's box "
+                                                  "(vision.localize_objects)"),
+            std::string::npos)
+      << j.dump();
+  EXPECT_NEAR(j["by_m"].get<double>(), 0.0061, 1e-6);
+  EXPECT_EQ(j["contacts"], nlohmann::json::array({pressed}));
+  // The same contact raises no second doubt.
+  side(0.1262);
+  out = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(out.ok());
+  EXPECT_FALSE(out->pose_doubt);
+
+  // Seen where it was (as vision.check_pose posts it); a new press, a new contradiction: the
+  // check no longer stands.
+  {
+    ActionId a = *bb->BeginAction({c.session, "vision.check_pose", "vision", c.object});
+    ActionBatch b;
+    b.PostDescriptor(c.object, "object.pose_check", JsonText{R"({"moved": false})"},
+                     PostOptions::WithStatus(DescriptorStatus::kVerified));
+    b.ChangeStatus(doubt->id, DescriptorStatus::kRejected, "seen where it was");
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  }
+  press();
+  side(0.1263);
+  out = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(out.ok());
+  EXPECT_TRUE(out->pose_doubt);
+  EXPECT_EQ(bb->snapshot()->Current(c.object, "object.pose_check"), nullptr);
+  EXPECT_EQ(bb->snapshot()->History(c.object, "object.pose_check").back()->status,
+            DescriptorStatus::kSuperseded);
+}
+
 TEST(IntegrationTest, NotAnObjectIsAnErrorAndStartsNoAction) {
   auto bb = OpenWithRules();
   Cell c = MakeObject(*bb, Vec3(0, 0, 0), geometry::Box3(Vec3(0, 0, 0), Vec3(1, 1, 1)));

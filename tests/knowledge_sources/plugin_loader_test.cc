@@ -41,7 +41,7 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
             (std::vector<std::string>{"tactile.composite_imprint", "tactile.trace_edges",
                                       "tactile.compliance", "tactile.surface_type"}));
   EXPECT_EQ(registry.plugins()[3].knowledge_sources,
-            std::vector<std::string>{"vision.localize_objects"});
+            (std::vector<std::string>{"vision.localize_objects", "vision.check_pose"}));
   const Spec& spec = Find(registry, "vision.localize_objects")->spec();
   EXPECT_EQ(spec.sensor, "vision");
   EXPECT_EQ(spec.produces.size(), 4u);
@@ -65,7 +65,7 @@ TEST(PluginRegistryTest, ADuplicateKnowledgeSourceNameIsRefusedWithBothPluginsNa
           "/libaex_vision_copy.so: refused: knowledge source 'vision.localize_objects' is already "
           "loaded from " +
           d + "/libaex_vision.so");
-  EXPECT_EQ(registry.knowledge_sources().size(), 1u);
+  EXPECT_EQ(registry.knowledge_sources().size(), 2u);
   EXPECT_EQ(registry.Find("vision.localize_objects"), Find(registry, "vision.localize_objects"));
   EXPECT_EQ(registry.Find("vision.look"), nullptr);
 }
@@ -90,10 +90,10 @@ TEST(PluginRegistryTest, RefusesWrongVersionsBadSpecsAndJunkAndLoadsTheRest) {
   EXPECT_NE(refused[1].find("libjunk.so: refused: cannot load it"), std::string::npos)
       << refused[1];
   EXPECT_NE(refused[2].find("libold_version.so: refused: built for plugin API version 0, this aexd "
-                            "speaks version 2; rebuild it"),
+                            "speaks version 3; rebuild it"),
             std::string::npos)
       << refused[2];
-  ASSERT_EQ(registry.knowledge_sources().size(), 1u);
+  ASSERT_EQ(registry.knowledge_sources().size(), 2u);
   EXPECT_EQ(registry.knowledge_sources()[0]->spec().name, "vision.localize_objects");
 }
 

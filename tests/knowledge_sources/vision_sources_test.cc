@@ -1,7 +1,10 @@
 // The vision knowledge source on the simulated cell, without loading its plugin: scene 6's four
 // objects are found, each at its true position; a failed camera fails the action as a sensor
-// fault.
+// fault. An object whose pose is in doubt is seen again: where it was, moved, or gone.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "drivers/sim/scene.h"
 #include "knowledge_sources/vision/sources.h"
@@ -85,6 +88,100 @@ TEST(LocalizeObjectsSourceTest, ACellWithoutACameraIsASensorFault) {
   EXPECT_TRUE(batch.failed());
   EXPECT_EQ(batch.failure(), FailureKind::kSensorFault);
   EXPECT_EQ(batch.reason(), "sensor failed: no camera in this cell");
+}
+
+// A doubt about an object's pose, posted by hand as the data integration would, with the
+// wrist's stiffness already measured on it.
+void Doubt(SimCell* cell, EntityId object, const std::string& detected) {
+  const ActionId a = *cell->bb->BeginAction({cell->session, "integration.fuse", "none", object});
+  ActionBatch batch;
+  if (cell->snapshot()->Current(object, "object.compliance") == nullptr)
+    batch.PostDescriptor(object, "object.compliance", 250000.0);
+  batch.PostDescriptor(object, "object.pose_doubt",
+                       JsonText{nlohmann::json{{"detected", detected}, {"contacts", {2}}}.dump()});
+  ASSERT_TRUE(cell->bb->Commit(a, std::move(batch)).ok());
+}
+
+// Scene 6 looked at; the entity nearest block_a (scene object 0).
+EntityId LookAndFindBlockA(SimCell* cell, Sources* ks) {
+  EXPECT_FALSE(cell->RunOn((*ks)["vision.localize_objects"], cell->workspace).failed);
+  const Vec3 truth = drivers::sim::GroundTruth(cell->scene.objects[0])->centroid;
+  EntityId best = 0;
+  double best_d = 1e9;
+  for (EntityId e : cell->snapshot()->EntitiesOfKind(EntityKind::kObject)) {
+    const Vec3 p = std::get<Vec3>(cell->snapshot()->Current(e, "object.position")->value);
+    if ((p - truth).head<2>().norm() < best_d) best_d = (p - truth).head<2>().norm(), best = e;
+  }
+  return best;
+}
+
+TEST(CheckPoseSourceTest, AStillObjectIsSeenWhereItWasAndTheDoubtRejected) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  KnowledgeSource& check = ks["vision.check_pose"];
+  const EntityId block = LookAndFindBlockA(cell.get(), &ks);
+  EXPECT_TRUE(check.Targets(*cell->snapshot()).empty());  // nothing in doubt
+  Doubt(cell.get(), block, "points lie 5.0 mm outside surface 9's plane");
+  ASSERT_EQ(check.Targets(*cell->snapshot()), std::vector<EntityId>{block});
+  EXPECT_NE(check.Why(*cell->snapshot(), block).find("its pose is in doubt: points lie 5.0 mm"),
+            std::string::npos);
+  const SimCell::Outcome r = cell->RunOn(check, block);
+  ASSERT_FALSE(r.failed) << r.reason;
+  const Snapshot s = cell->snapshot();
+  const auto c =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(block, "object.pose_check")->value).text);
+  EXPECT_FALSE(c["moved"].get<bool>());
+  // Two images of a still object: the same centroid within a fraction of a millimetre (the
+  // source calls more than 2 mm a move).
+  EXPECT_LT(std::hypot(c["shift_m"][0].get<double>(), c["shift_m"][1].get<double>()), 0.0005);
+  EXPECT_EQ(s->History(block, "object.pose_doubt").back()->status, DescriptorStatus::kRejected);
+  EXPECT_TRUE(check.Targets(*s).empty());
+  EXPECT_EQ(s->EntitiesOfKind(EntityKind::kObject).size(), 4u);
+}
+
+TEST(CheckPoseSourceTest, AMovedObjectIsANewEntityAtItsNewPositionAndTheOldOneIsSuperseded) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  KnowledgeSource& check = ks["vision.check_pose"];
+  const EntityId block = LookAndFindBlockA(cell.get(), &ks);
+  const Vec3 was = std::get<Vec3>(cell->snapshot()->Current(block, "object.position")->value);
+  cell->world->Shift(0, Vec3(0.006, -0.004, 0));
+  Doubt(cell.get(), block, "points lie 6.0 mm outside the object's box");
+  const SimCell::Outcome r = cell->RunOn(check, block);
+  ASSERT_FALSE(r.failed) << r.reason;
+  const Snapshot s = cell->snapshot();
+  EXPECT_TRUE(s->Descriptors(block).empty());  // all superseded, none deleted
+  EXPECT_EQ(s->History(block, "object.position").back()->status, DescriptorStatus::kSuperseded);
+  const std::vector<EntityId> objects = s->EntitiesOfKind(EntityKind::kObject);
+  ASSERT_EQ(objects.size(), 5u);
+  const EntityId moved = objects.back();
+  EXPECT_EQ(s->entity(moved)->label, s->entity(block)->label);
+  const Vec3 now = std::get<Vec3>(s->Current(moved, "object.position")->value);
+  EXPECT_NEAR(now.x() - was.x(), 0.006, 0.0005);
+  EXPECT_NEAR(now.y() - was.y(), -0.004, 0.0005);
+  ASSERT_NE(s->Current(moved, "object.bbox"), nullptr);
+  // The stiffness does not depend on where it stands: kept, the block is not pressed again.
+  EXPECT_EQ(std::get<double>(s->Current(moved, "object.compliance")->value), 250000.0);
+  const auto c =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(moved, "object.pose_check")->value).text);
+  EXPECT_TRUE(c["moved"].get<bool>());
+  EXPECT_EQ(c["from"].get<EntityId>(), block);
+  EXPECT_EQ(c["doubt"]["detected"], "points lie 6.0 mm outside the object's box");
+  EXPECT_TRUE(check.Targets(*s).empty());
+}
+
+TEST(CheckPoseSourceTest, AnObjectGoneFromWhereItWasFailsTheCheckAndWritesNothing) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  const EntityId block = LookAndFindBlockA(cell.get(), &ks);
+  cell->world->Shift(0, Vec3(0.0, 0.3, 0));  // off the table
+  Doubt(cell.get(), block, "no contact where its top was");
+  const size_t before = cell->snapshot()->Descriptors(block).size();
+  const SimCell::Outcome r = cell->RunOn(ks["vision.check_pose"], block);
+  EXPECT_TRUE(r.failed);
+  EXPECT_EQ(r.reason, "the camera sees no object of its shape within 40.0 mm of where it was");
+  EXPECT_EQ(r.descriptors, 0u);
+  EXPECT_EQ(cell->snapshot()->Descriptors(block).size(), before);
 }
 
 }  // namespace

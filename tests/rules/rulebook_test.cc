@@ -25,7 +25,8 @@ TEST(RulebookTest, TheProjectRulesLoadAsTables34And35) {
   EXPECT_EQ(rules->cost("object.compliance", "range"), 0);
   // Table 3.5's eighteen cells, and the four aex adds for the laser (surface count, measured
   // surface points, the outline, the views of the model's unmeasured faces), two for the wrist
-  // (the points it touched, its own calibration) and one for the pad (the composite imprint).
+  // (the points it touched, its own calibration), one for the pad (the composite imprint) and one
+  // for the camera (a pose in doubt seen again).
   int cells = 0, table_35 = 0;
   for (const auto& x : rules->extractions()) {
     cells += x.cost > 0;
@@ -33,7 +34,7 @@ TEST(RulebookTest, TheProjectRulesLoadAsTables34And35) {
   }
   EXPECT_EQ(table_35,
             4 + 7 + 2 + 5 + 1);  // and the pad's compliance (d6), for a cell without the wrist
-  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 1 + 4 + 1 + 1 + 1);
+  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 1 + 4 + 1 + 1 + 1 + 1);
   // The three measures stay apart from the cost.
   const Extraction* plr_normal = rules->extraction("surface.plane", "range");
   ASSERT_NE(plr_normal, nullptr);
