@@ -34,11 +34,30 @@ std::vector<ActionId> ContactsSinceConfirmed(const State& state, EntityId object
   return out;
 }
 
-bool PostPoseDoubt(const State& state, EntityId object, const std::vector<Contradiction>& found,
+bool NoContactSince(const State& state, EntityId object, Seq seq) {
+  for (ActionId id : ContactsSinceConfirmed(state, object)) {
+    const Action* a = state.action(id);
+    if (a->finished_seq > seq && a->state == ActionState::kFailed &&
+        a->failure == FailureKind::kNoReading && a->reason.rfind("no contact", 0) == 0) {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool PostPoseDoubt(const State& state, EntityId object, std::vector<Contradiction> found,
                    ActionBatch* batch) {
-  if (found.empty()) return false;
   const std::vector<ActionId> contacts = ContactsSinceConfirmed(state, object);
   if (contacts.empty()) return false;
+  // No contact where the model has the object.
+  for (ActionId id : contacts) {
+    const Action* a = state.action(id);
+    if (a->state == ActionState::kFailed && a->failure == FailureKind::kNoReading &&
+        a->reason.rfind("no contact", 0) == 0) {
+      found.push_back({a->knowledge_source + " found " + a->reason, 0});
+    }
+  }
+  if (found.empty()) return false;
   const Contradiction& worst = *std::max_element(
       found.begin(), found.end(),
       [](const Contradiction& a, const Contradiction& b) { return a.by_m < b.by_m; });

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "knowledge_sources/integration/pose_doubt.h"
+
 namespace aex::knowledge_sources::integration {
 
 namespace {
@@ -60,6 +62,8 @@ bool EvidenceChanged(const State& state, EntityId object) {
       break;
     }
   }
+  // A touch that found nothing where the object should be (it posted nothing).
+  if (NoContactSince(state, object, integrated)) return true;
   // Every descriptor posted or status changed since, by another action, on the object or below.
   for (const Event& e : state.EventsSince(integrated)) {
     if (e.kind != EventKind::kDescriptorPosted && e.kind != EventKind::kStatusChanged) continue;

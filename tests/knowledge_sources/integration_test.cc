@@ -6,6 +6,7 @@
 #include "../modeler/shapes.h"
 #include "geometry/angles.h"
 #include "knowledge_sources/integration/integrate.h"
+#include "knowledge_sources/integration/source.h"
 #include "modeler/features.h"
 #include "modeler/mesh_export.h"
 #include "rules/rulebook.h"
@@ -404,6 +405,36 @@ TEST(IntegrationTest, AContradictionAfterAContactRaisesTheDoubtThatTheObjectMove
   EXPECT_EQ(bb->snapshot()->Current(c.object, "object.pose_check"), nullptr);
   EXPECT_EQ(bb->snapshot()->History(c.object, "object.pose_check").back()->status,
             DescriptorStatus::kSuperseded);
+}
+
+// A touch that found nothing where the model has the object ("none where it says one") posts
+// nothing, yet the data integration is offered and raises the doubt.
+TEST(IntegrationTest, NoContactWhereTheModelHasTheObjectRaisesTheDoubt) {
+  auto bb = OpenWithRules();
+  Cell c = MakeObject(*bb, Vec3(0.1, 0.1, 0.015),
+                      geometry::Box3(Vec3(0.08, 0.08, 0), Vec3(0.12, 0.12, 0.03)));
+  {
+    ActionId a = *bb->BeginAction({c.session, "range.surface_normal", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    b.PostDescriptor(surface, "surface.plane", *geometry::Plane::Create(Vec3::UnitZ(), 0.03));
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  }
+  const auto source = MakeIntegrationSource({});
+  ASSERT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+  EXPECT_TRUE(source->Targets(*bb->snapshot()).empty());
+  ActionId touch = *bb->BeginAction({c.session, "tactile.compliance", "tactile", c.object});
+  ActionBatch failed;
+  failed.Fail(FailureKind::kNoReading, "no contact: the pad found no top within 3 mm of the box's");
+  ASSERT_TRUE(bb->Commit(touch, std::move(failed)).ok());
+  ASSERT_EQ(source->Targets(*bb->snapshot()), std::vector<EntityId>{c.object});
+  ASSERT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+  const Descriptor* doubt = bb->snapshot()->Current(c.object, "object.pose_doubt");
+  ASSERT_NE(doubt, nullptr);
+  const auto j = nlohmann::json::parse(std::get<JsonText>(doubt->value).text);
+  EXPECT_EQ(j["detected"],
+            "tactile.compliance found no contact: the pad found no top within 3 mm of the box's");
+  EXPECT_EQ(j["contacts"], nlohmann::json::array({touch}));
 }
 
 TEST(IntegrationTest, NotAnObjectIsAnErrorAndStartsNoAction) {
