@@ -1,9 +1,12 @@
 #include "knowledge_sources/tactile/composite.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
+#include "geometry/angles.h"
 #include "geometry/polygon.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -148,6 +151,167 @@ std::vector<uint8_t> Composite::Grey() const {
   return out;
 }
 
+namespace {
+
+// Douglas-Peucker on the open chain points[a..b]: keeps a and b and what lies off their line by
+// more than `tolerance`.
+void Simplify(const std::vector<Vec2>& points, size_t a, size_t b, double tolerance,
+              std::vector<bool>* keep) {
+  double worst = 0;
+  size_t at = a;
+  for (size_t i = a + 1; i < b; ++i) {
+    const double d = geometry::SegmentDistance(points[i], points[a], points[b]);
+    if (d > worst) worst = d, at = i;
+  }
+  if (worst <= tolerance) return;
+  (*keep)[at] = true;
+  Simplify(points, a, at, tolerance, keep);
+  Simplify(points, at, b, tolerance, keep);
+}
+
+}  // namespace
+
+std::vector<Vec2> Boundary(const Composite& composite) {
+  const int rows = composite.rows(), cols = composite.cols();
+  const auto in = [&](int r, int c) {
+    return r >= 0 && c >= 0 && r < rows && c < cols && composite.value(r, c) > kContact;
+  };
+  // The sides of contact cells that border no contact, directed with the contact on their left,
+  // between corners of the grid (x = column, y = row).
+  using Corner = std::pair<int, int>;
+  std::multimap<Corner, Corner> edges;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      if (!in(r, c)) continue;
+      if (!in(r - 1, c)) edges.emplace(Corner(c, r), Corner(c + 1, r));
+      if (!in(r, c + 1)) edges.emplace(Corner(c + 1, r), Corner(c + 1, r + 1));
+      if (!in(r + 1, c)) edges.emplace(Corner(c + 1, r + 1), Corner(c, r + 1));
+      if (!in(r, c - 1)) edges.emplace(Corner(c, r + 1), Corner(c, r));
+    }
+  }
+  // Linked into loops; the outer boundary is the one of largest counter-clockwise area (holes
+  // run clockwise).
+  std::vector<Vec2> best;
+  double best_area = 0;
+  while (!edges.empty()) {
+    std::vector<Corner> loop;
+    auto it = edges.begin();
+    const Corner start = it->first;
+    Corner at = start;
+    do {
+      loop.push_back(at);
+      const Corner next = it->second;
+      edges.erase(it);
+      at = next;
+      it = edges.find(at);
+    } while (at != start && it != edges.end());
+    // The middles of the cells' sides: a straight edge of the object crosses the staircase of
+    // its cells within half a cell of them, where the staircase's corners stand off it by up to
+    // a cell.
+    std::vector<Vec2> points;
+    for (size_t k = 0; k < loop.size(); ++k) {
+      const Corner& a = loop[k];
+      const Corner& b = loop[(k + 1) % loop.size()];
+      points.push_back(composite.origin() +
+                       composite.pitch_m() * 0.5 * Vec2(a.first + b.first, a.second + b.second));
+    }
+    const double area = geometry::Polygon2(points).SignedArea();
+    if (area > best_area) best_area = area, best = std::move(points);
+  }
+  if (best.size() < 4) return best;
+  // Corners first: Douglas-Peucker, from the two middles farthest apart, keeps what stands more
+  // than 0.75 of a cell off the line between kept ones.
+  size_t far = 0;
+  for (size_t i = 0; i < best.size(); ++i) {
+    if ((best[i] - best[0]).norm() > (best[far] - best[0]).norm()) far = i;
+  }
+  std::vector<Vec2> chain(best.begin(), best.end());
+  chain.push_back(best[0]);
+  std::vector<bool> keep(chain.size(), false);
+  keep[0] = keep[far] = keep.back() = true;
+  const double pitch = composite.pitch_m();
+  Simplify(chain, 0, far, 0.75 * pitch, &keep);
+  Simplify(chain, far, chain.size() - 1, 0.75 * pitch, &keep);
+  std::vector<size_t> corners;
+  for (size_t i = 0; i + 1 < chain.size(); ++i) {
+    if (keep[i]) corners.push_back(i);
+  }
+  // Then each side between corners as the line fitted to its middles (total least squares;
+  // the middles next to a corner, where the pad rounds it off, left out). A side shorter than
+  // 2.5 cells is such a rounded corner, or a stair: it goes, and its neighbours meet (unless
+  // they run back along each other: the end of a bar); neighbours within 12 deg of each other
+  // are one side.
+  struct Side {
+    Vec2 point, direction;
+    size_t from, to;  // middles best[from..to], cyclically
+  };
+  const size_t n = best.size();
+  const auto fit = [&](size_t from, size_t to) {
+    std::vector<Vec2> pts;
+    const size_t count = (to + n - from) % n + 1;
+    for (size_t k = count > 4 ? 1 : 0; k < (count > 4 ? count - 1 : count); ++k)
+      pts.push_back(best[(from + k) % n]);
+    Vec2 mean = Vec2::Zero();
+    for (const Vec2& p : pts) mean += p / static_cast<double>(pts.size());
+    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+    for (const Vec2& p : pts) scatter += (p - mean) * (p - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+    Vec2 d = eig.eigenvectors().col(1);
+    if (d.dot(best[to] - best[from]) < 0) d = -d;
+    return Side{mean, d, from, to};
+  };
+  std::vector<Side> sides;
+  for (size_t k = 0; k < corners.size(); ++k)
+    sides.push_back(fit(corners[k], corners[(k + 1) % corners.size()]));
+  const auto angle = [](const Side& a, const Side& b) {
+    return std::acos(std::clamp(a.direction.dot(b.direction), -1.0, 1.0));
+  };
+  // Where side a's line meets the next side b's (near their shared middle; else that middle).
+  const auto meet = [&](const Side& a, const Side& b) {
+    const Vec2 shared = 0.5 * (best[a.to] + best[b.from]);
+    const double cross = a.direction.x() * b.direction.y() - a.direction.y() * b.direction.x();
+    if (std::abs(cross) < 1e-6) return shared;
+    const Vec2 w = b.point - a.point;
+    const Vec2 x =
+        a.point + (w.x() * b.direction.y() - w.y() * b.direction.x()) / cross * a.direction;
+    return (x - shared).norm() < 3 * pitch ? x : shared;
+  };
+  const auto corners_of = [&] {
+    std::vector<Vec2> out;
+    for (size_t k = 0; k < sides.size(); ++k)
+      out.push_back(meet(sides[(k + sides.size() - 1) % sides.size()], sides[k]));
+    return out;
+  };
+  while (sides.size() > 3) {
+    bool merged = false;
+    for (size_t k = 0; k < sides.size() && !merged; ++k) {
+      const size_t next = (k + 1) % sides.size();
+      if (angle(sides[k], sides[next]) < geometry::Radians(12)) {
+        sides[k] = fit(sides[k].from, sides[next].to);
+        sides.erase(sides.begin() + static_cast<long>(next));
+        merged = true;
+      }
+    }
+    if (merged) continue;
+    // Side k runs from corner k to corner k + 1.
+    // (Not a side whose neighbours run back along each other: the end of a bar.)
+    const std::vector<Vec2> c = corners_of();
+    const size_t m = sides.size();
+    const auto run = [&](size_t k) { return (c[(k + 1) % m] - c[k]).norm(); };
+    size_t shortest = m;
+    for (size_t k = 0; k < m; ++k) {
+      const Vec2 a = sides[(k + m - 1) % m].direction, b = sides[(k + 1) % m].direction;
+      if (std::abs(a.x() * b.y() - a.y() * b.x()) < 0.5 && a.dot(b) < 0) continue;
+      if (shortest == m || run(k) < run(shortest)) shortest = k;
+    }
+    if (shortest == m || run(shortest) >= 2.5 * pitch) break;
+    sides[(shortest + m - 1) % m].to = sides[shortest].from;
+    sides[(shortest + 1) % m].from = sides[shortest].to;
+    sides.erase(sides.begin() + static_cast<long>(shortest));
+  }
+  return corners_of();
+}
+
 ImprintShape ShapeOf(const Composite& composite) {
   ImprintShape s;
   const std::vector<Vec2> cells = composite.ContactCells();
@@ -159,7 +323,8 @@ ImprintShape ShapeOf(const Composite& composite) {
     for (const Vec2& d : {Vec2(-h, -h), Vec2(h, -h), Vec2(h, h), Vec2(-h, h)})
       corners.push_back(c + d);
   }
-  s.outline = geometry::ConvexHull(corners);
+  s.outline = Boundary(composite);
+  if (s.outline.size() < 3) s.outline = geometry::ConvexHull(corners);
   // The sides of the smallest rectangle around the contact cells' centres, a cell longer each
   // (half a cell beyond the last centre at either end): a bar's length and width, and a T's or
   // an L's as a person would measure them.

@@ -78,9 +78,14 @@ class Composite {
   int presses_ = 0;
 };
 
-// What the report gives of a thin object's imprint (docs/report-format.md): the outline (the convex
-// hull of the contact cells, grown by half a cell), its area (contact cells), and the length and
-// width: the sides of the smallest rectangle around them.
+// The contact's outer boundary (the cells' edges around the contact, counter-clockwise, table
+// plane) with its staircase smoothed: corners within 0.75 of a cell of the line between their
+// neighbours dropped (Douglas-Peucker). Holes are left out. Empty without contact.
+std::vector<geometry::Vec2> Boundary(const Composite& composite);
+
+// What the report gives of a thin object's imprint (docs/report-format.md): the outline (the
+// contact's Boundary), its area (contact cells), and the length and width: the sides of the
+// smallest rectangle around them.
 struct ImprintShape {
   std::vector<geometry::Vec2> outline;
   double area_m2 = 0, length_m = 0, width_m = 0;

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "drivers/sim/scene.h"
+#include "geometry/angles.h"
 #include "geometry/polygon.h"
 #include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/tactile/sources.h"
@@ -59,7 +60,13 @@ TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
     EXPECT_NEAR(j["area_m2"].get<double>(), footprint, 0.05 * footprint) << truth.id;
     EXPECT_NEAR(j["length_m"].get<double>(), length, 0.00254) << truth.id;
     EXPECT_NEAR(j["width_m"].get<double>(), width, 0.00254) << truth.id;
-    EXPECT_GE(j["outline"].size(), 4u);
+    std::vector<Vec2> outline;
+    for (const auto& v : j["outline"]) outline.emplace_back(v[0].get<double>(), v[1].get<double>());
+    const geometry::Polygon2 polygon(outline);
+    EXPECT_TRUE(polygon.IsSimple()) << truth.id;
+    EXPECT_NEAR(polygon.Area(), footprint, 0.05 * footprint) << truth.id;
+    std::printf("%s: outline of %zu corners, area %.0f mm2\n", truth.id.c_str(), outline.size(),
+                polygon.Area() * 1e6);
     EXPECT_FALSE(j["image_png_base64"].get<std::string>().empty());
     std::printf(
         "%s: %d presses, area %.0f mm2 (true %.0f), length %.1f mm (%.1f), width %.1f mm (%.1f), "
@@ -121,6 +128,45 @@ TEST(CompositeImprintTest, ATeeAnEllAndADiscWithinFivePerCentAndAPitch) {
     EXPECT_NEAR(j["area_m2"].get<double>(), footprint, 0.05 * footprint) << truth.id;
     EXPECT_NEAR(j["length_m"].get<double>(), length, 0.00254) << truth.id;
     EXPECT_NEAR(j["width_m"].get<double>(), width, 0.00254) << truth.id;
+    // The outline is the contact's boundary, not its hull (an L's hull is half as large again):
+    // a simple polygon, its area within 5 %, every corner of it within a pitch of the true
+    // outline.
+    const nlohmann::json object = nlohmann::json::parse(ThinShapes())["objects"][i];
+    const double yaw = geometry::Radians(object["pose"]["rpy_deg"][2].get<double>());
+    const Vec2 at(object["pose"]["position"][0].get<double>(),
+                  object["pose"]["position"][1].get<double>());
+    std::vector<Vec2> true_outline;
+    for (const auto& v : object["shape"]["polygon"]) {
+      const Vec2 p(v[0].get<double>(), v[1].get<double>());
+      true_outline.push_back(at + Eigen::Rotation2Dd(yaw) * p);
+    }
+    std::vector<Vec2> outline;
+    for (const auto& v : j["outline"]) outline.emplace_back(v[0].get<double>(), v[1].get<double>());
+    const geometry::Polygon2 polygon(outline);
+    EXPECT_TRUE(polygon.IsSimple()) << truth.id;
+    EXPECT_NEAR(polygon.Area(), footprint, 0.05 * footprint) << truth.id;
+    const auto nearest_edge = [](const Vec2& p, const std::vector<Vec2>& loop) {
+      double best = 1e9;
+      for (size_t k = 0; k < loop.size(); ++k)
+        best = std::min(best, geometry::SegmentDistance(p, loop[k], loop[(k + 1) % loop.size()]));
+      return best;
+    };
+    double worst = 0;
+    for (const Vec2& v : outline) worst = std::max(worst, nearest_edge(v, true_outline));
+    std::printf("%s: outline of %zu corners (true %zu), the farthest %.1f mm off, area %.0f mm2\n",
+                truth.id.c_str(), outline.size(), true_outline.size(), 1000 * worst,
+                polygon.Area() * 1e6);
+    EXPECT_LT(worst, 0.00254) << truth.id;
+    // The T's eight corners and the L's six, each within two pitches of the true one (the pad
+    // rounds a corner off).
+    if (truth.id != "disc") {
+      EXPECT_EQ(outline.size(), true_outline.size()) << truth.id;
+      for (const Vec2& corner : true_outline) {
+        double best = 1e9;
+        for (const Vec2& v : outline) best = std::min(best, (v - corner).norm());
+        EXPECT_LT(best, 2 * 0.00254) << truth.id;
+      }
+    }
   }
 }
 
