@@ -424,6 +424,37 @@ int main(int argc, char** argv) {
     method = "sensors." + sensor_action;
     params = {{"sensor", sensor_name}, {"who", who}, {"why", why}};
   });
+  double factor = 1;
+  auto* prefer = app.add_subcommand("prefer", "weigh a sensor's ratings (below 1 prefers it)");
+  prefer->add_option("name", sensor_name, "vision, range, force or tactile")->required();
+  prefer->add_option("factor", factor, "the factor (> 0)")->required();
+  prefer->add_option("--why", why, "why");
+  prefer->callback([&] {
+    method = "sensors.prefer";
+    params = {{"sensor", sensor_name}, {"factor", factor}, {"who", who}, {"why", why}};
+  });
+  std::string source_action, source_name;
+  auto* source = app.add_subcommand("source", "enable or disable a knowledge source");
+  source->add_option("action", source_action, "enable or disable")
+      ->required()
+      ->check(CLI::IsMember({"enable", "disable"}));
+  source->add_option("name", source_name, "a knowledge source, as `aex agenda` names it")
+      ->required();
+  source->add_option("--why", why, "why");
+  source->callback([&] {
+    method = "sources." + source_action;
+    params = {{"knowledge_source", source_name}, {"who", who}, {"why", why}};
+  });
+  std::string rule_name;
+  auto* weight = app.add_subcommand(
+      "weight", "give a scheduling rule another factor (lifts an excluding rule's exclusion)");
+  weight->add_option("rule", rule_name, "a rule of rules/scheduling.json")->required();
+  weight->add_option("factor", factor, "the factor (> 0)")->required();
+  weight->add_option("--why", why, "why")->required();
+  weight->callback([&] {
+    method = "rules.weight";
+    params = {{"rule", rule_name}, {"factor", factor}, {"who", who}, {"why", why}};
+  });
   int64_t since = -1, count = 0;
   auto* watch = app.add_subcommand("watch", "follow the events live, with each object's progress");
   int64_t watch_session = 0;

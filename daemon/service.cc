@@ -59,6 +59,15 @@ Result<int64_t> IntParam(const json& p, const char* key, bool required = true,
   return p[key].get<int64_t>();
 }
 
+Result<double> NumberParam(const json& p, const char* key) {
+  if (!p.contains(key)) return InvalidArgument("missing parameter '" + std::string(key) + "'");
+  if (!p[key].is_number()) {
+    return InvalidArgument("parameter '" + std::string(key) + "' must be a number, got " +
+                           Shown(p[key]));
+  }
+  return p[key].get<double>();
+}
+
 // Who and why of a change: the caller names them, the peer is kept with them.
 std::pair<std::string, std::string> WhoWhy(const json& p, const CallContext& c) {
   const std::string who =
@@ -783,6 +792,43 @@ void Service::Register() {
                 });
           });
   }
+  d.Add("sensors.prefer", true, [this, on_thread](const json& p, CallContext& c) -> Result<json> {
+    Result<std::string> sensor = StringParam(p, "sensor");
+    Result<double> factor = NumberParam(p, "factor");
+    if (!sensor.ok()) return sensor.status();
+    if (!factor.ok()) return factor.status();
+    const auto [who, why] = WhoWhy(p, c);
+    return on_thread([this, sensor = *sensor, f = *factor, who = who, why = why]() -> Result<json> {
+      AEX_RETURN_IF_ERROR(engine().controller().PreferSensor(sensor, f, who, why));
+      return json{{"sensor", sensor}, {"factor", f}};
+    });
+  });
+  for (const bool enable : {false, true}) {
+    d.Add(enable ? "sources.enable" : "sources.disable", true,
+          [this, on_thread, enable](const json& p, CallContext& c) -> Result<json> {
+            Result<std::string> ks = StringParam(p, "knowledge_source");
+            if (!ks.ok()) return ks.status();
+            const auto [who, why] = WhoWhy(p, c);
+            return on_thread([this, enable, ks = *ks, who = who, why = why]() -> Result<json> {
+              if (engine().plugins().Find(ks) == nullptr)
+                return NotFound("no knowledge source '" + ks + "'");
+              AEX_RETURN_IF_ERROR(engine().controller().DisableSource(ks, !enable, who, why));
+              return json{{"knowledge_source", ks}, {"enabled", enable}};
+            });
+          });
+  }
+  d.Add("rules.weight", true, [this, on_thread](const json& p, CallContext& c) -> Result<json> {
+    Result<std::string> rule = StringParam(p, "rule");
+    Result<double> factor = NumberParam(p, "factor");
+    if (!rule.ok()) return rule.status();
+    if (!factor.ok()) return factor.status();
+    const auto [who, why] = WhoWhy(p, c);
+    if (why.empty()) return InvalidArgument("parameter 'why': say why the rule weighs so");
+    return on_thread([this, rule = *rule, f = *factor, who = who, why = why]() -> Result<json> {
+      AEX_RETURN_IF_ERROR(engine().controller().SetRuleWeight(rule, f, who, why));
+      return json{{"rule", rule}, {"factor", f}};
+    });
+  });
   d.Add("rules.get", false, [this](const json&, CallContext&) -> Result<json> {
     const std::shared_ptr<const Active> a = active();
     const rules::Rulebook& r = a->engine->rules();  // immutable once loaded

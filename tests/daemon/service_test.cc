@@ -168,6 +168,46 @@ TEST(ServiceTest, AnExplorationOfScene1DrivenThroughTheClientToTheEnd) {
   EXPECT_EQ(d.Stop(), 0);
 }
 
+// The operator's weights through the client: a sensor preferred, a knowledge source disabled,
+// a scheduling rule weighed (which lifts an excluding rule); each is an override with who and
+// why, and an unknown name or a bad factor is refused with what was expected.
+TEST(ServiceTest, TheOperatorsWeightsGoThroughTheClient) {
+  Daemon d(kConfig);
+  ASSERT_GT(d.port(), 0);
+  int rc = -1;
+  std::string out = d.Aex("prefer tactile 0.5 --why 'the laser is slow today'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  out = d.Aex("weight calibrate-on-request 1 --why 'calibrate the wrist'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  out = d.Aex("source disable vision.localize_objects --why 'no camera today'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  const json agenda = json::parse(d.Aex("--json agenda", &rc));
+  EXPECT_EQ(agenda.dump().find("\"knowledge_source\":\"vision.localize_objects\",\"rating\""),
+            std::string::npos)
+      << agenda.dump();
+  const std::string overrides = d.Aex("--json overrides", &rc);
+  for (const char* what :
+       {"prefer sensor tactile by factor 0.5", "rule calibrate-on-request weight 1",
+        "disable vision.localize_objects"}) {
+    EXPECT_NE(overrides.find(what), std::string::npos) << what << ": " << overrides;
+  }
+  out = d.Aex("weight no-such-rule 2 --why test", &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(out.find("weight: no scheduling rule named 'no-such-rule' in rules/scheduling.json"),
+            std::string::npos)
+      << out;
+  out = d.Aex("source disable nothing.here", &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(out.find("no knowledge source 'nothing.here'"), std::string::npos) << out;
+  out = d.Aex("prefer range 0", &rc);
+  EXPECT_EQ(rc, 1);
+  EXPECT_NE(out.find("the factor must be > 0"), std::string::npos) << out;
+  out = d.Aex("source enable vision.localize_objects --why 'it works again'", &rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(d.Aex("agenda", &rc).find("vision.localize_objects"), std::string::npos);
+  EXPECT_EQ(d.Stop(), 0);
+}
+
 // A subscriber that reconnects in the middle, from the last sequence number it saw, misses
 // nothing: what the two connections received is every event, in order, once.
 TEST(ServiceTest, ASubscriberThatReconnectsMissesNoEvent) {
