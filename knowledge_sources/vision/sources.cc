@@ -1,5 +1,6 @@
 #include "knowledge_sources/vision/sources.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -201,8 +202,18 @@ class CheckPoseSource final : public KnowledgeSource {
     seen.uncertainty.covariance = kSeenCovariance;
     batch->PostDescriptor(moved, "object.position", now.position, seen);
     batch->PostDescriptor(moved, "object.bbox", now.bbox);
+    // (Not what a contact since its pose was last confirmed measured: one of them moved it, and
+    // a press that pushes the object reads no stiffness of it.)
+    std::vector<ActionId> suspect;
+    if (detected.is_object() && detected.contains("contacts") && detected["contacts"].is_array()) {
+      for (const nlohmann::json& a : detected["contacts"]) {
+        if (a.is_number_integer()) suspect.push_back(a.get<ActionId>());
+      }
+    }
     for (const char* kept : {"object.compliance", "object.surface_type"}) {
-      if (const Descriptor* d = state.Current(object, kept)) {
+      const Descriptor* d = state.Current(object, kept);
+      if (d != nullptr &&
+          std::find(suspect.begin(), suspect.end(), d->provenance.action) == suspect.end()) {
         PostOptions same = PostOptions::WithStatus(d->status);
         same.uncertainty = d->uncertainty;
         batch->PostDescriptor(moved, kept, d->value, same);

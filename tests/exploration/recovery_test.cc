@@ -96,15 +96,15 @@ TEST(RecoveryTest, ABlockPushedOutOfPlaceIsFoundMovedAndModelledAtItsNewPose) {
   EXPECT_TRUE(run.report["missed_truth_objects"].empty());
 
   // On the blackboard: the old entity's descriptors all superseded (kept, not deleted), the
-  // wrist's compliance carried to the new one (not pressed again), and the decision that saw it
-  // again says what was detected.
+  // stiffness the moving press read not carried over (the block is pressed again, and is
+  // rigid), and the decision that saw it again says what was detected.
   const Snapshot s = run.engine->snapshot();
   const EntityId old_entity = m["moved"]["from_entity"].get<EntityId>();
   EXPECT_TRUE(s->Descriptors(old_entity).empty());
   EXPECT_FALSE(s->Descriptors(old_entity, false).empty());
   for (EntityId surface : s->Children(old_entity, EntityKind::kSurface))
     EXPECT_TRUE(s->Descriptors(surface).empty());
-  EXPECT_EQ(run.report["actions"]["by_knowledge_source"]["force.compliance"], 3);
+  EXPECT_EQ(run.report["actions"]["by_knowledge_source"]["force.compliance"], 4);
   EXPECT_EQ(run.report["actions"]["by_knowledge_source"]["vision.check_pose"], 1);
   bool logged = false;
   for (size_t id = 1; id <= s->decision_count(); ++id) {

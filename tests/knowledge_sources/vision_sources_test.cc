@@ -91,14 +91,17 @@ TEST(LocalizeObjectsSourceTest, ACellWithoutACameraIsASensorFault) {
 }
 
 // A doubt about an object's pose, posted by hand as the data integration would, with the
-// wrist's stiffness already measured on it.
-void Doubt(SimCell* cell, EntityId object, const std::string& detected) {
+// wrist's stiffness measured on it: by a contact before the doubt's (`suspect` false) or by one
+// of the doubt's contacts (true: the press that may have moved it).
+void Doubt(SimCell* cell, EntityId object, const std::string& detected, bool suspect = false) {
   const ActionId a = *cell->bb->BeginAction({cell->session, "integration.fuse", "none", object});
   ActionBatch batch;
   if (cell->snapshot()->Current(object, "object.compliance") == nullptr)
     batch.PostDescriptor(object, "object.compliance", 250000.0);
-  batch.PostDescriptor(object, "object.pose_doubt",
-                       JsonText{nlohmann::json{{"detected", detected}, {"contacts", {2}}}.dump()});
+  const nlohmann::json contacts = suspect ? nlohmann::json::array({a}) : nlohmann::json::array({2});
+  batch.PostDescriptor(
+      object, "object.pose_doubt",
+      JsonText{nlohmann::json{{"detected", detected}, {"contacts", contacts}}.dump()});
   ASSERT_TRUE(cell->bb->Commit(a, std::move(batch)).ok());
 }
 
@@ -168,6 +171,20 @@ TEST(CheckPoseSourceTest, AMovedObjectIsANewEntityAtItsNewPositionAndTheOldOneIs
   EXPECT_EQ(c["from"].get<EntityId>(), block);
   EXPECT_EQ(c["doubt"]["detected"], "points lie 6.0 mm outside the object's box");
   EXPECT_TRUE(check.Targets(*s).empty());
+}
+
+// What the press that may have moved the object read is no stiffness of it: not carried over.
+TEST(CheckPoseSourceTest, AStiffnessReadByASuspectContactIsNotCarriedOver) {
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  const EntityId block = LookAndFindBlockA(cell.get(), &ks);
+  cell->world->Shift(0, Vec3(0.006, -0.004, 0));
+  Doubt(cell.get(), block, "points lie 6.0 mm outside the object's box", /*suspect=*/true);
+  ASSERT_FALSE(cell->RunOn(ks["vision.check_pose"], block).failed);
+  const Snapshot s = cell->snapshot();
+  const EntityId moved = s->EntitiesOfKind(EntityKind::kObject).back();
+  ASSERT_NE(moved, block);
+  EXPECT_EQ(s->Current(moved, "object.compliance"), nullptr);
 }
 
 TEST(CheckPoseSourceTest, AnObjectGoneFromWhereItWasFailsTheCheckAndWritesNothing) {
