@@ -49,15 +49,40 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     if (out.histogram.smoothed[p] > out.histogram.smoothed[top]) top = p;
   }
   out.table_class = class_of(top);
-  cv::Mat mask(img.height, img.width, CV_8UC1);
+  // Pixels of a class above the table's (brighter) and below it (darker), on the table.
+  cv::Mat bright(img.height, img.width, CV_8UC1), dark(img.height, img.width, CV_8UC1);
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
-      bool object = class_of(img.at(x, y)) != out.table_class;
+      const int c = class_of(img.at(x, y));
+      bool object = c != out.table_class;
       if (object && !options.table_area.empty()) {
         const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
         object = q && options.table_area.Contains(geometry::Vec2(q->x(), q->y()));
       }
-      mask.at<uint8_t>(y, x) = object ? 255 : 0;
+      bright.at<uint8_t>(y, x) = object && c > out.table_class ? 255 : 0;
+      dark.at<uint8_t>(y, x) = object && c < out.table_class ? 255 : 0;
+    }
+  }
+  // A dark patch that touches a brighter object is its shadow on the table, or a face of it in
+  // shade: left out, or a shadow would join the object to a neighbour it falls on (the range
+  // sensor's scans give the object's box its sides). A dark patch on its own is a dark object.
+  cv::Mat mask = bright.clone();
+  {
+    cv::Mat near_bright, dark_labels;
+    cv::dilate(bright, near_bright, cv::Mat::ones(3, 3, CV_8UC1));
+    const int m = cv::connectedComponents(dark, dark_labels, 8, CV_32S);
+    std::vector<char> shadow(m, 0);
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        const int k = dark_labels.at<int>(y, x);
+        if (k > 0 && near_bright.at<uint8_t>(y, x)) shadow[k] = 1;
+      }
+    }
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        const int k = dark_labels.at<int>(y, x);
+        if (k > 0 && !shadow[k]) mask.at<uint8_t>(y, x) = 255;
+      }
     }
   }
   cv::Mat labels, stats, centroids;

@@ -80,7 +80,8 @@ TEST(CompositeImprintTest, TheKeyAndTheWrenchOfScene4) {
 }
 
 // Thin objects of other outlines, 3 mm thick: a T, an L, a disc, and a block in the cell. (An L
-// 10 mm from a 30 mm block comes out 6 mm too long: not yet handled.)
+// 10 mm from a 30 mm block: tests/knowledge_sources/vision_sources_test.cc, its box no longer
+// joined to the block's by the block's shadow.)
 std::string ThinShapes() {
   nlohmann::json disc = nlohmann::json::array();
   for (int k = 0; k < 32; ++k)

@@ -79,6 +79,75 @@ TEST(LocalizeObjectsSourceTest, ObjectsAtTheTablesEdgeAreFound) {
   }
 }
 
+// A 30 mm block 10 mm from a thin L: the block's shadow falls across the gap onto the L. The
+// shadow is left out, so the block's box keeps to the block (within 2 mm of its true sides)
+// instead of reaching over to the L, and the L's box to the L.
+TEST(LocalizeObjectsSourceTest, AShadowDoesNotJoinABlockToTheThinObjectBesideIt) {
+  const nlohmann::json ell = {{0, 0},         {0.05, 0},      {0.05, 0.014},
+                              {0.014, 0.014}, {0.014, 0.045}, {0, 0.045}};
+  const nlohmann::json scene = {
+      {"format", "aex-scene/1"},
+      {"name", "ell-beside-block"},
+      {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
+      {"objects",
+       {{{"id", "ell"},
+         {"shape", {{"type", "prism"}, {"polygon", ell}, {"height", 0.003}}},
+         {"pose", {{"position", {0.10, 0.12, 0}}, {"rpy_deg", {0, 0, 0}}}}},
+        {{"id", "block"},
+         {"shape", {{"type", "box"}, {"size", {0.03, 0.04, 0.03}}}},
+         {"pose", {{"position", {0.175, 0.14, 0}}, {"rpy_deg", {0, 0, 0}}}}}}}};
+  SimCell cell(scene.dump(), "ell-beside-block");
+  Sources ks;
+  ASSERT_FALSE(cell.RunOn(ks["vision.localize_objects"], cell.workspace).failed);
+  const Snapshot s = cell.snapshot();
+  const std::vector<EntityId> objects = s->EntitiesOfKind(EntityKind::kObject);
+  ASSERT_EQ(objects.size(), 2u);
+  for (EntityId e : objects) {
+    const geometry::Box3& box = std::get<geometry::Box3>(s->Current(e, "object.bbox")->value);
+    if (box.Center().x() > 0.15) {  // the block: x 0.16 to 0.19, y 0.12 to 0.16
+      EXPECT_NEAR(box.min().x(), 0.16, 0.002);
+      EXPECT_NEAR(box.max().x(), 0.19, 0.003);
+    } else {  // the L: x 0.10 to 0.15, y 0.12 to 0.165
+      EXPECT_NEAR(box.min().x(), 0.10, 0.003);
+      EXPECT_NEAR(box.max().x(), 0.15, 0.003);
+      EXPECT_NEAR(box.max().y(), 0.165, 0.003);
+    }
+  }
+}
+
+// A block darker than the table (albedo 0.1 on a table of 0.3) is a dark patch of its own, not
+// a shadow: found, its box around its footprint within 2 mm (with its own shadow, as dark as it: a
+// few millimetres more), not joined to the bright block 40 mm away.
+TEST(LocalizeObjectsSourceTest, ADarkObjectOnItsOwnIsFound) {
+  const auto box = [](const std::string& id, double x, double albedo) {
+    return nlohmann::json{{"id", id},
+                          {"albedo", albedo},
+                          {"shape", {{"type", "box"}, {"size", {0.03, 0.03, 0.02}}}},
+                          {"pose", {{"position", {x, 0.15, 0}}, {"rpy_deg", {0, 0, 0}}}}};
+  };
+  const nlohmann::json scene = {{"format", "aex-scene/1"},
+                                {"name", "dark-block"},
+                                {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
+                                {"objects", {box("dark", 0.09, 0.1), box("bright", 0.16, 0.8)}}};
+  SimCell cell(scene.dump(), "dark-block");
+  Sources ks;
+  ASSERT_FALSE(cell.RunOn(ks["vision.localize_objects"], cell.workspace).failed);
+  const Snapshot s = cell.snapshot();
+  const std::vector<EntityId> objects = s->EntitiesOfKind(EntityKind::kObject);
+  ASSERT_EQ(objects.size(), 2u);
+  int dark = 0;
+  for (EntityId e : objects) {
+    const geometry::Box3& b = std::get<geometry::Box3>(s->Current(e, "object.bbox")->value);
+    if (b.Center().x() > 0.125) continue;
+    ++dark;
+    EXPECT_LE(b.min().x(), 0.077);
+    EXPECT_GE(b.max().x(), 0.103);
+    EXPECT_LT(b.Size().x(), 0.045);
+    EXPECT_LT(b.max().x(), 0.13);
+  }
+  EXPECT_EQ(dark, 1);
+}
+
 TEST(LocalizeObjectsSourceTest, ACellWithoutACameraIsASensorFault) {
   auto cell = SimCell::FromSceneFile("experiment-1.json");
   Sources ks;
