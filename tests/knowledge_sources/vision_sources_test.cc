@@ -79,6 +79,14 @@ TEST(LocalizeObjectsSourceTest, ObjectsAtTheTablesEdgeAreFound) {
   }
 }
 
+// The objects one look at the cell finds.
+std::vector<EntityId> Look(SimCell* cell) {
+  Sources ks;
+  const SimCell::Outcome r = cell->RunOn(ks["vision.localize_objects"], cell->workspace);
+  EXPECT_FALSE(r.failed) << r.reason;
+  return cell->snapshot()->EntitiesOfKind(EntityKind::kObject);
+}
+
 // A 30 mm block 10 mm from a thin L: the block's shadow falls across the gap onto the L. The
 // shadow is left out, so the block's box keeps to the block (within 2 mm of its true sides)
 // instead of reaching over to the L, and the L's box to the L.
@@ -97,11 +105,9 @@ TEST(LocalizeObjectsSourceTest, AShadowDoesNotJoinABlockToTheThinObjectBesideIt)
          {"shape", {{"type", "box"}, {"size", {0.03, 0.04, 0.03}}}},
          {"pose", {{"position", {0.175, 0.14, 0}}, {"rpy_deg", {0, 0, 0}}}}}}}};
   SimCell cell(scene.dump(), "ell-beside-block");
-  Sources ks;
-  ASSERT_FALSE(cell.RunOn(ks["vision.localize_objects"], cell.workspace).failed);
-  const Snapshot s = cell.snapshot();
-  const std::vector<EntityId> objects = s->EntitiesOfKind(EntityKind::kObject);
+  const std::vector<EntityId> objects = Look(&cell);
   ASSERT_EQ(objects.size(), 2u);
+  const Snapshot s = cell.snapshot();
   for (EntityId e : objects) {
     const geometry::Box3& box = std::get<geometry::Box3>(s->Current(e, "object.bbox")->value);
     if (box.Center().x() > 0.15) {  // the block: x 0.16 to 0.19, y 0.12 to 0.16
@@ -130,11 +136,9 @@ TEST(LocalizeObjectsSourceTest, ADarkObjectOnItsOwnIsFound) {
                                 {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
                                 {"objects", {box("dark", 0.09, 0.1), box("bright", 0.16, 0.8)}}};
   SimCell cell(scene.dump(), "dark-block");
-  Sources ks;
-  ASSERT_FALSE(cell.RunOn(ks["vision.localize_objects"], cell.workspace).failed);
-  const Snapshot s = cell.snapshot();
-  const std::vector<EntityId> objects = s->EntitiesOfKind(EntityKind::kObject);
+  const std::vector<EntityId> objects = Look(&cell);
   ASSERT_EQ(objects.size(), 2u);
+  const Snapshot s = cell.snapshot();
   int dark = 0;
   for (EntityId e : objects) {
     const geometry::Box3& b = std::get<geometry::Box3>(s->Current(e, "object.bbox")->value);
