@@ -1,5 +1,6 @@
 #include "geometry/polygon.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -201,6 +202,17 @@ std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
   }
   hull.resize(k - 1);
   return hull;
+}
+
+FittedLine FitLine(const std::vector<Vec2>& points) {
+  FittedLine line;
+  if (points.empty()) return line;
+  for (const Vec2& p : points) line.point += p / static_cast<double>(points.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const Vec2& p : points) scatter += (p - line.point) * (p - line.point).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+  line.direction = eig.eigenvectors().col(1).normalized();
+  return line;
 }
 
 Extent MinAreaExtent(const std::vector<Vec2>& points) {

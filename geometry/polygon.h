@@ -54,6 +54,13 @@ double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b);
 // monotone chain); fewer than three distinct points give what there is.
 std::vector<Vec2> ConvexHull(std::vector<Vec2> points);
 
+// The least-squares line through `points` (two or more): their mean and their principal axis
+// (unit; which way it points is the eigen-solver's choice: callers orient it).
+struct FittedLine {
+  Vec2 point = Vec2::Zero(), direction = Vec2::UnitX();
+};
+FittedLine FitLine(const std::vector<Vec2>& points);
+
 // The length and width of a shape: the sides of the smallest-area rectangle around the points
 // (one side on an edge of their hull: rotating calipers), longer first.
 struct Extent {

@@ -190,11 +190,11 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     for (const Vec3& x : evidence.patches[g]) {
       for (size_t q = 0; q < planes.size(); ++q) {
         const double out_m = planes[q].normal.dot(x) - planes[q].offset;
-        touched_outside |= out_m > options.vertex_match_m;
         if (out_m > worst) worst = out_m, worst_plane = q;
       }
     }
     if (worst > options.vertex_match_m) {
+      touched_outside = true;
       contradictions.push_back({"points measured on surface " + std::to_string(survivor[g]) +
                                     " lie " + Mm(worst) + " outside surface " +
                                     std::to_string(survivor[worst_plane]) + "'s plane",

@@ -21,6 +21,12 @@ ActionId Confirmed(const State& state, EntityId object) {
   return last;
 }
 
+// A contact that failed finding nothing where it pressed ("no contact: ...").
+bool FoundNothing(const Action& a) {
+  return a.state == ActionState::kFailed && a.failure == FailureKind::kNoReading &&
+         a.reason.rfind("no contact", 0) == 0;
+}
+
 }  // namespace
 
 std::vector<ActionId> ContactsSinceConfirmed(const State& state, EntityId object) {
@@ -37,10 +43,7 @@ std::vector<ActionId> ContactsSinceConfirmed(const State& state, EntityId object
 bool NoContactSince(const State& state, EntityId object, Seq seq) {
   for (ActionId id : ContactsSinceConfirmed(state, object)) {
     const Action* a = state.action(id);
-    if (a->finished_seq > seq && a->state == ActionState::kFailed &&
-        a->failure == FailureKind::kNoReading && a->reason.rfind("no contact", 0) == 0) {
-      return true;
-    }
+    if (a->finished_seq > seq && FoundNothing(*a)) return true;
   }
   return false;
 }
@@ -52,10 +55,7 @@ bool PostPoseDoubt(const State& state, EntityId object, std::vector<Contradictio
   // No contact where the model has the object.
   for (ActionId id : contacts) {
     const Action* a = state.action(id);
-    if (a->state == ActionState::kFailed && a->failure == FailureKind::kNoReading &&
-        a->reason.rfind("no contact", 0) == 0) {
-      found.push_back({a->knowledge_source + " found " + a->reason, 0});
-    }
+    if (FoundNothing(*a)) found.push_back({a->knowledge_source + " found " + a->reason, 0});
   }
   if (found.empty()) return false;
   const Contradiction& worst = *std::max_element(

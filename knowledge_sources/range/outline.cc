@@ -1,10 +1,10 @@
 #include "knowledge_sources/range/outline.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "geometry/angles.h"
+#include "geometry/polygon.h"
 
 namespace aex::knowledge_sources::range {
 
@@ -52,12 +52,9 @@ std::vector<OutlineSide> OutlineSides(const std::vector<Vec2>& hull, double min_
     for (size_t i = 0; i + 1 < v.size(); ++i) length += (v[i + 1] - v[i]).norm();
     if (length < min_length_m) continue;
     // The direction of least squares through the vertices, turned the run's way.
-    Vec2 c = Vec2::Zero();
-    for (const Vec2& x : v) c += x / static_cast<double>(v.size());
-    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-    for (const Vec2& x : v) scatter += (x - c) * (x - c).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
-    Vec2 d = eig.eigenvectors().col(1).normalized();
+    const geometry::FittedLine line = geometry::FitLine(v);
+    const Vec2 c = line.point;
+    Vec2 d = line.direction;
     if (d.dot(v.back() - v.front()) < 0) d = -d;
     OutlineSide s;
     // The ends: the first and last vertices brought onto the fitted line.

@@ -1,6 +1,5 @@
 #include "knowledge_sources/tactile/composite.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -251,14 +250,10 @@ std::vector<Vec2> Boundary(const Composite& composite) {
     const size_t count = (to + n - from) % n + 1;
     for (size_t k = count > 4 ? 1 : 0; k < (count > 4 ? count - 1 : count); ++k)
       pts.push_back(best[(from + k) % n]);
-    Vec2 mean = Vec2::Zero();
-    for (const Vec2& p : pts) mean += p / static_cast<double>(pts.size());
-    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-    for (const Vec2& p : pts) scatter += (p - mean) * (p - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
-    Vec2 d = eig.eigenvectors().col(1);
-    if (d.dot(best[to] - best[from]) < 0) d = -d;
-    return Side{mean, d, from, to};
+    const geometry::FittedLine line = geometry::FitLine(pts);
+    const Vec2 d =
+        line.direction.dot(best[to] - best[from]) < 0 ? Vec2(-line.direction) : line.direction;
+    return Side{line.point, d, from, to};
   };
   std::vector<Side> sides;
   for (size_t k = 0; k < corners.size(); ++k)

@@ -1,11 +1,11 @@
 #include "knowledge_sources/tactile/edges.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <map>
 
 #include "geometry/angles.h"
+#include "geometry/polygon.h"
 #include "knowledge_sources/tactile/composite.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -80,13 +80,10 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
     }
     if (near.size() < 4) return std::nullopt;
     points = near;
-    mean = Vec2::Zero();
-    for (const Vec2& p : points) mean += p / static_cast<double>(points.size());
-    Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
-    for (const Vec2& p : points) s += (p - mean) * (p - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s);
-    along = eig.eigenvectors().col(1);
-    normal = eig.eigenvectors().col(0);
+    const geometry::FittedLine line = geometry::FitLine(points);
+    mean = line.point;
+    along = line.direction;
+    normal = Vec2(-along.y(), along.x());
     offset = normal.dot(mean);
   }
   double lo = 1e9, hi = -1e9, sq = 0;

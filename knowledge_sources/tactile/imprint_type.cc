@@ -1,9 +1,10 @@
 #include "knowledge_sources/tactile/imprint_type.h"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/polygon.h"
 #include "knowledge_sources/tactile/composite.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -41,13 +42,11 @@ Line BestLine(const std::vector<Vec2>& points, double tolerance, std::vector<siz
   }
   if (inliers->size() < 2) return best;
   // Least squares: the principal axis of the inliers.
-  Vec2 mean = Vec2::Zero();
-  for (size_t k : *inliers) mean += points[k] / static_cast<double>(inliers->size());
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (size_t k : *inliers) cov += (points[k] - mean) * (points[k] - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
-  best.point = mean;
-  best.direction = eig.eigenvectors().col(1).normalized();
+  std::vector<Vec2> on;
+  for (size_t k : *inliers) on.push_back(points[k]);
+  const geometry::FittedLine line = geometry::FitLine(on);
+  best.point = line.point;
+  best.direction = line.direction;
   best.points = static_cast<int>(inliers->size());
   return best;
 }

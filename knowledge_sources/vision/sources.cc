@@ -95,7 +95,6 @@ class LocalizeObjectsSource final : public KnowledgeSource {
     if (!found) return;
     std::vector<FoundEntity> found_objects;
     for (const Region& r : found->regions) found_objects.push_back({r.position, r.bbox});
-    // Seen from above: a few millimetres in x and y; the height is not known yet.
     PostFoundObjects(workspace, found_objects, kSeenCovariance, 0.9, batch);
   }
 

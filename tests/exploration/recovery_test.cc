@@ -127,6 +127,9 @@ TEST(RecoveryTest, AnObjectThatDidNotMoveIsSeenWhereItWasAndKeepsItsModel) {
   const nlohmann::json& o = run.report["objects"][0];
   EXPECT_FALSE(o.contains("moved"));
   EXPECT_EQ(o["category"], "concave");
+  EXPECT_EQ(o["features"]["surfaces"], 9);
+  EXPECT_EQ(o["features"]["vertices"], 14);
+  EXPECT_LE(o["truth"]["errors"]["vertex_mm_rms"].get<double>(), 2.0);
   const Snapshot s = run.engine->snapshot();
   int checks = 0;
   for (EntityId e : s->EntitiesOfKind(EntityKind::kObject)) {

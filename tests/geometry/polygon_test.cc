@@ -98,5 +98,17 @@ TEST(MinAreaExtentTest, ABarTurnedAnyWayAnLAndAT) {
   EXPECT_EQ(MinAreaExtent({}).length, 0);
 }
 
+TEST(FitLineTest, PointsAlongALineGiveItsMiddleAndDirection) {
+  // Points along a line at 30 deg through (2, 1), off it by +-0.01 in turn.
+  const Vec2 d(std::cos(M_PI / 6), std::sin(M_PI / 6)), n(-d.y(), d.x());
+  std::vector<Vec2> points;
+  for (int i = -5; i <= 5; ++i) points.push_back(Vec2(2, 1) + i * d + (i % 2 ? 0.01 : -0.01) * n);
+  const FittedLine line = FitLine(points);
+  EXPECT_NEAR(std::abs(line.direction.dot(d)), 1.0, 1e-6);
+  EXPECT_NEAR(line.direction.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(n.dot(line.point - Vec2(2, 1)), 0.0, 0.01);
+  EXPECT_NEAR(d.dot(line.point - Vec2(2, 1)), 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace aex::geometry
