@@ -26,7 +26,8 @@ target_include_directories(aex_ks_range PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_library(aex_ks_force force/force_normal.cc force/probe.cc force/calibration.cc force/sources.cc)
 target_link_libraries(aex_ks_force PUBLIC aex_geometry aex_blackboard aex_drivers PRIVATE aex_ks_common nlohmann_json::nlohmann_json)
 
-add_library(aex_ks_tactile tactile/composite.cc tactile/edges.cc tactile/imprint_type.cc tactile/sources.cc)
+add_library(aex_ks_tactile tactile/composite.cc tactile/edges.cc tactile/tracking.cc tactile/imprint_type.cc
+            tactile/sources.cc)
 target_link_libraries(aex_ks_tactile PUBLIC aex_geometry aex_blackboard aex_drivers
   PRIVATE aex_ks_common aex_modeler nlohmann_json::nlohmann_json)
 

@@ -47,7 +47,8 @@ aex_test(knowledge_sources_tests
           knowledge_sources/outline_test.cc knowledge_sources/force_sources_test.cc
           knowledge_sources/force_normal_test.cc knowledge_sources/imprint_type_test.cc
           knowledge_sources/composite_test.cc knowledge_sources/tactile_sources_test.cc
-          knowledge_sources/edges_test.cc knowledge_sources/vision_sources_test.cc
+          knowledge_sources/edges_test.cc knowledge_sources/tracking_test.cc
+          knowledge_sources/vision_sources_test.cc
   LIBS aex_ks_integration aex_ks_vision aex_ks_range aex_ks_force aex_ks_tactile aex_sim aex_scheduler
        nlohmann_json::nlohmann_json)
 # Plugins that must be refused, built into a directory of their own.
@@ -70,7 +71,7 @@ aex_test(scheduler_tests
   SOURCES scheduler/cost_test.cc scheduler/agenda_test.cc
   LIBS aex_scheduler nlohmann_json::nlohmann_json)
 aex_test(exploration_tests
-  SOURCES exploration/engine_test.cc exploration/recovery_test.cc
+  SOURCES exploration/engine_test.cc exploration/recovery_test.cc exploration/haptic_test.cc
   LIBS aex_exploration aex_daemon nlohmann_json::nlohmann_json)
 target_compile_definitions(exploration_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
 add_dependencies(exploration_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)

@@ -19,4 +19,15 @@ Pose FlangeFor(const Pose& flange_T_sensor, const Vec3& window, const Vec3& beam
   return Pose(base_R_flange, window - base_R_flange * flange_T_sensor.translation());
 }
 
+Pose FlangeFor(const Pose& flange_T_sensor, const Vec3& window, const Vec3& beam,
+               const Vec3& x_axis) {
+  Eigen::Matrix3d base_R_sensor;
+  const Vec3 z = beam.normalized();
+  const Vec3 x = (x_axis - x_axis.dot(z) * z).normalized();
+  base_R_sensor << x, z.cross(x), z;
+  const Eigen::Matrix3d base_R_flange =
+      base_R_sensor * flange_T_sensor.rotation_matrix().transpose();
+  return Pose(base_R_flange, window - base_R_flange * flange_T_sensor.translation());
+}
+
 }  // namespace aex::knowledge_sources

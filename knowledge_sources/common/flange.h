@@ -14,6 +14,10 @@ namespace aex::knowledge_sources {
 // direction), given the calibrated flange_T_sensor.
 geometry::Pose FlangeFor(const geometry::Pose& flange_T_sensor, const geometry::Vec3& window,
                          const geometry::Vec3& beam);
+// The same with the sensor's +x as near `x_axis` as a frame with +z along `beam` allows (a
+// pad's long side along an edge).
+geometry::Pose FlangeFor(const geometry::Pose& flange_T_sensor, const geometry::Vec3& window,
+                         const geometry::Vec3& beam, const geometry::Vec3& x_axis);
 
 // A sensor on the arm, the arm, the sensor's calibrated mount, and the robot time when the
 // action began.

@@ -23,13 +23,13 @@ FaceFrame FaceFrame::Of(const geometry::Plane& plane, const Vec3& near) {
   return f;
 }
 
-std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const FaceFrame& face) {
+BoundaryPoints BoundaryOf(const drivers::TactileImprint& t, const FaceFrame& face) {
   const auto on = [&](int r, int c) { return t.pressure[r * t.cols + c] > kContact; };
   const auto at = [&](double r, double c) {
     return face.ToFace(t.base_T_pad * Vec3((c - (t.cols - 1) / 2.0) * t.pitch_m,
                                            (r - (t.rows - 1) / 2.0) * t.pitch_m, 0));
   };
-  std::vector<Vec2> points, outward;  // each boundary point, and the step from it out of contact
+  BoundaryPoints out;
   for (int r = 0; r < t.rows; ++r) {
     for (int c = 0; c < t.cols; ++c) {
       if (!on(r, c)) continue;
@@ -37,20 +37,27 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
         const int rr = r + dr, cc = c + dc;
         // Only a clear step counts: next to a taxel that reads nothing, not one that reads a
         // little (the far side of a slightly tilted pad).
-        // And not in the pad's outermost rows and columns: an edge that only clips the pad's
-        // border would look like the border (the next step comes closer).
         if (rr <= 0 || cc <= 0 || rr >= t.rows - 1 || cc >= t.cols - 1 ||
             t.pressure[rr * t.cols + cc] >= 0.25f)
           continue;
-        points.push_back(at(r + 0.5 * dr, c + 0.5 * dc));  // between the two taxels
-        outward.push_back(at(rr, cc) - at(r, c));
+        out.points.push_back(at(r + 0.5 * dr, c + 0.5 * dc));  // between the two taxels
+        out.outward.push_back(at(rr, cc) - at(r, c));
       }
     }
   }
+  return out;
+}
+
+std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const FaceFrame& face) {
+  return StrongestEdge(BoundaryOf(t, face), t.pitch_m);
+}
+
+std::optional<EdgeLine> StrongestEdge(const BoundaryPoints& boundary, double pitch_m) {
+  std::vector<Vec2> points = boundary.points;
   if (points.size() < 4) return std::nullopt;
   // Coarse: the Hough transform's strongest line (2 deg, half-taxel bins), so that a corner
   // under the pad gives its longer edge, not a line between the two.
-  const double bin = 0.5 * t.pitch_m;
+  const double bin = 0.5 * pitch_m;
   int best_count = 0;
   double best_theta = 0, best_rho = 0;
   for (int k = 0; k < 90; ++k) {
@@ -67,7 +74,8 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
   Vec2 normal(std::cos(best_theta), std::sin(best_theta)), along(-normal.y(), normal.x()),
       mean = Vec2::Zero();
   double offset = best_rho;
-  const std::vector<Vec2> all = points, all_outward = outward;
+  const std::vector<Vec2>& all = boundary.points;
+  const std::vector<Vec2>& all_outward = boundary.outward;
   Vec2 out = Vec2::Zero();  // the inliers' steps out of contact, summed
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<Vec2> near;
@@ -94,7 +102,7 @@ std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& t, const Fa
   EdgeLine e;
   e.points = static_cast<int>(points.size());
   e.rms_m = std::sqrt(sq / points.size());
-  if (hi - lo < 3 * t.pitch_m || e.rms_m > 0.6 * t.pitch_m) return std::nullopt;
+  if (hi - lo < 3 * pitch_m || e.rms_m > 0.6 * pitch_m) return std::nullopt;
   // Out of the face: the way its points step out of contact.
   if (normal.dot(out) < 0) normal = -normal;
   e.normal = normal;
@@ -147,15 +155,17 @@ FacePolygon PolygonOf(const std::vector<EdgeLine>& lines) {
   for (size_t i = 0; i < merged.size(); ++i) {
     const EdgeLine& a = merged[i];
     const EdgeLine& b = merged[(i + 1) % merged.size()];
-    const double det = a.normal.x() * b.normal.y() - a.normal.y() * b.normal.x();
-    if (merged.size() < 2 || std::abs(det) < std::sin(geometry::Radians(20))) {
-      out.vertices.push_back(std::nullopt);
-      continue;
-    }
-    out.vertices.push_back(Vec2((a.offset * b.normal.y() - b.offset * a.normal.y()) / det,
-                                (a.normal.x() * b.offset - b.normal.x() * a.offset) / det));
+    const std::optional<Vec2> v = merged.size() < 2 ? std::nullopt : Meet(a, b);
+    out.vertices.push_back(v);
   }
   return out;
+}
+
+std::optional<Vec2> Meet(const EdgeLine& a, const EdgeLine& b) {
+  const double det = a.normal.x() * b.normal.y() - a.normal.y() * b.normal.x();
+  if (std::abs(det) < std::sin(geometry::Radians(20))) return std::nullopt;
+  return Vec2((a.offset * b.normal.y() - b.offset * a.normal.y()) / det,
+              (a.normal.x() * b.offset - b.normal.x() * a.offset) / det);
 }
 
 }  // namespace aex::knowledge_sources::tactile

@@ -37,11 +37,28 @@ struct EdgeLine {
   double rms_m = 0;
 };
 
-// The edge an imprint shows (readings 1 for contact, 0 for none, anything between for a taxel
-// that touched a little: no edge lies next to it), or nothing: fewer than 4 points on the line,
-// spread less than 3 taxels along it, or an rms distance from it over 0.6 taxel.
+// Where an imprint's contact stops (readings 1 for contact, 0 for none, anything between for a
+// taxel that touched a little: no edge lies next to it): a point between each taxel in contact
+// and its neighbour that reads nothing, in the face frame, with the step from it out of contact.
+// The pad's outermost rows and columns give none (an edge that only clips the border would look
+// like the border).
+struct BoundaryPoints {
+  std::vector<geometry::Vec2> points, outward;
+};
+BoundaryPoints BoundaryOf(const drivers::TactileImprint& imprint, const FaceFrame& face);
+
+// The strongest line through boundary points (the Hough transform's, 2 deg and half-taxel bins,
+// so that a corner gives its longer edge), refined by least squares over the points near it; or
+// nothing: fewer than 4 points on the line, spread less than 3 taxels along it, or an rms
+// distance from it over 0.6 taxel. Its normal points the way the points step out of contact.
+std::optional<EdgeLine> StrongestEdge(const BoundaryPoints& boundary, double pitch_m);
+
+// The edge an imprint shows: StrongestEdge(BoundaryOf(...)).
 std::optional<EdgeLine> EdgeInImprint(const drivers::TactileImprint& imprint,
                                       const FaceFrame& face);
+
+// Where two edge lines meet, or nothing when they are within 20 deg of parallel.
+std::optional<geometry::Vec2> Meet(const EdgeLine& a, const EdgeLine& b);
 
 struct FacePolygon {
   std::vector<EdgeLine> edges;  // in order around the face (counter-clockwise)

@@ -15,6 +15,7 @@
 #include "knowledge_sources/tactile/composite.h"
 #include "knowledge_sources/tactile/edges.h"
 #include "knowledge_sources/tactile/imprint_type.h"
+#include "knowledge_sources/tactile/tracking.h"
 #include "modeler/render.h"
 
 namespace aex::knowledge_sources::tactile {
@@ -218,12 +219,14 @@ class CompositeImprintSource final : public KnowledgeSource {
 // --- tactile.trace_edges -------------------------------------------------------------------
 
 // The edges and vertices of a face turned up (section 4.3.3): from the face's middle the pad,
-// pressed flat on it (its normal along the face's), moves in each of sixteen directions in
-// 8 mm steps until its imprint shows where the face ends; each such edge is fitted with a line,
-// the lines seen of one side are merged (the straightest decides: a direction that runs into a
-// corner sees two edges under the pad and fits worse), taken in order around the face, and
-// consecutive ones meet at its vertices, posted verified. A compliant object gets no tracing
-// (rules/scheduling.json).
+// pressed flat on it (its normal along the face's), moves in 8 mm steps until its imprint shows
+// where the face ends; from that edge the pad tracks the face's edges around it (tracking.h:
+// turned along each edge, re-centred when the edge drifts off it, vertices where the contact
+// turns). A tracking that does not come round leaves its lines to the probes, which go on in
+// each of sixteen directions: the lines seen of one side are merged (the straightest decides:
+// a direction that runs into a corner sees two edges under the pad and fits worse), taken in
+// order around the face, and consecutive ones meet at its vertices. Vertices and edges are
+// posted verified. A compliant object gets no tracing (rules/scheduling.json).
 class TraceEdgesSource final : public KnowledgeSource {
  public:
   const Spec& spec() const override { return spec_; }
@@ -258,46 +261,89 @@ class TraceEdgesSource final : public KnowledgeSource {
     const auto& pts = std::get<std::vector<Vec3>>(points_d->value);
     for (const Vec3& q : pts) middle += q / static_cast<double>(pts.size());
     const FaceFrame face = FaceFrame::Of(plane, middle);
+    // The pad flat on the face at `centre` (face frame), its long side along `along` or, by
+    // default, as FlangeFor turns it; the readings as contact (over 0.4: on a rigid face pressed
+    // firmly the taxels over it read clearly), none (under 0.1: cross-talk and noise beyond the
+    // edge) or a little (between: the far side of a slightly tilted pad). Nothing under the
+    // pad, or only something well below the face: an empty imprint (past the face's edge).
+    int presses = 0;
+    const auto press_at = [&](const Vec2& centre,
+                              const std::optional<Vec2>& along) -> Result<drivers::TactileImprint> {
+      const Vec3 at = face.ToWorld(centre) + kWindowM * face.n;
+      const Pose flange =
+          along ? FlangeFor(*mount, at, -face.n, along->x() * face.u + along->y() * face.v)
+                : FlangeFor(*mount, at, -face.n);
+      Result<FlatPress> press = PressFlat(*pad.sensor, flange, 0.01, kMaxTraceN, kBelowFaceM);
+      ++presses;
+      if (!press.ok()) return press.status();
+      drivers::TactileImprint touched = press->raw;
+      const bool beyond = press->first_contact_m < 0 || press->first_contact_m > kBelowFaceM;
+      for (float& v : touched.pressure) {
+        v = beyond ? 0.0f : v > 0.4f ? 1.0f : (v < 0.1f ? 0.0f : 0.5f);
+      }
+      if (beyond) touched.first_contact_m = -1;
+      return touched;
+    };
     std::vector<EdgeLine> lines;
     nlohmann::json probes = nlohmann::json::array();
-    int presses = 0;
+    std::optional<TrackedFace> tracked;
     for (int k = 0; k < kDirections; ++k) {
       const double a = 2 * M_PI * k / kDirections;
       const Vec2 d(std::cos(a), std::sin(a));
       nlohmann::json probe{{"direction_deg", 360.0 * k / kDirections}};
       for (double step = 0; step <= 0.040 + 1e-9; step += 0.008) {
-        const Vec3 centre = face.ToWorld(step * d);
-        const Pose flange = FlangeFor(*mount, centre + kWindowM * face.n, -face.n);
-        Result<FlatPress> press = PressFlat(*pad.sensor, flange, 0.01, kMaxTraceN, kBelowFaceM);
-        ++presses;
-        if (!press.ok()) {
+        Result<drivers::TactileImprint> touched = press_at(step * d, std::nullopt);
+        if (!touched.ok()) {
           set_time();
-          return batch->Fail(FailureOf(press.status()));
+          return batch->Fail(FailureOf(touched.status()));
         }
-        // Nothing under the pad, or only something well below the face: past its edge.
-        if (press->first_contact_m < 0 || press->first_contact_m > kBelowFaceM) {
+        if (touched->first_contact_m < 0) {
           probe["found"] = "nothing at " + std::to_string(step * 1000) + " mm";
           break;
         }
-        // On a rigid face pressed firmly the taxels over it read clearly (over 0.4); beyond
-        // the edge the face falls away and they read nothing (cross-talk and noise, under 0.1);
-        // between is a taxel that touched a little — the far side of a slightly tilted pad.
-        drivers::TactileImprint touched = press->raw;
-        for (float& v : touched.pressure) v = v > 0.4f ? 1.0f : (v < 0.1f ? 0.0f : 0.5f);
-        const std::optional<EdgeLine> e = EdgeInImprint(touched, face);
+        const std::optional<EdgeLine> e = EdgeInImprint(*touched, face);
         // An edge of this face lies ahead, the face's middle behind it.
         if (e && e->normal.dot(d) > 0.5 && e->offset > 0.002) {
           lines.push_back(*e);
           probe["found"] = "an edge at " + std::to_string(step * 1000) + " mm";
           probe["normal"] = {e->normal.x(), e->normal.y()};
           probe["offset_m"] = e->offset;
+          if (!tracked) {
+            // Track the face's edges from the first one seen (the reference's way); if that
+            // does not come round, the probes go on in the other directions.
+            const PressOnFace along_edge = [&](const Vec2& c,
+                                               const Vec2& x) -> Result<BoundaryPoints> {
+              Result<drivers::TactileImprint> t = press_at(c, x);
+              if (!t.ok()) return t.status();
+              return BoundaryOf(*t, face);
+            };
+            Result<TrackedFace> t = TrackEdges(*e, step * d, touched->pitch_m, along_edge);
+            if (!t.ok()) {
+              set_time();
+              return batch->Fail(FailureOf(t.status()));
+            }
+            tracked = *t;
+            if (!t->closed) {
+              for (const EdgeLine& line : t->polygon.edges) {
+                if (line.points >= 4) lines.push_back(line);
+              }
+            }
+            probe["tracking"] = {{"presses", t->presses},
+                                 {"recentred", t->recentred},
+                                 {"retried", t->retried},
+                                 {"closed", t->closed},
+                                 {"events", t->events}};
+          }
           break;
         }
       }
       probes.push_back(probe);
+      if (tracked && tracked->closed && tracked->polygon.edges.size() >= 3) break;
     }
     set_time();
-    const FacePolygon polygon = PolygonOf(lines);
+    const FacePolygon polygon = tracked && tracked->closed && tracked->polygon.edges.size() >= 3
+                                    ? tracked->polygon
+                                    : PolygonOf(lines);
     batch->AddObservation(
         JsonObservation("tactile_edges", "tactile",
                         nlohmann::json{{"presses", presses}, {"probes", probes}}.dump()));
