@@ -266,7 +266,7 @@ class TraceEdgesSource final : public KnowledgeSource {
     // firmly the taxels over it read clearly), none (under 0.1: cross-talk and noise beyond the
     // edge) or a little (between: the far side of a slightly tilted pad). Nothing under the
     // pad, or only something well below the face: an empty imprint (past the face's edge).
-    int presses = 0;
+    int presses = 0, collisions = 0;
     const auto press_at = [&](const Vec2& centre,
                               const std::optional<Vec2>& along) -> Result<drivers::TactileImprint> {
       const Vec3 at = face.ToWorld(centre) + kWindowM * face.n;
@@ -275,6 +275,17 @@ class TraceEdgesSource final : public KnowledgeSource {
                 : FlangeFor(*mount, at, -face.n);
       Result<FlatPress> press = PressFlat(*pad.sensor, flange, 0.01, kMaxTraceN, kBelowFaceM);
       ++presses;
+      if (!press.ok() && press.status().code() == StatusCode::kFailedPrecondition &&
+          press.status().message().find("collision") != std::string::npos) {
+        // The way there runs into the object (a wall beside a lower face): lifted clear along
+        // the face's normal, the pad has nothing of this face under it there.
+        const Pose now = pad.arm->CurrentPose();
+        (void)pad.arm->MoveTo(Pose(now.rotation_matrix(), now.translation() + 0.03 * face.n), 0);
+        drivers::TactileImprint none;
+        none.pressure.assign(none.rows * none.cols, 0.0f);
+        ++collisions;
+        return none;
+      }
       if (!press.ok()) return press.status();
       drivers::TactileImprint touched = press->raw;
       const bool beyond = press->first_contact_m < 0 || press->first_contact_m > kBelowFaceM;
@@ -344,9 +355,10 @@ class TraceEdgesSource final : public KnowledgeSource {
     const FacePolygon polygon = tracked && tracked->closed && tracked->polygon.edges.size() >= 3
                                     ? tracked->polygon
                                     : PolygonOf(lines);
-    batch->AddObservation(
-        JsonObservation("tactile_edges", "tactile",
-                        nlohmann::json{{"presses", presses}, {"probes", probes}}.dump()));
+    batch->AddObservation(JsonObservation(
+        "tactile_edges", "tactile",
+        nlohmann::json{{"presses", presses}, {"collisions", collisions}, {"probes", probes}}
+            .dump()));
     const size_t n = polygon.edges.size();
     if (n < 3) {
       return batch->Fail(
