@@ -141,6 +141,31 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     }
   }
 
+  // A neighbour the pad hypothesized across a haptic edge is explained once a surface holds
+  // that edge (both ends within 2.5 mm of its plane, its direction within 5 deg, facing out
+  // across it): retired, so that nothing measures it.
+  for (EntityId surface : s->Children(object, EntityKind::kSurface)) {
+    for (EntityId e : s->Children(surface, EntityKind::kEdge)) {
+      const Descriptor* h = s->Current(e, "edge.adjacent_plane");
+      const Descriptor* pose = s->Current(e, "edge.pose");
+      if (h == nullptr || pose == nullptr || h->status != DescriptorStatus::kHypothesized) continue;
+      const auto& seg = std::get<geometry::Segment3>(pose->value);
+      const Vec3 across = std::get<geometry::Plane>(h->value).normal();
+      for (size_t g = 0; g < groups.size(); ++g) {
+        const modeler::SensedPlane& q = groups[g].plane;
+        if (survivor[g] == surface || q.normal.dot(across) < 0.2 ||
+            std::abs(q.normal.dot(seg.a) - q.offset) > 0.0025 ||
+            std::abs(q.normal.dot(seg.b) - q.offset) > 0.0025 ||
+            std::abs(q.normal.dot((seg.b - seg.a).normalized())) > std::sin(5 * M_PI / 180))
+          continue;
+        batch.ChangeStatus(
+            h->id, DescriptorStatus::kSuperseded,
+            "explained: surface " + std::to_string(survivor[g]) + " holds the haptic edge");
+        break;
+      }
+    }
+  }
+
   // 2. The model of the fused planes, inside the sensed bounding box when it has a height.
   std::vector<modeler::SensedPlane> planes;
   for (const auto& g : groups) planes.push_back(g.plane);

@@ -723,6 +723,28 @@ class SurfaceNormalSource final : public KnowledgeSource {
 
 // --- range.verify_surface ------------------------------------------------------------------
 
+// The beam into a surface with `normal`: along the normal, tilted at most 55 deg from straight
+// down (the wrist's limit is 60).
+Vec3 BeamInto(const Vec3& normal) {
+  Vec3 beam = -normal;
+  const double max_tilt = geometry::Radians(55.0);
+  const double tilt = std::acos(std::clamp(-beam.z(), -1.0, 1.0));
+  if (tilt > max_tilt) {
+    Vec3 horizontal(beam.x(), beam.y(), 0);
+    horizontal = horizontal.norm() > 1e-9 ? Vec3(horizontal.normalized()) : Vec3(Vec3::UnitX());
+    beam = std::sin(max_tilt) * horizontal - std::cos(max_tilt) * Vec3::UnitZ();
+  }
+  return beam;
+}
+
+// Two unit directions in a plane with `normal`, the first level.
+std::pair<Vec3, Vec3> InPlane(const Vec3& normal) {
+  Vec3 t1 = normal.cross(Vec3::UnitZ());
+  if (t1.norm() < 1e-6) t1 = Vec3::UnitX();
+  t1.normalize();
+  return {t1, normal.cross(t1).normalized()};
+}
+
 class VerifySurfaceSource final : public KnowledgeSource {
  public:
   const Spec& spec() const override { return spec_; }
@@ -764,20 +786,8 @@ class VerifySurfaceSource final : public KnowledgeSource {
                          "target vanished: the surface's object has no box");
     }
     aim = h.Project(aim);
-    // The beam into the surface along its normal, tilted at most 55 deg from straight down
-    // (the wrist's limit is 60).
-    Vec3 beam = -h.normal();
-    const double max_tilt = geometry::Radians(55.0);
-    const double tilt = std::acos(std::clamp(-beam.z(), -1.0, 1.0));
-    if (tilt > max_tilt) {
-      Vec3 horizontal(beam.x(), beam.y(), 0);
-      horizontal = horizontal.norm() > 1e-9 ? Vec3(horizontal.normalized()) : Vec3(Vec3::UnitX());
-      beam = std::sin(max_tilt) * horizontal - std::cos(max_tilt) * Vec3::UnitZ();
-    }
-    Vec3 t1 = h.normal().cross(Vec3::UnitZ());
-    if (t1.norm() < 1e-6) t1 = Vec3::UnitX();
-    t1.normalize();
-    const Vec3 t2 = h.normal().cross(t1).normalized();
+    const Vec3 beam = BeamInto(h.normal());
+    const auto [t1, t2] = InPlane(h.normal());
     Result<Patch> patch = MeasurePatch(laser, aim, beam, t1, t2, 0.5 * kInch);
     laser.SetTime(batch);
     if (!patch.ok()) return batch->Fail(FailureOf(patch.status()));
@@ -809,6 +819,108 @@ class VerifySurfaceSource final : public KnowledgeSource {
              "range",
              {"object.position", "object.bbox", "surface.plane"},
              {"surface.plane", "surface.adjacent"}};
+};
+
+// --- range.verify_adjacent -----------------------------------------------------------------
+
+// The neighbour the pad hypothesized across a haptic edge (edge.adjacent_plane: orthogonal to
+// the traced face) that no surface holds yet, measured: a small patch 10 mm from the edge on
+// the hypothesized face, the beam along its normal. A plane that holds the edge (both ends
+// within 2.5 mm, its direction within 5 deg, facing within 60 deg of the hypothesis) is the
+// face there: a new surface, verified, and the hypothesis verified (within
+// 3 deg of orthogonal) or superseded by it (farther); one that does not is another face, and the
+// hypothesis is rejected. Rated after everything else (rules/scheduling.json), so that it
+// measures only what no other measurement found by then.
+class VerifyAdjacentSource final : public KnowledgeSource {
+ public:
+  const Spec& spec() const override { return spec_; }
+
+  std::vector<EntityId> Targets(const State& state) const override {
+    std::vector<EntityId> out;
+    for (EntityId e : state.EntitiesOfKind(EntityKind::kEdge)) {
+      const Descriptor* h = state.Current(e, "edge.adjacent_plane");
+      if (h != nullptr && h->status == DescriptorStatus::kHypothesized &&
+          state.Current(e, "edge.pose") != nullptr &&
+          state.AncestorOfKind(e, EntityKind::kObject) != nullptr)
+        out.push_back(e);
+    }
+    return out;
+  }
+
+  void Run(EntityId edge, const State& state, const Devices& devices, ActionBatch* batch) override {
+    Laser laser;
+    if (!OpenLaser(devices, batch, &laser)) return;
+    const Descriptor* hyp = state.Current(edge, "edge.adjacent_plane");
+    const Descriptor* pose = state.Current(edge, "edge.pose");
+    const Entity* traced = state.entity(edge);
+    const Entity* object = state.AncestorOfKind(edge, EntityKind::kObject);
+    const Descriptor* face =
+        traced != nullptr ? state.Current(traced->parent, "surface.plane") : nullptr;
+    if (hyp == nullptr || pose == nullptr || object == nullptr || face == nullptr)
+      return batch->Fail(FailureKind::kTargetGone,
+                         "target vanished: the edge has no hypothesis, pose or face any more");
+    const Plane h = std::get<Plane>(hyp->value);
+    const auto& seg = std::get<geometry::Segment3>(pose->value);
+    // From the edge onto the hypothesized face, away from the traced one.
+    Vec3 onto = (seg.b - seg.a).normalized().cross(h.normal());
+    if (onto.dot(std::get<Plane>(face->value).normal()) > 0) onto = -onto;
+    const Vec3 aim = h.Project(0.5 * (seg.a + seg.b) + 0.010 * onto);
+    const auto [t1, t2] = InPlane(h.normal());
+    Result<Patch> patch = MeasurePatch(laser, aim, BeamInto(h.normal()), t1, t2, 0.25 * kInch);
+    laser.SetTime(batch);
+    if (!patch.ok()) return batch->Fail(FailureOf(patch.status()));
+    const double off = std::max(std::abs(patch->plane.SignedDistance(seg.a)),
+                                std::abs(patch->plane.SignedDistance(seg.b)));
+    const double angle_deg = geometry::Degrees(patch->plane.AngleTo(h));
+    // The edge's direction in the plane (within 5 deg): a short edge is near many planes.
+    const double skew_deg = geometry::Degrees(std::asin(
+        std::min(1.0, std::abs(patch->plane.normal().dot((seg.b - seg.a).normalized())))));
+    batch->AddObservation(ScanObservation(patch->readings, "range_points",
+                                          nlohmann::json{{"baseline_m", patch->baseline_m},
+                                                         {"edge_off_m", off},
+                                                         {"from_orthogonal_deg", angle_deg}}
+                                              .dump()));
+    char why[200];
+    // A face known only from a patch narrower than 12 mm (MeasurePatch halves it where the
+    // wider one did not fit) tilts by a degree or more with the readings' noise: too little to
+    // add a face by.
+    if (patch->baseline_m < 0.012) {
+      std::snprintf(why, sizeof why,
+                    "no plane: the face across the haptic edge holds a patch of %.1f mm only, "
+                    "not the 12 mm a new face needs",
+                    patch->baseline_m * 1000);
+      return batch->Fail(FailureKind::kNoResult, why);
+    }
+    if (off > 0.0025 || skew_deg > 5 || angle_deg > 60) {
+      std::snprintf(why, sizeof why,
+                    "the laser found no face holding the haptic edge: the plane measured "
+                    "lies %.1f mm from it, turned %.0f deg across it and %.0f deg from "
+                    "orthogonal (at most 2.5 mm, 5 and 60 deg)",
+                    off * 1000, skew_deg, angle_deg);
+      batch->ChangeStatus(hyp->id, DescriptorStatus::kRejected, why);
+      return;
+    }
+    EntityRef s = batch->NewEntity(EntityKind::kSurface, object->id,
+                                   "across haptic edge " + std::to_string(edge));
+    batch->PostDescriptor(s, "surface.plane", patch->plane,
+                          PlaneOptions(patch->baseline_m, DescriptorStatus::kVerified));
+    std::vector<Vec3> points;
+    for (const drivers::RangeReading& r : patch->readings) {
+      if (r.valid) points.push_back(r.point);
+    }
+    batch->PostDescriptor(s, "surface.points", points);
+    batch->PostDescriptor(s, "surface.adjacent", std::vector<EntityId>{traced->parent},
+                          PostOptions::WithStatus(DescriptorStatus::kVerified));
+    std::snprintf(why, sizeof why, "measured by the laser, %.1f deg from orthogonal", angle_deg);
+    batch->ChangeStatus(
+        hyp->id, angle_deg < 3 ? DescriptorStatus::kVerified : DescriptorStatus::kSuperseded, why);
+  }
+
+ private:
+  Spec spec_{"range.verify_adjacent",
+             "range",
+             {"object.position", "surface.plane", "edge.pose"},
+             {"surface.plane"}};
 };
 
 // --- range.side_surfaces -------------------------------------------------------------------
@@ -1577,6 +1689,7 @@ void AddRangeSources(KnowledgeSourceList* list) {
   list->push_back(std::make_unique<SurfaceTypeSource>());
   list->push_back(std::make_unique<ViewFacesSource>());
   list->push_back(std::make_unique<VerifySurfaceSource>());
+  list->push_back(std::make_unique<VerifyAdjacentSource>());
 }
 
 }  // namespace aex::knowledge_sources::range

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "base/base64.h"
+#include "geometry/angles.h"
 #include "knowledge_sources/common/flange.h"
 #include "knowledge_sources/common/observation.h"
 #include "knowledge_sources/common/png.h"
@@ -375,14 +376,90 @@ class TraceEdgesSource final : public KnowledgeSource {
       EntityRef v = batch->NewEntity(EntityKind::kVertex, surface, "v" + std::to_string(i));
       batch->PostDescriptor(v, "vertex.location", *corner[i], measured);
     }
+    std::vector<std::optional<EntityRef>> edge(n);
     for (size_t i = 0; i < n; ++i) {
       const std::optional<Vec3>& a = corner[(i + n - 1) % n];
       const std::optional<Vec3>& b = corner[i];
       if (!a || !b) continue;
-      EntityRef e = batch->NewEntity(EntityKind::kEdge, surface, "e" + std::to_string(i));
-      batch->PostDescriptor(e, "edge.pose", geometry::Segment3{*a, *b}, measured);
-      batch->PostDescriptor(e, "edge.length", (*b - *a).norm(), measured);
+      edge[i] = batch->NewEntity(EntityKind::kEdge, surface, "e" + std::to_string(i));
+      batch->PostDescriptor(*edge[i], "edge.pose", geometry::Segment3{*a, *b}, measured);
+      batch->PostDescriptor(*edge[i], "edge.length", (*b - *a).norm(), measured);
     }
+    PostAdjacent(state, surface, face, polygon, corner, edge, batch);
+  }
+
+  // The adjacent-surface mechanism (d8): across each traced edge lies a neighbouring face. One
+  // of the object's surfaces whose plane (or, not fitted yet, the plane through its measured
+  // points) holds the edge (both ends within 3 mm of it, turned at least 12 deg from this face)
+  // is it, and the traced surface's surface.adjacent lists it. Where none does, the neighbour
+  // is hypothesized on the edge (edge.adjacent_plane): orthogonal to this face through the
+  // edge, the reference's assumption until verified. It is no surface of the model: the
+  // integration retires it when a surface measured later holds the edge, and what is left is
+  // measured by range.verify_adjacent once nothing else is. Where the object was measured above
+  // the face just beyond the edge, a wall rises there (a concave edge): the sensors that saw it
+  // will find its plane, and nothing is hypothesized.
+  static void PostAdjacent(const State& state, EntityId surface, const FaceFrame& face,
+                           const FacePolygon& polygon,
+                           const std::vector<std::optional<Vec3>>& corner,
+                           const std::vector<std::optional<EntityRef>>& edge, ActionBatch* batch) {
+    const Entity* object = state.AncestorOfKind(surface, EntityKind::kObject);
+    if (object == nullptr) return;
+    const size_t n = polygon.edges.size();
+    std::vector<EntityId> known;
+    std::vector<Vec3> above;  // the object's measured points higher than the face
+    for (EntityId other : state.Children(object->id, EntityKind::kSurface)) {
+      if (const Descriptor* pts = state.Current(other, "surface.points")) {
+        for (const Vec3& x : std::get<std::vector<Vec3>>(pts->value)) {
+          if ((x - face.origin).dot(face.n) > 0.003) above.push_back(x);
+        }
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      const std::optional<Vec3>& a = corner[(i + n - 1) % n];
+      const std::optional<Vec3>& b = corner[i];
+      if (!a || !b || !edge[i]) continue;
+      const Vec2& m = polygon.edges[i].normal;
+      const Vec3 out = (m.x() * face.u + m.y() * face.v).normalized();
+      std::optional<EntityId> neighbour;
+      for (EntityId other : state.Children(object->id, EntityKind::kSurface)) {
+        if (other == surface) continue;
+        // Its plane; for a surface measured but not yet fitted, the plane through its points.
+        const Descriptor* d = state.Current(other, "surface.plane");
+        std::optional<geometry::Plane> plane;
+        if (d != nullptr && d->status != DescriptorStatus::kRejected) {
+          plane = std::get<geometry::Plane>(d->value);
+        } else if (const Descriptor* pts = state.Current(other, "surface.points")) {
+          const auto& points = std::get<std::vector<Vec3>>(pts->value);
+          if (Result<geometry::Plane> fit = geometry::Plane::FromPoints(points); fit.ok())
+            plane = *fit;
+        }
+        if (!plane) continue;
+        const geometry::Plane& q = *plane;
+        if (std::abs(q.SignedDistance(*a)) < 0.003 && std::abs(q.SignedDistance(*b)) < 0.003 &&
+            std::abs(q.normal().dot(out)) > std::sin(geometry::Radians(12)))
+          neighbour = other;
+      }
+      if (neighbour) {
+        if (std::find(known.begin(), known.end(), *neighbour) == known.end())
+          known.push_back(*neighbour);
+        continue;
+      }
+      const Vec3 along = (*b - *a).normalized();
+      bool wall = false;
+      for (const Vec3& x : above) {
+        const double t = (x - *a).dot(along), beyond = (x - *a).dot(out);
+        wall = wall || (t > 0 && t < (*b - *a).norm() && beyond > -0.002 && beyond < 0.02 &&
+                        (x - *a).dot(face.n) > 0.003);
+      }
+      if (wall) continue;
+      Result<geometry::Plane> h = geometry::Plane::Create(out, out.dot(0.5 * (*a + *b)));
+      if (!h.ok()) continue;
+      // Its direction is an assumption: +-20 deg.
+      PostOptions assumed;
+      assumed.uncertainty.covariance = {std::pow(geometry::Radians(20), 2), 0, 0, 0.003 * 0.003};
+      batch->PostDescriptor(*edge[i], "edge.adjacent_plane", *h, assumed);
+    }
+    if (!known.empty()) batch->PostDescriptor(surface, "surface.adjacent", known);
   }
 
  private:
@@ -394,8 +471,8 @@ class TraceEdgesSource final : public KnowledgeSource {
   static constexpr int kDirections = 16;
   Spec spec_{"tactile.trace_edges",
              "tactile",
-             {"object.position", "surface.plane"},
-             {"edge.pose", "edge.length", "vertex.location"}};
+             {"object.position", "object.bbox", "surface.plane"},
+             {"edge.pose", "edge.length", "vertex.location", "surface.adjacent"}};
 };
 
 // --- tactile.compliance ----------------------------------------------------------------------

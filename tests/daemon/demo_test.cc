@@ -149,7 +149,7 @@ TEST(PluginsCommandTest, ListsWhatIsLoadedAndWhatIsRefused) {
       out.find("range.centroid_height (range): needs object.position; produces object.position"),
       std::string::npos)
       << out;
-  EXPECT_NE(out.find("4 plugins, 18 knowledge sources loaded"), std::string::npos) << out;
+  EXPECT_NE(out.find("4 plugins, 19 knowledge sources loaded"), std::string::npos) << out;
   const std::string bad = RunCommand(
       kAexd + " plugins --plugins " + std::string(AEX_BINARY_DIR) + "/test_plugins", &rc);
   EXPECT_EQ(rc, 0);  // a refused plugin is reported; the rest go on

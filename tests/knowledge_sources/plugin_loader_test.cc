@@ -32,11 +32,12 @@ TEST(PluginRegistryTest, LoadsTheProjectPlugins) {
   EXPECT_EQ(
       registry.plugins()[0].knowledge_sources,
       (std::vector<std::string>{"force.compliance", "force.surface_normal", "force.calibration"}));
-  EXPECT_EQ(registry.plugins()[1].knowledge_sources,
-            (std::vector<std::string>{
-                "range.centroid_height", "range.scan_workspace", "range.segment_image",
-                "range.side_surfaces", "range.surface_count", "range.surface_normal",
-                "range.surface_type", "range.view_faces", "range.verify_surface"}));
+  EXPECT_EQ(
+      registry.plugins()[1].knowledge_sources,
+      (std::vector<std::string>{"range.centroid_height", "range.scan_workspace",
+                                "range.segment_image", "range.side_surfaces", "range.surface_count",
+                                "range.surface_normal", "range.surface_type", "range.view_faces",
+                                "range.verify_surface", "range.verify_adjacent"}));
   EXPECT_EQ(registry.plugins()[2].knowledge_sources,
             (std::vector<std::string>{"tactile.composite_imprint", "tactile.trace_edges",
                                       "tactile.compliance", "tactile.surface_type"}));

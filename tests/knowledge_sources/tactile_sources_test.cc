@@ -7,6 +7,7 @@
 #include "drivers/sim/scene.h"
 #include "geometry/angles.h"
 #include "geometry/polygon.h"
+#include "knowledge_sources/integration/source.h"
 #include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/tactile/sources.h"
 #include "support/sim_cell.h"
@@ -284,6 +285,140 @@ TEST(TraceEdgesTest, TheTopsOfScene6sBlocksHaveFourEdgesAndTheirCorners) {
     std::printf("%s: 4 edges traced, corners within %.2f mm, %.0f s\n", truth.id.c_str(),
                 worst * 1000, r.robot_time_s);
   }
+}
+
+// The true face of `truth` whose normal is nearest `n`, and the angle to it.
+double DegreesToNearestFace(const drivers::sim::TruthObject& truth, const Vec3& n) {
+  double best = 180;
+  for (const geometry::Plane& p : truth.polyhedron.planes)
+    best = std::min(best, geometry::Degrees(std::acos(std::clamp(p.normal().dot(n), -1.0, 1.0))));
+  return best;
+}
+
+// Scene 6's block_a with its top measured by the laser (and its sides, when `sides`), then
+// traced by the pad; the top surface, or 0 when a step failed.
+EntityId TraceBlockATop(SimCell& cell, Sources& ks, aex::testing::SourceList& range, bool sides,
+                        EntityId* object) {
+  *object = PostThinObject(cell, 0);
+  if (cell.RunOn(range["range.surface_count"], *object).failed) return 0;
+  for (EntityId s : range["range.surface_normal"].Targets(*cell.snapshot())) {
+    if (cell.RunOn(range["range.surface_normal"], s).failed) return 0;
+  }
+  if (sides && cell.RunOn(range["range.side_surfaces"], *object).failed) return 0;
+  const std::vector<EntityId> tops = ks["tactile.trace_edges"].Targets(*cell.snapshot());
+  if (tops.size() != 1 || cell.RunOn(ks["tactile.trace_edges"], tops[0]).failed) return 0;
+  return tops[0];
+}
+
+TEST(AdjacentSurfacesTest, EachTracedEdgeHasItsNeighbourKnownOrHypothesizedAndTheLaserMeasuresIt) {
+  // Scene 6's block_a with only its top measured: no side is known when the pad traces the
+  // top, so each of the four edges gets a neighbour hypothesized orthogonal to the top; the
+  // laser then finds each side there, within a degree of the truth.
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  aex::testing::SourceList range(range::AddRangeSources);
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[0]);
+  EntityId o = 0;
+  const EntityId top = TraceBlockATop(*cell, ks, range, false, &o);
+  ASSERT_NE(top, 0);
+  Snapshot s = cell->snapshot();
+  std::vector<EntityId> hypothesized;
+  for (EntityId e : s->Children(top, EntityKind::kEdge)) {
+    const Descriptor* h = s->Current(e, "edge.adjacent_plane");
+    ASSERT_NE(h, nullptr) << "edge " << e;
+    EXPECT_EQ(h->status, DescriptorStatus::kHypothesized);
+    // A box's side is orthogonal to its top: the hypothesis is right to the tracing's accuracy.
+    EXPECT_LT(DegreesToNearestFace(truth, std::get<geometry::Plane>(h->value).normal()), 2.0);
+    hypothesized.push_back(e);
+  }
+  ASSERT_EQ(hypothesized.size(), 4u);
+  EXPECT_EQ(range["range.verify_adjacent"].Targets(*s).size(), 4u);
+  for (EntityId e : hypothesized) {
+    const SimCell::Outcome r = cell->RunOn(range["range.verify_adjacent"], e);
+    ASSERT_FALSE(r.failed) << r.reason;
+  }
+  s = cell->snapshot();
+  int sides = 0;
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    const Descriptor* p = s->Current(surface, "surface.plane");
+    const Descriptor* adjacent = s->Current(surface, "surface.adjacent");
+    if (p == nullptr || adjacent == nullptr) continue;
+    ++sides;
+    EXPECT_EQ(p->status, DescriptorStatus::kVerified);
+    EXPECT_EQ(std::get<std::vector<EntityId>>(adjacent->value), std::vector<EntityId>{top});
+    EXPECT_LT(DegreesToNearestFace(truth, std::get<geometry::Plane>(p->value).normal()), 1.0);
+  }
+  EXPECT_EQ(sides, 4);
+  for (EntityId e : hypothesized)
+    EXPECT_EQ(s->Current(e, "edge.adjacent_plane")->status, DescriptorStatus::kVerified);
+  EXPECT_TRUE(range["range.verify_adjacent"].Targets(*s).empty());
+}
+
+TEST(AdjacentSurfacesTest, AHypothesisThatAMeasuredSideExplainsIsRetiredWithoutAMeasurement) {
+  // The top traced before the sides were known, then the laser's side surfaces: the
+  // integration finds each hypothesized neighbour held by a measured side and retires it, so
+  // the laser has nothing left to verify across the edges.
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  aex::testing::SourceList range(range::AddRangeSources);
+  EntityId o = 0;
+  const EntityId top = TraceBlockATop(*cell, ks, range, false, &o);
+  ASSERT_NE(top, 0);
+  ASSERT_EQ(range["range.verify_adjacent"].Targets(*cell->snapshot()).size(), 4u);
+  ASSERT_FALSE(cell->RunOn(range["range.side_surfaces"], o).failed);
+  std::unique_ptr<KnowledgeSource> fuse = integration::MakeIntegrationSource();
+  ASSERT_FALSE(cell->RunOn(*fuse, o).failed);
+  Snapshot s = cell->snapshot();
+  EXPECT_TRUE(range["range.verify_adjacent"].Targets(*s).empty());
+  for (EntityId e : s->Children(top, EntityKind::kEdge)) {
+    const Descriptor* last = s->History(e, "edge.adjacent_plane").back();
+    EXPECT_EQ(last->status, DescriptorStatus::kSuperseded);
+  }
+}
+
+TEST(AdjacentSurfacesTest, AKnownNeighbourIsListedAndAPlaneThatDoesNotHoldTheEdgeIsRejected) {
+  // The same top traced once its sides are known (the laser's side surfaces): the neighbours
+  // are listed in surface.adjacent, and nothing is hypothesized.
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  aex::testing::SourceList range(range::AddRangeSources);
+  EntityId o = 0;
+  const EntityId top = TraceBlockATop(*cell, ks, range, true, &o);
+  ASSERT_NE(top, 0);
+  const std::vector<EntityId> tops = {top};
+  Snapshot s = cell->snapshot();
+  const Descriptor* adjacent = s->Current(tops[0], "surface.adjacent");
+  ASSERT_NE(adjacent, nullptr);
+  EXPECT_EQ(std::get<std::vector<EntityId>>(adjacent->value).size(), 4u);
+  for (EntityId e : s->Children(tops[0], EntityKind::kEdge))
+    EXPECT_EQ(s->Current(e, "edge.adjacent_plane"), nullptr);
+  // An edge traced 15 mm out in the air beyond the real one (as a wrong tracing would put it),
+  // its neighbour hypothesized: the laser finds the real side 15 mm from that edge, so it does
+  // not hold it; the hypothesis is rejected and no surface is added.
+  const EntityId real = s->Children(tops[0], EntityKind::kEdge).front();
+  const auto& seg = std::get<geometry::Segment3>(s->Current(real, "edge.pose")->value);
+  const Vec3 top_n =
+      std::get<geometry::Plane>(s->Current(tops[0], "surface.plane")->value).normal();
+  Vec3 out = (seg.b - seg.a).normalized().cross(top_n);
+  const Vec3 centre = std::get<Vec3>(s->Current(o, "object.position")->value);
+  if (out.dot(0.5 * (seg.a + seg.b) - centre) < 0) out = -out;
+  ActionBatch wrong;
+  EntityRef e = wrong.NewEntity(EntityKind::kEdge, tops[0], "e-wrong");
+  wrong.PostDescriptor(e, "edge.pose", geometry::Segment3{seg.a + 0.015 * out, seg.b + 0.015 * out},
+                       PostOptions::WithStatus(DescriptorStatus::kVerified));
+  wrong.PostDescriptor(e, "edge.adjacent_plane",
+                       *geometry::Plane::Create(out, out.dot(seg.a) + 0.015));
+  const size_t before = s->Children(o, EntityKind::kSurface).size();
+  const ActionId a = *cell->bb->BeginAction({cell->session, "test.hypothesis", "none", tops[0]});
+  Result<CommitReceipt> c = cell->bb->Commit(a, std::move(wrong));
+  ASSERT_TRUE(c.ok());
+  const EntityId fake = c->entities[0];
+  const SimCell::Outcome r = cell->RunOn(range["range.verify_adjacent"], fake);
+  ASSERT_FALSE(r.failed) << r.reason;
+  s = cell->snapshot();
+  EXPECT_EQ(s->Current(fake, "edge.adjacent_plane"), nullptr);  // rejected: holds no more
+  EXPECT_EQ(s->History(fake, "edge.adjacent_plane").back()->status, DescriptorStatus::kRejected);
+  EXPECT_EQ(s->Children(o, EntityKind::kSurface).size(), before);
 }
 
 }  // namespace
