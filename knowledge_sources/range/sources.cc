@@ -826,10 +826,10 @@ class VerifySurfaceSource final : public KnowledgeSource {
 // The neighbour the pad hypothesized across a haptic edge (edge.adjacent_plane: orthogonal to
 // the traced face) that no surface holds yet, measured: a small patch 10 mm from the edge on
 // the hypothesized face, the beam along its normal. A plane that holds the edge (both ends
-// within 2.5 mm, its direction within 5 deg, facing within 60 deg of the hypothesis) is the
-// face there: a new surface, verified, and the hypothesis verified (within
-// 3 deg of orthogonal) or superseded by it (farther); one that does not is another face, and the
-// hypothesis is rejected. Rated after everything else (rules/scheduling.json), so that it
+// within 2.5 mm, its direction within 5 deg, facing within 60 deg of the hypothesis) and lies
+// in the object's box is the face there: a new surface, verified, and the hypothesis verified
+// (within 3 deg of orthogonal) or superseded by it (farther); one that does not is another face,
+// and the hypothesis is rejected. Rated after everything else (rules/scheduling.json), so that it
 // measures only what no other measurement found by then.
 class VerifyAdjacentSource final : public KnowledgeSource {
  public:
@@ -890,6 +890,18 @@ class VerifyAdjacentSource final : public KnowledgeSource {
                     "not the 12 mm a new face needs",
                     patch->baseline_m * 1000);
       return batch->Fail(FailureKind::kNoResult, why);
+    }
+    // The face across this object's edge is this object's: a patch outside its box (by more
+    // than 3 mm) found another object.
+    if (const Descriptor* b = state.Current(object->id, "object.bbox")) {
+      const Box3& box = std::get<Box3>(b->value);
+      for (const drivers::RangeReading& r : patch->readings) {
+        if (box.Size().minCoeff() <= 0 || !r.valid || box.Contains(r.point, 0.003)) continue;
+        batch->ChangeStatus(hyp->id, DescriptorStatus::kRejected,
+                            "the laser's patch across the haptic edge lies outside the object's "
+                            "box: it found another object");
+        return;
+      }
     }
     if (off > 0.0025 || skew_deg > 5 || angle_deg > 60) {
       std::snprintf(why, sizeof why,

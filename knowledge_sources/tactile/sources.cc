@@ -265,8 +265,7 @@ class TraceEdgesSource final : public KnowledgeSource {
     // The pad flat on the face at `centre` (face frame), its long side along `along` or, by
     // default, as FlangeFor turns it; the readings as contact (over 0.4: on a rigid face pressed
     // firmly the taxels over it read clearly), none (under 0.1: cross-talk and noise beyond the
-    // edge) or a little (between: the far side of a slightly tilted pad). Nothing under the
-    // pad, or only something well below the face: an empty imprint (past the face's edge).
+    // edge) or a little (between: the far side of a slightly tilted pad).
     int presses = 0, collisions = 0;
     const auto press_at = [&](const Vec2& centre,
                               const std::optional<Vec2>& along) -> Result<drivers::TactileImprint> {
@@ -289,7 +288,11 @@ class TraceEdgesSource final : public KnowledgeSource {
       }
       if (!press.ok()) return press.status();
       drivers::TactileImprint touched = press->raw;
-      const bool beyond = press->first_contact_m < 0 || press->first_contact_m > kBelowFaceM;
+      // Nothing at the face's height: nothing under the pad, only something well below the face
+      // (past its edge), or something well above it that the pad rested on first (a taller
+      // neighbour, a wall), whose outline is no edge of this face.
+      const bool beyond = press->first_contact_m < 0 || press->first_contact_m > kBelowFaceM ||
+                          press->first_contact_m < kWindowM - 0.002;
       for (float& v : touched.pressure) {
         v = beyond ? 0.0f : v > 0.4f ? 1.0f : (v < 0.1f ? 0.0f : 0.5f);
       }

@@ -354,6 +354,34 @@ TEST(AdjacentSurfacesTest, EachTracedEdgeHasItsNeighbourKnownOrHypothesizedAndTh
   EXPECT_TRUE(range["range.verify_adjacent"].Targets(*s).empty());
 }
 
+TEST(AdjacentSurfacesTest, APatchOutsideTheObjectsBoxIsAnotherObjectsAndRejectsTheHypothesis) {
+  // The block's box as a coarse look might have left it, 10 mm short of each side: the laser's
+  // patch on the side lies outside it, as a neighbour's face would, and is not taken for the
+  // block's.
+  auto cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  aex::testing::SourceList range(range::AddRangeSources);
+  EntityId o = 0;
+  const EntityId top = TraceBlockATop(*cell, ks, range, false, &o);
+  ASSERT_NE(top, 0);
+  Snapshot s = cell->snapshot();
+  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  ActionBatch shrink;
+  shrink.PostDescriptor(o, "object.bbox",
+                        Box3(box.min() + Vec3(0.01, 0.01, 0), box.max() - Vec3(0.01, 0.01, 0)),
+                        PostOptions::Superseding(s->Current(o, "object.bbox")->id));
+  const ActionId a = *cell->bb->BeginAction({cell->session, "test.box", "none", o});
+  ASSERT_TRUE(cell->bb->Commit(a, std::move(shrink)).ok());
+  const EntityId e = s->Children(top, EntityKind::kEdge).front();
+  const size_t before = s->Children(o, EntityKind::kSurface).size();
+  const SimCell::Outcome r = cell->RunOn(range["range.verify_adjacent"], e);
+  ASSERT_FALSE(r.failed) << r.reason;
+  s = cell->snapshot();
+  const Descriptor* last = s->History(e, "edge.adjacent_plane").back();
+  EXPECT_EQ(last->status, DescriptorStatus::kRejected);
+  EXPECT_EQ(s->Children(o, EntityKind::kSurface).size(), before);
+}
+
 TEST(AdjacentSurfacesTest, AHypothesisThatAMeasuredSideExplainsIsRetiredWithoutAMeasurement) {
   // The top traced before the sides were known, then the laser's side surfaces: the
   // integration finds each hypothesized neighbour held by a measured side and retires it, so
