@@ -145,8 +145,8 @@ Result<TrackedFace> TrackEdges(const EdgeLine& first, const Vec2& seen_at, doubl
   // step; at 20 deg it steps every three taxels, six times over the pad, and the steps average
   // out. Over the face, the leading end sees an edge meeting this one ahead across most of the
   // pad's width.
-  const auto Press = [&](const Vec2& at_centre, const Vec2& along) {
-    const double skew = geometry::Radians(20);
+  const auto Press = [&](const Vec2& at_centre, const Vec2& along, double skew_deg = 20) {
+    const double skew = geometry::Radians(skew_deg);
     ++out.presses;
     return press(at_centre, Vec2(std::cos(skew) * along.x() - std::sin(skew) * along.y(),
                                  std::sin(skew) * along.x() + std::cos(skew) * along.y()));
@@ -301,6 +301,24 @@ Result<TrackedFace> TrackEdges(const EdgeLine& first, const Vec2& seen_at, doubl
     }
   }
   if (!out.closed) done.push_back(edge);
+  // An edge shorter than the pad is seen by a press or two only, its staircase always the same
+  // way: one more press at its middle with the pad turned the other way (-20 deg) halves what
+  // the taxels leave of its direction.
+  const size_t m = done.size();
+  for (size_t k = 0; out.closed && m >= 3 && k < m && out.presses < options.max_presses; ++k) {
+    const std::optional<Vec2> from = Meet(done[(k + m - 1) % m].line.Edge(), done[k].line.Edge());
+    const std::optional<Vec2> to = Meet(done[k].line.Edge(), done[(k + 1) % m].line.Edge());
+    if (!from || !to || (*to - *from).norm() > 0.045) continue;
+    const Line& line = done[k].line;
+    Result<BoundaryPoints> b = Press(centre(line, 0.5 * (*from + *to)), line.along, -20);
+    if (!b.ok()) return b.status();
+    std::vector<Vec2> more;
+    for (const Vec2& p : Near(*b, line, band)) {
+      const double t = (p - *from).dot(line.along);
+      if (t > pitch && t < (*to - *from).norm() - pitch) more.push_back(p);
+    }
+    done[k].Add(more);
+  }
   for (const Tracked& t : done) out.polygon.edges.push_back(t.Final());
   const size_t n = out.polygon.edges.size();
   for (size_t i = 0; i < n; ++i) {

@@ -22,6 +22,9 @@ using testing::Scene;
 struct Traced {
   int faces = 0, corners = 0;
   double worst_angle_deg = 0, worst_corner_mm = 0;
+  // The adjacent-surface mechanism: edges whose neighbour a surface held when they were
+  // traced, and hypotheses by how they ended (none may be left pending).
+  int neighbours_known = 0, hypotheses = 0, pending = 0;
 };
 
 // Every face of the scene's one object that the pad traced: each traced corner against the
@@ -45,6 +48,15 @@ Traced CompareWithTruth(const Explored& run, const std::string& scene_file) {
     }
     if (edges.size() < 3) continue;
     ++out.faces;
+    if (const Descriptor* adjacent = s->Current(surface, "surface.adjacent"))
+      out.neighbours_known +=
+          static_cast<int>(std::get<std::vector<EntityId>>(adjacent->value).size());
+    for (EntityId e : s->Children(surface, EntityKind::kEdge)) {
+      const std::vector<const Descriptor*> h = s->History(e, "edge.adjacent_plane");
+      if (h.empty()) continue;
+      ++out.hypotheses;
+      out.pending += h.back()->status == DescriptorStatus::kHypothesized;
+    }
     const Vec3 n = std::get<geometry::Plane>(s->Current(surface, "surface.plane")->value).normal();
     const geometry::PolyFace* face = nullptr;
     for (const geometry::PolyFace& f : p.faces) {
@@ -90,10 +102,17 @@ TEST(HapticEdgesTest, TheTracedFacesOfExperimentsOneToThreeHaveTheirCornersAndAn
     const Traced t = CompareWithTruth(run, c.scene);
     EXPECT_EQ(t.faces, c.faces) << c.scene;
     EXPECT_EQ(t.corners, c.corners) << c.scene;
-    EXPECT_LT(t.worst_angle_deg, 3.5) << c.scene;
+    EXPECT_LT(t.worst_angle_deg, 3.0) << c.scene;
     EXPECT_LT(t.worst_corner_mm, 2.0) << c.scene;
-    std::printf("%s: %d faces traced, %d corners, angles within %.1f deg, corners within %.1f mm\n",
-                c.scene.c_str(), t.faces, t.corners, t.worst_angle_deg, t.worst_corner_mm);
+    // Every traced edge has its neighbour known or hypothesized, and the exploration settled
+    // every hypothesis before it stopped.
+    EXPECT_GT(t.neighbours_known + t.hypotheses, 0) << c.scene;
+    EXPECT_EQ(t.pending, 0) << c.scene;
+    std::printf(
+        "%s: %d faces traced, %d corners, angles within %.1f deg, corners within %.1f mm; "
+        "%d neighbours known, %d hypothesized and settled\n",
+        c.scene.c_str(), t.faces, t.corners, t.worst_angle_deg, t.worst_corner_mm,
+        t.neighbours_known, t.hypotheses);
   }
 }
 

@@ -120,8 +120,8 @@ TEST(EdgeTrackingTest, AFaceNarrowerThanThePadKeepsItsEdgesApart) {
   Result<TrackedFace> t = TrackEdges(FirstEdge(face, seen), seen, kPadPitch, std::ref(pad));
   ASSERT_TRUE(t.ok());
   ExpectVertices(*t, face, 1.0);
-  // Its 30 mm ends are seen over less than a pad's length: known to 1.5 deg with 2.54 mm taxels.
-  for (double a : Angles(*t)) EXPECT_NEAR(a, 90, 1.5) << ::testing::PrintToString(t->events);
+  // Its 30 mm ends are shorter than the pad: one more press each, the pad turned the other way.
+  for (double a : Angles(*t)) EXPECT_NEAR(a, 90, 1.0) << ::testing::PrintToString(t->events);
 }
 
 TEST(EdgeTrackingTest, AcuteObtuseAndReflexCornersAreFollowed) {
