@@ -156,7 +156,7 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
         if (survivor[g] == surface || q.normal.dot(across) < 0.2 ||
             std::abs(q.normal.dot(seg.a) - q.offset) > 0.0025 ||
             std::abs(q.normal.dot(seg.b) - q.offset) > 0.0025 ||
-            std::abs(q.normal.dot((seg.b - seg.a).normalized())) > std::sin(5 * M_PI / 180))
+            std::abs(q.normal.dot(seg.Direction())) > std::sin(5 * M_PI / 180))
           continue;
         batch.ChangeStatus(
             h->id, DescriptorStatus::kSuperseded,

@@ -737,7 +737,8 @@ Vec3 BeamInto(const Vec3& normal) {
   return beam;
 }
 
-// Two unit directions in a plane with `normal`, the first level.
+// Two unit directions in a plane with `normal`, the first level (geometry::PlaneBasis turns
+// its first from the x axis for a normal near vertical; the patches keep theirs level).
 std::pair<Vec3, Vec3> InPlane(const Vec3& normal) {
   Vec3 t1 = normal.cross(Vec3::UnitZ());
   if (t1.norm() < 1e-6) t1 = Vec3::UnitX();
@@ -862,9 +863,9 @@ class VerifyAdjacentSource final : public KnowledgeSource {
     const Plane h = std::get<Plane>(hyp->value);
     const auto& seg = std::get<geometry::Segment3>(pose->value);
     // From the edge onto the hypothesized face, away from the traced one.
-    Vec3 onto = (seg.b - seg.a).normalized().cross(h.normal());
+    Vec3 onto = seg.Direction().cross(h.normal());
     if (onto.dot(std::get<Plane>(face->value).normal()) > 0) onto = -onto;
-    const Vec3 aim = h.Project(0.5 * (seg.a + seg.b) + 0.010 * onto);
+    const Vec3 aim = h.Project(seg.Midpoint() + 0.010 * onto);
     const auto [t1, t2] = InPlane(h.normal());
     Result<Patch> patch = MeasurePatch(laser, aim, BeamInto(h.normal()), t1, t2, 0.25 * kInch);
     laser.SetTime(batch);
@@ -873,8 +874,8 @@ class VerifyAdjacentSource final : public KnowledgeSource {
                                 std::abs(patch->plane.SignedDistance(seg.b)));
     const double angle_deg = geometry::Degrees(patch->plane.AngleTo(h));
     // The edge's direction in the plane (within 5 deg): a short edge is near many planes.
-    const double skew_deg = geometry::Degrees(std::asin(
-        std::min(1.0, std::abs(patch->plane.normal().dot((seg.b - seg.a).normalized())))));
+    const double skew_deg = geometry::Degrees(
+        std::asin(std::min(1.0, std::abs(patch->plane.normal().dot(seg.Direction())))));
     batch->AddObservation(ScanObservation(patch->readings, "range_points",
                                           nlohmann::json{{"baseline_m", patch->baseline_m},
                                                          {"edge_off_m", off},

@@ -302,6 +302,9 @@ class TraceEdgesSource final : public KnowledgeSource {
     std::vector<EdgeLine> lines;
     nlohmann::json probes = nlohmann::json::array();
     std::optional<TrackedFace> tracked;
+    const auto came_round = [&] {
+      return tracked && tracked->closed && tracked->polygon.edges.size() >= 3;
+    };
     for (int k = 0; k < kDirections; ++k) {
       const double a = 2 * M_PI * k / kDirections;
       const Vec2 d(std::cos(a), std::sin(a));
@@ -353,12 +356,10 @@ class TraceEdgesSource final : public KnowledgeSource {
         }
       }
       probes.push_back(probe);
-      if (tracked && tracked->closed && tracked->polygon.edges.size() >= 3) break;
+      if (came_round()) break;
     }
     set_time();
-    const FacePolygon polygon = tracked && tracked->closed && tracked->polygon.edges.size() >= 3
-                                    ? tracked->polygon
-                                    : PolygonOf(lines);
+    const FacePolygon polygon = came_round() ? tracked->polygon : PolygonOf(lines);
     batch->AddObservation(JsonObservation(
         "tactile_edges", "tactile",
         nlohmann::json{{"presses", presses}, {"collisions", collisions}, {"probes", probes}}
@@ -429,7 +430,7 @@ class TraceEdgesSource final : public KnowledgeSource {
         // Its plane; for a surface measured but not yet fitted, the plane through its points.
         const Descriptor* d = state.Current(other, "surface.plane");
         std::optional<geometry::Plane> plane;
-        if (d != nullptr && d->status != DescriptorStatus::kRejected) {
+        if (d != nullptr) {
           plane = std::get<geometry::Plane>(d->value);
         } else if (const Descriptor* pts = state.Current(other, "surface.points")) {
           const auto& points = std::get<std::vector<Vec3>>(pts->value);
@@ -448,11 +449,10 @@ class TraceEdgesSource final : public KnowledgeSource {
         continue;
       }
       const Vec3 along = (*b - *a).normalized();
-      bool wall = false;
+      bool wall = false;  // a point above the face within 20 mm beyond the edge
       for (const Vec3& x : above) {
         const double t = (x - *a).dot(along), beyond = (x - *a).dot(out);
-        wall = wall || (t > 0 && t < (*b - *a).norm() && beyond > -0.002 && beyond < 0.02 &&
-                        (x - *a).dot(face.n) > 0.003);
+        wall = wall || (t > 0 && t < (*b - *a).norm() && beyond > -0.002 && beyond < 0.02);
       }
       if (wall) continue;
       Result<geometry::Plane> h = geometry::Plane::Create(out, out.dot(0.5 * (*a + *b)));

@@ -1,5 +1,6 @@
 #include "knowledge_sources/tactile/tracking.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -62,20 +63,34 @@ struct Tracked {
   }
 };
 
+// The boundary points `keep(point, outward step)` holds for.
+template <typename Keep>
+BoundaryPoints Where(const BoundaryPoints& b, Keep keep) {
+  BoundaryPoints out;
+  for (size_t i = 0; i < b.points.size(); ++i) {
+    if (!keep(b.points[i], b.outward[i])) continue;
+    out.points.push_back(b.points[i]);
+    out.outward.push_back(b.outward[i]);
+  }
+  return out;
+}
+
 // A step out of contact across `line` (within 78 deg of its outward normal): both kinds of step
 // on the staircase of an edge 20 deg off the pad's rows, not those of an edge that meets it.
 bool Across(const Vec2& step, const Line& line) {
   return step.normalized().dot(line.outward()) > 0.2;
 }
 
-// Points of `b` within `band` of `line` and stepping out of contact across it.
+// Within `band` of `line` and stepping out of contact across it.
+bool OnLine(const Vec2& p, const Vec2& step, const Line& line, double band) {
+  return std::abs(line.Distance(p)) < band && Across(step, line);
+}
+
+// The points of `b` on `line` (OnLine).
 std::vector<Vec2> Near(const BoundaryPoints& b, const Line& line, double band) {
-  std::vector<Vec2> out;
-  for (size_t i = 0; i < b.points.size(); ++i) {
-    if (std::abs(line.Distance(b.points[i])) < band && Across(b.outward[i], line))
-      out.push_back(b.points[i]);
-  }
-  return out;
+  return Where(b,
+               [&](const Vec2& p, const Vec2& outward) { return OnLine(p, outward, line, band); })
+      .points;
 }
 
 struct Corner {
@@ -89,8 +104,8 @@ struct Corner {
 // least 20 deg from it that meets it more than three taxels past where it began, not behind
 // the pad's last place (`from`) and not more than three taxels past the farthest of the edge's
 // points (`reach`, along it: past a reflex corner the line runs on with no edge on it), its
-// points running on from the vertex. The two strongest such
-// lines are tried; a line within 20 deg of parallel (the far side of a narrow face) is not one.
+// points running on from the vertex. The three strongest lines are tried in turn; a line within
+// 20 deg of parallel (the far side of a narrow face) is not one.
 std::optional<Corner> CornerAhead(const Tracked& edge, const Vec2& from, double reach,
                                   BoundaryPoints others, double pitch) {
   for (int attempt = 0; attempt < 3; ++attempt) {
@@ -116,14 +131,9 @@ std::optional<Corner> CornerAhead(const Tracked& edge, const Vec2& from, double 
       return c;
     }
     // Not a vertex: try the next strongest line without these points.
-    BoundaryPoints rest;
-    for (size_t i = 0; i < others.points.size(); ++i) {
-      if (std::abs(next.Distance(others.points[i])) >= 1.5 * pitch) {
-        rest.points.push_back(others.points[i]);
-        rest.outward.push_back(others.outward[i]);
-      }
-    }
-    others = std::move(rest);
+    others = Where(others, [&](const Vec2& p, const Vec2&) {
+      return std::abs(next.Distance(p)) >= 1.5 * pitch;
+    });
   }
   return std::nullopt;
 }
@@ -134,22 +144,16 @@ Result<TrackedFace> TrackEdges(const EdgeLine& first, const Vec2& seen_at, doubl
                                const PressOnFace& press, const TrackOptions& options) {
   TrackedFace out;
   const double band = 1.5 * pitch;
-  // The pad's centre on the edge.
-  const double inset = 0;
-  const auto centre = [&](const Line& line, const Vec2& p) -> Vec2 {
-    return line.Foot(p) - inset * line.outward();
-  };
   // The pad runs 20 deg off the edge, its leading end turned over the face. Along the edge, an
   // edge would fall between the same two rows from end to end, known to half a taxel; at 6 deg
   // its staircase steps once over the pad's length, and the line through it still turns by the
   // step; at 20 deg it steps every three taxels, six times over the pad, and the steps average
   // out. Over the face, the leading end sees an edge meeting this one ahead across most of the
   // pad's width.
+  // The pad centred at `at_centre`, on the edge.
   const auto Press = [&](const Vec2& at_centre, const Vec2& along, double skew_deg = 20) {
-    const double skew = geometry::Radians(skew_deg);
     ++out.presses;
-    return press(at_centre, Vec2(std::cos(skew) * along.x() - std::sin(skew) * along.y(),
-                                 std::sin(skew) * along.x() + std::cos(skew) * along.y()));
+    return press(at_centre, Eigen::Rotation2Dd(geometry::Radians(skew_deg)) * along);
   };
   Tracked edge;
   edge.line = Line::Of(first);
@@ -159,23 +163,20 @@ Result<TrackedFace> TrackEdges(const EdgeLine& first, const Vec2& seen_at, doubl
   // Align: the pad along the edge, centred on it; pressed again while the edge it shows lies
   // off the pad's centre line or turned from its axis.
   for (int k = 0;; ++k) {
-    Result<BoundaryPoints> b = Press(centre(edge.line, at), edge.line.along);
+    Result<BoundaryPoints> b = Press(edge.line.Foot(at), edge.line.along);
     if (!b.ok()) return b.status();
-    BoundaryPoints facing;  // the points stepping out of contact the way the probe's edge did
-    for (size_t i = 0; i < b->points.size(); ++i) {
-      if (b->outward[i].dot(edge.line.outward()) > 0) {
-        facing.points.push_back(b->points[i]);
-        facing.outward.push_back(b->outward[i]);
-      }
-    }
-    const std::optional<EdgeLine> e = StrongestEdge(facing, pitch);
+    // The strongest line among the points stepping out of contact the way the probe's edge did.
+    const std::optional<EdgeLine> e = StrongestEdge(
+        Where(*b, [&](const Vec2&,
+                      const Vec2& outward) { return outward.dot(edge.line.outward()) > 0; }),
+        pitch);
     if (!e || e->normal.dot(edge.line.outward()) < std::cos(geometry::Radians(25))) {
       out.events.push_back("aligning: no edge under the pad where the probe saw one");
       return out;
     }
     Line seen = Line::Of(*e);
     seen.point = seen.Foot(at);
-    const double drift = std::abs(seen.Distance(centre(edge.line, at)) + inset);
+    const double drift = std::abs(seen.Distance(edge.line.Foot(at)));
     const double turn = std::abs(TurnDeg(edge.line.along, seen.along));
     edge.line = seen;
     if ((drift > band || turn > 4) && k < 2 && out.presses < options.max_presses) {
@@ -195,41 +196,35 @@ Result<TrackedFace> TrackEdges(const EdgeLine& first, const Vec2& seen_at, doubl
   int lost = 0;
   while (out.presses < options.max_presses) {
     const Vec2 next = edge.line.Foot(at) + step * edge.line.along;
-    Result<BoundaryPoints> b = Press(centre(edge.line, next), edge.line.along);
+    Result<BoundaryPoints> b = Press(edge.line.Foot(next), edge.line.along);
     if (!b.ok()) return b.status();
-    // This edge's points: near its line, stepping out its way, past the vertex it began at.
-    BoundaryPoints mine, others;
-    for (size_t i = 0; i < b->points.size(); ++i) {
-      const Vec2& p = b->points[i];
-      if (edge.start && (p - *edge.start).dot(edge.line.along) < pitch) continue;
-      const bool near = std::abs(edge.line.Distance(p)) < band && Across(b->outward[i], edge.line);
-      BoundaryPoints& to = near ? mine : others;
-      to.points.push_back(p);
-      to.outward.push_back(b->outward[i]);
-    }
+    // Past the vertex this edge began at: its points (on its line) and the others.
+    const BoundaryPoints past = Where(*b, [&](const Vec2& p, const Vec2&) {
+      return !edge.start || (p - *edge.start).dot(edge.line.along) >= pitch;
+    });
+    const BoundaryPoints mine = Where(past, [&](const Vec2& p, const Vec2& outward) {
+      return OnLine(p, outward, edge.line, band);
+    });
+    const BoundaryPoints others = Where(past, [&](const Vec2& p, const Vec2& outward) {
+      return !OnLine(p, outward, edge.line, band);
+    });
     double reach = -1e9;  // the farthest of the edge's points along it
-    for (const std::vector<Vec2>* v : {&edge.points, &mine.points}) {
-      for (const Vec2& p : *v) reach = std::max(reach, p.dot(edge.line.along));
-    }
+    for (const Vec2& p : edge.points) reach = std::max(reach, p.dot(edge.line.along));
+    for (const Vec2& p : mine.points) reach = std::max(reach, p.dot(edge.line.along));
     std::optional<Corner> corner = CornerAhead(edge, at, reach, others, pitch);
     // The edge ends inside the pad and nothing seen turns off it (a reflex corner: the next
     // edge runs out across the pad's outer part; an edge too short to show): the pad turned
     // across the edge at its end shows where the next one goes.
-    const double far_end = centre(edge.line, next).dot(edge.line.along) + 7 * pitch;
+    const double far_end = edge.line.Foot(next).dot(edge.line.along) + 7 * pitch;
     if (!corner && mine.points.size() >= 4 && reach < far_end - 3 * pitch &&
         out.presses < options.max_presses) {
       const Vec2 end = edge.line.Foot(reach * edge.line.along);
       out.events.push_back("the edge ends inside the pad: the pad turned across it");
       Result<BoundaryPoints> look = Press(end, -edge.line.outward());
       if (!look.ok()) return look.status();
-      BoundaryPoints across;
-      for (size_t i = 0; i < look->points.size(); ++i) {
-        const Vec2& p = look->points[i];
-        if (std::abs(edge.line.Distance(p)) < band && (p - end).dot(edge.line.along) < pitch)
-          continue;  // this edge's
-        across.points.push_back(p);
-        across.outward.push_back(look->outward[i]);
-      }
+      const BoundaryPoints across = Where(*look, [&](const Vec2& p, const Vec2&) {
+        return std::abs(edge.line.Distance(p)) >= band || (p - end).dot(edge.line.along) >= pitch;
+      });  // not this edge's
       corner = CornerAhead(edge, at, reach, across, pitch);
     }
     if (corner) {
@@ -284,20 +279,19 @@ Result<TrackedFace> TrackEdges(const EdgeLine& first, const Vec2& seen_at, doubl
     step = options.step_m;
     // The edge drifting across the pad: re-centred, and pressed again there.
     const Line here = Fit(mine.points, edge.line.along);
-    const double drift = std::abs(here.Distance(centre(edge.line, next)) + inset);
+    const double drift = std::abs(here.Distance(edge.line.Foot(next)));
     edge.Add(mine.points);
     at = next;
     if (drift > band && out.presses < options.max_presses) {
       ++out.recentred;
       out.events.push_back("re-centred: the edge drifted " + Mm(drift) +
                            " off the pad's centre line");
-      Result<BoundaryPoints> again = Press(centre(edge.line, next), edge.line.along);
+      Result<BoundaryPoints> again = Press(edge.line.Foot(next), edge.line.along);
       if (!again.ok()) return again.status();
-      std::vector<Vec2> more;
-      for (const Vec2& p : Near(*again, edge.line, band)) {
-        if (!edge.start || (p - *edge.start).dot(edge.line.along) >= pitch) more.push_back(p);
-      }
-      edge.Add(more);
+      edge.Add(Where(*again, [&](const Vec2& p, const Vec2& outward) {
+                 return OnLine(p, outward, edge.line, band) &&
+                        (!edge.start || (p - *edge.start).dot(edge.line.along) >= pitch);
+               }).points);
     }
   }
   if (!out.closed) done.push_back(edge);
@@ -310,7 +304,7 @@ Result<TrackedFace> TrackEdges(const EdgeLine& first, const Vec2& seen_at, doubl
     const std::optional<Vec2> to = Meet(done[k].line.Edge(), done[(k + 1) % m].line.Edge());
     if (!from || !to || (*to - *from).norm() > 0.045) continue;
     const Line& line = done[k].line;
-    Result<BoundaryPoints> b = Press(centre(line, 0.5 * (*from + *to)), line.along, -20);
+    Result<BoundaryPoints> b = Press(line.Foot(0.5 * (*from + *to)), line.along, -20);
     if (!b.ok()) return b.status();
     std::vector<Vec2> more;
     for (const Vec2& p : Near(*b, line, band)) {

@@ -10,7 +10,8 @@
 // Unlike the reference, the pad runs 20 deg off the edge rather than along it: an edge along
 // the rows falls between the same two rows from end to end and is known to half a taxel; a
 // skewed one crosses the rows every few taxels and its staircase places it to a fraction of one
-// (a 60 mm edge within 1 deg, its corners within 1 mm, on 2.54 mm taxels).
+// (a 60 mm edge within 1 deg, its corners within 1 mm, on 2.54 mm taxels); an edge shorter
+// than the pad gets one more press at its middle with the pad turned the other way.
 // The reference's monitoring of the sensor's alignment: an imprint whose edge lies more than
 // 1.5 taxels from where the pad was put (the edge drifting across successive imprints, a pad
 // misaligned by the arm or by a coarse first line) has the pad re-centred on the edge and

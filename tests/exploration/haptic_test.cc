@@ -106,7 +106,7 @@ TEST(HapticEdgesTest, TheTracedFacesOfExperimentsOneToThreeHaveTheirCornersAndAn
     EXPECT_LT(t.worst_corner_mm, 2.0) << c.scene;
     // Every traced edge has its neighbour known or hypothesized, and the exploration settled
     // every hypothesis before it stopped.
-    EXPECT_GT(t.neighbours_known + t.hypotheses, 0) << c.scene;
+    EXPECT_EQ(t.neighbours_known + t.hypotheses, t.corners) << c.scene;
     EXPECT_EQ(t.pending, 0) << c.scene;
     std::printf(
         "%s: %d faces traced, %d corners, angles within %.1f deg, corners within %.1f mm; "

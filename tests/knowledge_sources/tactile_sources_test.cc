@@ -296,31 +296,36 @@ double DegreesToNearestFace(const drivers::sim::TruthObject& truth, const Vec3& 
 }
 
 // Scene 6's block_a with its top measured by the laser (and its sides, when `sides`), then
-// traced by the pad; the top surface, or 0 when a step failed.
-EntityId TraceBlockATop(SimCell& cell, Sources& ks, aex::testing::SourceList& range, bool sides,
-                        EntityId* object) {
-  *object = PostThinObject(cell, 0);
-  if (cell.RunOn(range["range.surface_count"], *object).failed) return 0;
-  for (EntityId s : range["range.surface_normal"].Targets(*cell.snapshot())) {
-    if (cell.RunOn(range["range.surface_normal"], s).failed) return 0;
+// traced by the pad: `object` and its `top`.
+class AdjacentSurfacesTest : public ::testing::Test {
+ protected:
+  void Trace(bool sides) {
+    object = PostThinObject(*cell, 0);
+    ASSERT_FALSE(cell->RunOn(range["range.surface_count"], object).failed);
+    for (EntityId s : range["range.surface_normal"].Targets(*cell->snapshot()))
+      ASSERT_FALSE(cell->RunOn(range["range.surface_normal"], s).failed);
+    if (sides) {
+      ASSERT_FALSE(cell->RunOn(range["range.side_surfaces"], object).failed);
+    }
+    const std::vector<EntityId> tops = ks["tactile.trace_edges"].Targets(*cell->snapshot());
+    ASSERT_EQ(tops.size(), 1u);
+    top = tops[0];
+    ASSERT_FALSE(cell->RunOn(ks["tactile.trace_edges"], top).failed);
   }
-  if (sides && cell.RunOn(range["range.side_surfaces"], *object).failed) return 0;
-  const std::vector<EntityId> tops = ks["tactile.trace_edges"].Targets(*cell.snapshot());
-  if (tops.size() != 1 || cell.RunOn(ks["tactile.trace_edges"], tops[0]).failed) return 0;
-  return tops[0];
-}
 
-TEST(AdjacentSurfacesTest, EachTracedEdgeHasItsNeighbourKnownOrHypothesizedAndTheLaserMeasuresIt) {
+  std::unique_ptr<SimCell> cell = SimCell::FromSceneFile("experiment-6.json");
+  Sources ks;
+  aex::testing::SourceList range{range::AddRangeSources};
+  EntityId object = 0, top = 0;
+};
+
+TEST_F(AdjacentSurfacesTest,
+       EachTracedEdgeHasItsNeighbourKnownOrHypothesizedAndTheLaserMeasuresIt) {
   // Scene 6's block_a with only its top measured: no side is known when the pad traces the
   // top, so each of the four edges gets a neighbour hypothesized orthogonal to the top; the
   // laser then finds each side there, within a degree of the truth.
-  auto cell = SimCell::FromSceneFile("experiment-6.json");
-  Sources ks;
-  aex::testing::SourceList range(range::AddRangeSources);
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell->scene.objects[0]);
-  EntityId o = 0;
-  const EntityId top = TraceBlockATop(*cell, ks, range, false, &o);
-  ASSERT_NE(top, 0);
+  ASSERT_NO_FATAL_FAILURE(Trace(false));
   Snapshot s = cell->snapshot();
   std::vector<EntityId> hypothesized;
   for (EntityId e : s->Children(top, EntityKind::kEdge)) {
@@ -339,7 +344,7 @@ TEST(AdjacentSurfacesTest, EachTracedEdgeHasItsNeighbourKnownOrHypothesizedAndTh
   }
   s = cell->snapshot();
   int sides = 0;
-  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+  for (EntityId surface : s->Children(object, EntityKind::kSurface)) {
     const Descriptor* p = s->Current(surface, "surface.plane");
     const Descriptor* adjacent = s->Current(surface, "surface.adjacent");
     if (p == nullptr || adjacent == nullptr) continue;
@@ -354,48 +359,38 @@ TEST(AdjacentSurfacesTest, EachTracedEdgeHasItsNeighbourKnownOrHypothesizedAndTh
   EXPECT_TRUE(range["range.verify_adjacent"].Targets(*s).empty());
 }
 
-TEST(AdjacentSurfacesTest, APatchOutsideTheObjectsBoxIsAnotherObjectsAndRejectsTheHypothesis) {
+TEST_F(AdjacentSurfacesTest, APatchOutsideTheObjectsBoxIsAnotherObjectsAndRejectsTheHypothesis) {
   // The block's box as a coarse look might have left it, 10 mm short of each side: the laser's
   // patch on the side lies outside it, as a neighbour's face would, and is not taken for the
   // block's.
-  auto cell = SimCell::FromSceneFile("experiment-6.json");
-  Sources ks;
-  aex::testing::SourceList range(range::AddRangeSources);
-  EntityId o = 0;
-  const EntityId top = TraceBlockATop(*cell, ks, range, false, &o);
-  ASSERT_NE(top, 0);
+  ASSERT_NO_FATAL_FAILURE(Trace(false));
   Snapshot s = cell->snapshot();
-  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  const Box3 box = std::get<Box3>(s->Current(object, "object.bbox")->value);
   ActionBatch shrink;
-  shrink.PostDescriptor(o, "object.bbox",
+  shrink.PostDescriptor(object, "object.bbox",
                         Box3(box.min() + Vec3(0.01, 0.01, 0), box.max() - Vec3(0.01, 0.01, 0)),
-                        PostOptions::Superseding(s->Current(o, "object.bbox")->id));
-  const ActionId a = *cell->bb->BeginAction({cell->session, "test.box", "none", o});
+                        PostOptions::Superseding(s->Current(object, "object.bbox")->id));
+  const ActionId a = *cell->bb->BeginAction({cell->session, "test.box", "none", object});
   ASSERT_TRUE(cell->bb->Commit(a, std::move(shrink)).ok());
   const EntityId e = s->Children(top, EntityKind::kEdge).front();
-  const size_t before = s->Children(o, EntityKind::kSurface).size();
+  const size_t before = s->Children(object, EntityKind::kSurface).size();
   const SimCell::Outcome r = cell->RunOn(range["range.verify_adjacent"], e);
   ASSERT_FALSE(r.failed) << r.reason;
   s = cell->snapshot();
   const Descriptor* last = s->History(e, "edge.adjacent_plane").back();
   EXPECT_EQ(last->status, DescriptorStatus::kRejected);
-  EXPECT_EQ(s->Children(o, EntityKind::kSurface).size(), before);
+  EXPECT_EQ(s->Children(object, EntityKind::kSurface).size(), before);
 }
 
-TEST(AdjacentSurfacesTest, AHypothesisThatAMeasuredSideExplainsIsRetiredWithoutAMeasurement) {
+TEST_F(AdjacentSurfacesTest, AHypothesisThatAMeasuredSideExplainsIsRetiredWithoutAMeasurement) {
   // The top traced before the sides were known, then the laser's side surfaces: the
   // integration finds each hypothesized neighbour held by a measured side and retires it, so
   // the laser has nothing left to verify across the edges.
-  auto cell = SimCell::FromSceneFile("experiment-6.json");
-  Sources ks;
-  aex::testing::SourceList range(range::AddRangeSources);
-  EntityId o = 0;
-  const EntityId top = TraceBlockATop(*cell, ks, range, false, &o);
-  ASSERT_NE(top, 0);
+  ASSERT_NO_FATAL_FAILURE(Trace(false));
   ASSERT_EQ(range["range.verify_adjacent"].Targets(*cell->snapshot()).size(), 4u);
-  ASSERT_FALSE(cell->RunOn(range["range.side_surfaces"], o).failed);
+  ASSERT_FALSE(cell->RunOn(range["range.side_surfaces"], object).failed);
   std::unique_ptr<KnowledgeSource> fuse = integration::MakeIntegrationSource();
-  ASSERT_FALSE(cell->RunOn(*fuse, o).failed);
+  ASSERT_FALSE(cell->RunOn(*fuse, object).failed);
   Snapshot s = cell->snapshot();
   EXPECT_TRUE(range["range.verify_adjacent"].Targets(*s).empty());
   for (EntityId e : s->Children(top, EntityKind::kEdge)) {
@@ -404,15 +399,10 @@ TEST(AdjacentSurfacesTest, AHypothesisThatAMeasuredSideExplainsIsRetiredWithoutA
   }
 }
 
-TEST(AdjacentSurfacesTest, AKnownNeighbourIsListedAndAPlaneThatDoesNotHoldTheEdgeIsRejected) {
+TEST_F(AdjacentSurfacesTest, AKnownNeighbourIsListedAndAPlaneThatDoesNotHoldTheEdgeIsRejected) {
   // The same top traced once its sides are known (the laser's side surfaces): the neighbours
   // are listed in surface.adjacent, and nothing is hypothesized.
-  auto cell = SimCell::FromSceneFile("experiment-6.json");
-  Sources ks;
-  aex::testing::SourceList range(range::AddRangeSources);
-  EntityId o = 0;
-  const EntityId top = TraceBlockATop(*cell, ks, range, true, &o);
-  ASSERT_NE(top, 0);
+  ASSERT_NO_FATAL_FAILURE(Trace(true));
   const std::vector<EntityId> tops = {top};
   Snapshot s = cell->snapshot();
   const Descriptor* adjacent = s->Current(tops[0], "surface.adjacent");
@@ -428,7 +418,7 @@ TEST(AdjacentSurfacesTest, AKnownNeighbourIsListedAndAPlaneThatDoesNotHoldTheEdg
   const Vec3 top_n =
       std::get<geometry::Plane>(s->Current(tops[0], "surface.plane")->value).normal();
   Vec3 out = (seg.b - seg.a).normalized().cross(top_n);
-  const Vec3 centre = std::get<Vec3>(s->Current(o, "object.position")->value);
+  const Vec3 centre = std::get<Vec3>(s->Current(object, "object.position")->value);
   if (out.dot(0.5 * (seg.a + seg.b) - centre) < 0) out = -out;
   ActionBatch wrong;
   EntityRef e = wrong.NewEntity(EntityKind::kEdge, tops[0], "e-wrong");
@@ -436,7 +426,7 @@ TEST(AdjacentSurfacesTest, AKnownNeighbourIsListedAndAPlaneThatDoesNotHoldTheEdg
                        PostOptions::WithStatus(DescriptorStatus::kVerified));
   wrong.PostDescriptor(e, "edge.adjacent_plane",
                        *geometry::Plane::Create(out, out.dot(seg.a) + 0.015));
-  const size_t before = s->Children(o, EntityKind::kSurface).size();
+  const size_t before = s->Children(object, EntityKind::kSurface).size();
   const ActionId a = *cell->bb->BeginAction({cell->session, "test.hypothesis", "none", tops[0]});
   Result<CommitReceipt> c = cell->bb->Commit(a, std::move(wrong));
   ASSERT_TRUE(c.ok());
@@ -446,7 +436,7 @@ TEST(AdjacentSurfacesTest, AKnownNeighbourIsListedAndAPlaneThatDoesNotHoldTheEdg
   s = cell->snapshot();
   EXPECT_EQ(s->Current(fake, "edge.adjacent_plane"), nullptr);  // rejected: holds no more
   EXPECT_EQ(s->History(fake, "edge.adjacent_plane").back()->status, DescriptorStatus::kRejected);
-  EXPECT_EQ(s->Children(o, EntityKind::kSurface).size(), before);
+  EXPECT_EQ(s->Children(object, EntityKind::kSurface).size(), before);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "flat_imprint.h"
@@ -47,11 +48,8 @@ struct PadOver {
   }
 };
 
-Polygon2 Turned(std::vector<Vec2> v, double deg, const Vec2& shift = Vec2::Zero()) {
-  const double a = geometry::Radians(deg);
-  for (Vec2& p : v)
-    p = Vec2(std::cos(a) * p.x() - std::sin(a) * p.y(), std::sin(a) * p.x() + std::cos(a) * p.y()) +
-        shift;
+Polygon2 Turned(std::vector<Vec2> v, double deg) {
+  for (Vec2& p : v) p = Eigen::Rotation2Dd(geometry::Radians(deg)) * p;
   return Polygon2(v);
 }
 
@@ -65,10 +63,7 @@ EdgeLine FirstEdge(const Polygon2& face, const Vec2& at, double off_deg = 0, dou
     if (di < d) d = di, best = i;
   }
   const Vec2 along = (v[(best + 1) % v.size()] - v[best]).normalized();
-  const double a = geometry::Radians(off_deg);
-  const Vec2 n = Vec2(along.y(), -along.x());
-  const Vec2 m(std::cos(a) * n.x() - std::sin(a) * n.y(),
-               std::sin(a) * n.x() + std::cos(a) * n.y());
+  const Vec2 m = Eigen::Rotation2Dd(geometry::Radians(off_deg)) * Vec2(along.y(), -along.x());
   return {m, m.dot(v[best]) + off_m, 10, 0};
 }
 
