@@ -65,6 +65,7 @@ add_subdirectory(knowledge_sources)
 add_subdirectory(scheduler)
 add_subdirectory(exploration)
 add_subdirectory(daemon)
+add_subdirectory(evidence)
 add_subdirectory(client)
 
 # `cmake --install build --prefix /usr/local` (deploy/README.md).

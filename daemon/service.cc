@@ -90,29 +90,6 @@ json DescriptorJson(const State& s, const Descriptor& d) {
           {"supersedes", d.supersedes}};
 }
 
-// The object's stored model as a polyhedron (for pictures and meshes).
-Result<geometry::Polyhedron> ModelOf(const State& s, EntityId object) {
-  const Entity* e = s.entity(object);
-  if (e == nullptr || e->kind != EntityKind::kObject) {
-    return NotFound("entity " + std::to_string(object) + " is not an object on the blackboard");
-  }
-  const Descriptor* m = s.Current(object, "object.model");
-  if (m == nullptr) return NotFound("object " + std::to_string(object) + " has no model yet");
-  const json j = json::parse(std::get<JsonText>(m->value).text);
-  geometry::Polyhedron p;
-  for (const json& v : j["vertices"]) p.vertices.emplace_back(v[0], v[1], v[2]);
-  for (const json& q : j["planes"]) {
-    Result<geometry::Plane> plane = geometry::Plane::Create(
-        Vec3(q["normal"][0], q["normal"][1], q["normal"][2]), q["offset"].get<double>());
-    if (!plane.ok())
-      return Internal("object " + std::to_string(object) + ": a stored plane is not valid");
-    p.planes.push_back(*plane);
-  }
-  for (const json& f : j["faces"])
-    p.faces.push_back({f["plane"].get<int>(), f["loop"].get<std::vector<int>>(), false});
-  return p;
-}
-
 double WallSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -873,7 +850,7 @@ void Service::Register() {
     if (*format != "obj" && *format != "ply" && *format != "stl") {
       return InvalidArgument("parameter 'format': expected obj, ply or stl, got '" + *format + "'");
     }
-    Result<geometry::Polyhedron> model = ModelOf(*snapshot(), *id);
+    Result<geometry::Polyhedron> model = exploration::StoredModel(*snapshot(), *id);
     if (!model.ok()) return model.status();
     const std::string name = "object-" + std::to_string(*id);
     const std::string text = *format == "obj"   ? modeler::ToObj(*model, name)
@@ -902,7 +879,7 @@ void Service::Register() {
   d.Add("model.picture", false, [snapshot](const json& p, CallContext&) -> Result<json> {
     Result<int64_t> id = IntParam(p, "object");
     if (!id.ok()) return id.status();
-    Result<geometry::Polyhedron> model = ModelOf(*snapshot(), *id);
+    Result<geometry::Polyhedron> model = exploration::StoredModel(*snapshot(), *id);
     if (!model.ok()) return model.status();
     const modeler::View view;
     const std::vector<uint8_t> png = knowledge_sources::EncodePngGrey(

@@ -1,5 +1,6 @@
 #include "daemon/sim_cell.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -55,11 +56,12 @@ class SimTruth : public exploration::Truth {
     return best;
   }
 
-  std::string CompareJson(int index, const std::string& model_json,
-                          const std::string& imprint_json) const override {
+  std::string CompareJson(int index, const std::string& object_json) const override {
     const drivers::sim::TruthObject truth = At(index);
-    const json model = json::parse(model_json);
+    const json object = json::parse(object_json);
+    const json& model = object["model"];
     json t = {{"id", truth.id},
+              {"category", truth.category},
               {"features",
                {{"surfaces", truth.surfaces},
                 {"vertices", truth.vertices},
@@ -69,7 +71,19 @@ class SimTruth : public exploration::Truth {
     // Pushed out of place during the exploration (a dislodge): compared where it is now.
     const Vec3 moved = world_->offset(index);
     if (moved.norm() > 0) t["moved_mm"] = {1000 * moved.x(), 1000 * moved.y(), 1000 * moved.z()};
-    const json imprint = json::parse(imprint_json);
+    if (truth.compliant) t["stiffness_n_per_m"] = truth.stiffness_n_per_m;
+    HapticAngles(truth.polyhedron, object["haptic_faces"], &t);
+    const json& traced = object["features"]["haptic_edge_angles_deg"];
+    if (t["features"].contains("haptic_edge_angles_deg") &&
+        t["features"]["haptic_edge_angles_deg"].size() == traced.size() && !traced.empty()) {
+      double worst = 0;
+      for (size_t i = 0; i < traced.size(); ++i) {
+        worst = std::max(worst, std::abs(traced[i].get<double>() -
+                                         t["features"]["haptic_edge_angles_deg"][i].get<double>()));
+      }
+      t["errors"]["haptic_angle_deg_max"] = worst;
+    }
+    const json& imprint = object["imprint"];
     if (!imprint.is_null()) {
       // A thin object is a prism: its footprint is its volume over its height.
       const double area = truth.volume_m3 / std::max(1e-9, truth.polyhedron.Bounds().Size().z());
@@ -90,6 +104,40 @@ class SimTruth : public exploration::Truth {
     for (Vec3& v : t.polyhedron.vertices) v += shift;
     t.centroid += shift;
     return t;
+  }
+
+  // The true angle at each traced corner: of the face whose normal is nearest the traced
+  // face's, at its corner nearest the traced one; and the largest differences.
+  static void HapticAngles(const geometry::Polyhedron& p, const json& faces, json* t) {
+    json angles = json::array();
+    double worst_mm = 0;
+    for (const json& f : faces) {
+      const Vec3 n(f["normal"][0], f["normal"][1], f["normal"][2]);
+      const geometry::PolyFace* face = nullptr;
+      for (const geometry::PolyFace& g : p.faces) {
+        if (face == nullptr ||
+            p.planes[g.plane].normal().dot(n) > p.planes[face->plane].normal().dot(n))
+          face = &g;
+      }
+      if (face == nullptr) return;
+      const std::vector<int>& loop = face->loop;
+      for (const json& c : f["corners"]) {
+        const Vec3 x(c[0], c[1], c[2]);
+        size_t k = 0;
+        for (size_t j = 1; j < loop.size(); ++j) {
+          if ((p.vertices[loop[j]] - x).norm() < (p.vertices[loop[k]] - x).norm()) k = j;
+        }
+        const Vec3& v = p.vertices[loop[k]];
+        const Vec3& before = p.vertices[loop[(k + loop.size() - 1) % loop.size()]];
+        const Vec3& after = p.vertices[loop[(k + 1) % loop.size()]];
+        angles.push_back(geometry::Degrees(std::acos(
+            std::clamp((before - v).normalized().dot((after - v).normalized()), -1.0, 1.0))));
+        worst_mm = std::max(worst_mm, 1000 * (v - x).norm());
+      }
+    }
+    (*t)["features"]["haptic_edge_angles_deg"] = angles;
+    if (angles.empty()) return;
+    (*t)["errors"]["haptic_corner_mm_max"] = worst_mm;
   }
 
   // Matched surfaces (normal angle), matched vertices (distance) and the volume overlap.

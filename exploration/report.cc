@@ -28,8 +28,9 @@ json NoFeatures(size_t surfaces) {
 }
 
 // Edges the pad located, and the angles between consecutive ones of each face, in the order
-// traced (around the face).
-void HapticEdges(const State& s, EntityId object, json* features) {
+// traced (around the face); `faces` gets each traced face's normal and the corners where those
+// angles are, in the same order.
+void HapticEdges(const State& s, EntityId object, json* features, json* faces) {
   int haptic = 0;
   json angles = json::array();
   for (EntityId surface : s.Children(object, EntityKind::kSurface)) {
@@ -40,6 +41,7 @@ void HapticEdges(const State& s, EntityId object, json* features) {
         traced.push_back(std::get<geometry::Segment3>(pose->value));
     }
     haptic += static_cast<int>(traced.size());
+    json corners = json::array();
     for (size_t i = 0; i + 1 < traced.size() + (traced.size() > 2 ? 1 : 0); ++i) {
       const geometry::Segment3& a = traced[i];
       const geometry::Segment3& b = traced[(i + 1) % traced.size()];
@@ -47,6 +49,12 @@ void HapticEdges(const State& s, EntityId object, json* features) {
       const double c =
           std::clamp((a.a - a.b).normalized().dot((b.b - b.a).normalized()), -1.0, 1.0);
       angles.push_back(geometry::Degrees(std::acos(c)));
+      corners.push_back(Vec(0.5 * (a.b + b.a)));
+    }
+    const Descriptor* plane = s.Current(surface, "surface.plane");
+    if (!corners.empty() && plane != nullptr) {
+      faces->push_back({{"normal", Vec(std::get<geometry::Plane>(plane->value).normal())},
+                        {"corners", corners}});
     }
   }
   (*features)["haptic_edges"] = haptic;
@@ -129,7 +137,10 @@ json ObjectJson(const State& s, EntityId o) {
   } else {
     obj["features"] = NoFeatures(s.Children(o, EntityKind::kSurface).size());
   }
-  HapticEdges(s, o, &obj["features"]);
+  const Descriptor* stiffness = s.Current(o, "object.compliance");
+  obj["stiffness_n_per_m"] = stiffness ? json(std::get<double>(stiffness->value)) : json(nullptr);
+  obj["haptic_faces"] = json::array();
+  HapticEdges(s, o, &obj["features"], &obj["haptic_faces"]);
   // Found moved (vision.check_pose): by how much, what gave it away, the entity it was.
   if (const Descriptor* c = s.Current(o, "object.pose_check")) {
     const json check = json::parse(std::get<JsonText>(c->value).text, nullptr, false);
@@ -146,6 +157,7 @@ json ObjectJson(const State& s, EntityId o) {
   if (obj["category"] == "thin") {
     model = nullptr;
     obj["features"] = NoFeatures(0);
+    obj["haptic_faces"] = json::array();
   }
   obj["model"] = model;
   obj["imprint"] = nullptr;
@@ -239,6 +251,36 @@ json ForceCalibrationJson(const State& s, const Truth* truth, double now_s) {
 
 }  // namespace
 
+Result<geometry::Polyhedron> ModelPolyhedron(const std::string& model_json) {
+  const json j = json::parse(model_json, nullptr, false);
+  if (!j.is_object() || !j["vertices"].is_array() || !j["planes"].is_array() ||
+      !j["faces"].is_array())
+    return Corrupt("a stored model is not an object with vertices, planes and faces");
+  geometry::Polyhedron p;
+  for (const json& v : j["vertices"]) p.vertices.emplace_back(v[0], v[1], v[2]);
+  for (const json& q : j["planes"]) {
+    Result<geometry::Plane> plane = geometry::Plane::Create(
+        Vec3(q["normal"][0], q["normal"][1], q["normal"][2]), q["offset"].get<double>());
+    if (!plane.ok()) return Corrupt("a stored model's plane is not valid");
+    p.planes.push_back(*plane);
+  }
+  for (const json& f : j["faces"])
+    p.faces.push_back({f["plane"].get<int>(), f["loop"].get<std::vector<int>>(), false});
+  return p;
+}
+
+Result<geometry::Polyhedron> StoredModel(const State& s, EntityId object) {
+  const Entity* e = s.entity(object);
+  if (e == nullptr || e->kind != EntityKind::kObject) {
+    return NotFound("entity " + std::to_string(object) + " is not an object on the blackboard");
+  }
+  const Descriptor* m = s.Current(object, "object.model");
+  if (m == nullptr) return NotFound("object " + std::to_string(object) + " has no model yet");
+  Result<geometry::Polyhedron> p = ModelPolyhedron(std::get<JsonText>(m->value).text);
+  if (!p.ok()) return p.status().WithContext("object " + std::to_string(object));
+  return p;
+}
+
 Result<std::string> BuildReport(const State& s, SessionId session, const Truth* truth) {
   if (session == 0) session = static_cast<SessionId>(s.session_count());
   const Session* info = s.session(session);
@@ -280,8 +322,7 @@ Result<std::string> BuildReport(const State& s, SessionId session, const Truth* 
     if (truth != nullptr && !obj["position"].is_null()) {
       const json& p = obj["position"];
       if (const std::optional<int> best = truth->Nearest(Vec3(p[0], p[1], p[2]))) {
-        obj["truth"] =
-            json::parse(truth->CompareJson(*best, obj["model"].dump(), obj["imprint"].dump()));
+        obj["truth"] = json::parse(truth->CompareJson(*best, obj.dump()));
         matched.insert(*best);
       }
     }

@@ -11,6 +11,7 @@
 #include "base/status.h"
 #include "blackboard/state.h"
 #include "exploration/truth.h"
+#include "geometry/polyhedron.h"
 
 namespace aex::exploration {
 
@@ -19,5 +20,14 @@ namespace aex::exploration {
 // Errors: a database without that session.
 Result<std::string> BuildReport(const blackboard::State& state, blackboard::SessionId session,
                                 const Truth* truth);
+
+// A stored model (the JSON text of an object.model descriptor) as a polyhedron. Errors: text
+// that is not such a model.
+Result<geometry::Polyhedron> ModelPolyhedron(const std::string& model_json);
+
+// The object's current model (object.model) as a polyhedron, for pictures and meshes. Errors:
+// no such object, an object without a model yet.
+Result<geometry::Polyhedron> StoredModel(const blackboard::State& state,
+                                         blackboard::EntityId object);
 
 }  // namespace aex::exploration

@@ -20,10 +20,9 @@ class Truth {
   // The index of the scene object nearest (in the table plane) to an explored position.
   virtual std::optional<int> Nearest(const geometry::Vec3& position) const = 0;
   // The report's "truth" object (JSON text) for scene object `index`, comparing it with the
-  // report's model (JSON text of the report's "model", or "null") and imprint ("null" or the
-  // report's "imprint").
-  virtual std::string CompareJson(int index, const std::string& model_json,
-                                  const std::string& imprint_json) const = 0;
+  // report's object (JSON text): its "model" (or null), "imprint" (or null) and "haptic_faces"
+  // (each traced face's normal and the corners where its edges meet).
+  virtual std::string CompareJson(int index, const std::string& object_json) const = 0;
   // The normal of the face of scene object `index` nearest in direction to `normal` (unit,
   // robot frame), or nothing when the object has no face within 20 deg of it.
   virtual std::optional<geometry::Vec3> FaceNormal(int index,

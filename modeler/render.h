@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/box.h"
 #include "modeler/polyhedron.h"
 
 namespace aex::modeler {
@@ -23,5 +24,10 @@ struct View {
 // Grey levels, row by row from the top: background 255, faces 60-230 by how squarely they
 // face the light, edges 20.
 std::vector<uint8_t> RenderGrey(const Polyhedron& p, const View& view);
+
+// Several solids in one picture, framed on `frame` rather than on themselves, so that pictures
+// of successive steps of an exploration (framed on the workspace) line up.
+std::vector<uint8_t> RenderGrey(const std::vector<Polyhedron>& solids, const geometry::Box3& frame,
+                                const View& view);
 
 }  // namespace aex::modeler

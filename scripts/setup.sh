@@ -17,6 +17,7 @@ packages=(
   libcli11-dev
   libspdlog-dev
   clang-format
+  gnuplot-nox
   systemd
 )
 

@@ -321,6 +321,8 @@ Result<TruthObject> Truth(const SceneObject& o, const std::string& path,
   if (!p.ok()) return p.status().WithContext(path);
   TruthObject t;
   t.id = o.id;
+  t.compliant = o.compliant;
+  t.stiffness_n_per_m = o.compliant ? o.stiffness_n_per_m : 0;
   t.polyhedron = std::move(p).value();
   t.surfaces = static_cast<int>(t.polyhedron.SurfacePlanes().size());
   t.vertices = t.polyhedron.UsedVertexCount();
@@ -340,6 +342,17 @@ Result<TruthObject> Truth(const SceneObject& o, const std::string& path,
   }
   t.volume_m3 = v6 / 6.0;
   t.centroid = v6 != 0 ? Vec3(moment / v6) : Vec3(Vec3::Zero());
+  // The category the reference's exploration gives it: compliant by its material, thin by its
+  // height (under 6 mm), concave where a vertex lies outside the plane of a face.
+  bool convex = true;
+  for (const geometry::PolyFace& f : t.polyhedron.faces) {
+    for (const Vec3& v : t.polyhedron.vertices)
+      convex = convex && t.polyhedron.planes[f.plane].SignedDistance(v) < 1e-7;
+  }
+  t.category = o.compliant                                       ? "compliant"
+               : t.polyhedron.Bounds().Size().z() < kThinHeightM ? "thin"
+               : convex                                          ? "convex"
+                                                                 : "concave";
   return t;
 }
 

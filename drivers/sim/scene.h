@@ -119,7 +119,14 @@ struct TruthObject {
   int surfaces = 0, vertices = 0, edges = 0, parallel_pairs = 0;
   Vec3 centroid = Vec3::Zero();  // of the volume
   double volume_m3 = 0;
+  bool compliant = false;
+  double stiffness_n_per_m = 0;  // a compliant object's; 0 for a rigid one
+  // "convex", "concave", "thin" (under kThinHeightM) or "compliant", as a report's category.
+  std::string category;
 };
+
+// A thin object's height is below this (the reference's thin planar objects: keys, wrenches).
+constexpr double kThinHeightM = 0.006;
 
 // Errors name the object ("objects[2] (wrench): ...").
 Result<TruthObject> GroundTruth(const SceneObject& object);

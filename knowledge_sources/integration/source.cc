@@ -35,7 +35,10 @@ class IntegrationSource : public KnowledgeSource {
       const bool planes = std::any_of(surfaces.begin(), surfaces.end(), [&](EntityId s) {
         return state.Current(s, "surface.plane") != nullptr;
       });
-      if (planes && EvidenceChanged(state, o)) out.push_back(o);
+      // A thin object has no surface of its own: its composite imprint is what is integrated
+      // (the category it gives).
+      const bool imprint = state.Current(o, "object.imprint") != nullptr;
+      if ((planes || imprint) && EvidenceChanged(state, o)) out.push_back(o);
     }
     return out;
   }

@@ -140,6 +140,48 @@ std::vector<Vec2> Composite::ContactCells() const {
   return out;
 }
 
+std::vector<Vec2> Composite::LargestContact() const {
+  std::vector<int> piece(value_.size(), -1);
+  std::vector<int> size;
+  std::vector<int> queue;
+  for (int r = 0; r < rows_; ++r) {
+    for (int c = 0; c < cols_; ++c) {
+      const size_t i = static_cast<size_t>(r) * cols_ + c;
+      if (piece[i] >= 0 || value(r, c) <= kContact) continue;
+      const int id = static_cast<int>(size.size());
+      size.push_back(0);
+      queue.assign(1, static_cast<int>(i));
+      piece[i] = id;
+      while (!queue.empty()) {
+        const int at = queue.back();
+        queue.pop_back();
+        ++size[id];
+        const int ar = at / cols_, ac = at % cols_;
+        for (int dr = -1; dr <= 1; ++dr) {
+          for (int dc = -1; dc <= 1; ++dc) {
+            const int nr = ar + dr, nc = ac + dc;
+            if (nr < 0 || nc < 0 || nr >= rows_ || nc >= cols_) continue;
+            const size_t n = static_cast<size_t>(nr) * cols_ + nc;
+            if (piece[n] >= 0 || value(nr, nc) <= kContact) continue;
+            piece[n] = id;
+            queue.push_back(static_cast<int>(n));
+          }
+        }
+      }
+    }
+  }
+  std::vector<Vec2> out;
+  if (size.empty()) return out;
+  const int largest = static_cast<int>(std::max_element(size.begin(), size.end()) - size.begin());
+  for (int r = 0; r < rows_; ++r) {
+    for (int c = 0; c < cols_; ++c) {
+      if (piece[static_cast<size_t>(r) * cols_ + c] == largest)
+        out.push_back(origin_ + pitch_ * Vec2(c + 0.5, r + 0.5));
+    }
+  }
+  return out;
+}
+
 std::vector<uint8_t> Composite::Grey() const {
   std::vector<uint8_t> out(value_.size());
   for (size_t i = 0; i < value_.size(); ++i) {
@@ -309,7 +351,7 @@ std::vector<Vec2> Boundary(const Composite& composite) {
 
 ImprintShape ShapeOf(const Composite& composite) {
   ImprintShape s;
-  const std::vector<Vec2> cells = composite.ContactCells();
+  const std::vector<Vec2> cells = composite.LargestContact();
   if (cells.empty()) return s;
   const double h = composite.pitch_m() / 2;
   s.area_m2 = cells.size() * composite.pitch_m() * composite.pitch_m();

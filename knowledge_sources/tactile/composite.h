@@ -61,6 +61,9 @@ class Composite {
 
   // Cell centres in contact (table plane).
   std::vector<geometry::Vec2> ContactCells() const;
+  // Those of the largest 8-connected piece of contact: one object is one piece, and a cell or
+  // two read in contact apart from it (noise, a press's edge on the table) are not the object.
+  std::vector<geometry::Vec2> LargestContact() const;
   // An 8-bit grey image of it (row 0 at the grid's low y), 0 where nothing was seen.
   std::vector<uint8_t> Grey() const;
 

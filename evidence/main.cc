@@ -1,0 +1,59 @@
+// The evidence: the reference's experiments explored by the code as it is, written as
+// docs/experiments.md with its pictures (scripts/evidence.sh runs it).
+//
+//   build/bin/evidence [--docs DIR] [--work DIR] [--stamp TEXT]
+//
+// --docs: where experiments.md and experiments/ go (docs/ of the checkout by default); --work:
+// the databases and scenes made on the way (a temporary directory by default); --stamp: when,
+// where and from what commit, as the document's first lines say. Exits 1 when a scene cannot
+// be explored or a file written, 3 when a figure misses its aim (the document is written).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "evidence/experiments.h"
+
+int main(int argc, char** argv) {
+  aex::evidence::ExperimentsOptions o;
+  o.paths.source_dir = AEX_SOURCE_DIR;
+  o.paths.plugin_dir = AEX_PLUGIN_DIR;
+  std::string docs = o.paths.source_dir + "/docs";
+  o.work_dir = (std::filesystem::temp_directory_path() / "aex-evidence").string();
+  o.stamp = "no date given";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 < argc && a == "--docs") {
+      docs = argv[++i];
+    } else if (i + 1 < argc && a == "--work") {
+      o.work_dir = argv[++i];
+    } else if (i + 1 < argc && a == "--stamp") {
+      o.stamp = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: evidence [--docs DIR] [--work DIR] [--stamp TEXT]\n");
+      return 2;
+    }
+  }
+  o.picture_dir = docs + "/experiments";
+  o.picture_link = "experiments";
+  aex::Result<aex::evidence::Experiments> e = aex::evidence::RunExperiments(o);
+  if (!e.ok()) {
+    std::fprintf(stderr, "evidence: %s\n", e.status().message().c_str());
+    return 1;
+  }
+  const std::string path = docs + "/experiments.md";
+  std::ofstream out(path);
+  out << e->markdown;
+  if (!out) {
+    std::fprintf(stderr, "evidence: cannot write %s\n", path.c_str());
+    return 1;
+  }
+  int missed = 0;
+  for (const aex::evidence::Check& c : e->checks) {
+    if (!c.ok())
+      std::fprintf(stderr, "not met: %s, %s\n", c.scene.c_str(), c.Text().c_str()), ++missed;
+  }
+  std::fprintf(stderr, "%s written: %zu checks, %d not met\n", path.c_str(), e->checks.size(),
+               missed);
+  return missed > 0 ? 3 : 0;
+}
