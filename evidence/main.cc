@@ -1,18 +1,22 @@
 // The evidence: the reference's experiments explored by the code as it is, written as
 // docs/experiments.md with its pictures (scripts/evidence.sh runs it).
 //
-//   build/bin/evidence [--docs DIR] [--work DIR] [--stamp TEXT]
+//   build/bin/evidence [--docs DIR] [--work DIR] [--stamp TEXT] [--sweep-draws N]
 //
 // --docs: where experiments.md and experiments/ go (docs/ of the checkout by default); --work:
 // the databases and scenes made on the way (a temporary directory by default); --stamp: when,
 // where and from what commit, as the document's first lines say. Exits 1 when a scene cannot
 // be explored or a file written, 3 when a figure misses its aim (the document is written).
+// --sweep-draws: the noise sweep's draws a scene and level (5; 0 leaves the sweep out).
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "evidence/experiments.h"
+#include "evidence/sweep.h"
 
 int main(int argc, char** argv) {
   aex::evidence::ExperimentsOptions o;
@@ -21,6 +25,7 @@ int main(int argc, char** argv) {
   std::string docs = o.paths.source_dir + "/docs";
   o.work_dir = (std::filesystem::temp_directory_path() / "aex-evidence").string();
   o.stamp = "no date given";
+  int sweep_draws = 5;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 < argc && a == "--docs") {
@@ -29,8 +34,11 @@ int main(int argc, char** argv) {
       o.work_dir = argv[++i];
     } else if (i + 1 < argc && a == "--stamp") {
       o.stamp = argv[++i];
+    } else if (i + 1 < argc && a == "--sweep-draws") {
+      sweep_draws = std::max(0, std::atoi(argv[++i]));
     } else {
-      std::fprintf(stderr, "usage: evidence [--docs DIR] [--work DIR] [--stamp TEXT]\n");
+      std::fprintf(stderr,
+                   "usage: evidence [--docs DIR] [--work DIR] [--stamp TEXT] [--sweep-draws N]\n");
       return 2;
     }
   }
@@ -41,9 +49,24 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "evidence: %s\n", e.status().message().c_str());
     return 1;
   }
+  std::string markdown = e->markdown;
+  if (sweep_draws > 0) {
+    aex::evidence::SweepOptions s;
+    s.paths = o.paths;
+    s.work_dir = o.work_dir;
+    s.picture_dir = o.picture_dir;
+    s.picture_link = o.picture_link;
+    s.draws = sweep_draws;
+    aex::Result<aex::evidence::Sweep> sweep = aex::evidence::RunSweep(s);
+    if (!sweep.ok()) {
+      std::fprintf(stderr, "evidence: the noise sweep: %s\n", sweep.status().message().c_str());
+      return 1;
+    }
+    markdown += sweep->markdown;
+  }
   const std::string path = docs + "/experiments.md";
   std::ofstream out(path);
-  out << e->markdown;
+  out << markdown;
   if (!out) {
     std::fprintf(stderr, "evidence: cannot write %s\n", path.c_str());
     return 1;

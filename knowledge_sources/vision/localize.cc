@@ -32,7 +32,8 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     return InvalidArgument("the camera image is empty or malformed");
   }
   Localization out;
-  out.histogram = DynamicThresholds(HistogramOf(img.pixels), options.thresholds);
+  const Histogram histogram = HistogramOf(img.pixels);
+  out.histogram = DynamicThresholds(histogram, options.thresholds);
   const auto& thresholds = out.histogram.thresholds;
   if (thresholds.empty()) {
     return FailedPrecondition(
@@ -43,24 +44,44 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), grey - 1) -
                             thresholds.begin());
   };
-  // The table: the class of the highest histogram peak.
-  int top = 0;
-  for (int p : out.histogram.peaks) {
-    if (out.histogram.smoothed[p] > out.histogram.smoothed[top]) top = p;
-  }
-  out.table_class = class_of(top);
+  // The table: the class with the most pixels. (Not the class of the highest histogram peak:
+  // with noisy grey levels the table's peak spreads out and flattens, while the black around
+  // the table piles up at grey level 0 where the noise is clipped, and outgrows it.)
+  std::vector<double> mass(thresholds.size() + 1, 0);
+  for (int grey = 0; grey < static_cast<int>(histogram.size()); ++grey)
+    mass[class_of(grey)] += histogram[grey];
+  out.table_class = static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
   // Pixels of a class above the table's (brighter) and below it (darker), on the table.
   cv::Mat bright(img.height, img.width, CV_8UC1), dark(img.height, img.width, CV_8UC1);
+  cv::Mat on_table(img.height, img.width, CV_8UC1);
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
       const int c = class_of(img.at(x, y));
-      bool object = c != out.table_class;
-      if (object && !options.table_area.empty()) {
+      bool inside = true;
+      if (!options.table_area.empty()) {
         const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
-        object = q && options.table_area.Contains(geometry::Vec2(q->x(), q->y()));
+        inside = q && options.table_area.Contains(geometry::Vec2(q->x(), q->y()));
       }
-      bright.at<uint8_t>(y, x) = object && c > out.table_class ? 255 : 0;
-      dark.at<uint8_t>(y, x) = object && c < out.table_class ? 255 : 0;
+      on_table.at<uint8_t>(y, x) = inside ? 255 : 0;
+      bright.at<uint8_t>(y, x) = inside && c > out.table_class ? 255 : 0;
+      dark.at<uint8_t>(y, x) = c < out.table_class ? 255 : 0;
+    }
+  }
+  // The dark around the table reaches the image's border: none of it is an object, not even
+  // the strip of it that a camera a little off its calibration sees inside the table's area.
+  {
+    cv::Mat labels;
+    const int m = cv::connectedComponents(dark, labels, 8, CV_32S);
+    std::vector<char> around(m, 0);
+    for (int x = 0; x < img.width; ++x)
+      around[labels.at<int>(0, x)] = around[labels.at<int>(img.height - 1, x)] = 1;
+    for (int y = 0; y < img.height; ++y)
+      around[labels.at<int>(y, 0)] = around[labels.at<int>(y, img.width - 1)] = 1;
+    around[0] = 0;
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        if (around[labels.at<int>(y, x)] || !on_table.at<uint8_t>(y, x)) dark.at<uint8_t>(y, x) = 0;
+      }
     }
   }
   // A dark patch that touches a brighter object is its shadow on the table, or a face of it in
@@ -87,6 +108,20 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   }
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  // What is no more than a pixel or two wide is no object: the blurred rim of the table's edge,
+  // which reads darker than the table, a line of noisy pixels. A region counts by what of it an
+  // opening (3 x 3) leaves; an object of 15 mm (20 pixels) or a key's shaft (7) keeps nearly
+  // all, and keeps its own pixels.
+  std::vector<int> solid(n, 0);
+  {
+    cv::Mat opened;
+    cv::morphologyEx(mask, opened, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8UC1));
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        if (opened.at<uint8_t>(y, x)) ++solid[labels.at<int>(y, x)];
+      }
+    }
+  }
   out.thresholded.width = img.width;
   out.thresholded.height = img.height;
   out.thresholded.pixels.assign(img.pixels.size(), 0);
@@ -96,7 +131,7 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
     const int area = stats.at<int>(k, cv::CC_STAT_AREA);
     const bool border = x == 0 || y == 0 || x + w == img.width || y + h == img.height;
-    if (area < options.min_region_px || border) continue;
+    if (area < options.min_region_px || solid[k] < options.min_region_px || border) continue;
     Region r;
     r.pixels = area;
     r.centroid_px =
