@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "drivers/sim/camera.h"
 
 namespace aex::knowledge_sources::vision {
@@ -14,18 +17,29 @@ struct Measured {
   double worst_mm = 0;
 };
 
-// Localises the objects of a scene in its simulated image and matches them to the truth.
-Measured LocalizeScene(const std::string& name) {
+// Localises the objects of a scene in its simulated image and matches them to the truth;
+// `vision` overrides the camera's settings (its noise, its calibration), `seed` the scene's; with
+// `on_table` only what lies on the table counts, as vision.localize_objects has it.
+Measured LocalizeScene(const std::string& name, const nlohmann::json& vision = {}, int seed = 0,
+                       bool on_table = false) {
   const std::string rules = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";
   const ProfileKeys keys = *LoadProfileKeys(rules);
-  const Scene scene =
-      *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/" + name + ".json", keys);
+  std::ifstream in(std::string(AEX_SOURCE_DIR) + "/scenes/" + name + ".json");
+  nlohmann::json j = nlohmann::json::parse(in);
+  if (!vision.is_null()) j["sensors"]["vision"] = vision;
+  if (seed != 0) j["seed"] = seed;
+  const Scene scene = *ParseScene(j.dump(), name, keys);
   const World world = *World::Create(scene);
   const Profiles profiles = *Profiles::Load(rules, scene);
   SimCamera camera(&world, profiles, nullptr);
   auto frame = camera.Capture();
   EXPECT_TRUE(frame.ok());
-  Result<Localization> loc = LocalizeObjects(*frame, scene.workspace.min().z());
+  LocalizeOptions options;
+  if (on_table) {
+    options.table_area.Extend(scene.workspace.min().head<2>() + geometry::Vec2(0.002, 0.002));
+    options.table_area.Extend(scene.workspace.max().head<2>() - geometry::Vec2(0.002, 0.002));
+  }
+  Result<Localization> loc = LocalizeObjects(*frame, scene.workspace.min().z(), options);
   EXPECT_TRUE(loc.ok()) << loc.status().ToString();
   Measured m;
   m.expected = static_cast<int>(scene.objects.size());
@@ -51,6 +65,23 @@ TEST(LocalizeTest, FindsEveryObjectOfScenes1To6) {
     // The region is where the top appears in perspective: a tall object's lies off its
     // centroid by several millimetres.
     EXPECT_LT(m.worst_mm, 10.0) << name;
+  }
+}
+
+// Four times the default profile's grey noise (8 levels) and the camera's calibration errors
+// (2 mm, 1.2 deg), five draws: every object still found once (the whole table was one object,
+// or the dark beyond its edge a second one, before).
+TEST(LocalizeTest, NoisyImagesAndACameraOffItsCalibrationFindEachObjectOnce) {
+  for (const char* name : {"experiment-1", "experiment-6"}) {
+    for (int seed = 1; seed <= 5; ++seed) {
+      const Measured m = LocalizeScene(
+          name, {{"grey_noise", 8.0}, {"calibration_m", 0.002}, {"calibration_deg", 1.2}}, seed,
+          true);
+      EXPECT_EQ(m.found, m.expected) << name << " seed " << seed;
+      // Where the camera believes it is: 1.2 deg at 0.42 m is 9 mm, the offset 2 mm more, and
+      // a tall object's top lies off its centroid in perspective (up to 10 mm, as above).
+      EXPECT_LT(m.worst_mm, 20.0) << name << " seed " << seed;
+    }
   }
 }
 
