@@ -2,12 +2,15 @@
 // docs/experiments.md with its pictures (scripts/evidence.sh runs it).
 //
 //   build/bin/evidence [--docs DIR] [--work DIR] [--stamp TEXT] [--sweep-draws N]
+//                      [--performance REPETITIONS]
 //
 // --docs: where experiments.md and experiments/ go (docs/ of the checkout by default); --work:
 // the databases and scenes made on the way (a temporary directory by default); --stamp: when,
 // where and from what commit, as the document's first lines say. Exits 1 when a scene cannot
 // be explored or a file written, 3 when a figure misses its aim (the document is written).
 // --sweep-draws: the noise sweep's draws a scene and level (5; 0 leaves the sweep out).
+// --performance: also runs the benchmarks (build/bin/*_bench), the median of REPETITIONS runs
+// each, and writes docs/performance.md.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +19,7 @@
 #include <string>
 
 #include "evidence/experiments.h"
+#include "evidence/performance.h"
 #include "evidence/sweep.h"
 
 int main(int argc, char** argv) {
@@ -26,6 +30,7 @@ int main(int argc, char** argv) {
   o.work_dir = (std::filesystem::temp_directory_path() / "aex-evidence").string();
   o.stamp = "no date given";
   int sweep_draws = 5;
+  int repetitions = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 < argc && a == "--docs") {
@@ -34,11 +39,14 @@ int main(int argc, char** argv) {
       o.work_dir = argv[++i];
     } else if (i + 1 < argc && a == "--stamp") {
       o.stamp = argv[++i];
+    } else if (i + 1 < argc && a == "--performance") {
+      repetitions = std::max(1, std::atoi(argv[++i]));
     } else if (i + 1 < argc && a == "--sweep-draws") {
       sweep_draws = std::max(0, std::atoi(argv[++i]));
     } else {
       std::fprintf(stderr,
-                   "usage: evidence [--docs DIR] [--work DIR] [--stamp TEXT] [--sweep-draws N]\n");
+                   "usage: evidence [--docs DIR] [--work DIR] [--stamp TEXT] [--sweep-draws N] "
+                   "[--performance REPETITIONS]\n");
       return 2;
     }
   }
@@ -70,6 +78,25 @@ int main(int argc, char** argv) {
   if (!out) {
     std::fprintf(stderr, "evidence: cannot write %s\n", path.c_str());
     return 1;
+  }
+  if (repetitions > 0) {
+    aex::evidence::PerformanceOptions p;
+    p.bench_dir = AEX_BENCH_DIR;
+    p.work_dir = o.work_dir + "/bench";
+    p.repetitions = repetitions;
+    p.stamp = o.stamp;
+    aex::Result<std::string> doc = aex::evidence::RunPerformance(p);
+    if (!doc.ok()) {
+      std::fprintf(stderr, "evidence: the benchmarks: %s\n", doc.status().message().c_str());
+      return 1;
+    }
+    std::ofstream perf(docs + "/performance.md");
+    perf << *doc;
+    if (!perf) {
+      std::fprintf(stderr, "evidence: cannot write %s/performance.md\n", docs.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "%s/performance.md written\n", docs.c_str());
   }
   int missed = 0;
   for (const aex::evidence::Check& c : e->checks) {

@@ -12,5 +12,5 @@ bash scripts/build.sh
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo "not a git checkout")
 stamp="$(date -u +%F), $(nproc) cores ($cpu), commit $commit"
-build/bin/evidence --docs docs --stamp "$stamp"
+build/bin/evidence --docs docs --stamp "$stamp" --performance 5
 echo "evidence: docs/experiments.md and docs/experiments/ written"

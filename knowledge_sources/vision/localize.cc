@@ -51,19 +51,12 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   for (int grey = 0; grey < static_cast<int>(histogram.size()); ++grey)
     mass[class_of(grey)] += histogram[grey];
   out.table_class = static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
-  // Pixels of a class above the table's (brighter) and below it (darker), on the table.
+  // Pixels of a class above the table's (brighter) and below it (darker).
   cv::Mat bright(img.height, img.width, CV_8UC1), dark(img.height, img.width, CV_8UC1);
-  cv::Mat on_table(img.height, img.width, CV_8UC1);
   for (int y = 0; y < img.height; ++y) {
     for (int x = 0; x < img.width; ++x) {
       const int c = class_of(img.at(x, y));
-      bool inside = true;
-      if (!options.table_area.empty()) {
-        const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
-        inside = q && options.table_area.Contains(geometry::Vec2(q->x(), q->y()));
-      }
-      on_table.at<uint8_t>(y, x) = inside ? 255 : 0;
-      bright.at<uint8_t>(y, x) = inside && c > out.table_class ? 255 : 0;
+      bright.at<uint8_t>(y, x) = c > out.table_class ? 255 : 0;
       dark.at<uint8_t>(y, x) = c < out.table_class ? 255 : 0;
     }
   }
@@ -80,7 +73,18 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     around[0] = 0;
     for (int y = 0; y < img.height; ++y) {
       for (int x = 0; x < img.width; ++x) {
-        if (around[labels.at<int>(y, x)] || !on_table.at<uint8_t>(y, x)) dark.at<uint8_t>(y, x) = 0;
+        if (around[labels.at<int>(y, x)]) dark.at<uint8_t>(y, x) = 0;
+      }
+    }
+  }
+  // Only what lies on the table (the camera's rays through the pixel, on its plane).
+  if (!options.table_area.empty()) {
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        if (!bright.at<uint8_t>(y, x) && !dark.at<uint8_t>(y, x)) continue;
+        const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
+        if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y())))
+          bright.at<uint8_t>(y, x) = dark.at<uint8_t>(y, x) = 0;
       }
     }
   }

@@ -1,0 +1,79 @@
+// docs/performance.md from the benchmarks' outputs: medians picked, ratios against the
+// baselines, aims judged; a benchmark missing is an error that names it.
+#include "evidence/performance.h"
+
+#include <gtest/gtest.h>
+
+namespace aex::evidence {
+namespace {
+
+using nlohmann::json;
+
+// An aggregate as Google Benchmark writes it (the mean too, to be passed over).
+void Add(json* out, const std::string& name, double real_time, const std::string& unit,
+         double per_s = 0) {
+  for (const char* aggregate : {"mean", "median"}) {
+    json b = {{"run_name", name},
+              {"run_type", "aggregate"},
+              {"aggregate_name", aggregate},
+              {"real_time", aggregate == std::string("mean") ? 1e9 : real_time},
+              {"time_unit", unit}};
+    if (per_s > 0) b["items_per_second"] = aggregate == std::string("mean") ? 1.0 : per_s;
+    (*out)["benchmarks"].push_back(b);
+  }
+}
+
+std::map<std::string, json> Outputs() {
+  std::map<std::string, json> o;
+  for (int n : {1, 10, 1000}) {
+    const std::string arg = "/" + std::to_string(n) + "/real_time";
+    Add(&o["blackboard_bench"], "BM_PlainSqliteInsert" + arg, 1, "ns", 1000 * n);
+    Add(&o["blackboard_bench"], "BM_BlackboardCommit" + arg, 1, "ns", (n == 1 ? 500 : 900) * n);
+    Add(&o["blackboard_bench"], "BM_BlackboardCommitWhileReading" + arg, 1, "ns", 850 * n);
+  }
+  for (int n : {10, 100, 1000, 10000}) {
+    Add(&o["modeler_bench"], "BM_Qhull/" + std::to_string(n), 100.0 * n, "us");
+    Add(&o["modeler_bench"], "BM_Clipping/" + std::to_string(n), (n <= 100 ? 80.0 : 250.0) * n,
+        "us");
+  }
+  Add(&o["modeler_bench"], "BM_TripleIntersection/10", 5000, "us");
+  Add(&o["knowledge_sources_bench"], "BM_DynamicThresholdAndLabel", 3.0, "ms");
+  Add(&o["knowledge_sources_bench"], "BM_OtsuAndLabel", 1.0, "ms");
+  for (int n : {10, 100, 1000})
+    Add(&o["scheduler_bench"], "BM_Decide/" + std::to_string(n), 0.01 * n, "ms");
+  return o;
+}
+
+TEST(PerformanceTest, RatiosOfTheMediansAgainstTheBaselinesWithTheirAims) {
+  Result<std::string> md = PerformanceMarkdown(Outputs(), "status 0.93x\n", "today", 5);
+  ASSERT_TRUE(md.ok()) << md.status().ToString();
+  // The store: 500 / 1000 at one descriptor an action (below 0.8), 900 / 1000 above.
+  EXPECT_NE(md->find("| 1 | 1000 | 500 | 0.50 | 850 | 0.85 | **not met** |"), std::string::npos)
+      << *md;
+  EXPECT_NE(md->find("| 10 | 10000 | 9000 | 0.90 | 8500 | 0.85 | met |"), std::string::npos);
+  // The modeler: 0.8 of Qhull up to 100 (met), 2.5 at 1,000 (not), none asked at 10,000.
+  EXPECT_NE(md->find("| 100 | 10000.0 | 8000.0 | 0.80 | — | — | met |"), std::string::npos);
+  EXPECT_NE(md->find("| 1000 | 100000.0 | 250000.0 | 2.50 | — | — | **not met** |"),
+            std::string::npos);
+  EXPECT_NE(md->find("| 10 | 1000.0 | 800.0 | 0.80 | 5000.0 | 5.00 | met |"), std::string::npos);
+  // Vision at 3x Otsu, the aim 2x.
+  EXPECT_NE(md->find("| 3.000 | 1.000 | 3.00 | **not met** |"), std::string::npos);
+  // A decision among 100 activations in 1 ms: 0.2 % of a settle, the aim (under 1 ms) not met.
+  EXPECT_NE(md->find("| 100 | 1.000 | 0.200 % | **not met** |"), std::string::npos);
+  EXPECT_NE(md->find("status 0.93x"), std::string::npos);
+  EXPECT_NE(md->find("median of 5 repetitions"), std::string::npos);
+}
+
+TEST(PerformanceTest, ABenchmarkMissingIsAnErrorThatNamesIt) {
+  std::map<std::string, json> o = Outputs();
+  o["knowledge_sources_bench"]["benchmarks"] = json::array();
+  Result<std::string> md = PerformanceMarkdown(o, "", "today", 5);
+  ASSERT_FALSE(md.ok());
+  EXPECT_NE(md.status().message().find("BM_DynamicThresholdAndLabel"), std::string::npos);
+  o.erase("modeler_bench");
+  EXPECT_NE(PerformanceMarkdown(o, "", "today", 5).status().message().find("modeler_bench"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace aex::evidence
