@@ -262,6 +262,7 @@ struct SqliteStore::Impl {
   Status InsertDescriptor(const Descriptor& d);
   Status InsertStatus(const StatusChange& s);
   Status InsertEntity(const Entity& e);
+  Status WithoutFsync(Stmt& statement, const char* doing);
 };
 
 SqliteStore::SqliteStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -475,6 +476,18 @@ Status SqliteStore::AddSession(const Session& s) {
   return impl_->insert_session.Run("storing a session");
 }
 
+// A write that must outlive the process but need not wait for the disk: with synchronous =
+// NORMAL a WAL commit is written to the log without an fsync, so a killed process leaves it
+// there, and the next FULL commit's fsync of the log (which holds every frame before its own)
+// makes it durable. The start of an action and a decision pay no fsync of their own: one a step,
+// the action's commit.
+Status SqliteStore::Impl::WithoutFsync(Stmt& statement, const char* doing) {
+  AEX_RETURN_IF_ERROR(Exec(db.get(), path, "PRAGMA synchronous = NORMAL", "setting synchronous"));
+  const Status written = statement.Run(doing);
+  AEX_RETURN_IF_ERROR(Exec(db.get(), path, "PRAGMA synchronous = FULL", "setting synchronous"));
+  return written;
+}
+
 Status SqliteStore::StartAction(const Action& a) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
   impl_->insert_action.Bind(1, a.id)
@@ -485,7 +498,7 @@ Status SqliteStore::StartAction(const Action& a) {
       .BindId(6, a.target)
       .Bind(7, Name(a.state))
       .Bind(8, a.started_at);
-  return impl_->insert_action.Run("storing the start of an action");
+  return impl_->WithoutFsync(impl_->insert_action, "storing the start of an action");
 }
 
 Status SqliteStore::Impl::InsertEntity(const Entity& e) {
@@ -587,7 +600,7 @@ Status SqliteStore::AddDecision(const Decision& d) {
       .BindId(7, d.target)
       .BindId(8, d.action)
       .Bind(9, d.explanation_json);
-  return impl_->insert_decision.Run("storing a decision");
+  return impl_->WithoutFsync(impl_->insert_decision, "storing a decision");
 }
 
 Result<Observation> SqliteStore::ReadObservation(ObservationId id) const {

@@ -45,7 +45,9 @@ class Store {
   virtual Result<StoredData> Load() = 0;
 
   virtual Status AddSession(const Session& session) = 0;
-  // Records that an action started (durably: a crash afterwards leaves it 'running').
+  // Records that an action started: a crash of the process afterwards leaves it 'running'. (The
+  // SQLite store writes it without waiting for the disk; the action's commit, or the next one,
+  // makes it durable against a power loss too.)
   virtual Status StartAction(const Action& action) = 0;
   // One transaction; on error nothing of it is stored.
   virtual Status CommitAction(const ActionCommit& commit) = 0;
