@@ -6,8 +6,21 @@
 namespace aex::knowledge_sources::vision {
 
 Histogram HistogramOf(const std::vector<uint8_t>& pixels) {
+  // Four integer tallies, one for every fourth pixel: most pixels of an image are the table's
+  // few grey levels, and one tally would wait on its own last increment of the same bin.
+  std::array<std::array<uint32_t, 256>, 4> count{};
+  const size_t n = pixels.size();
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    ++count[0][pixels[i]];
+    ++count[1][pixels[i + 1]];
+    ++count[2][pixels[i + 2]];
+    ++count[3][pixels[i + 3]];
+  }
+  for (; i < n; ++i) ++count[0][pixels[i]];
   Histogram h{};
-  for (uint8_t p : pixels) h[p] += 1.0;
+  for (int g = 0; g < 256; ++g)
+    h[g] = static_cast<double>(count[0][g]) + count[1][g] + count[2][g] + count[3][g];
   return h;
 }
 

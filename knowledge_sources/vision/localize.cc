@@ -40,7 +40,7 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
         "the image has a single grey-level mode (too dark, saturated, or "
         "nothing on the table): no threshold separates objects");
   }
-  auto class_of = [&](int grey) {
+  const auto class_of = [&](int grey) {
     return static_cast<int>(std::upper_bound(thresholds.begin(), thresholds.end(), grey - 1) -
                             thresholds.begin());
   };
@@ -51,66 +51,82 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   for (int grey = 0; grey < static_cast<int>(histogram.size()); ++grey)
     mass[class_of(grey)] += histogram[grey];
   out.table_class = static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
-  // Pixels of a class above the table's (brighter) and below it (darker).
-  cv::Mat bright(img.height, img.width, CV_8UC1), dark(img.height, img.width, CV_8UC1);
-  for (int y = 0; y < img.height; ++y) {
-    for (int x = 0; x < img.width; ++x) {
-      const int c = class_of(img.at(x, y));
-      bright.at<uint8_t>(y, x) = c > out.table_class ? 255 : 0;
-      dark.at<uint8_t>(y, x) = c < out.table_class ? 255 : 0;
-    }
+  // Pixels of a class above the table's (brighter) and below it (darker), by a table of the
+  // 256 grey levels.
+  cv::Mat to_bright(1, 256, CV_8UC1), to_dark(1, 256, CV_8UC1);
+  for (int grey = 0; grey < 256; ++grey) {
+    const int c = class_of(grey);
+    to_bright.at<uint8_t>(grey) = c > out.table_class ? 255 : 0;
+    to_dark.at<uint8_t>(grey) = c < out.table_class ? 255 : 0;
   }
-  // The dark around the table reaches the image's border: none of it is an object, not even
-  // the strip of it that a camera a little off its calibration sees inside the table's area.
-  {
-    cv::Mat labels;
-    const int m = cv::connectedComponents(dark, labels, 8, CV_32S);
-    std::vector<char> around(m, 0);
-    for (int x = 0; x < img.width; ++x)
-      around[labels.at<int>(0, x)] = around[labels.at<int>(img.height - 1, x)] = 1;
-    for (int y = 0; y < img.height; ++y)
-      around[labels.at<int>(y, 0)] = around[labels.at<int>(y, img.width - 1)] = 1;
-    around[0] = 0;
-    for (int y = 0; y < img.height; ++y) {
-      for (int x = 0; x < img.width; ++x) {
-        if (around[labels.at<int>(y, x)]) dark.at<uint8_t>(y, x) = 0;
-      }
-    }
-  }
-  // Only what lies on the table (the camera's rays through the pixel, on its plane).
+  const cv::Mat image(img.height, img.width, CV_8UC1, const_cast<uint8_t*>(img.pixels.data()));
+  // The working images, kept from one call to the next on each thread: a frame's worth of fresh
+  // memory is paged in anew on every call otherwise, which costs more than the labelling.
+  thread_local struct {
+    cv::Mat bright, dark, mask, near_bright, dark_labels, labels, stats, centroids, opened;
+  } scratch;
+  cv::Mat& bright = scratch.bright;
+  cv::Mat& dark = scratch.dark;
+  cv::LUT(image, to_bright, bright);
+  cv::LUT(image, to_dark, dark);
+  // Only what lies on the table (the camera's ray through the pixel, on its plane).
   if (!options.table_area.empty()) {
     for (int y = 0; y < img.height; ++y) {
+      uint8_t* b = bright.ptr<uint8_t>(y);
       for (int x = 0; x < img.width; ++x) {
-        if (!bright.at<uint8_t>(y, x) && !dark.at<uint8_t>(y, x)) continue;
+        if (!b[x]) continue;
         const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
-        if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y())))
-          bright.at<uint8_t>(y, x) = dark.at<uint8_t>(y, x) = 0;
+        if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) b[x] = 0;
       }
     }
   }
-  // A dark patch that touches a brighter object is its shadow on the table, or a face of it in
-  // shade: left out, or a shadow would join the object to a neighbour it falls on (the range
-  // sensor's scans give the object's box its sides). A dark patch on its own is a dark object.
-  cv::Mat mask = bright.clone();
+  // The dark patches, each kept as an object unless
+  // - it reaches the image's border: the dark around the table (not even the strip of it that
+  //   a camera a little off its calibration sees inside the table's area is an object);
+  // - it touches a brighter object: its shadow on the table, or a face of it in shade (left
+  //   out, or a shadow would join the object to a neighbour it falls on; the range sensor's
+  //   scans give the object's box its sides).
+  // A dark patch on its own is a dark object.
+  cv::Mat& mask = scratch.mask;
+  bright.copyTo(mask);
   {
-    cv::Mat near_bright, dark_labels;
+    cv::Mat& near_bright = scratch.near_bright;
+    cv::Mat& dark_labels = scratch.dark_labels;
     cv::dilate(bright, near_bright, cv::Mat::ones(3, 3, CV_8UC1));
     const int m = cv::connectedComponents(dark, dark_labels, 8, CV_32S);
-    std::vector<char> shadow(m, 0);
-    for (int y = 0; y < img.height; ++y) {
-      for (int x = 0; x < img.width; ++x) {
-        const int k = dark_labels.at<int>(y, x);
-        if (k > 0 && near_bright.at<uint8_t>(y, x)) shadow[k] = 1;
-      }
+    std::vector<char> dropped(m, 0);
+    for (int x = 0; x < img.width; ++x) {
+      dropped[dark_labels.at<int>(0, x)] = 1;
+      dropped[dark_labels.at<int>(img.height - 1, x)] = 1;
     }
     for (int y = 0; y < img.height; ++y) {
+      dropped[dark_labels.at<int>(y, 0)] = 1;
+      dropped[dark_labels.at<int>(y, img.width - 1)] = 1;
+    }
+    for (int y = 0; y < img.height; ++y) {
+      const int* k = dark_labels.ptr<int>(y);
+      const uint8_t* near = near_bright.ptr<uint8_t>(y);
       for (int x = 0; x < img.width; ++x) {
-        const int k = dark_labels.at<int>(y, x);
-        if (k > 0 && !shadow[k]) mask.at<uint8_t>(y, x) = 255;
+        if (k[x] > 0 && near[x]) dropped[k[x]] = 1;
+      }
+    }
+    dropped[0] = 1;
+    for (int y = 0; y < img.height; ++y) {
+      const int* k = dark_labels.ptr<int>(y);
+      uint8_t* out_row = mask.ptr<uint8_t>(y);
+      for (int x = 0; x < img.width; ++x) {
+        if (dropped[k[x]]) continue;
+        if (!options.table_area.empty()) {
+          const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
+          if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) continue;
+        }
+        out_row[x] = 255;
       }
     }
   }
-  cv::Mat labels, stats, centroids;
+  cv::Mat& labels = scratch.labels;
+  cv::Mat& stats = scratch.stats;
+  cv::Mat& centroids = scratch.centroids;
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
   // What is no more than a pixel or two wide is no object: the blurred rim of the table's edge,
   // which reads darker than the table, a line of noisy pixels. A region counts by what of it an
@@ -118,12 +134,12 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   // all, and keeps its own pixels.
   std::vector<int> solid(n, 0);
   {
-    cv::Mat opened;
+    cv::Mat& opened = scratch.opened;
     cv::morphologyEx(mask, opened, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8UC1));
     for (int y = 0; y < img.height; ++y) {
-      for (int x = 0; x < img.width; ++x) {
-        if (opened.at<uint8_t>(y, x)) ++solid[labels.at<int>(y, x)];
-      }
+      const int* k = labels.ptr<int>(y);
+      const uint8_t* o = opened.ptr<uint8_t>(y);
+      for (int x = 0; x < img.width; ++x) solid[k[x]] += o[x] != 0;
     }
   }
   out.thresholded.width = img.width;
@@ -151,10 +167,9 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     out.regions.push_back(r);
   }
   for (int y = 0; y < img.height; ++y) {
-    for (int x = 0; x < img.width; ++x) {
-      if (keep[labels.at<int>(y, x)])
-        out.thresholded.pixels[static_cast<size_t>(y) * img.width + x] = 255;
-    }
+    const int* k = labels.ptr<int>(y);
+    uint8_t* t = out.thresholded.pixels.data() + static_cast<size_t>(y) * img.width;
+    for (int x = 0; x < img.width; ++x) t[x] = keep[k[x]] ? 255 : 0;
   }
   std::sort(out.regions.begin(), out.regions.end(),
             [](const Region& a, const Region& b) { return a.pixels > b.pixels; });
