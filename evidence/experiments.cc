@@ -70,6 +70,30 @@ const json* Object(const json& report, const std::string& id) {
   return nullptr;
 }
 
+// Which mechanisms measured the object's surfaces first (what found the faces the reference's
+// arm could not reach, for one), from the blackboard.
+std::string FoundBy(const blackboard::State& s, const json& o) {
+  std::map<std::string, int> by;
+  for (blackboard::EntityId e : s.EntitiesOfKind(blackboard::EntityKind::kObject)) {
+    if (s.entity(e)->label != o.value("id", "")) continue;
+    for (blackboard::EntityId surface : s.Children(e, blackboard::EntityKind::kSurface)) {
+      const blackboard::Descriptor* plane = s.Current(surface, "surface.plane");
+      const std::vector<const blackboard::Descriptor*> history =
+          s.History(surface, "surface.plane");
+      if (plane == nullptr || history.empty()) continue;
+      ++by[history.front()->provenance.knowledge_source];
+    }
+  }
+  if (by.empty()) return "";
+  std::string out = "Surfaces first measured by: ";
+  bool first = true;
+  for (const auto& [ks, n] : by) {
+    out += (first ? "" : ", ") + ks + " " + std::to_string(n);
+    first = false;
+  }
+  return out + " (surfaces on the blackboard; the model merges those of one plane).\n";
+}
+
 bool Rigid(const json& o) {
   const std::string c = o["truth"].value("category", "");
   return c == "convex" || c == "concave";
@@ -306,6 +330,7 @@ Status Builder::Experiment(int n, const std::string& title) {
   for (const json& o : r["objects"]) {
     if (!o.contains("truth")) continue;
     ObjectSection(scene, o);
+    if (run->blackboard != nullptr && Rigid(o)) md_ += FoundBy(*run->blackboard->snapshot(), o);
     ObjectChecks(scene, o);
   }
   md_ += "\n" + std::to_string(SensingActions(r)) + " sensing actions (" + BySensor(r) +

@@ -228,7 +228,8 @@ Result<Sweep> RunSweep(const SweepOptions& o) {
       "title 'worst', $generated using 1:4 with linespoints title 'generated, mean', $generated "
       "using 1:5 with linespoints title 'worst'\n";
   script +=
-      "set title 'objects exact'\nset ylabel '%'\nset yrange [0:105]\nplot $experiments using "
+      "set title 'objects exact'\nset ylabel '%'\nset yrange [0:105]\nset key bottom left\n"
+      "plot $experiments using "
       "1:6 with linespoints title 'experiments 1-3', $generated using 1:6 with linespoints title "
       "'generated'\nunset multiplot\n";
   AEX_RETURN_IF_ERROR(Gnuplot(script));
