@@ -63,7 +63,8 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   // The working images, kept from one call to the next on each thread: a frame's worth of fresh
   // memory is paged in anew on every call otherwise, which costs more than the labelling.
   thread_local struct {
-    cv::Mat bright, dark, mask, near_bright, dark_labels, labels, stats, centroids, opened;
+    cv::Mat bright, dark, mask, near_bright, seeds, labels, stats, centroids, opened;
+    std::vector<cv::Point> points;
   } scratch;
   cv::Mat& bright = scratch.bright;
   cv::Mat& dark = scratch.dark;
@@ -88,41 +89,33 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   //   scans give the object's box its sides).
   // A dark patch on its own is a dark object.
   cv::Mat& mask = scratch.mask;
-  bright.copyTo(mask);
   {
+    // Each such patch is filled away from a seed in it (a border pixel, a pixel next to a
+    // brighter one): a flood fill a patch, where labelling them all would visit every pixel.
     cv::Mat& near_bright = scratch.near_bright;
-    cv::Mat& dark_labels = scratch.dark_labels;
     cv::dilate(bright, near_bright, cv::Mat::ones(3, 3, CV_8UC1));
-    const int m = cv::connectedComponents(dark, dark_labels, 8, CV_32S);
-    std::vector<char> dropped(m, 0);
-    for (int x = 0; x < img.width; ++x) {
-      dropped[dark_labels.at<int>(0, x)] = 1;
-      dropped[dark_labels.at<int>(img.height - 1, x)] = 1;
-    }
-    for (int y = 0; y < img.height; ++y) {
-      dropped[dark_labels.at<int>(y, 0)] = 1;
-      dropped[dark_labels.at<int>(y, img.width - 1)] = 1;
-    }
-    for (int y = 0; y < img.height; ++y) {
-      const int* k = dark_labels.ptr<int>(y);
-      const uint8_t* near = near_bright.ptr<uint8_t>(y);
-      for (int x = 0; x < img.width; ++x) {
-        if (k[x] > 0 && near[x]) dropped[k[x]] = 1;
-      }
-    }
-    dropped[0] = 1;
-    for (int y = 0; y < img.height; ++y) {
-      const int* k = dark_labels.ptr<int>(y);
-      uint8_t* out_row = mask.ptr<uint8_t>(y);
-      for (int x = 0; x < img.width; ++x) {
-        if (dropped[k[x]]) continue;
-        if (!options.table_area.empty()) {
+    const auto drop = [&](int x, int y) {
+      if (dark.at<uint8_t>(y, x))
+        cv::floodFill(dark, cv::Point(x, y), cv::Scalar(0), nullptr, cv::Scalar(0), cv::Scalar(0),
+                      8);
+    };
+    for (int x = 0; x < img.width; ++x) drop(x, 0), drop(x, img.height - 1);
+    for (int y = 0; y < img.height; ++y) drop(0, y), drop(img.width - 1, y);
+    cv::Mat& seeds = scratch.seeds;
+    cv::bitwise_and(dark, near_bright, seeds);
+    cv::findNonZero(seeds, scratch.points);
+    for (const cv::Point& p : scratch.points) drop(p.x, p.y);
+    if (!options.table_area.empty()) {
+      for (int y = 0; y < img.height; ++y) {
+        uint8_t* d = dark.ptr<uint8_t>(y);
+        for (int x = 0; x < img.width; ++x) {
+          if (!d[x]) continue;
           const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
-          if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) continue;
+          if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) d[x] = 0;
         }
-        out_row[x] = 255;
       }
     }
+    cv::bitwise_or(bright, dark, mask);
   }
   cv::Mat& labels = scratch.labels;
   cv::Mat& stats = scratch.stats;
@@ -132,14 +125,21 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   // which reads darker than the table, a line of noisy pixels. A region counts by what of it an
   // opening (3 x 3) leaves; an object of 15 mm (20 pixels) or a key's shaft (7) keeps nearly
   // all, and keeps its own pixels.
+  // Counted within each region's box (the background, most of the image, is not visited).
   std::vector<int> solid(n, 0);
   {
     cv::Mat& opened = scratch.opened;
     cv::morphologyEx(mask, opened, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8UC1));
-    for (int y = 0; y < img.height; ++y) {
-      const int* k = labels.ptr<int>(y);
-      const uint8_t* o = opened.ptr<uint8_t>(y);
-      for (int x = 0; x < img.width; ++x) solid[k[x]] += o[x] != 0;
+    for (int k = 1; k < n; ++k) {
+      if (stats.at<int>(k, cv::CC_STAT_AREA) < options.min_region_px) continue;
+      const int x0 = stats.at<int>(k, cv::CC_STAT_LEFT), y0 = stats.at<int>(k, cv::CC_STAT_TOP);
+      const int x1 = x0 + stats.at<int>(k, cv::CC_STAT_WIDTH);
+      const int y1 = y0 + stats.at<int>(k, cv::CC_STAT_HEIGHT);
+      for (int y = y0; y < y1; ++y) {
+        const int* l = labels.ptr<int>(y);
+        const uint8_t* o = opened.ptr<uint8_t>(y);
+        for (int x = x0; x < x1; ++x) solid[k] += l[x] == k && o[x];
+      }
     }
   }
   out.thresholded.width = img.width;
@@ -166,10 +166,19 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     keep[k] = 1;
     out.regions.push_back(r);
   }
-  for (int y = 0; y < img.height; ++y) {
-    const int* k = labels.ptr<int>(y);
-    uint8_t* t = out.thresholded.pixels.data() + static_cast<size_t>(y) * img.width;
-    for (int x = 0; x < img.width; ++x) t[x] = keep[k[x]] ? 255 : 0;
+  // The thresholded image: each region kept, within its own box.
+  for (int k = 1; k < n; ++k) {
+    if (!keep[k]) continue;
+    const int x0 = stats.at<int>(k, cv::CC_STAT_LEFT), y0 = stats.at<int>(k, cv::CC_STAT_TOP);
+    const int x1 = x0 + stats.at<int>(k, cv::CC_STAT_WIDTH);
+    const int y1 = y0 + stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    for (int y = y0; y < y1; ++y) {
+      const int* l = labels.ptr<int>(y);
+      uint8_t* t = out.thresholded.pixels.data() + static_cast<size_t>(y) * img.width;
+      for (int x = x0; x < x1; ++x) {
+        if (l[x] == k) t[x] = 255;
+      }
+    }
   }
   std::sort(out.regions.begin(), out.regions.end(),
             [](const Region& a, const Region& b) { return a.pixels > b.pixels; });
