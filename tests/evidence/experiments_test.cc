@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
+#include <sstream>
 
 #include "support/temp_dir.h"
 
@@ -58,6 +60,17 @@ TEST(ExperimentsTest, EveryFigureMeetsItsAimAndTheDocumentShowsIt) {
   }
   // Experiment 1's model grew in steps: the camera's box, the scans' box, then models.
   EXPECT_NE(e.markdown.find("experiment-1-steps.png"), std::string::npos);
+
+  // The committed document is the one the code makes now: every figure it shows is the one
+  // measured here (after a change that moves one, scripts/evidence.sh writes it again).
+  std::ifstream in(std::string(AEX_SOURCE_DIR) + "/docs/experiments.md");
+  std::stringstream committed;
+  committed << in.rdbuf();
+  for (const Check& c : e.checks) {
+    EXPECT_NE(committed.str().find(c.Text()), std::string::npos)
+        << "docs/experiments.md does not show " << c.scene << ", " << c.Text()
+        << ": run scripts/evidence.sh";
+  }
 }
 
 TEST(ExperimentsTest, ACheckIsMetOnlyOnTheRightSideOfItsAim) {
