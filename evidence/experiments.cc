@@ -85,7 +85,7 @@ std::string FoundBy(const blackboard::State& s, const json& o) {
     }
   }
   if (by.empty()) return "";
-  std::string out = "Surfaces first measured by: ";
+  std::string out = "\nSurfaces first measured by: ";
   bool first = true;
   for (const auto& [ks, n] : by) {
     out += (first ? "" : ", ") + ks + " " + std::to_string(n);

@@ -51,14 +51,6 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   for (int grey = 0; grey < static_cast<int>(histogram.size()); ++grey)
     mass[class_of(grey)] += histogram[grey];
   out.table_class = static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
-  // Pixels of a class above the table's (brighter) and below it (darker), by a table of the
-  // 256 grey levels.
-  cv::Mat to_bright(1, 256, CV_8UC1), to_dark(1, 256, CV_8UC1);
-  for (int grey = 0; grey < 256; ++grey) {
-    const int c = class_of(grey);
-    to_bright.at<uint8_t>(grey) = c > out.table_class ? 255 : 0;
-    to_dark.at<uint8_t>(grey) = c < out.table_class ? 255 : 0;
-  }
   const cv::Mat image(img.height, img.width, CV_8UC1, const_cast<uint8_t*>(img.pixels.data()));
   // The working images, kept from one call to the next on each thread: a frame's worth of fresh
   // memory is paged in anew on every call otherwise, which costs more than the labelling.
@@ -68,8 +60,21 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   } scratch;
   cv::Mat& bright = scratch.bright;
   cv::Mat& dark = scratch.dark;
-  cv::LUT(image, to_bright, bright);
-  cv::LUT(image, to_dark, dark);
+  // Pixels of a class above the table's (brighter) and below it (darker): class c holds the
+  // grey levels above threshold c - 1 up to threshold c.
+  const int table = out.table_class;
+  if (table < static_cast<int>(thresholds.size())) {
+    cv::threshold(image, bright, thresholds[table], 255, cv::THRESH_BINARY);
+  } else {
+    bright.create(img.height, img.width, CV_8UC1);
+    bright.setTo(0);
+  }
+  if (table > 0) {
+    cv::threshold(image, dark, thresholds[table - 1], 255, cv::THRESH_BINARY_INV);
+  } else {
+    dark.create(img.height, img.width, CV_8UC1);
+    dark.setTo(0);
+  }
   // Only what lies on the table (the camera's ray through the pixel, on its plane).
   if (!options.table_area.empty()) {
     for (int y = 0; y < img.height; ++y) {
