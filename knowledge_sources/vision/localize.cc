@@ -130,19 +130,24 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   // which reads darker than the table, a line of noisy pixels. A region counts by what of it an
   // opening (3 x 3) leaves; an object of 15 mm (20 pixels) or a key's shaft (7) keeps nearly
   // all, and keeps its own pixels.
-  // Counted within each region's box (the background, most of the image, is not visited).
+  // Opened and counted within each region's box and two pixels more (all that an opening's
+  // value at the region's pixels depends on): the background, most of the image, is not visited.
   std::vector<int> solid(n, 0);
   {
     cv::Mat& opened = scratch.opened;
-    cv::morphologyEx(mask, opened, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8UC1));
+    const cv::Mat kernel = cv::Mat::ones(3, 3, CV_8UC1);
     for (int k = 1; k < n; ++k) {
       if (stats.at<int>(k, cv::CC_STAT_AREA) < options.min_region_px) continue;
       const int x0 = stats.at<int>(k, cv::CC_STAT_LEFT), y0 = stats.at<int>(k, cv::CC_STAT_TOP);
       const int x1 = x0 + stats.at<int>(k, cv::CC_STAT_WIDTH);
       const int y1 = y0 + stats.at<int>(k, cv::CC_STAT_HEIGHT);
+      const cv::Rect box = cv::Rect(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4) &
+                           cv::Rect(0, 0, img.width, img.height);
+      cv::morphologyEx(mask(box), opened, cv::MORPH_OPEN, kernel, cv::Point(-1, -1), 1,
+                       cv::BORDER_CONSTANT, cv::Scalar(0));
       for (int y = y0; y < y1; ++y) {
         const int* l = labels.ptr<int>(y);
-        const uint8_t* o = opened.ptr<uint8_t>(y);
+        const uint8_t* o = opened.ptr<uint8_t>(y - box.y) - box.x;
         for (int x = x0; x < x1; ++x) solid[k] += l[x] == k && o[x];
       }
     }
