@@ -6,11 +6,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "blackboard/blackboard.h"
 #include "daemon/sim_cell.h"
 #include "exploration/engine.h"
 #include "exploration/order.h"
 #include "exploration/report.h"
 #include "knowledge_sources/force/probe.h"
+#include "rules/rulebook.h"
 
 namespace aex::daemon {
 
@@ -98,6 +100,18 @@ Result<ExploreResult> Explore(const ExploreOptions& options) {
               .descriptor)
     result.force_calibration_json = std::get<blackboard::JsonText>(d->value).text;
   return result;
+}
+
+Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string& db,
+                                                               const std::string& rules_dir,
+                                                               bool create) {
+  Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
+  if (!rules.ok()) return rules.status();
+  blackboard::BlackboardOptions options;
+  AEX_RETURN_IF_ERROR(rules->RegisterDescriptors(&options.registry));
+  blackboard::SqliteOptions sqlite;
+  sqlite.create_if_missing = create;
+  return blackboard::Blackboard::OpenFile(db, std::move(options), sqlite);
 }
 
 Result<std::string> ReadForceCalibration(const std::string& path) {

@@ -6,12 +6,16 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "base/status.h"
 
+namespace aex::blackboard {
+class Blackboard;
+}
 namespace aex::drivers {
 class Arm;
 }
@@ -71,6 +75,13 @@ Result<ExploreResult> Explore(const ExploreOptions& options);
 // calibration that was not made (with the failure the action gave).
 Result<ExploreResult> CalibrateForce(ExploreOptions options);
 std::string CalibrationTable(const std::string& report_json);
+
+// A blackboard database with the rules' descriptors registered (`aexd report`, `show`, and
+// the evidence reading an exploration's database afterwards). Errors: rules that do not load, a
+// database that cannot be opened (or, without `create`, does not exist).
+Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string& db,
+                                                               const std::string& rules_dir,
+                                                               bool create);
 
 // A force calibration file (aex-force-calibration/1), checked; its JSON text. Errors name the
 // file and the key that is wrong.

@@ -52,18 +52,6 @@ int WriteReport(const std::string& path, const std::string& text) {
   return 0;
 }
 
-Result<std::unique_ptr<blackboard::Blackboard>> OpenBlackboard(const std::string& db,
-                                                               const std::string& rules_dir,
-                                                               bool create) {
-  Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
-  if (!rules.ok()) return rules.status();
-  blackboard::BlackboardOptions options;
-  AEX_RETURN_IF_ERROR(rules->RegisterDescriptors(&options.registry));
-  blackboard::SqliteOptions sqlite;
-  sqlite.create_if_missing = create;
-  return blackboard::Blackboard::OpenFile(db, std::move(options), sqlite);
-}
-
 int PrintRules(const std::string& rules_dir) {
   Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(rules_dir);
   if (!rules.ok()) return Fail(rules.status());
@@ -287,7 +275,7 @@ int main(int argc, char** argv) {
 
   if (app.got_subcommand("report")) {
     Result<std::unique_ptr<blackboard::Blackboard>> bb =
-        OpenBlackboard(report_db, rules_dir, false);
+        aex::daemon::OpenBlackboard(report_db, rules_dir, false);
     if (!bb.ok()) return Fail(bb.status());
     std::unique_ptr<daemon::SimCell> cell;
     if (!report_scene.empty()) {
@@ -367,7 +355,8 @@ int main(int argc, char** argv) {
         std::filesystem::remove(db + suffix, ec);
       }
     }
-    Result<std::unique_ptr<blackboard::Blackboard>> bb = OpenBlackboard(db, rules_dir, true);
+    Result<std::unique_ptr<blackboard::Blackboard>> bb =
+        aex::daemon::OpenBlackboard(db, rules_dir, true);
     if (!bb.ok()) return Fail(bb.status());
     if ((*bb)->snapshot()->entity_count() > 0) {
       return Fail(FailedPrecondition(db + " already holds a blackboard; pass --replace to start "
@@ -381,7 +370,8 @@ int main(int argc, char** argv) {
     return 0;
   }
 
-  Result<std::unique_ptr<blackboard::Blackboard>> bb = OpenBlackboard(db, rules_dir, false);
+  Result<std::unique_ptr<blackboard::Blackboard>> bb =
+      aex::daemon::OpenBlackboard(db, rules_dir, false);
   if (!bb.ok()) return Fail(bb.status());
   std::cout << daemon::DescribeBlackboard(*(*bb)->snapshot());
   for (blackboard::ActionId id : (*bb)->interrupted_at_open()) {

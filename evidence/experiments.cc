@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "daemon/explore.h"
+#include "evidence/format.h"
 #include "evidence/pictures.h"
 #include "geometry/angles.h"
 #include "knowledge_sources/range/surface_normal.h"
@@ -21,19 +21,6 @@ namespace {
 
 using geometry::Vec3;
 using nlohmann::json;
-
-std::string Format(const char* format, ...) __attribute__((format(printf, 1, 2)));
-std::string Format(const char* format, ...) {
-  char buf[1024];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
-
-// A number as the document shows it: `digits` after the point.
-std::string Num(double v, int digits) { return Format("%.*f", digits, v); }
 
 // A list of angles, or a dash for none.
 std::string Angles(const json& a) {

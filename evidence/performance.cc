@@ -6,17 +6,13 @@
 #include <sstream>
 #include <vector>
 
+#include "evidence/format.h"
+
 namespace aex::evidence {
 
 namespace {
 
 using nlohmann::json;
-
-std::string Num(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 std::string Met(bool ok) { return ok ? "met" : "**not met**"; }
 

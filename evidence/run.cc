@@ -4,7 +4,6 @@
 #include <fstream>
 
 #include "daemon/explore.h"
-#include "rules/rulebook.h"
 
 namespace aex::evidence {
 
@@ -28,14 +27,8 @@ Result<Run> RunScene(const Paths& paths, const RunOptions& options) {
   run.report = nlohmann::json::parse(explored->report_json);
   run.summary = explored->summary;
   if (options.db_path.empty()) return run;
-  Result<rules::Rulebook> rules = rules::Rulebook::LoadDirectory(paths.rules_dir());
-  if (!rules.ok()) return rules.status();
-  blackboard::BlackboardOptions bb;
-  AEX_RETURN_IF_ERROR(rules->RegisterDescriptors(&bb.registry));
-  blackboard::SqliteOptions sqlite;
-  sqlite.create_if_missing = false;
   Result<std::unique_ptr<blackboard::Blackboard>> opened =
-      blackboard::Blackboard::OpenFile(options.db_path, std::move(bb), sqlite);
+      daemon::OpenBlackboard(options.db_path, paths.rules_dir(), false);
   if (!opened.ok()) return opened.status().WithContext(options.db_path);
   run.blackboard = std::move(*opened);
   return run;

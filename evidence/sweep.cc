@@ -10,6 +10,7 @@
 
 #include "drivers/sim/random_scene.h"
 #include "drivers/sim/scene.h"
+#include "evidence/format.h"
 #include "evidence/pictures.h"
 #include "exploration/report.h"
 
@@ -26,12 +27,6 @@ const std::map<std::string, std::vector<std::string>> kScaled = {
     {"range", {"noise_m", "bias_m", "calibration_m", "calibration_deg"}},
     {"force", {"noise_n", "noise_nm", "calibration_m", "calibration_deg"}},
     {"tactile", {"noise", "calibration_m", "calibration_deg"}}};
-
-std::string Num(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 struct Outcome {
   bool modelled = false, exact = false;

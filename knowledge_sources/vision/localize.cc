@@ -76,16 +76,18 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     dark.setTo(0);
   }
   // Only what lies on the table (the camera's ray through the pixel, on its plane).
-  if (!options.table_area.empty()) {
+  const auto on_table_only = [&](cv::Mat& m) {
+    if (options.table_area.empty()) return;
     for (int y = 0; y < img.height; ++y) {
-      uint8_t* b = bright.ptr<uint8_t>(y);
+      uint8_t* row = m.ptr<uint8_t>(y);
       for (int x = 0; x < img.width; ++x) {
-        if (!b[x]) continue;
+        if (!row[x]) continue;
         const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
-        if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) b[x] = 0;
+        if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) row[x] = 0;
       }
     }
-  }
+  };
+  on_table_only(bright);
   // The dark patches, each kept as an object unless
   // - it reaches the image's border: the dark around the table (not even the strip of it that
   //   a camera a little off its calibration sees inside the table's area is an object);
@@ -110,16 +112,7 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     cv::bitwise_and(dark, near_bright, seeds);
     cv::findNonZero(seeds, scratch.points);
     for (const cv::Point& p : scratch.points) drop(p.x, p.y);
-    if (!options.table_area.empty()) {
-      for (int y = 0; y < img.height; ++y) {
-        uint8_t* d = dark.ptr<uint8_t>(y);
-        for (int x = 0; x < img.width; ++x) {
-          if (!d[x]) continue;
-          const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
-          if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) d[x] = 0;
-        }
-      }
-    }
+    on_table_only(dark);
     cv::bitwise_or(bright, dark, mask);
   }
   cv::Mat& labels = scratch.labels;

@@ -3,18 +3,12 @@
 // reference's were within 5 deg; #12 aims at 3).
 #include <gtest/gtest.h>
 
-#include <cmath>
-
-#include "drivers/sim/profiles.h"
-#include "drivers/sim/scene.h"
 #include "explore.h"
-#include "geometry/angles.h"
 
 namespace aex::exploration {
 namespace {
 
 using namespace aex::blackboard;
-using geometry::Vec3;
 using testing::Explore;
 using testing::Explored;
 using testing::Scene;
@@ -27,61 +21,29 @@ struct Traced {
   int neighbours_known = 0, hypotheses = 0, pending = 0;
 };
 
-// Every face of the scene's one object that the pad traced: each traced corner against the
-// nearest corner of the true face (the one whose plane is nearest the surface's), and the angle
-// between the two edges meeting there against the true face's angle at it.
-Traced CompareWithTruth(const Explored& run, const std::string& scene_file) {
+// The faces the pad traced on the scene's one object: the report's comparison of each traced
+// corner with the nearest corner of the true face (the one whose plane is nearest the surface's)
+// and of the angle between the two edges meeting there with the true face's angle at it; and
+// from the blackboard, what became of the neighbour across each traced edge.
+Traced Compare(const Explored& run) {
   Traced out;
-  auto keys = drivers::sim::LoadProfileKeys(testing::kSource + "/rules/sensor_profiles.json");
-  auto scene = drivers::sim::LoadSceneFile(testing::kSource + "/scenes/" + scene_file, *keys);
-  EXPECT_TRUE(scene.ok());
-  if (!scene.ok()) return out;
-  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(scene->objects[0]);
-  const geometry::Polyhedron& p = truth.polyhedron;
+  const nlohmann::json& o = run.report["objects"][0];
+  out.faces = static_cast<int>(o["haptic_faces"].size());
+  out.corners = static_cast<int>(o["features"]["haptic_edge_angles_deg"].size());
+  EXPECT_EQ(o["truth"]["features"]["haptic_edge_angles_deg"].size(), out.corners);
+  const nlohmann::json& e = o["truth"]["errors"];
+  out.worst_angle_deg = e.value("haptic_angle_deg_max", 180.0);
+  out.worst_corner_mm = e.value("haptic_corner_mm_max", 1e3);
   Snapshot s = run.engine->snapshot();
   for (EntityId surface : s->EntitiesOfKind(EntityKind::kSurface)) {
-    std::vector<geometry::Segment3> edges;
-    for (EntityId e : s->Children(surface, EntityKind::kEdge)) {
-      const Descriptor* d = s->Current(e, "edge.pose");
-      if (d != nullptr && d->provenance.sensor == "tactile")
-        edges.push_back(std::get<geometry::Segment3>(d->value));
-    }
-    if (edges.size() < 3) continue;
-    ++out.faces;
     if (const Descriptor* adjacent = s->Current(surface, "surface.adjacent"))
       out.neighbours_known +=
           static_cast<int>(std::get<std::vector<EntityId>>(adjacent->value).size());
-    for (EntityId e : s->Children(surface, EntityKind::kEdge)) {
-      const std::vector<const Descriptor*> h = s->History(e, "edge.adjacent_plane");
+    for (EntityId edge : s->Children(surface, EntityKind::kEdge)) {
+      const std::vector<const Descriptor*> h = s->History(edge, "edge.adjacent_plane");
       if (h.empty()) continue;
       ++out.hypotheses;
       out.pending += h.back()->status == DescriptorStatus::kHypothesized;
-    }
-    const Vec3 n = std::get<geometry::Plane>(s->Current(surface, "surface.plane")->value).normal();
-    const geometry::PolyFace* face = nullptr;
-    for (const geometry::PolyFace& f : p.faces) {
-      if (face == nullptr ||
-          p.planes[f.plane].normal().dot(n) > p.planes[face->plane].normal().dot(n))
-        face = &f;
-    }
-    const std::vector<int>& loop = face->loop;
-    for (size_t i = 0; i < edges.size(); ++i) {
-      const geometry::Segment3& a = edges[i];
-      const geometry::Segment3& b = edges[(i + 1) % edges.size()];
-      size_t k = 0;  // the true corner nearest the traced one (where a ends and b starts)
-      for (size_t j = 1; j < loop.size(); ++j) {
-        if ((p.vertices[loop[j]] - a.b).norm() < (p.vertices[loop[k]] - a.b).norm()) k = j;
-      }
-      const Vec3& c = p.vertices[loop[k]];
-      const Vec3& before = p.vertices[loop[(k + loop.size() - 1) % loop.size()]];
-      const Vec3& after = p.vertices[loop[(k + 1) % loop.size()]];
-      const double truth_deg = geometry::Degrees(std::acos(
-          std::clamp((before - c).normalized().dot((after - c).normalized()), -1.0, 1.0)));
-      const double traced_deg = geometry::Degrees(
-          std::acos(std::clamp((a.a - a.b).normalized().dot((b.b - b.a).normalized()), -1.0, 1.0)));
-      ++out.corners;
-      out.worst_angle_deg = std::max(out.worst_angle_deg, std::abs(traced_deg - truth_deg));
-      out.worst_corner_mm = std::max(out.worst_corner_mm, (c - a.b).norm() * 1000);
     }
   }
   return out;
@@ -99,7 +61,7 @@ TEST(HapticEdgesTest, TheTracedFacesOfExperimentsOneToThreeHaveTheirCornersAndAn
     aex::testing::TempDir dir;
     const Explored run = Explore(Scene(c.scene), dir);
     ASSERT_TRUE(run.report.is_object()) << c.scene;
-    const Traced t = CompareWithTruth(run, c.scene);
+    const Traced t = Compare(run);
     EXPECT_EQ(t.faces, c.faces) << c.scene;
     EXPECT_EQ(t.corners, c.corners) << c.scene;
     EXPECT_LT(t.worst_angle_deg, 3.0) << c.scene;
