@@ -119,6 +119,7 @@ class ActionBatch {
   const std::vector<Change>& changes() const { return changes_; }
   const std::vector<Observation>& observations() const { return observations_; }
   std::vector<Observation>& mutable_observations() { return observations_; }
+  std::vector<Post>& mutable_posts() { return posts_; }
 
  private:
   bool failed_ = false;

@@ -386,6 +386,8 @@ Result<CommitReceipt> Blackboard::Commit(ActionId action_id, ActionBatch batch) 
   ActionCommit commit;
   CommitReceipt receipt;
   std::vector<Event> events;
+  events.reserve(batch.entities().size() + batch.observations().size() + 2 * batch.posts().size() +
+                 batch.changes().size() + 1);
 
   std::vector<EntityId> new_ids;
   EntityId next_entity = static_cast<EntityId>(s->entity_count()) + 1;
@@ -421,13 +423,15 @@ Result<CommitReceipt> Blackboard::Commit(ActionId action_id, ActionBatch batch) 
   }
 
   DescriptorId next_descriptor = static_cast<DescriptorId>(s->descriptor_count()) + 1;
-  for (const auto& post : batch.posts()) {
+  commit.descriptors.reserve(batch.posts().size());
+  receipt.descriptors.reserve(batch.posts().size());
+  for (auto& post : batch.mutable_posts()) {
     Descriptor d;
     d.id = next_descriptor++;
     d.seq = ++seq;
     d.entity = resolve(post.entity);
-    d.name = post.name;
-    d.value = post.value;
+    d.name = std::move(post.name);
+    d.value = std::move(post.value);
     d.status = d.posted_status = post.options.status;
     d.uncertainty = post.options.uncertainty;
     d.provenance = Provenance{action->knowledge_source, action->sensor, action_id};

@@ -253,8 +253,15 @@ struct SqliteStore::Impl {
   int version = 0;
 
   Stmt insert_session, insert_action, finish_action, insert_entity, insert_observation,
-      insert_descriptor, insert_status, insert_decision;
+      insert_descriptor, insert_status, insert_decision, synchronous_normal, synchronous_full;
   mutable Stmt read_observation;
+
+  // Everything into the database file and the log emptied: once closed, the file alone holds
+  // the data (while open, the log keeps its space to be written over instead of grown).
+  ~Impl() {
+    if (db)
+      sqlite3_wal_checkpoint_v2(db.get(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+  }
 
   Status Migrate();
   Status PrepareStatements();
@@ -362,13 +369,14 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA journal_mode = WAL", "switching to WAL mode"));
   // The -wal and -shm files stay when the database closes: a reader without write access to
   // the directory (an operator's `sqlite3 -readonly`) cannot open a WAL database without them.
-  // Emptied after each checkpoint (so nothing but the database file holds the data once it
-  // closes).
+  // While open, a checkpoint leaves the log's space (up to 4 MiB, a little more than the 1,000
+  // pages after which SQLite checkpoints) to be written over: a log that grew again after each
+  // checkpoint made every commit's fsync write the file's size too (0.36 -> 0.57 of plain
+  // inserts for one descriptor an action). Emptied when the store closes (~Impl).
   int persist_wal = 1;
   sqlite3_file_control(raw, "main", SQLITE_FCNTL_PERSIST_WAL, &persist_wal);
-  AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA journal_size_limit = 0", "limiting the WAL"));
+  AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA journal_size_limit = 4194304", "limiting the WAL"));
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA synchronous = FULL", "setting synchronous"));
-  AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA foreign_keys = ON", "enabling foreign keys"));
   if (options.max_size_bytes > 0) {
     Result<int64_t> page = QueryInt(raw, path, "PRAGMA page_size");
     if (!page.ok()) return page.status();
@@ -376,7 +384,11 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
     AEX_RETURN_IF_ERROR(
         Exec(raw, path, "PRAGMA max_page_count = " + std::to_string(pages), "limiting the size"));
   }
+  // Foreign keys are off while the migrations run (and cannot be switched inside their
+  // transaction): see Migrate.
+  AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA foreign_keys = OFF", "disabling foreign keys"));
   AEX_RETURN_IF_ERROR(impl->Migrate());
+  AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA foreign_keys = ON", "enabling foreign keys"));
   AEX_RETURN_IF_ERROR(impl->PrepareStatements());
 
   rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
@@ -407,14 +419,29 @@ Status SqliteStore::Impl::Migrate() {
   AEX_RETURN_IF_ERROR(record.Prepare(raw, path,
                                      "INSERT INTO aex_schema_version (version, name, applied_at) "
                                      "VALUES (?, ?, (julianday('now') - 2440587.5) * 86400.0)"));
+  int applied = 0;
   for (const schema::Migration& m : schema::Migrations()) {
     if (m.version <= *current) continue;
+    ++applied;
     const std::string doing =
         "applying schema migration " + std::to_string(m.version) + " (" + std::string(m.name) + ")";
     AEX_RETURN_IF_ERROR(Exec(raw, path, std::string(m.sql), doing.c_str()));
     const std::string name(m.name);
     record.Bind(1, static_cast<int64_t>(m.version)).Bind(2, name);
     AEX_RETURN_IF_ERROR(record.Run(doing.c_str()));
+  }
+  // The migrations ran with foreign keys off (a table made again is dropped while others refer
+  // to it); every reference must hold again before they count.
+  if (applied > 0) {
+    Stmt check;
+    AEX_RETURN_IF_ERROR(check.Prepare(raw, path, "PRAGMA foreign_key_check"));
+    Status st;
+    if (check.Next(&st, "checking the foreign keys after the migrations")) {
+      return Corrupt(path + ": after the schema migrations, a row of table " + check.Text(0) +
+                     " (rowid " + std::to_string(check.Int(1)) + ") refers to a missing row of " +
+                     check.Text(2) + "; the database was left as it was");
+    }
+    AEX_RETURN_IF_ERROR(st);
   }
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA application_id = " + std::to_string(kApplicationId),
                            "marking the file as an aex blackboard"));
@@ -455,6 +482,8 @@ Status SqliteStore::Impl::PrepareStatements() {
       raw, path,
       "INSERT INTO descriptor_status (seq, descriptor_id, status, action_id, reason)"
       " VALUES (?,?,?,?,?)"));
+  AEX_RETURN_IF_ERROR(synchronous_normal.Prepare(raw, path, "PRAGMA synchronous = NORMAL"));
+  AEX_RETURN_IF_ERROR(synchronous_full.Prepare(raw, path, "PRAGMA synchronous = FULL"));
   AEX_RETURN_IF_ERROR(insert_decision.Prepare(
       raw, path,
       "INSERT INTO decisions (id, seq, session_id, decided_at, chooser, knowledge_source,"
@@ -482,9 +511,9 @@ Status SqliteStore::AddSession(const Session& s) {
 // makes it durable. The start of an action and a decision pay no fsync of their own: one a step,
 // the action's commit.
 Status SqliteStore::Impl::WithoutFsync(Stmt& statement, const char* doing) {
-  AEX_RETURN_IF_ERROR(Exec(db.get(), path, "PRAGMA synchronous = NORMAL", "setting synchronous"));
+  AEX_RETURN_IF_ERROR(synchronous_normal.Run("setting synchronous"));
   const Status written = statement.Run(doing);
-  AEX_RETURN_IF_ERROR(Exec(db.get(), path, "PRAGMA synchronous = FULL", "setting synchronous"));
+  AEX_RETURN_IF_ERROR(synchronous_full.Run("setting synchronous"));
   return written;
 }
 
@@ -699,6 +728,15 @@ Result<StoredData> SqliteStore::Load() {
       }
       a.failure = *failure;
       AEX_RETURN_IF_ERROR(CheckDense(path, "actions", a.id, out.actions.size()));
+      // Unique by construction (one counter), which the table no longer indexes (schema 3).
+      const int64_t after = out.actions.empty() ? 0 : out.actions.back().seq;
+      if (a.seq <= after || (a.finished_seq != 0 && a.finished_seq <= a.seq)) {
+        return Corrupt(path + ": action " + std::to_string(a.id) + " has seq " +
+                       std::to_string(a.seq) + " (finished " + std::to_string(a.finished_seq) +
+                       ") where a seq above " + std::to_string(after) +
+                       " and a later finish were expected (rows were changed outside aex); "
+                       "restore from a backup");
+      }
       out.actions.push_back(std::move(a));
     }
     AEX_RETURN_IF_ERROR(st);

@@ -61,7 +61,9 @@ Result<std::string> PerformanceMarkdown(const std::map<std::string, json>& outpu
       "# Performance\n\nThe benchmarks (`bench/`) run side by side with their baselines in one "
       "run of each program, each figure the median of " +
       std::to_string(repetitions) +
-      " repetitions, each comparison a ratio. Made by "
+      " repetitions (the repetitions of a program's benchmarks interleaved in a random order, so a"
+      " slower or faster spell of the machine falls on each side alike), each comparison a ratio."
+      " Made by "
       "`scripts/evidence.sh` (" +
       stamp + "); do not edit it by hand.\n";
 
@@ -160,8 +162,9 @@ Result<std::string> RunPerformance(const PerformanceOptions& o) {
     const std::string out = o.work_dir + "/" + program + ".json";
     const std::string command = o.bench_dir + "/" + program +
                                 " --benchmark_repetitions=" + std::to_string(o.repetitions) +
-                                " --benchmark_report_aggregates_only=true --benchmark_out=" + out +
-                                " --benchmark_out_format=json > /dev/null 2>&1";
+                                " --benchmark_enable_random_interleaving=true"
+                                " --benchmark_report_aggregates_only=true --benchmark_out=" +
+                                out + " --benchmark_out_format=json > /dev/null 2>&1";
     Result<std::string> ran = Command(command);
     if (!ran.ok()) return ran.status();
     std::ifstream in(out);

@@ -475,6 +475,59 @@ TEST_F(SqliteStoreTest, TheWalFilesStaySoAReadOnlyOpenWorks) {
   sqlite3_close(db);
 }
 
+// Once the blackboard closes, its log is empty: the database file alone holds the data (while
+// open, the log keeps its space to be written over).
+TEST_F(SqliteStoreTest, ClosingLeavesTheLogEmptyAndEverythingInTheDatabaseFile) {
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    Cell cell = MakeCell(*bb);
+    for (int i = 0; i < 50; ++i) {
+      ActionBatch b;
+      b.PostDescriptor(cell.object, "object.position", Vec3(0.001 * i, 0, 0));
+      RunAction(*bb, cell.session, "range.scan", "range", cell.object, std::move(b));
+    }
+    EXPECT_GT(std::filesystem::file_size(path_ + "-wal"), 0u);
+  }
+  EXPECT_EQ(std::filesystem::file_size(path_ + "-wal"), 0u);
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM descriptors"), 52);
+}
+
+// What one small action writes to the log: its start one page (the actions table's), its
+// commit the pages of its descriptor (the table's and its three indexes') and the action's
+// page again. The actions table has no index of its own to write (schema 3).
+TEST_F(SqliteStoreTest, AnActionsStartWritesOnePageAndItsCommitOneMoreThanItsDescriptor) {
+  auto bb = *Blackboard::OpenFile(path_);
+  Cell cell = MakeCell(*bb);
+  const std::string wal = path_ + "-wal";
+  const int64_t frame = RawCount(path_, "PRAGMA page_size") + 24;  // a frame's header: 24 bytes
+  const auto log_size = [&] { return static_cast<int64_t>(std::filesystem::file_size(wal)); };
+  const int64_t before = log_size();
+  Result<ActionId> a = bb->BeginAction({cell.session, "range.scan", "range", cell.object});
+  ASSERT_TRUE(a.ok());
+  const int64_t started = log_size();
+  ActionBatch b;
+  b.PostDescriptor(cell.object, "object.position", Vec3(0.2, 0.1, 0.05));
+  ASSERT_TRUE(bb->Commit(*a, std::move(b)).ok());
+  const int64_t committed = log_size();
+  EXPECT_EQ((started - before) / frame, 1);
+  EXPECT_EQ((committed - started) / frame, 5);
+}
+
+// The seqs the actions table no longer indexes are checked when a database is loaded.
+TEST_F(SqliteStoreTest, AnActionWhoseSeqWasChangedOutsideAexIsNamed) {
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    Cell cell = MakeCell(*bb);
+    RunAction(*bb, cell.session, "range.scan", "range", cell.object, ActionBatch());
+  }
+  RawExec(path_, "UPDATE actions SET seq = 1 WHERE id = 2");
+  Result<std::unique_ptr<Blackboard>> bb = Blackboard::OpenFile(path_);
+  ASSERT_FALSE(bb.ok());
+  EXPECT_EQ(bb.status().code(), StatusCode::kCorrupt);
+  EXPECT_NE(bb.status().message().find("action 2 has seq 1"), std::string::npos)
+      << bb.status().message();
+}
+
 TEST_F(SqliteStoreTest, MissingFileWithoutCreateIsNotFound) {
   SqliteOptions no_create;
   no_create.create_if_missing = false;

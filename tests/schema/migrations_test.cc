@@ -55,6 +55,57 @@ TEST(MigrationsTest, AnOpenedDatabaseHasTheVersionTableAndEveryView) {
   sqlite3_close(db);
 }
 
+// Schema 3 wrote the CHECK constraints without IN lists (SQLite builds a temporary table for
+// one of more than two values each time a statement runs): they still refuse what they
+// refused and accept what they accepted.
+TEST(MigrationsTest, TheConstraintsRefuseAndAcceptTheSameValuesAsBefore) {
+  aex::testing::TempDir dir;
+  const std::string path = dir.File("checks.sqlite");
+  { ASSERT_TRUE(blackboard::SqliteStore::Open(path).ok()); }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  auto run = [&](const std::string& sql) {
+    char* err = nullptr;
+    const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
+    const std::string message = err ? err : "";
+    sqlite3_free(err);
+    return rc == SQLITE_OK ? std::string("ok") : message;
+  };
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db,
+                               "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND"
+                               " name NOT LIKE 'sqlite_%' AND sql LIKE '% IN (%'",
+                               -1, &st, nullptr),
+            SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int64(st, 0), 1);  // decisions.chooser: two values, compared
+  sqlite3_finalize(st);
+  EXPECT_EQ(run("INSERT INTO sessions VALUES (1, 1, 's', 0, '{}')"), "ok");
+  const std::string action =
+      "INSERT INTO actions (id, seq, session_id, knowledge_source, sensor, state, started_at,"
+      " failure) VALUES ";
+  EXPECT_EQ(run(action + "(1, 2, 1, 'k', 'range', 'running', 0, 'none')"), "ok");
+  EXPECT_EQ(run(action + "(2, 3, 1, 'k', 'range', 'crashed', 0, 'none')").rfind("CHECK", 0), 0u);
+  EXPECT_EQ(run(action + "(2, 3, 1, 'k', 'range', 'failed', 0, 'no_reading')"), "ok");
+  EXPECT_EQ(run(action + "(3, 4, 1, 'k', 'range', 'failed', 0, 'bogus')").rfind("CHECK", 0), 0u);
+  EXPECT_EQ(run("INSERT INTO entities VALUES (1, 5, 'vertex', NULL, 'v', 1)"), "ok");
+  EXPECT_EQ(run("INSERT INTO entities VALUES (2, 6, 'corner', NULL, 'c', 1)").rfind("CHECK", 0),
+            0u);
+  const std::string descriptor =
+      "INSERT INTO descriptors (id, seq, entity_id, name, value_type, value_json, status,"
+      " knowledge_source, sensor, action_id, time_s, recorded_at) VALUES ";
+  EXPECT_EQ(run(descriptor + "(1, 7, 1, 'p', 'point', '[0,0,0]', 'verified', 'k', 'r', 1, 0, 0)"),
+            "ok");
+  EXPECT_EQ(run(descriptor + "(2, 8, 1, 'p', 'point', '[0,0,0]', 'maybe', 'k', 'r', 1, 0, 0)")
+                .rfind("CHECK", 0),
+            0u);
+  EXPECT_EQ(run("INSERT INTO descriptor_status VALUES (9, 1, 'rejected', 1, '')"), "ok");
+  EXPECT_EQ(run("INSERT INTO descriptor_status VALUES (10, 1, 'gone', 1, '')").rfind("CHECK", 0),
+            0u);
+  EXPECT_EQ(run("PRAGMA integrity_check"), "ok");
+  sqlite3_close(db);
+}
+
 TEST(MigrationsTest, ApplyingIsIdempotent) {
   aex::testing::TempDir dir;
   const std::string path = dir.File("twice.sqlite");
