@@ -1,8 +1,8 @@
 // Vision and range mechanisms on their own data: dynamic thresholding and labelling of a
-// 512 x 480 frame (scene 6, simulated) next to OpenCV's Otsu threshold plus labelling on the
-// same frame, with the ratio; line fitting of a 1,000-point profile; and segmentation of a
-// 200 x 200 range image next to its filtering alone (median + two Sobel passes, OpenCV), which
-// shows what the region growing adds.
+// 512 x 480 frame (scene 6, simulated; with the table's area, as the vision knowledge source
+// calls it) next to OpenCV's Otsu threshold plus labelling on the same frame, with the ratio; line
+// fitting of a 1,000-point profile; and segmentation of a 200 x 200 range image next to its
+// filtering alone (median + two Sobel passes, OpenCV), which shows what the region growing adds.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -21,19 +21,25 @@ namespace {
 
 using namespace aex::drivers::sim;
 
-aex::drivers::CameraFrame Scene6Frame() {
+aex::drivers::CameraFrame Scene6Frame(aex::geometry::Box2* table_area = nullptr) {
   const std::string profiles = std::string(AEX_SOURCE_DIR) + "/rules/sensor_profiles.json";
   const Scene scene = *LoadSceneFile(std::string(AEX_SOURCE_DIR) + "/scenes/experiment-6.json",
                                      *LoadProfileKeys(profiles));
+  if (table_area) {  // as the vision knowledge source gives it: the workspace, 2 mm inside
+    const aex::geometry::Vec2 inside(0.002, 0.002);
+    table_area->Extend(scene.workspace.min().head<2>() + inside);
+    table_area->Extend(scene.workspace.max().head<2>() - inside);
+  }
   const World world = *World::Create(scene);
   SimCamera camera(&world, *Profiles::Load(profiles, scene), nullptr);
   return *camera.Capture();
 }
 
 void BM_DynamicThresholdAndLabel(benchmark::State& state) {
-  const auto frame = Scene6Frame();
+  aex::knowledge_sources::vision::LocalizeOptions options;
+  const auto frame = Scene6Frame(&options.table_area);
   for (auto _ : state) {
-    auto found = aex::knowledge_sources::vision::LocalizeObjects(frame, 0.0);
+    auto found = aex::knowledge_sources::vision::LocalizeObjects(frame, 0.0, options);
     benchmark::DoNotOptimize(found->regions.data());
   }
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "geometry/ray.h"
@@ -20,6 +22,50 @@ std::optional<Vec3> OnTable(const drivers::CameraFrame& f, double u, double v, d
   auto t = ray.Intersect(*geometry::Plane::Create(Vec3::UnitZ(), table_z));
   if (!t) return std::nullopt;
   return ray.At(*t);
+}
+
+// Whether the eight pixels of a row from x on are all zero (most of a mask's are): a loop over
+// the row skips them at once.
+bool SkipEightZeros(const uint8_t* row, int x, int width) {
+  if (x + 8 > width) return false;
+  uint64_t eight;
+  std::memcpy(&eight, row + x, 8);
+  return eight == 0;
+}
+
+// The pixels the table's area is seen in: the box of its corners' pixels and two pixels more,
+// within the image; the whole image when there is no area or a corner is behind the camera.
+cv::Rect TableView(const drivers::CameraFrame& f, double table_z, const geometry::Box2& area) {
+  const cv::Rect image(0, 0, f.image.width, f.image.height);
+  if (area.empty()) return image;
+  const geometry::Pose camera_T_base = f.base_T_camera.Inverse();
+  double u0 = HUGE_VAL, v0 = HUGE_VAL, u1 = -HUGE_VAL, v1 = -HUGE_VAL;
+  for (const double x : {area.min().x(), area.max().x()}) {
+    for (const double y : {area.min().y(), area.max().y()}) {
+      const Vec3 p = camera_T_base * Vec3(x, y, table_z);
+      if (!(p.z() > 1e-6)) return image;
+      const double u = f.intrinsics.fx * p.x() / p.z() + f.intrinsics.cx;
+      const double v = f.intrinsics.fy * p.y() / p.z() + f.intrinsics.cy;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+  }
+  const double limit = 1e6;  // a corner seen nearly edge-on: no tighter than the image
+  if (!(u1 - u0 < limit && v1 - v0 < limit)) return image;
+  const int x0 = static_cast<int>(std::floor(u0)) - 2, y0 = static_cast<int>(std::floor(v0)) - 2;
+  const int x1 = static_cast<int>(std::floor(u1)) + 3, y1 = static_cast<int>(std::floor(v1)) + 3;
+  cv::Rect view = cv::Rect(x0, y0, x1 - x0, y1 - y0) & image;
+  // Even sides: OpenCV labels an image of an odd width or height half as fast.
+  const auto even = [](int& start, int& size, int end) {
+    if (size % 2 == 0) return;
+    if (start + size < end) {
+      ++size;
+    } else if (start > 0) {
+      --start, ++size;
+    }
+  };
+  even(view.x, view.width, image.width);
+  even(view.y, view.height, image.height);
+  return view;
 }
 
 }  // namespace
@@ -51,12 +97,22 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   for (int grey = 0; grey < static_cast<int>(histogram.size()); ++grey)
     mass[class_of(grey)] += histogram[grey];
   out.table_class = static_cast<int>(std::max_element(mass.begin(), mass.end()) - mass.begin());
-  const cv::Mat image(img.height, img.width, CV_8UC1, const_cast<uint8_t*>(img.pixels.data()));
+  const cv::Mat whole(img.height, img.width, CV_8UC1, const_cast<uint8_t*>(img.pixels.data()));
+  // Only the part of the image the table's area is seen in (the box of its corners' pixels and
+  // two pixels more) is looked at: nothing outside it can be an object. A dark patch that
+  // reaches this part's edge reaches beyond the table's area, as the dark around the table
+  // does.
+  const cv::Rect roi = TableView(frame, table_z, options.table_area);
+  out.thresholded.width = img.width;
+  out.thresholded.height = img.height;
+  out.thresholded.pixels.assign(img.pixels.size(), 0);
+  if (roi.empty()) return out;
+  const cv::Mat image = whole(roi);
+  const int width = roi.width, height = roi.height;
   // The working images, kept from one call to the next on each thread: a frame's worth of fresh
   // memory is paged in anew on every call otherwise, which costs more than the labelling.
   thread_local struct {
-    cv::Mat bright, dark, mask, near_bright, seeds, labels, stats, centroids, opened;
-    std::vector<cv::Point> points;
+    cv::Mat bright, dark, mask, near_bright, filled, labels, stats, centroids, opened;
   } scratch;
   cv::Mat& bright = scratch.bright;
   cv::Mat& dark = scratch.dark;
@@ -66,24 +122,40 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   if (table < static_cast<int>(thresholds.size())) {
     cv::threshold(image, bright, thresholds[table], 255, cv::THRESH_BINARY);
   } else {
-    bright.create(img.height, img.width, CV_8UC1);
+    bright.create(height, width, CV_8UC1);
     bright.setTo(0);
   }
   if (table > 0) {
     cv::threshold(image, dark, thresholds[table - 1], 255, cv::THRESH_BINARY_INV);
   } else {
-    dark.create(img.height, img.width, CV_8UC1);
+    dark.create(height, width, CV_8UC1);
     dark.setTo(0);
   }
-  // Only what lies on the table (the camera's ray through the pixel, on its plane).
+  // Only what lies on the table (the camera's ray through the pixel, on its plane). The ray's
+  // direction is linear in the pixel's column: a row at a time, an addition a pixel.
   const auto on_table_only = [&](cv::Mat& m) {
     if (options.table_area.empty()) return;
-    for (int y = 0; y < img.height; ++y) {
+    const Eigen::Matrix3d r = frame.base_T_camera.rotation().toRotationMatrix();
+    const Vec3 origin = frame.base_T_camera.translation();
+    const auto& k = frame.intrinsics;
+    const Vec3 step = r.col(0) / k.fx;
+    for (int y = 0; y < height; ++y) {
       uint8_t* row = m.ptr<uint8_t>(y);
-      for (int x = 0; x < img.width; ++x) {
+      const Vec3 start =
+          r * Vec3((roi.x + 0.5 - k.cx) / k.fx, (roi.y + y + 0.5 - k.cy) / k.fy, 1.0);
+      for (int x = 0; x < width; ++x) {
+        if (SkipEightZeros(row, x, width)) {
+          x += 7;
+          continue;
+        }
         if (!row[x]) continue;
-        const std::optional<Vec3> q = OnTable(frame, x + 0.5, y + 0.5, table_z);
-        if (!q || !options.table_area.Contains(geometry::Vec2(q->x(), q->y()))) row[x] = 0;
+        const Vec3 dir = start + x * step;
+        const double t = (table_z - origin.z()) / dir.z();
+        const bool ahead = std::isfinite(t) && t >= 0;
+        if (!ahead || !options.table_area.Contains(
+                          geometry::Vec2(origin.x() + t * dir.x(), origin.y() + t * dir.y()))) {
+          row[x] = 0;
+        }
       }
     }
   };
@@ -101,17 +173,30 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     // brighter one): a flood fill a patch, where labelling them all would visit every pixel.
     cv::Mat& near_bright = scratch.near_bright;
     cv::dilate(bright, near_bright, cv::Mat::ones(3, 3, CV_8UC1));
+    // With a mask of its own, cv::floodFill makes (and pages in) a fresh one for every fill.
+    cv::Mat& filled = scratch.filled;
+    filled.create(height + 2, width + 2, CV_8UC1);
+    filled.setTo(0);
     const auto drop = [&](int x, int y) {
       if (dark.at<uint8_t>(y, x))
-        cv::floodFill(dark, cv::Point(x, y), cv::Scalar(0), nullptr, cv::Scalar(0), cv::Scalar(0),
-                      8);
+        cv::floodFill(dark, filled, cv::Point(x, y), cv::Scalar(0), nullptr, cv::Scalar(0),
+                      cv::Scalar(0), 8 | (1 << 8));
     };
-    for (int x = 0; x < img.width; ++x) drop(x, 0), drop(x, img.height - 1);
-    for (int y = 0; y < img.height; ++y) drop(0, y), drop(img.width - 1, y);
-    cv::Mat& seeds = scratch.seeds;
-    cv::bitwise_and(dark, near_bright, seeds);
-    cv::findNonZero(seeds, scratch.points);
-    for (const cv::Point& p : scratch.points) drop(p.x, p.y);
+    for (int x = 0; x < width; ++x) drop(x, 0), drop(x, height - 1);
+    for (int y = 0; y < height; ++y) drop(0, y), drop(width - 1, y);
+    // The seeds in one pass, eight pixels at a time where no dark one is among them (most of
+    // the image, once the dark around the table is gone).
+    for (int y = 0; y < height; ++y) {
+      const uint8_t* d = dark.ptr<uint8_t>(y);
+      const uint8_t* b = near_bright.ptr<uint8_t>(y);
+      for (int x = 0; x < width; ++x) {
+        if (SkipEightZeros(d, x, width)) {
+          x += 7;
+          continue;
+        }
+        if (d[x] && b[x]) drop(x, y);
+      }
+    }
     on_table_only(dark);
     cv::bitwise_or(bright, dark, mask);
   }
@@ -134,8 +219,8 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
       const int x0 = stats.at<int>(k, cv::CC_STAT_LEFT), y0 = stats.at<int>(k, cv::CC_STAT_TOP);
       const int x1 = x0 + stats.at<int>(k, cv::CC_STAT_WIDTH);
       const int y1 = y0 + stats.at<int>(k, cv::CC_STAT_HEIGHT);
-      const cv::Rect box = cv::Rect(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4) &
-                           cv::Rect(0, 0, img.width, img.height);
+      const cv::Rect box =
+          cv::Rect(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4) & cv::Rect(0, 0, width, height);
       cv::morphologyEx(mask(box), opened, cv::MORPH_OPEN, kernel, cv::Point(-1, -1), 1,
                        cv::BORDER_CONSTANT, cv::Scalar(0));
       for (int y = y0; y < y1; ++y) {
@@ -145,25 +230,23 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
       }
     }
   }
-  out.thresholded.width = img.width;
-  out.thresholded.height = img.height;
-  out.thresholded.pixels.assign(img.pixels.size(), 0);
   std::vector<int> keep(n, 0);
   for (int k = 1; k < n; ++k) {
     const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
     const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
     const int area = stats.at<int>(k, cv::CC_STAT_AREA);
-    const bool border = x == 0 || y == 0 || x + w == img.width || y + h == img.height;
+    const bool border = x == 0 || y == 0 || x + w == width || y + h == height;
     if (area < options.min_region_px || solid[k] < options.min_region_px || border) continue;
     Region r;
     r.pixels = area;
-    r.centroid_px =
-        geometry::Vec2(centroids.at<double>(k, 0) + 0.5, centroids.at<double>(k, 1) + 0.5);
+    r.centroid_px = geometry::Vec2(roi.x + centroids.at<double>(k, 0) + 0.5,
+                                   roi.y + centroids.at<double>(k, 1) + 0.5);
     auto c = OnTable(frame, r.centroid_px.x(), r.centroid_px.y(), table_z);
     if (!c) continue;
     r.position = *c;
-    for (auto [u, v] :
-         {std::pair{x, y}, std::pair{x + w, y}, std::pair{x, y + h}, std::pair{x + w, y + h}}) {
+    const int u0 = roi.x + x, v0 = roi.y + y;
+    for (auto [u, v] : {std::pair{u0, v0}, std::pair{u0 + w, v0}, std::pair{u0, v0 + h},
+                        std::pair{u0 + w, v0 + h}}) {
       if (auto q = OnTable(frame, u, v, table_z)) r.bbox.Extend(*q);
     }
     keep[k] = 1;
@@ -177,7 +260,8 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
     const int y1 = y0 + stats.at<int>(k, cv::CC_STAT_HEIGHT);
     for (int y = y0; y < y1; ++y) {
       const int* l = labels.ptr<int>(y);
-      uint8_t* t = out.thresholded.pixels.data() + static_cast<size_t>(y) * img.width;
+      uint8_t* t =
+          out.thresholded.pixels.data() + static_cast<size_t>(roi.y + y) * img.width + roi.x;
       for (int x = x0; x < x1; ++x) {
         if (l[x] == k) t[x] = 255;
       }
