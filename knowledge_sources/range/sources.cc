@@ -534,8 +534,8 @@ class SurfaceCountSource final : public KnowledgeSource {
           return batch->Fail(FailureOf(profile.status()));
         }
         lines.push_back(profile->readings);
-        const LineCount line =
-            CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
+        LineCount line = CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
+        for (ScanPiece& p : line.pieces) p.line = static_cast<int>(lines.size()) - 1;
         counts[axis].push_back(line.surfaces);
         for (const ScanPiece& p : line.pieces) {
           for (const Vec3& q : p.points) seen.Extend(q);
@@ -623,7 +623,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     }
     for (const PieceGroup& g : GroupPieces(pieces)) {
       // A face crossed by one line only is too narrow to aim three points at.
-      if (g.pieces < 2 || g.points.size() < 8 || KnownSurface(state, object, g.points)) continue;
+      if (g.lines < 2 || g.points.size() < 8 || KnownSurface(state, object, g.points)) continue;
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
       batch->PostDescriptor(s, "surface.points", Subsample(g.points, 120));
     }

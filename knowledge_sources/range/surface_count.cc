@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 
 namespace aex::knowledge_sources::range {
 
@@ -113,30 +114,91 @@ Result<PlaneFit> FitPlane(const std::vector<Vec3>& points) {
   return fit;
 }
 
+namespace {
+
+PieceGroup OfPiece(const ScanPiece& piece) {
+  PieceGroup g{piece.points, 1, 0, {}};
+  if (piece.line >= 0) g.by_line.emplace_back(piece.line, piece.points), g.lines = 1;
+  return g;
+}
+
+// Whether the pieces of `b` may join those of `a` as far as their scan lines go: every line
+// both hold continues straight on in the other (within 0.3 mm of one line).
+bool LinesAgree(const PieceGroup& a, const PieceGroup& b) {
+  for (const auto& [line, points] : b.by_line) {
+    for (const auto& [other, theirs] : a.by_line) {
+      if (other != line) continue;
+      std::vector<Vec3> joined = theirs;
+      joined.insert(joined.end(), points.begin(), points.end());
+      Result<PlaneFit> fit = FitPlane(joined);
+      if (!fit.ok() || fit->spread_m >= 0.0003) return false;
+    }
+  }
+  return true;
+}
+
+// The rms of one plane through the points of both, when it fits them within the limits and
+// they spread across it (collinear points fit any plane through their line); none otherwise.
+std::optional<double> JoinedRms(const PieceGroup& a, const PieceGroup& b, double rms_limit_m,
+                                double worst_limit_m) {
+  if (!LinesAgree(a, b)) return std::nullopt;
+  std::vector<Vec3> joined = a.points;
+  joined.insert(joined.end(), b.points.begin(), b.points.end());
+  Result<PlaneFit> fit = FitPlane(joined);
+  if (!fit.ok() || fit->spread_m < 0.0015 || fit->rms_m > rms_limit_m ||
+      fit->worst_m > worst_limit_m) {
+    return std::nullopt;
+  }
+  return fit->rms_m;
+}
+
+void Absorb(PieceGroup* into, const PieceGroup& g) {
+  into->points.insert(into->points.end(), g.points.begin(), g.points.end());
+  into->pieces += g.pieces;
+  for (const auto& [line, points] : g.by_line) {
+    auto same = std::find_if(into->by_line.begin(), into->by_line.end(),
+                             [&](const auto& l) { return l.first == line; });
+    if (same == into->by_line.end()) {
+      into->by_line.emplace_back(line, points);
+    } else {
+      same->second.insert(same->second.end(), points.begin(), points.end());
+    }
+  }
+  into->lines = static_cast<int>(into->by_line.size());
+}
+
+}  // namespace
+
 std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces, double rms_limit_m,
                                     double worst_limit_m) {
   std::vector<PieceGroup> groups;
   for (const ScanPiece& piece : pieces) {
     if (piece.surface.type != "planar" || piece.points.size() < 3) continue;
+    const PieceGroup one = OfPiece(piece);
     int best = -1;
     double best_rms = rms_limit_m;
     for (size_t g = 0; g < groups.size(); ++g) {
-      std::vector<Vec3> joined = groups[g].points;
-      joined.insert(joined.end(), piece.points.begin(), piece.points.end());
-      Result<PlaneFit> fit = FitPlane(joined);
-      // Collinear points fit any plane through their line: only a spread-out fit counts.
-      if (fit.ok() && fit->spread_m >= 0.0015 && fit->rms_m <= best_rms &&
-          fit->worst_m <= worst_limit_m) {
-        best = static_cast<int>(g);
-        best_rms = fit->rms_m;
-      }
+      const std::optional<double> rms = JoinedRms(groups[g], one, rms_limit_m, worst_limit_m);
+      if (rms && *rms <= best_rms) best = static_cast<int>(g), best_rms = *rms;
     }
     if (best < 0) {
-      groups.push_back(PieceGroup{piece.points, 1});
+      groups.push_back(one);
     } else {
-      groups[best].points.insert(groups[best].points.end(), piece.points.begin(),
-                                 piece.points.end());
-      ++groups[best].pieces;
+      Absorb(&groups[best], one);
+    }
+  }
+  // Groups that one plane fits once they have grown (a face whose first pieces, of one line,
+  // could not tell its plane and started two groups) become one.
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < groups.size() && !merged; ++i) {
+      for (size_t j = i + 1; j < groups.size() && !merged; ++j) {
+        if (JoinedRms(groups[i], groups[j], rms_limit_m, worst_limit_m)) {
+          Absorb(&groups[i], groups[j]);
+          groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(j));
+          merged = true;
+        }
+      }
     }
   }
   return groups;

@@ -28,6 +28,7 @@ struct SurfaceCountOptions {
 struct ScanPiece {
   ProfileSurface surface;
   std::vector<geometry::Vec3> points;
+  int line = -1;  // the scan line it was fitted on (-1: not said)
 };
 
 struct LineCount {
@@ -51,10 +52,15 @@ double EstimateSurfaceCount(const std::vector<int>& along_x, const std::vector<i
 // Planar pieces grouped into surfaces: two groups join when one least-squares plane fits all
 // their points (rms and worst residual within the limits) and the points spread at least
 // 1.5 mm across it (collinear points fit any plane through their line). Groups made of one scan
-// direction only are kept (small faces), with their points.
+// direction only are kept (small faces), with their points. Two pieces of one scan line join
+// only where they continue one straight segment (a dropout split it): the pieces of a line
+// that crosses two faces all lie in the line's own vertical plane, which would otherwise fit
+// them as one "face".
 struct PieceGroup {
   std::vector<geometry::Vec3> points;
   int pieces = 0;
+  int lines = 0;  // the distinct scan lines among its pieces (pieces whose line is said)
+  std::vector<std::pair<int, std::vector<geometry::Vec3>>> by_line;
 };
 std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces,
                                     double rms_limit_m = 0.0004, double worst_limit_m = 0.0012);

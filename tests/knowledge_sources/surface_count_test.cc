@@ -103,5 +103,45 @@ TEST(SurfaceCountTest, PiecesOfOnePlaneFromCrossingLinesFormOneGroup) {
   EXPECT_FALSE(FitPlane({Vec3::Zero(), Vec3::UnitX()}).ok());
 }
 
+// A line across a ridge: its two pieces lie in the line's own vertical plane, which fits them
+// exactly; they are two faces, not one. Two pieces of a line on one face (a dropout between
+// them) continue one straight segment and stay together.
+TEST(SurfaceCountTest, PiecesOfOneLineJoinOnlyAsAStraightContinuation) {
+  const auto piece = [](int line, double x0, double x1, double z0, double slope) {
+    ScanPiece p;
+    p.surface.type = "planar";
+    p.line = line;
+    for (int i = 0; i < 20; ++i) {
+      const double x = x0 + (x1 - x0) * i / 19.0;
+      p.points.emplace_back(x, 0.05, z0 + slope * (x - x0));
+    }
+    return p;
+  };
+  // The ridge: up at 30 deg, then down at 30 deg, on line 0.
+  const double rise = std::tan(geometry::Radians(30));
+  const std::vector<ScanPiece> ridge = {piece(0, 0.00, 0.02, 0.03, rise),
+                                        piece(0, 0.02, 0.04, 0.03 + 0.02 * rise, -rise)};
+  EXPECT_EQ(GroupPieces(ridge).size(), 2u);
+  // The same two pieces said to come from no particular line fit the vertical plane y = 0.05:
+  // what the line number prevents.
+  std::vector<ScanPiece> unsaid = ridge;
+  for (ScanPiece& p : unsaid) p.line = -1;
+  EXPECT_EQ(GroupPieces(unsaid).size(), 1u);
+  // One face, a line with a gap in the middle (its two pieces alone cannot tell the plane), then
+  // a line across: one group of three pieces on two lines.
+  std::vector<ScanPiece> gap = {piece(1, 0.00, 0.015, 0.03, rise),
+                                piece(1, 0.025, 0.04, 0.03 + 0.025 * rise, rise)};
+  ScanPiece across;
+  across.surface.type = "planar";
+  across.line = 2;
+  for (int i = 0; i < 20; ++i)
+    across.points.emplace_back(0.02, 0.04 + 0.001 * i, 0.03 + 0.02 * rise);
+  gap.push_back(across);
+  const std::vector<PieceGroup> groups = GroupPieces(gap);
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].pieces, 3);
+  EXPECT_EQ(groups[0].lines, 2);
+}
+
 }  // namespace
 }  // namespace aex::knowledge_sources::range
