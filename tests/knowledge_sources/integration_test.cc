@@ -339,6 +339,58 @@ TEST(IntegrationTest, WhatWasMeasuredAboveTheBoxIsInsideTheModel) {
   EXPECT_NEAR(j["features"]["volume_m3"].get<double>(), 0.04 * 0.04 * 0.03, 1e-7);
 }
 
+// A block whose box fell 6 mm short on its -x side (3 mm beyond the box's margin), all six
+// faces measured: the box's side cuts a slab off the model until a view of the laser aimed at
+// that side finds only the faces measured elsewhere; then the side is no face, and the
+// measured -x face bounds the model.
+TEST(IntegrationTest, ABoxSideAViewFoundNoFaceOnGivesWayToTheMeasuredFaces) {
+  auto bb = OpenWithRules();
+  Cell c = MakeObject(*bb, Vec3(0.1, 0.1, 0.015),
+                      geometry::Box3(Vec3(0.086, 0.08, 0), Vec3(0.12, 0.12, 0.03)));
+  const std::vector<geometry::Plane> faces = {*geometry::Plane::Create(Vec3::UnitX(), 0.12),
+                                              *geometry::Plane::Create(-Vec3::UnitX(), -0.08),
+                                              *geometry::Plane::Create(Vec3::UnitY(), 0.12),
+                                              *geometry::Plane::Create(-Vec3::UnitY(), -0.08),
+                                              *geometry::Plane::Create(Vec3::UnitZ(), 0.030),
+                                              *geometry::Plane::Create(-Vec3::UnitZ(), 0)};
+  for (const geometry::Plane& f : faces) {
+    ActionId a = *bb->BeginAction({c.session, "range.surface_normal", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    PostOptions o = PostOptions::WithStatus(DescriptorStatus::kVerified);
+    o.uncertainty.covariance = {1e-6, 0, 0, 1e-8};
+    b.PostDescriptor(surface, "surface.plane", f, o);
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  }
+  const auto model = [&] {
+    EXPECT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+    return nlohmann::json::parse(
+        std::get<JsonText>(bb->snapshot()->Current(c.object, "object.model")->value).text);
+  };
+  const auto box_planes = [](const nlohmann::json& m) {
+    int n = 0;
+    for (const auto& p : m["planes"]) n += p["status"] == "bounding_box";
+    return n;
+  };
+  nlohmann::json before = model();
+  EXPECT_NEAR(before["features"]["volume_m3"].get<double>(), 0.037 * 0.04 * 0.03, 1e-7);
+  EXPECT_GE(box_planes(before), 1);
+  // The view, as range.view_faces records it: aimed at the -x side, only known faces seen.
+  {
+    ActionId a = *bb->BeginAction({c.session, "range.view_faces", "range", c.object});
+    ActionBatch b;
+    const nlohmann::json views =
+        nlohmann::json::array({{{"face", {{"point", {0.083, 0.1, 0.015}}, {"normal", {-1, 0, 0}}}},
+                                {"outcome", "confirmed"}}});
+    b.PostDescriptor(c.object, "object.views", JsonText{views.dump()});
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  }
+  nlohmann::json after = model();
+  EXPECT_EQ(after["features"]["surfaces"], 6);
+  EXPECT_EQ(after["features"]["vertices"], 8);
+  EXPECT_NEAR(after["features"]["volume_m3"].get<double>(), 0.04 * 0.04 * 0.03, 1e-7);
+}
+
 // A side measured 6 mm beyond the object's box: a coarse box before any contact (no doubt);
 // after the wrist pressed the object, the doubt that it moved, with what was detected and the
 // contact; raised once for that contact, and raised again (superseding the check that stood)
