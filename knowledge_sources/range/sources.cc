@@ -1145,8 +1145,14 @@ class ViewFacesSource final : public KnowledgeSource {
     const FaceToView& first = pending.front();
     nlohmann::json view = {
         {"face", {{"point", Json(first.point)}, {"normal", Json(first.normal)}}}};
-    // A face a wide view covered and left unsettled is looked at alone, every millimetre.
-    const bool focused = CoveredBy(first, Views(state, object)) == Coverage::kWide;
+    // A face a wide view covered and left unsettled is looked at alone, every millimetre; a
+    // side of the box such a look found nothing new on, again from 40 deg to either side (a
+    // face under an overhang is seen only from near its own direction, which the box's axes
+    // need not be).
+    const nlohmann::json views = Views(state, object);
+    const Coverage coverage = CoveredBy(first, views);
+    const bool focused = coverage != Coverage::kNone;
+    const int looks = coverage == Coverage::kAimed ? AimedLooks(first, views) : 0;
     FaceViewOptions options;
     if (focused) {
       options.step_m = 0.001;
@@ -1158,6 +1164,12 @@ class ViewFacesSource final : public KnowledgeSource {
     // listed faces, weighted by area and by how squarely.
     std::string why;
     std::vector<Vec3> beams = CandidateBeams(first, options);
+    if (looks > 0) {
+      const Vec3 turned = BeamFor(first, options, options.max_tilt_rad,
+                                  geometry::Radians(looks == 1 ? 40 : -40), nullptr);
+      if (turned.norm() > 0.5) beams.insert(beams.begin(), turned);
+      view["turn_deg"] = looks == 1 ? 40 : -40;
+    }
     if (beams.empty()) {
       (void)BeamFor(first, options, options.max_tilt_rad, 0, &why);
       view["outcome"] = "impossible";
@@ -1294,7 +1306,8 @@ class ViewFacesSource final : public KnowledgeSource {
       // of its own (a view aimed at it alone, with a finer grid: a small face a wide view
       // passed over).
       const Coverage covered = CoveredBy(face, views);
-      if (covered == Coverage::kNone || (covered == Coverage::kWide && face.surface == 0))
+      if (covered == Coverage::kNone || (covered == Coverage::kWide && face.surface == 0) ||
+          (covered == Coverage::kAimed && face.surface == 0 && AimedLooks(face, views) < 3))
         out.push_back(std::move(face));
     }
     return out;
@@ -1322,6 +1335,25 @@ class ViewFacesSource final : public KnowledgeSource {
         out = Coverage::kWide;
     }
     return out;
+  }
+
+  // How many looks aimed at a side of the box were taken and found no face there (nothing, or
+  // only faces measured elsewhere); 3 (no more looks) once one could not be taken or found one.
+  static int AimedLooks(const FaceToView& face, const nlohmann::json& views) {
+    int looks = 0;
+    for (const nlohmann::json& w : views) {
+      if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
+      const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
+      const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
+      if (wn.dot(face.normal) <= std::cos(geometry::Radians(10)) ||
+          (wp - face.point).norm() >= 0.01)
+        continue;
+      if (!w.value("focused", false) && w.contains("beam")) continue;  // a wide view
+      const std::string outcome = w.value("outcome", "");
+      if (outcome != "nothing" && outcome != "confirmed") return 3;
+      ++looks;
+    }
+    return looks;
   }
 
   // An object with a box that has a height but no model yet (no plane measured): the box's

@@ -415,6 +415,46 @@ TEST(ViewFacesTest, EveryFaceOfASlopedAndUndercutBlockIsMeasuredAndVerified) {
   }
 }
 
+// A block whose face on its -y side is undercut 28 degrees below the horizon and turned 35
+// degrees about the vertical from the box's -y side: the view aimed along the box side meets it
+// at 71 degrees, beyond the laser's limit; the looks turned 40 degrees to either side meet it at
+// 63 and measure it: its plane within 1 degree.
+TEST(ViewFacesTest, AnUndercutFaceTurnedFromTheBoxsAxesIsFoundByATurnedLook) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "turned",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "block", "shape": {"type": "halfspaces", "planes": [
+      [1, 0, 0, 0.03], [-1, 0, 0, 0.03], [0, 1, 0, 0.03], [0, 0, 1, 0.04], [0, 0, -1, 0], )" +
+                   PlaneText(118, 235, 0.024) + R"(]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "turned");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  int views = 0;
+  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
+    ASSERT_FALSE(r.failed) << r.reason;
+    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
+  const Plane undercut = truth.polyhedron.planes.back();
+  ASSERT_LT(undercut.normal().z(), -0.4);
+  Snapshot s = cell.snapshot();
+  double best = 180;
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    const Descriptor* p = s->Current(surface, "surface.plane");
+    if (p == nullptr) continue;
+    best = std::min(best, geometry::Degrees(std::get<Plane>(p->value).AngleTo(undercut)));
+  }
+  EXPECT_LT(best, 1.0);
+  bool turned = false;
+  for (const auto& w :
+       nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.views")->value).text))
+    turned = turned || w.contains("turn_deg");
+  EXPECT_TRUE(turned);
+}
+
 // A block 110 mm tall, beyond the 70 mm the first window reads down to the table: the coarse
 // scans read its top from higher up, so its box reaches the top (within 1 mm), not 70 mm.
 TEST(SurfaceCountTest, ATallObjectsTopIsReadFromHigherUp) {
