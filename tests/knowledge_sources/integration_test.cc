@@ -300,6 +300,16 @@ TEST(IntegrationTest, PointsTouchedOutsideTheConvexModelMakeAConcaveModel) {
   EXPECT_EQ(j["features"]["parallel_pairs"], 4);
 }
 
+// The six faces of a 40 x 40 mm block 30 mm high about (0.1, 0.1).
+std::vector<geometry::Plane> BlockFaces() {
+  return {*geometry::Plane::Create(Vec3::UnitX(), 0.12),
+          *geometry::Plane::Create(-Vec3::UnitX(), -0.08),
+          *geometry::Plane::Create(Vec3::UnitY(), 0.12),
+          *geometry::Plane::Create(-Vec3::UnitY(), -0.08),
+          *geometry::Plane::Create(Vec3::UnitZ(), 0.030),
+          *geometry::Plane::Create(-Vec3::UnitZ(), 0)};
+}
+
 // A box from coarse scans can stop short of a sloped top's peak: the points measured on the
 // top are inside the object, so the model reaches the measured top, not the box's lid.
 TEST(IntegrationTest, WhatWasMeasuredAboveTheBoxIsInsideTheModel) {
@@ -307,12 +317,7 @@ TEST(IntegrationTest, WhatWasMeasuredAboveTheBoxIsInsideTheModel) {
   // A 40 x 40 mm block 30 mm high, its box believed 22 mm high.
   Cell c = MakeObject(*bb, Vec3(0.1, 0.1, 0.015),
                       geometry::Box3(Vec3(0.08, 0.08, 0), Vec3(0.12, 0.12, 0.022)));
-  const std::vector<geometry::Plane> faces = {*geometry::Plane::Create(Vec3::UnitX(), 0.12),
-                                              *geometry::Plane::Create(-Vec3::UnitX(), -0.08),
-                                              *geometry::Plane::Create(Vec3::UnitY(), 0.12),
-                                              *geometry::Plane::Create(-Vec3::UnitY(), -0.08),
-                                              *geometry::Plane::Create(Vec3::UnitZ(), 0.030),
-                                              *geometry::Plane::Create(-Vec3::UnitZ(), 0)};
+  const std::vector<geometry::Plane> faces = BlockFaces();
   for (const geometry::Plane& f : faces) {
     ActionId a = *bb->BeginAction({c.session, "range.surface_normal", "range", c.object});
     ActionBatch b;
@@ -347,19 +352,12 @@ TEST(IntegrationTest, ABoxSideAViewFoundNoFaceOnGivesWayToTheMeasuredFaces) {
   auto bb = OpenWithRules();
   Cell c = MakeObject(*bb, Vec3(0.1, 0.1, 0.015),
                       geometry::Box3(Vec3(0.086, 0.08, 0), Vec3(0.12, 0.12, 0.03)));
-  const std::vector<geometry::Plane> faces = {*geometry::Plane::Create(Vec3::UnitX(), 0.12),
-                                              *geometry::Plane::Create(-Vec3::UnitX(), -0.08),
-                                              *geometry::Plane::Create(Vec3::UnitY(), 0.12),
-                                              *geometry::Plane::Create(-Vec3::UnitY(), -0.08),
-                                              *geometry::Plane::Create(Vec3::UnitZ(), 0.030),
-                                              *geometry::Plane::Create(-Vec3::UnitZ(), 0)};
-  for (const geometry::Plane& f : faces) {
+  for (const geometry::Plane& f : BlockFaces()) {
     ActionId a = *bb->BeginAction({c.session, "range.surface_normal", "range", c.object});
     ActionBatch b;
-    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
     PostOptions o = PostOptions::WithStatus(DescriptorStatus::kVerified);
     o.uncertainty.covariance = {1e-6, 0, 0, 1e-8};
-    b.PostDescriptor(surface, "surface.plane", f, o);
+    b.PostDescriptor(b.NewEntity(EntityKind::kSurface, c.object, ""), "surface.plane", f, o);
     ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
   }
   const auto model = [&] {

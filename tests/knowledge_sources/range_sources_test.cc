@@ -368,6 +368,22 @@ TEST(SegmentImageTest, ATopWithThreeSlopesIsFourSurfaces) {
   EXPECT_EQ(s->Children(o, EntityKind::kSurface).size(), 4u);
 }
 
+// The coarse scans of object `o`, then the views of what the model has not measured or
+// verified (each followed by the data integration) until none is left or `limit` were taken;
+// returns how many were.
+int ScanAndViewUntilDone(SimCell& cell, EntityId o, int limit) {
+  Sources ks;
+  EXPECT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  EXPECT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  int views = 0;
+  for (; views < limit && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
+    EXPECT_FALSE(r.failed) << r.reason;
+    EXPECT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  return views;
+}
+
 // A block with a face sloping 35 degrees, one undercut 20 degrees below the horizon and one
 // turned 30 degrees about the vertical: after the coarse scans, the views of what the model
 // has not measured or verified go on (each followed by the data integration) until none is
@@ -382,16 +398,8 @@ TEST(ViewFacesTest, EveryFaceOfASlopedAndUndercutBlockIsMeasuredAndVerified) {
                    PlaneText(90, 210, 0.032) + R"(]},
       "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
                "views");
-  Sources ks;
   const EntityId o = PostSeenObject(cell, 0);
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
-  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  int views = 0;
-  for (; views < 12 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
-    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
-    ASSERT_FALSE(r.failed) << r.reason;
-    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  }
+  const int views = ScanAndViewUntilDone(cell, o, 12);
   EXPECT_LT(views, 12) << "the views never ended";
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
   Snapshot s = cell.snapshot();
@@ -427,16 +435,8 @@ TEST(ViewFacesTest, AnUndercutFaceTurnedFromTheBoxsAxesIsFoundByATurnedLook) {
                    PlaneText(118, 235, 0.024) + R"(]},
       "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
                "turned");
-  Sources ks;
   const EntityId o = PostSeenObject(cell, 0);
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
-  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  int views = 0;
-  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
-    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
-    ASSERT_FALSE(r.failed) << r.reason;
-    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  }
+  ScanAndViewUntilDone(cell, o, 16);
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
   const Plane undercut = truth.polyhedron.planes.back();
   ASSERT_LT(undercut.normal().z(), -0.4);
