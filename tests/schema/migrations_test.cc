@@ -27,21 +27,46 @@ struct ViewCase {
   const char* column;
 };
 
-TEST(MigrationsTest, AnOpenedDatabaseHasTheVersionTableAndEveryView) {
-  aex::testing::TempDir dir;
-  const std::string path = dir.File("v.sqlite");
-  { ASSERT_TRUE(blackboard::SqliteStore::Open(path).ok()); }
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  auto one_int = [&](const std::string& sql) {
+// A database the store made and closed, opened again through a plain SQLite connection, as an
+// engineer's tool would.
+class StoredDatabase {
+ public:
+  explicit StoredDatabase(const std::string& name) : path_(dir_.File(name)) {
+    EXPECT_TRUE(blackboard::SqliteStore::Open(path_).ok());
+    EXPECT_EQ(sqlite3_open(path_.c_str(), &db_), SQLITE_OK);
+  }
+  ~StoredDatabase() { sqlite3_close(db_); }
+  StoredDatabase(const StoredDatabase&) = delete;
+  StoredDatabase& operator=(const StoredDatabase&) = delete;
+
+  // The first column of the first row, -1 for none.
+  int64_t One(const std::string& sql) {
     sqlite3_stmt* st = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK)
-        << sql << ": " << sqlite3_errmsg(db);
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr), SQLITE_OK)
+        << sql << ": " << sqlite3_errmsg(db_);
     int64_t v = -1;
     if (st && sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_int64(st, 0);
     sqlite3_finalize(st);
     return v;
-  };
+  }
+  // "ok", or SQLite's message.
+  std::string Run(const std::string& sql) {
+    char* err = nullptr;
+    const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err);
+    const std::string message = err ? err : "";
+    sqlite3_free(err);
+    return rc == SQLITE_OK ? std::string("ok") : message;
+  }
+
+ private:
+  aex::testing::TempDir dir_;
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+TEST(MigrationsTest, AnOpenedDatabaseHasTheVersionTableAndEveryView) {
+  StoredDatabase stored("v.sqlite");
+  const auto one_int = [&](const std::string& sql) { return stored.One(sql); };
   EXPECT_EQ(one_int("SELECT MAX(version) FROM aex_schema_version"), LatestVersion());
   EXPECT_EQ(one_int("PRAGMA user_version"), LatestVersion());
   EXPECT_EQ(one_int("PRAGMA application_id"), blackboard::SqliteStore::kApplicationId);
@@ -52,34 +77,17 @@ TEST(MigrationsTest, AnOpenedDatabaseHasTheVersionTableAndEveryView) {
   for (const ViewCase& v : views) {
     EXPECT_EQ(one_int(std::string("SELECT count(") + v.column + ") FROM " + v.view), 0) << v.view;
   }
-  sqlite3_close(db);
 }
 
 // Schema 3 wrote the CHECK constraints without IN lists (SQLite builds a temporary table for
 // one of more than two values each time a statement runs): they still refuse what they
 // refused and accept what they accepted.
 TEST(MigrationsTest, TheConstraintsRefuseAndAcceptTheSameValuesAsBefore) {
-  aex::testing::TempDir dir;
-  const std::string path = dir.File("checks.sqlite");
-  { ASSERT_TRUE(blackboard::SqliteStore::Open(path).ok()); }
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  auto run = [&](const std::string& sql) {
-    char* err = nullptr;
-    const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
-    const std::string message = err ? err : "";
-    sqlite3_free(err);
-    return rc == SQLITE_OK ? std::string("ok") : message;
-  };
-  sqlite3_stmt* st = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db,
-                               "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND"
-                               " name NOT LIKE 'sqlite_%' AND sql LIKE '% IN (%'",
-                               -1, &st, nullptr),
-            SQLITE_OK);
-  ASSERT_EQ(sqlite3_step(st), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int64(st, 0), 1);  // decisions.chooser: two values, compared
-  sqlite3_finalize(st);
+  StoredDatabase stored("checks.sqlite");
+  const auto run = [&](const std::string& sql) { return stored.Run(sql); };
+  EXPECT_EQ(stored.One("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND"
+                       " name NOT LIKE 'sqlite_%' AND sql LIKE '% IN (%'"),
+            1);  // decisions.chooser: two values, compared
   EXPECT_EQ(run("INSERT INTO sessions VALUES (1, 1, 's', 0, '{}')"), "ok");
   const std::string action =
       "INSERT INTO actions (id, seq, session_id, knowledge_source, sensor, state, started_at,"
@@ -103,7 +111,6 @@ TEST(MigrationsTest, TheConstraintsRefuseAndAcceptTheSameValuesAsBefore) {
   EXPECT_EQ(run("INSERT INTO descriptor_status VALUES (10, 1, 'gone', 1, '')").rfind("CHECK", 0),
             0u);
   EXPECT_EQ(run("PRAGMA integrity_check"), "ok");
-  sqlite3_close(db);
 }
 
 TEST(MigrationsTest, ApplyingIsIdempotent) {
