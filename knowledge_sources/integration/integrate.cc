@@ -43,6 +43,15 @@ PostOptions Posted(DescriptorStatus status, const Descriptor* old) {
 
 json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+// The area of a face of the polyhedron (half the length of the sum of its edges' cross
+// products).
+double FaceArea(const geometry::Polyhedron& poly, const geometry::PolyFace& f) {
+  Vec3 twice = Vec3::Zero();
+  for (size_t i = 0; i < f.loop.size(); ++i)
+    twice += poly.vertices[f.loop[i]].cross(poly.vertices[f.loop[(i + 1) % f.loop.size()]]);
+  return 0.5 * twice.norm();
+}
+
 std::string Mm(double m) {
   char text[32];
   std::snprintf(text, sizeof text, "%.1f mm", 1000 * m);
@@ -68,6 +77,64 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
   if (height > 0 && height < o.thin_height_m) return "thin";
   if (model == nullptr || !model->ok()) return "unknown";
   return concave_evidence ? "concave" : "convex";
+}
+
+// A side of the box that a view of the laser aimed at found no face on (nothing, or only
+// faces measured elsewhere), or that cuts no more than a sliver too small to verify, and that
+// the sensed planes close within a centimetre beyond it, is no face: the box (the camera's
+// outline, scan lines 6 mm apart) fell short of the object there and cut a corner off that
+// sensed faces bound. Such a side is moved out (in `model_options`' bounds, `model` built
+// again); where the model then has no face on it, it stays out.
+void GiveWayBoxSides(const State& s, EntityId object,
+                     const std::vector<modeler::SensedPlane>& planes, const Options& options,
+                     modeler::ModelOptions* model_options, modeler::Model* model) {
+  constexpr double kSlack = 0.01;
+  json views = json::array();
+  if (const Descriptor* v = s.Current(object, "object.views")) {
+    views = json::parse(std::get<JsonText>(v->value).text, nullptr, false);
+    if (!views.is_array()) views = json::array();
+  }
+  for (const int side : std::vector<int>(model->box_faces)) {
+    if (side == -5) continue;  // below: the table
+    const int axis = (-1 - side) / 2;
+    const bool low = (-1 - side) % 2 == 0;
+    Vec3 n = Vec3::Zero();
+    n[axis] = low ? -1 : 1;
+    const geometry::Box3& bounds = *model_options->bounds;
+    const double at = low ? bounds.min()[axis] - model_options->bounds_margin_m
+                          : bounds.max()[axis] + model_options->bounds_margin_m;
+    bool looked = false;
+    for (const json& w : views) {
+      if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
+      const json& f = w["face"];
+      const json wn = f.value("normal", json()), wp = f.value("point", json());
+      if (!wn.is_array() || wn.size() != 3 || !wp.is_array() || wp.size() != 3 ||
+          !wn[axis].is_number() || !wp[axis].is_number())
+        continue;
+      const std::string outcome = w.value("outcome", "");
+      if (outcome != "nothing" && outcome != "confirmed") continue;
+      looked = looked || (std::abs(wn[axis].get<double>() - n[axis]) < 1 - std::cos(0.17) &&
+                          std::abs(wp[axis].get<double>() - at) < 0.008);
+    }
+    double area = 0;  // of the model's faces on this side
+    const geometry::Polyhedron& poly = model->polyhedron;
+    for (const auto& f : poly.faces) {
+      if (!f.is_hole && f.plane >= static_cast<int>(planes.size()) &&
+          poly.planes[f.plane].normal().dot(n) >= 0.999)
+        area += FaceArea(poly, f);
+    }
+    if (!looked && area >= options.least_face_m2) continue;
+    Vec3 lo = bounds.min(), hi = bounds.max();
+    (low ? lo[axis] : hi[axis]) += low ? -kSlack : kSlack;
+    modeler::ModelOptions wider = *model_options;
+    wider.bounds = geometry::Box3(lo, hi);
+    modeler::Model trial = modeler::BuildByClipping(planes, wider);
+    if (trial.ok() &&
+        std::find(trial.box_faces.begin(), trial.box_faces.end(), side) == trial.box_faces.end()) {
+      *model_options = wider;
+      *model = std::move(trial);
+    }
+  }
 }
 
 }  // namespace
@@ -198,64 +265,8 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   }
   std::optional<modeler::Model> model;
   if (!planes.empty()) model = modeler::BuildByClipping(planes, model_options);
-  // A side of the box that a view of the laser aimed at found no face on (nothing, or only
-  // faces measured elsewhere), or that cuts no more than a sliver too small to verify, and that
-  // the sensed planes close within a centimetre beyond it, is no face: the box (the camera's
-  // outline, scan lines 6 mm apart) fell short of the object there and cut a corner off that
-  // sensed faces bound. Such a side is moved out; where the model then has no face on it, it
-  // stays out.
-  if (model && model->ok() && model_options.bounds && !model->box_faces.empty()) {
-    constexpr double kSlack = 0.01;
-    json views = json::array();
-    if (const Descriptor* v = s->Current(object, "object.views")) {
-      views = json::parse(std::get<JsonText>(v->value).text, nullptr, false);
-      if (!views.is_array()) views = json::array();
-    }
-    for (const int side : std::vector<int>(model->box_faces)) {
-      if (side == -5) continue;  // below: the table
-      const int axis = (-1 - side) / 2;
-      const bool low = (-1 - side) % 2 == 0;
-      Vec3 n = Vec3::Zero();
-      n[axis] = low ? -1 : 1;
-      const double at = low ? model_options.bounds->min()[axis] - model_options.bounds_margin_m
-                            : model_options.bounds->max()[axis] + model_options.bounds_margin_m;
-      bool looked = false;
-      for (const json& w : views) {
-        if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
-        const json& f = w["face"];
-        const json wn = f.value("normal", json()), wp = f.value("point", json());
-        if (!wn.is_array() || wn.size() != 3 || !wp.is_array() || wp.size() != 3 ||
-            !wn[axis].is_number() || !wp[axis].is_number())
-          continue;
-        const std::string outcome = w.value("outcome", "");
-        if (outcome != "nothing" && outcome != "confirmed") continue;
-        looked = looked || (std::abs(wn[axis].get<double>() - n[axis]) < 1 - std::cos(0.17) &&
-                            std::abs(wp[axis].get<double>() - at) < 0.008);
-      }
-      double area = 0;  // of the model's faces on this side
-      const geometry::Polyhedron& poly = model->polyhedron;
-      for (const auto& f : poly.faces) {
-        if (f.is_hole || f.plane < static_cast<int>(planes.size()) ||
-            poly.planes[f.plane].normal().dot(n) < 0.999)
-          continue;
-        Vec3 twice = Vec3::Zero();
-        for (size_t i = 0; i < f.loop.size(); ++i)
-          twice += poly.vertices[f.loop[i]].cross(poly.vertices[f.loop[(i + 1) % f.loop.size()]]);
-        area += 0.5 * twice.norm();
-      }
-      if (!looked && area >= options.least_face_m2) continue;
-      Vec3 lo = model_options.bounds->min(), hi = model_options.bounds->max();
-      (low ? lo[axis] : hi[axis]) += low ? -kSlack : kSlack;
-      modeler::ModelOptions wider = model_options;
-      wider.bounds = geometry::Box3(lo, hi);
-      modeler::Model trial = modeler::BuildByClipping(planes, wider);
-      if (trial.ok() && std::find(trial.box_faces.begin(), trial.box_faces.end(), side) ==
-                            trial.box_faces.end()) {
-        model_options = wider;
-        model = std::move(trial);
-      }
-    }
-  }
+  if (model && model->ok() && model_options.bounds && !model->box_faces.empty())
+    GiveWayBoxSides(*s, object, planes, options, &model_options, &*model);
   // The points sensing touched on each fused surface.
   modeler::Evidence evidence;
   evidence.patches.resize(groups.size());
@@ -435,15 +446,13 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
       if (f.is_hole || f.loop.size() < 3) continue;
       const int g = group_of[f.plane];
       if (is_sensed[f.plane] && (g < 0 || status[g] == DescriptorStatus::kVerified)) continue;
-      Vec3 centroid = Vec3::Zero(), twice_area = Vec3::Zero();
+      Vec3 centroid = Vec3::Zero();
       json corners = json::array();
-      for (size_t i = 0; i < f.loop.size(); ++i) {
-        const Vec3& a = poly.vertices[f.loop[i]];
-        twice_area += a.cross(poly.vertices[f.loop[(i + 1) % f.loop.size()]]);
-        centroid += a / static_cast<double>(f.loop.size());
-        corners.push_back(Vec(a));
+      for (int v : f.loop) {
+        centroid += poly.vertices[v] / static_cast<double>(f.loop.size());
+        corners.push_back(Vec(poly.vertices[v]));
       }
-      const double area = 0.5 * twice_area.norm();
+      const double area = FaceArea(poly, f);
       const Vec3 n = poly.planes[f.plane].normal();
       // Slivers the box cuts; the base on the table (it rests there).
       if (area < options.least_face_m2 || n.z() < -0.99) continue;

@@ -623,7 +623,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     }
     for (const PieceGroup& g : GroupPieces(pieces)) {
       // A face crossed by one line only is too narrow to aim three points at.
-      if (g.lines < 2 || g.points.size() < 8 || KnownSurface(state, object, g.points)) continue;
+      if (g.lines() < 2 || g.points.size() < 8 || KnownSurface(state, object, g.points)) continue;
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
       batch->PostDescriptor(s, "surface.points", Subsample(g.points, 120));
     }
@@ -1165,10 +1165,11 @@ class ViewFacesSource final : public KnowledgeSource {
     std::string why;
     std::vector<Vec3> beams = CandidateBeams(first, options);
     if (looks > 0) {
-      const Vec3 turned = BeamFor(first, options, options.max_tilt_rad,
-                                  geometry::Radians(looks == 1 ? 40 : -40), nullptr);
+      const double turn_deg = looks == 1 ? 40 : -40;
+      const Vec3 turned =
+          BeamFor(first, options, options.max_tilt_rad, geometry::Radians(turn_deg), nullptr);
       if (turned.norm() > 0.5) beams.insert(beams.begin(), turned);
-      view["turn_deg"] = looks == 1 ? 40 : -40;
+      view["turn_deg"] = turn_deg;
     }
     if (beams.empty()) {
       (void)BeamFor(first, options, options.max_tilt_rad, 0, &why);
@@ -1322,11 +1323,7 @@ class ViewFacesSource final : public KnowledgeSource {
     Coverage out = Coverage::kNone;
     for (const nlohmann::json& w : views) {
       if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
-      const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
-      const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
-      if (wn.dot(face.normal) > std::cos(geometry::Radians(10)) &&
-          (wp - face.point).norm() < 0.01 && (w.value("focused", false) || !w.contains("beam")))
-        return Coverage::kAimed;
+      if (AimedAt(w, face)) return Coverage::kAimed;
       if (!w.contains("beam")) continue;
       const Vec3 beam = ToVec(w["beam"]);
       if (beam.norm() > 0.5 && Incidence(beam, face.normal) <= options.max_incidence_rad &&
@@ -1337,18 +1334,22 @@ class ViewFacesSource final : public KnowledgeSource {
     return out;
   }
 
+  // Whether view `w` (an object with a "face") was aimed at `face` alone: its normal within
+  // 10 deg, its centre within 10 mm, focused on it or never taken.
+  static bool AimedAt(const nlohmann::json& w, const FaceToView& face) {
+    const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
+    const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
+    return wn.dot(face.normal) > std::cos(geometry::Radians(10)) &&
+           (wp - face.point).norm() < 0.01 && (w.value("focused", false) || !w.contains("beam"));
+  }
+
   // How many looks aimed at a side of the box were taken and found no face there (nothing, or
   // only faces measured elsewhere); 3 (no more looks) once one could not be taken or found one.
   static int AimedLooks(const FaceToView& face, const nlohmann::json& views) {
     int looks = 0;
     for (const nlohmann::json& w : views) {
-      if (!w.is_object() || !w.contains("face") || !w["face"].is_object()) continue;
-      const Vec3 wn = ToVec(w["face"].value("normal", nlohmann::json()));
-      const Vec3 wp = ToVec(w["face"].value("point", nlohmann::json()));
-      if (wn.dot(face.normal) <= std::cos(geometry::Radians(10)) ||
-          (wp - face.point).norm() >= 0.01)
+      if (!w.is_object() || !w.contains("face") || !w["face"].is_object() || !AimedAt(w, face))
         continue;
-      if (!w.value("focused", false) && w.contains("beam")) continue;  // a wide view
       const std::string outcome = w.value("outcome", "");
       if (outcome != "nothing" && outcome != "confirmed") return 3;
       ++looks;

@@ -117,8 +117,8 @@ Result<PlaneFit> FitPlane(const std::vector<Vec3>& points) {
 namespace {
 
 PieceGroup OfPiece(const ScanPiece& piece) {
-  PieceGroup g{piece.points, 1, 0, {}};
-  if (piece.line >= 0) g.by_line.emplace_back(piece.line, piece.points), g.lines = 1;
+  PieceGroup g{piece.points, 1, {}};
+  if (piece.line >= 0) g.by_line.emplace_back(piece.line, piece.points);
   return g;
 }
 
@@ -164,7 +164,6 @@ void Absorb(PieceGroup* into, const PieceGroup& g) {
       same->second.insert(same->second.end(), points.begin(), points.end());
     }
   }
-  into->lines = static_cast<int>(into->by_line.size());
 }
 
 }  // namespace

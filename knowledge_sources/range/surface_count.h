@@ -59,8 +59,10 @@ double EstimateSurfaceCount(const std::vector<int>& along_x, const std::vector<i
 struct PieceGroup {
   std::vector<geometry::Vec3> points;
   int pieces = 0;
-  int lines = 0;  // the distinct scan lines among its pieces (pieces whose line is said)
+  // The points of its pieces whose scan line is said, by line.
   std::vector<std::pair<int, std::vector<geometry::Vec3>>> by_line;
+  // The distinct scan lines among its pieces.
+  int lines() const { return static_cast<int>(by_line.size()); }
 };
 std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces,
                                     double rms_limit_m = 0.0004, double worst_limit_m = 0.0012);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "geometry/ray.h"
 
@@ -149,6 +150,7 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
           continue;
         }
         if (!row[x]) continue;
+        // OnTable's point, without normalizing the ray's direction.
         const Vec3 dir = start + x * step;
         const double t = (table_z - origin.z()) / dir.z();
         const bool ahead = std::isfinite(t) && t >= 0;
@@ -210,30 +212,32 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   // all, and keeps its own pixels.
   // Opened and counted within each region's box and two pixels more (all that an opening's
   // value at the region's pixels depends on): the background, most of the image, is not visited.
+  // Region k's box, in the view's pixels.
+  const auto box_of = [&](int k) {
+    return cv::Rect(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                    stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+  };
   std::vector<int> solid(n, 0);
   {
     cv::Mat& opened = scratch.opened;
     const cv::Mat kernel = cv::Mat::ones(3, 3, CV_8UC1);
     for (int k = 1; k < n; ++k) {
       if (stats.at<int>(k, cv::CC_STAT_AREA) < options.min_region_px) continue;
-      const int x0 = stats.at<int>(k, cv::CC_STAT_LEFT), y0 = stats.at<int>(k, cv::CC_STAT_TOP);
-      const int x1 = x0 + stats.at<int>(k, cv::CC_STAT_WIDTH);
-      const int y1 = y0 + stats.at<int>(k, cv::CC_STAT_HEIGHT);
-      const cv::Rect box =
-          cv::Rect(x0 - 2, y0 - 2, x1 - x0 + 4, y1 - y0 + 4) & cv::Rect(0, 0, width, height);
+      const cv::Rect r = box_of(k);
+      const cv::Rect box = (r + cv::Size(4, 4) - cv::Point(2, 2)) & cv::Rect(0, 0, width, height);
       cv::morphologyEx(mask(box), opened, cv::MORPH_OPEN, kernel, cv::Point(-1, -1), 1,
                        cv::BORDER_CONSTANT, cv::Scalar(0));
-      for (int y = y0; y < y1; ++y) {
+      for (int y = r.y; y < r.br().y; ++y) {
         const int* l = labels.ptr<int>(y);
         const uint8_t* o = opened.ptr<uint8_t>(y - box.y) - box.x;
-        for (int x = x0; x < x1; ++x) solid[k] += l[x] == k && o[x];
+        for (int x = r.x; x < r.br().x; ++x) solid[k] += l[x] == k && o[x];
       }
     }
   }
   std::vector<int> keep(n, 0);
   for (int k = 1; k < n; ++k) {
-    const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
-    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    const cv::Rect b = box_of(k);
+    const int x = b.x, y = b.y, w = b.width, h = b.height;
     const int area = stats.at<int>(k, cv::CC_STAT_AREA);
     const bool border = x == 0 || y == 0 || x + w == width || y + h == height;
     if (area < options.min_region_px || solid[k] < options.min_region_px || border) continue;
@@ -255,14 +259,12 @@ Result<Localization> LocalizeObjects(const drivers::CameraFrame& frame, double t
   // The thresholded image: each region kept, within its own box.
   for (int k = 1; k < n; ++k) {
     if (!keep[k]) continue;
-    const int x0 = stats.at<int>(k, cv::CC_STAT_LEFT), y0 = stats.at<int>(k, cv::CC_STAT_TOP);
-    const int x1 = x0 + stats.at<int>(k, cv::CC_STAT_WIDTH);
-    const int y1 = y0 + stats.at<int>(k, cv::CC_STAT_HEIGHT);
-    for (int y = y0; y < y1; ++y) {
+    const cv::Rect r = box_of(k);
+    for (int y = r.y; y < r.br().y; ++y) {
       const int* l = labels.ptr<int>(y);
       uint8_t* t =
           out.thresholded.pixels.data() + static_cast<size_t>(roi.y + y) * img.width + roi.x;
-      for (int x = x0; x < x1; ++x) {
+      for (int x = r.x; x < r.br().x; ++x) {
         if (l[x] == k) t[x] = 255;
       }
     }

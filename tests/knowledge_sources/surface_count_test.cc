@@ -140,7 +140,7 @@ TEST(SurfaceCountTest, PiecesOfOneLineJoinOnlyAsAStraightContinuation) {
   const std::vector<PieceGroup> groups = GroupPieces(gap);
   ASSERT_EQ(groups.size(), 1u);
   EXPECT_EQ(groups[0].pieces, 3);
-  EXPECT_EQ(groups[0].lines, 2);
+  EXPECT_EQ(groups[0].lines(), 2);
 }
 
 }  // namespace
