@@ -2,10 +2,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "geometry/angles.h"
 #include "geometry/polygon.h"
@@ -344,10 +346,12 @@ class SurfaceTypeSource final : public KnowledgeSource {
 // with their middle inside the object's box and outside every other object's, are objects:
 // with two or more, the largest stays with `object` (`seen` becomes its extent) and each other
 // is posted as a new object beside it; a camera object the object runs on into is merged into
-// it (`seen` becomes both boxes). False when the scans measured one object in its box.
+// it (`seen` becomes both boxes). False when the scans measured one object in its box; then
+// `stray` holds the readings of the groups other than the object's (the edge of a neighbour
+// the lines reached into, a speck), which are not the object's.
 bool Regroup(const State& state, EntityId object, const Box3& box, double table,
              const std::vector<std::vector<drivers::RangeReading>>& lines, Box3* seen,
-             ActionBatch* batch) {
+             std::vector<Vec3>* stray, ActionBatch* batch) {
   constexpr double kTableBand = 0.0015;
   std::vector<Vec3> points;
   std::vector<std::vector<int>> on_line;  // per line: the index of each reading's point, -1 for
@@ -420,6 +424,10 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
     size_t in = 0;
     for (int i : members) in += own.Contains(points[i].head<2>());
     if (in > most) most = in, main = root;
+  }
+  for (const auto& [root, members] : groups) {
+    if (root == main) continue;
+    for (int i : members) stray->push_back(points[i]);
   }
   bool merged = false;
   Box3 grown = box;
@@ -514,6 +522,7 @@ class SurfaceCountSource final : public KnowledgeSource {
     std::vector<int> counts[2];
     std::vector<ScanPiece> pieces;
     std::vector<std::vector<drivers::RangeReading>> lines;
+    std::vector<HeightStep> steps;
     Box3 seen;
     for (int axis = 0; axis < 2; ++axis) {
       const int other = 1 - axis;
@@ -534,7 +543,10 @@ class SurfaceCountSource final : public KnowledgeSource {
           return batch->Fail(FailureOf(profile.status()));
         }
         lines.push_back(profile->readings);
-        LineCount line = CountLineSurfaces(profile->Heights(), profile->Points(), step, table);
+        const std::vector<Vec2> heights = profile->Heights();
+        const std::vector<Vec3> on_line = profile->Points();
+        for (const HeightStep& h : LineSteps(heights, on_line)) steps.push_back(h);
+        LineCount line = CountLineSurfaces(heights, on_line, step, table);
         for (ScanPiece& p : line.pieces) p.line = static_cast<int>(lines.size()) - 1;
         counts[axis].push_back(line.surfaces);
         for (const ScanPiece& p : line.pieces) {
@@ -560,7 +572,8 @@ class SurfaceCountSource final : public KnowledgeSource {
     // What the scans measured falls apart into pieces with the table between them (the
     // camera saw two objects close together as one): the largest piece is this object, each
     // other a new one, with its own box, for its own scans.
-    if (Regroup(state, object, box, table, lines, &seen, batch)) {
+    std::vector<Vec3> stray;
+    if (Regroup(state, object, box, table, lines, &seen, &stray, batch)) {
       PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
       batch->PostDescriptor(
           object, "object.bbox",
@@ -578,6 +591,12 @@ class SurfaceCountSource final : public KnowledgeSource {
     PostOptions count;
     count.uncertainty.confidence = 0.6;  // an approximation, to be verified (section 4.2.2)
     batch->PostDescriptor(object, "object.surface_count", estimate, count);
+    // The jumps in height (where the walls inside the outline stand, for range.side_surfaces).
+    nlohmann::json jumps = nlohmann::json::array();
+    for (const HeightStep& h : steps) {
+      jumps.push_back({h.at.x(), h.at.y(), h.high_z, h.low_z, h.toward.x(), h.toward.y()});
+    }
+    batch->PostDescriptor(object, "object.steps", JsonText{jumps.dump()});
 
     // The 3-D box: the camera's outline (which sees steep sides the beam cannot) and what the
     // scans measured, from the table up to the highest reading.
@@ -616,6 +635,16 @@ class SurfaceCountSource final : public KnowledgeSource {
     }
 
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
+    // Readings apart from the object are no part of its surfaces.
+    if (!stray.empty()) {
+      const auto key = [](const Vec3& q) { return std::array<double, 3>{q.x(), q.y(), q.z()}; };
+      std::set<std::array<double, 3>> apart;
+      for (const Vec3& q : stray) apart.insert(key(q));
+      for (ScanPiece& p : pieces) {
+        std::erase_if(p.points, [&](const Vec3& q) { return apart.count(key(q)) > 0; });
+      }
+      std::erase_if(pieces, [](const ScanPiece& p) { return p.points.size() < 3; });
+    }
     // A piece's end readings may lie on the next face (where the fit gave way): trimmed.
     for (ScanPiece& p : pieces) {
       if (p.points.size() >= 6)
@@ -630,10 +659,11 @@ class SurfaceCountSource final : public KnowledgeSource {
   }
 
  private:
-  Spec spec_{"range.surface_count",
-             "range",
-             {"object.position", "object.bbox"},
-             {"object.surface_count", "object.bbox", "object.position", "surface.points"}};
+  Spec spec_{
+      "range.surface_count",
+      "range",
+      {"object.position", "object.bbox"},
+      {"object.surface_count", "object.steps", "object.bbox", "object.position", "surface.points"}};
 };
 
 // --- range.surface_normal ------------------------------------------------------------------
@@ -982,14 +1012,12 @@ class SideSurfacesSource final : public KnowledgeSource {
     if (hull.size() < 3)
       return batch->Fail(FailureKind::kTargetGone,
                          "target vanished: too few points measured on the object for an outline");
-    constexpr double deg = geometry::Radians(1);  // radians per degree
     nlohmann::json sides = nlohmann::json::array();
-    int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
-    int measured = 0;
-    std::vector<Plane> found;  // the faces measured, and those the object already had
+    Measuring m{&laser, object, batch, {}, 0, 0};
+    m.k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
     for (EntityId e : state.Children(object, EntityKind::kSurface)) {
       if (const Descriptor* p = state.Current(e, "surface.plane"))
-        found.push_back(std::get<Plane>(p->value));
+        m.found.push_back(std::get<Plane>(p->value));
     }
     for (const OutlineSide& side : OutlineSides(hull)) {
       nlohmann::json j{{"from", {side.a.x(), side.a.y()}}, {"to", {side.b.x(), side.b.y()}}};
@@ -1001,56 +1029,153 @@ class SideSurfacesSource final : public KnowledgeSource {
         if (along > -0.003 && along < side.length_m + 0.003 && across > -0.006)
           top = std::max(top, p.z());
       }
-      const double height = top - table;
-      if (height < kMinHeight) {
-        j["measured"] = false;
-        j["why"] = "too low to aim at";
-        sides.push_back(j);
+      const Face face{side.Middle(), side.direction, side.outward, side.length_m, table, top};
+      if (!m.Measure(face, 55, 0.5, 0.008, &j)) return;
+      sides.push_back(j);
+    }
+    // The walls inside the outline (a U's channel, a step's riser, a notch's sides): where the
+    // scan lines stepped down in height well inside the hull, a face stands facing the low
+    // side. Each is measured like a side, the beam tilted as far toward it as the material in
+    // front of it lets it pass.
+    nlohmann::json walls = nlohmann::json::array();
+    std::vector<Vec3> obstacles = points;
+    for (const Wall& w : InnerWalls(state, object, hull, &obstacles)) {
+      nlohmann::json j{
+          {"from", {w.a.x(), w.a.y()}}, {"to", {w.b.x(), w.b.y()}}, {"steps", w.steps}};
+      // The face goes on beyond its outermost steps, up to a line spacing (6.35 mm) each way.
+      const Vec2 direction = (w.b - w.a).normalized();
+      const Face face{w.Middle(), direction, w.outward, w.length_m + 0.006, w.floor_z, w.top_z};
+      if (std::any_of(m.found.begin(), m.found.end(), [&](const Plane& q) {
+            return q.normal().head<2>().dot(w.outward) > std::cos(geometry::Radians(15)) &&
+                   std::abs(q.SignedDistance(
+                       Vec3(w.Middle().x(), w.Middle().y(), 0.5 * (w.floor_z + w.top_z)))) < 0.003;
+          })) {
+        j["measured"] = true;
+        j["same_face_as_another_side"] = true;
+        walls.push_back(j);
         continue;
       }
-      const Vec3 out(side.outward.x(), side.outward.y(), 0),
-          along(side.direction.x(), side.direction.y(), 0);
-      const Vec2 m = side.Middle() + 0.0015 * side.outward;
-      const Vec3 aim(m.x(), m.y(), table + 0.5 * height);
-      const Vec3 beam = -std::sin(55 * deg) * out - std::cos(55 * deg) * Vec3::UnitZ();
-      const double r = std::min({0.5 * kInch, 0.35 * height, 0.35 * side.length_m});
-      Result<Patch> patch = MeasurePatch(laser, aim, beam, along, Vec3::UnitZ(), r);
+      // The steepest tilt at which the beam clears what stands in front, aimed half-way up
+      // or, when that is blocked, higher; when the beam met something else on its way (what
+      // stands beside the corridor the obstacles were taken from), tilted less. At most three
+      // tries.
+      int tries = 0;
+      for (const double at : {0.5, 0.7}) {
+        const double r = m.Radius(face, at);
+        const Vec3 low(face.middle.x(), face.middle.y(),
+                       face.floor + at * (face.top - face.floor) - r);
+        const double clear = std::min(55.0, ClearTilt(obstacles, low, face, r));
+        for (const double tilt : {clear, clear - 15, 28.0}) {
+          // Below 28 deg the beam meets the face beyond the 65 deg incidence limit.
+          if (tilt < 28 || (tilt != clear && tilt >= clear) || tries == 3) continue;
+          ++tries;
+          j["tilt_deg"] = tilt;
+          j.erase("why");
+          if (!m.Measure(face, tilt, at, 0.005, &j)) return;
+          if (j.value("measured", false)) break;
+        }
+        if (tries > 0) break;
+      }
+      if (tries == 0) {
+        j["measured"] = false;
+        j["why"] =
+            "the material in front of it leaves the beam no way in within the 65 deg "
+            "incidence limit";
+      }
+      walls.push_back(j);
+    }
+    laser.SetTime(batch);
+    // The base, on the table.
+    if (!BaseKnown(state, object, table)) {
+      EntityRef base = batch->NewEntity(EntityKind::kSurface, object, "base");
+      PostOptions p = PostOptions::WithStatus(DescriptorStatus::kHypothesized);
+      p.uncertainty.covariance = {std::pow(geometry::Radians(0.2), 2), 0, 0, 0.0003 * 0.0003};
+      batch->PostDescriptor(base, "surface.plane", *Plane::Create(-Vec3::UnitZ(), -table), p);
+    }
+    nlohmann::json outline{{"table_z", table},
+                           {"hull", nlohmann::json::array()},
+                           {"sides", sides},
+                           {"walls", walls},
+                           {"sides_measured", m.measured}};
+    for (const Vec2& v : hull) outline["hull"].push_back({v.x(), v.y()});
+    batch->PostDescriptor(object, "object.outline", JsonText{outline.dump()});
+  }
+
+ private:
+  static constexpr double kMinHeight = 0.008;
+
+  // A face standing from `floor` up to `top` under a straight side in plan.
+  struct Face {
+    Vec2 middle, direction, outward;  // direction and outward unit
+    double length_m = 0, floor = 0, top = 0;
+  };
+
+  // Measures faces one after another, each found one a new surface of `object`.
+  struct Measuring {
+    Laser* laser;
+    EntityId object;
+    ActionBatch* batch;
+    std::vector<Plane> found;  // the faces measured, and those the object already had
+    int k = 0;                 // surfaces of the object
+    int measured = 0;          // faces measured here
+
+    // The patch's radius for a face aimed at `at` of its height.
+    static double Radius(const Face& f, double at) {
+      const double height = f.top - f.floor;
+      return std::min({0.5 * kInch, 0.35 * height, (1 - at) * 0.7 * height, 0.35 * f.length_m});
+    }
+
+    // The beam tilted `tilt_deg` toward the face, aimed at `at` of its height: the plane
+    // measured there (MeasurePatch), kept when it faces out of the side within 40 deg and lies
+    // within `max_off_m` of it. What happened goes into `j`. False when the laser failed in a
+    // way that ends the action (the batch has failed).
+    bool Measure(const Face& f, double tilt_deg, double at, double max_off_m, nlohmann::json* j) {
+      constexpr double deg = geometry::Radians(1);  // radians per degree
+      const double height = f.top - f.floor;
+      if (height < kMinHeight) {
+        (*j)["measured"] = false;
+        (*j)["why"] = "too low to aim at";
+        return true;
+      }
+      const Vec3 out(f.outward.x(), f.outward.y(), 0), along(f.direction.x(), f.direction.y(), 0);
+      const Vec2 m = f.middle + 0.0015 * f.outward;
+      const Vec3 aim(m.x(), m.y(), f.floor + at * height);
+      const Vec3 beam = -std::sin(tilt_deg * deg) * out - std::cos(tilt_deg * deg) * Vec3::UnitZ();
+      Result<Patch> patch = MeasurePatch(*laser, aim, beam, along, Vec3::UnitZ(), Radius(f, at));
       if (!patch.ok()) {
         if (patch.status().code() == StatusCode::kAborted ||
             patch.status().code() == StatusCode::kDeadlineExceeded ||
             patch.status().code() == StatusCode::kUnavailable) {
-          laser.SetTime(batch);
-          return batch->Fail(FailureOf(patch.status()));
+          laser->SetTime(batch);
+          batch->Fail(FailureOf(patch.status()));
+          return false;
         }
-        j["measured"] = false;
-        j["why"] = FailureOf(patch.status()).reason;
-        sides.push_back(j);
-        continue;
+        (*j)["measured"] = false;
+        (*j)["why"] = FailureOf(patch.status()).reason;
+        return true;
       }
       const Plane& plane = patch->plane;
       const double off_deg = std::acos(std::clamp(plane.normal().dot(out), -1.0, 1.0)) / deg;
       const double off_m = std::abs(plane.SignedDistance(Vec3(m.x(), m.y(), aim.z())));
-      if (off_deg > 40 || off_m > 0.008) {
-        j["measured"] = false;
-        j["why"] = "the beam met something else: a plane " + std::to_string(off_deg) +
-                   " deg from facing out, " + std::to_string(off_m * 1000) + " mm from the side";
-        sides.push_back(j);
-        continue;
+      if (off_deg > 40 || off_m > max_off_m) {
+        (*j)["measured"] = false;
+        (*j)["why"] = "the beam met something else: a plane " + std::to_string(off_deg) +
+                      " deg from facing out, " + std::to_string(off_m * 1000) + " mm from the side";
+        return true;
       }
       // Two sides of the outline can lie on one face (the hull bends along a long edge).
       const auto same = [&](const Plane& q) {
         return q.AngleTo(plane) < 3 * deg && std::abs(q.offset() - plane.offset()) < 0.002;
       };
       if (std::any_of(found.begin(), found.end(), same)) {
-        j["measured"] = true;
-        j["same_face_as_another_side"] = true;
-        sides.push_back(j);
-        continue;
+        (*j)["measured"] = true;
+        (*j)["same_face_as_another_side"] = true;
+        return true;
       }
       found.push_back(plane);
       batch->AddObservation(
           ScanObservation(patch->readings, "range_points",
-                          nlohmann::json{{"baseline_m", patch->baseline_m}, {"side", j}}.dump()));
+                          nlohmann::json{{"baseline_m", patch->baseline_m}, {"side", *j}}.dump()));
       std::vector<Vec3> on;
       for (const drivers::RangeReading& reading : patch->readings) {
         if (reading.valid && std::abs(plane.SignedDistance(reading.point)) < 0.00025)
@@ -1059,29 +1184,75 @@ class SideSurfacesSource final : public KnowledgeSource {
       EntityRef s = batch->NewEntity(EntityKind::kSurface, object, "s" + std::to_string(++k));
       batch->PostDescriptor(s, "surface.plane", plane, PlaneOptions(patch->baseline_m));
       batch->PostDescriptor(s, "surface.points", on);
-      j["measured"] = true;
-      j["normal"] = {plane.normal().x(), plane.normal().y(), plane.normal().z()};
-      sides.push_back(j);
+      (*j)["measured"] = true;
+      (*j)["normal"] = {plane.normal().x(), plane.normal().y(), plane.normal().z()};
       ++measured;
+      return true;
     }
-    laser.SetTime(batch);
-    // The base, on the table.
-    if (!BaseKnown(state, object, table)) {
-      EntityRef base = batch->NewEntity(EntityKind::kSurface, object, "base");
-      PostOptions p = PostOptions::WithStatus(DescriptorStatus::kHypothesized);
-      p.uncertainty.covariance = {std::pow(0.2 * deg, 2), 0, 0, 0.0003 * 0.0003};
-      batch->PostDescriptor(base, "surface.plane", *Plane::Create(-Vec3::UnitZ(), -table), p);
+  };
+
+  // The walls the coarse scans stepped down across (object.steps), longest first, that stand
+  // well inside the hull (3 mm and more from its sides; the scans also cross a neighbour's), at
+  // least 5 mm long and kMinHeight high; at most eight. The steps' upper readings are added to
+  // `obstacles`.
+  static std::vector<Wall> InnerWalls(const State& state, EntityId object,
+                                      const std::vector<Vec2>& hull, std::vector<Vec3>* obstacles) {
+    std::vector<Wall> out;
+    const Descriptor* d = state.Current(object, "object.steps");
+    if (d == nullptr) return out;
+    const nlohmann::json j = nlohmann::json::parse(std::get<JsonText>(d->value).text, nullptr,
+                                                   /*allow_exceptions=*/false);
+    if (!j.is_array()) return out;
+    std::vector<HeightStep> steps;
+    for (const nlohmann::json& e : j) {
+      if (!e.is_array() || e.size() != 6) continue;
+      bool numbers = true;
+      for (const nlohmann::json& x : e) numbers = numbers && x.is_number();
+      if (!numbers) continue;
+      HeightStep h;
+      h.at = Vec2(e[0].get<double>(), e[1].get<double>());
+      h.high_z = e[2].get<double>();
+      h.low_z = e[3].get<double>();
+      h.toward = Vec2(e[4].get<double>(), e[5].get<double>());
+      if (h.toward.norm() < 0.5) continue;
+      h.toward.normalize();
+      steps.push_back(h);
+      // The upper reading was up to half a millimetre back from the step.
+      const Vec2 up = h.at - 0.0005 * h.toward;
+      obstacles->push_back(Vec3(up.x(), up.y(), h.high_z));
     }
-    nlohmann::json outline{{"table_z", table},
-                           {"hull", nlohmann::json::array()},
-                           {"sides", sides},
-                           {"sides_measured", measured}};
-    for (const Vec2& v : hull) outline["hull"].push_back({v.x(), v.y()});
-    batch->PostDescriptor(object, "object.outline", JsonText{outline.dump()});
+    const size_t n = hull.size();
+    const geometry::Polygon2 outline(hull);
+    for (const Wall& w : WallsFromSteps(steps)) {
+      double edge = std::numeric_limits<double>::infinity();
+      for (size_t i = 0; i < n; ++i)
+        edge = std::min(edge, geometry::SegmentDistance(w.Middle(), hull[i], hull[(i + 1) % n]));
+      if (outline.Contains(w.Middle()) && edge > 0.003 && w.length_m >= 0.005 &&
+          w.top_z - w.floor_z >= kMinHeight)
+        out.push_back(w);
+    }
+    std::sort(out.begin(), out.end(),
+              [](const Wall& a, const Wall& b) { return a.length_m > b.length_m; });
+    if (out.size() > 8) out.resize(8);
+    return out;
   }
 
- private:
-  static constexpr double kMinHeight = 0.008;
+  // The largest tilt from straight down, in degrees, at which beams aimed at the face's
+  // middle, from `low` up, pass 1 mm above every obstacle in front of it (from 1.5 mm out, the
+  // face's own top edge left out; within the patch's width and 1 mm more to either side); 90
+  // when nothing stands in front.
+  static double ClearTilt(const std::vector<Vec3>& obstacles, const Vec3& low, const Face& f,
+                          double r) {
+    double best = 90;
+    for (const Vec3& p : obstacles) {
+      const Vec2 q = p.head<2>() - low.head<2>();
+      const double ahead = q.dot(f.outward), aside = std::abs(q.dot(f.direction));
+      const double rise = p.z() + 0.001 - low.z();
+      if (ahead < 0.0015 || aside > r + 0.001 || rise <= 0) continue;
+      best = std::min(best, geometry::Degrees(std::atan2(ahead, rise)));
+    }
+    return best;
+  }
 
   // Whether a surface of the object already lies on the table plane, facing down.
   static bool BaseKnown(const State& state, EntityId object, double table) {
@@ -1532,9 +1703,10 @@ class ViewFacesSource final : public KnowledgeSource {
                        {"rms_m", fit->rms_m}});
     }
     // A surface measured once that this view saw squarely enough, where no patch confirmed
-    // it: when fewer than 60 % of the object's readings where its face would be lie on its
-    // plane (within 1 mm; a face that is there has nearly all of them), the plane was wrong (a
-    // patch that reached over an edge); it is rejected, with what the view read.
+    // it: when fewer than 60 % of the object's readings where its face would be (those not
+    // well in front of it) lie on its plane (within 1 mm; a face that is there has nearly all
+    // of them), the plane was wrong (a patch that reached over an edge); it is rejected, with
+    // what the view read.
     nlohmann::json contradicted = nlohmann::json::array();
     for (const FaceToView& f : pending) {
       if (f.surface == 0 || std::find(taken.begin(), taken.end(), f.surface) != taken.end() ||
@@ -1562,8 +1734,12 @@ class ViewFacesSource final : public KnowledgeSource {
           edge = std::min(
               edge, geometry::SegmentDistance(q, outline[k], outline[(k + 1) % outline.size()]));
         if (edge < 0.002) continue;
+        // A reading well in front of the face (4 mm and more) is something between it and the
+        // sensor (a U's other arm): it says nothing about the face.
+        const double off = plane.SignedDistance(x);
+        if (off > 0.004) continue;
         ++inside;
-        on += std::abs(plane.SignedDistance(x)) < 0.001;
+        on += std::abs(off) < 0.001;
       }
       if (inside >= static_cast<int>(kMinPoints) && on * 10 < inside * 6) {
         batch->ChangeStatus(d->id, DescriptorStatus::kRejected,

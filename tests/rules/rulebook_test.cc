@@ -23,8 +23,9 @@ TEST(RulebookTest, TheProjectRulesLoadAsTables34And35) {
   EXPECT_EQ(rules->cost("vertex.location", "tactile"), 5);
   EXPECT_EQ(rules->cost("vertex.location", "vision"), 0);
   EXPECT_EQ(rules->cost("object.compliance", "range"), 0);
-  // Table 3.5's eighteen cells, and the four aex adds for the laser (surface count, measured
-  // surface points, the outline, the views of the model's unmeasured faces), two for the wrist
+  // Table 3.5's eighteen cells, and the five aex adds for the laser (surface count, measured
+  // surface points, the jumps in height, the outline, the views of the model's unmeasured
+  // faces), two for the wrist
   // (the points it touched, its own calibration), one for the pad (the composite imprint) and one
   // for the camera (a pose in doubt seen again).
   int cells = 0, table_35 = 0;
@@ -34,7 +35,7 @@ TEST(RulebookTest, TheProjectRulesLoadAsTables34And35) {
   }
   EXPECT_EQ(table_35,
             4 + 7 + 2 + 5 + 1);  // and the pad's compliance (d6), for a cell without the wrist
-  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 1 + 4 + 1 + 1 + 1 + 1);
+  EXPECT_EQ(cells, 4 + 7 + 2 + 5 + 1 + 5 + 1 + 1 + 1 + 1);
   // The three measures stay apart from the cost.
   const Extraction* plr_normal = rules->extraction("surface.plane", "range");
   ASSERT_NE(plr_normal, nullptr);
