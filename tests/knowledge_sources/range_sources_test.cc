@@ -500,6 +500,133 @@ TEST(SurfaceCountTest, TwoBlocksTheCameraSawAsOneAreTwoObjects) {
   EXPECT_EQ(s->Current(o, "object.surface_count"), nullptr);
 }
 
+// Two blocks of one height 8 mm apart, the camera's box 6 mm wider than the first: the coarse
+// scans reach 6 mm beyond that, 4 mm over the second's edge, too little to be an object of its
+// own. None of those readings becomes part of the first's surfaces (its top grouped with the
+// second's, in one plane, would reach over the gap): every point of its surfaces lies on it.
+TEST(SurfaceCountTest, ANeighboursEdgeInTheScansMarginIsNoPartOfTheObjectsSurfaces) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "close",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "a", "shape": {"type": "box", "size": [0.04, 0.04, 0.03]},
+       "pose": {"position": [0.12, 0.15, 0], "rpy_deg": [0, 0, 0]}},
+      {"id": "b", "shape": {"type": "box", "size": [0.04, 0.02, 0.03]},
+       "pose": {"position": [0.168, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "close");
+  Sources ks;
+  // The camera's box 6 mm wider than the block all round (its silhouette's shadow).
+  const EntityId o =
+      cell.PostObject("a", Vec3(0.12, 0.15, 0), Box3(Vec3(0.094, 0.124, 0), Vec3(0.146, 0.176, 0)));
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  Snapshot s = cell.snapshot();
+  EXPECT_EQ(s->EntitiesOfKind(EntityKind::kObject).size(), 1u);
+  int points = 0;
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    for (const Vec3& p :
+         std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value)) {
+      EXPECT_LT(p.x(), 0.1405) << "a point of surface " << surface << " on the neighbour";
+      ++points;
+    }
+  }
+  EXPECT_GT(points, 100);
+}
+
+// A U 40 mm high whose channel is 22 mm wide: the walls inside its outline, which no side of
+// the outline's hull stands under, are found from the scans' jumps in height and measured, each
+// a surface within 1 deg and 1 mm of its face; the beam aimed at an arm's inner wall had to be
+// tilted less than the 55 deg of the outer sides to pass over the other arm.
+TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheOtherArm) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "u",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "u", "shape": {"type": "prism", "height": 0.04, "polygon": [
+      [-0.03, -0.025], [0.03, -0.025], [0.03, 0.025], [0.011, 0.025], [0.011, 0.0],
+      [-0.011, 0.0], [-0.011, 0.025], [-0.03, 0.025]]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 20]}}]})",
+               "u");
+  Sources ks;
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
+    cell.RunOn(ks["range.surface_normal"], s);  // the top's middle is over the channel
+  const SimCell::Outcome r = cell.RunOn(ks["range.side_surfaces"], o);
+  ASSERT_FALSE(r.failed) << r.reason;
+  Snapshot s = cell.snapshot();
+  const nlohmann::json outline =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.outline")->value).text);
+  // The channel's faces: the prism's sides 3 to 5 (after the top and the base, in the truth's
+  // planes? found by their normals instead: each faces into the channel).
+  const Eigen::Rotation2Dd turn(geometry::Radians(20));
+  const std::vector<std::pair<geometry::Vec2, geometry::Vec2>> channel = {
+      {turn * geometry::Vec2(-1, 0), turn * geometry::Vec2(0.011, 0.0125)},
+      {turn * geometry::Vec2(0, 1), turn * geometry::Vec2(0, 0)},
+      {turn * geometry::Vec2(1, 0), turn * geometry::Vec2(-0.011, 0.0125)}};
+  int measured = 0;
+  for (const auto& [normal, middle] : channel) {
+    const geometry::Vec2 at = middle + geometry::Vec2(0.15, 0.15);
+    bool found = false;
+    for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+      const Plane p = std::get<Plane>(s->Current(surface, "surface.plane")->value);
+      found = found || (p.normal().head<2>().dot(normal) > std::cos(geometry::Radians(1)) &&
+                        std::abs(p.SignedDistance(Vec3(at.x(), at.y(), 0.02))) < 0.001);
+    }
+    EXPECT_TRUE(found) << "the channel's face facing (" << normal.transpose() << ") "
+                       << outline["walls"].dump();
+    measured += found;
+  }
+  EXPECT_EQ(measured, 3);
+  double least_tilt = 90;
+  for (const nlohmann::json& w : outline["walls"]) {
+    if (w.value("measured", false) && w.contains("tilt_deg"))
+      least_tilt = std::min(least_tilt, w["tilt_deg"].get<double>());
+  }
+  EXPECT_LT(least_tilt, 50);
+  EXPECT_GE(least_tilt, 28);
+  // Every surface lies on a face of the U.
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    EXPECT_GE(MatchingFace(truth.polyhedron,
+                           std::get<Plane>(s->Current(surface, "surface.plane")->value)),
+              0)
+        << "surface " << s->entity(surface)->label;
+  }
+}
+
+// The same U after its walls: the views of what its model has not measured or verified (each
+// followed by the data integration) keep the channel's walls, which the arms hide in part from
+// a view's beams, and end with the U: 9 surfaces and 16 vertices, each a sensed plane.
+TEST(ViewFacesTest, TheViewsKeepTheWallsOfAUsChannelAndEndWithTheU) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "u",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "u", "shape": {"type": "prism", "height": 0.04, "polygon": [
+      [-0.03, -0.025], [0.03, -0.025], [0.03, 0.025], [0.011, 0.025], [0.011, 0.0],
+      [-0.011, 0.0], [-0.011, 0.025], [-0.03, 0.025]]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 20]}}]})",
+               "u");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
+    cell.RunOn(ks["range.surface_normal"], s);
+  ASSERT_FALSE(cell.RunOn(ks["range.side_surfaces"], o).failed);
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  int views = 0;
+  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
+    EXPECT_FALSE(r.failed) << r.reason;
+    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  EXPECT_LT(views, 16) << "the views never ended";
+  Snapshot s = cell.snapshot();
+  const nlohmann::json model =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.model")->value).text);
+  EXPECT_EQ(model["features"]["surfaces"], 9) << model.dump();
+  EXPECT_EQ(model["features"]["vertices"], 16);
+  // Every plane a sensed one (no side of the box closes it), none rejected.
+  for (const nlohmann::json& p : model["planes"]) {
+    EXPECT_TRUE(p["status"] == "verified" || p["status"] == "hypothesized") << p.dump();
+  }
+}
+
 // A box under 6 mm tall is a thin object's (the pad's composite imprint takes it): no view is
 // offered for it, while one is for a block's box with its height, before any model.
 TEST(ViewFacesTest, AThinObjectsBoxGetsNoView) {
