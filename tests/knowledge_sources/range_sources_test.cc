@@ -566,7 +566,9 @@ TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheO
     const geometry::Vec2 at = middle + geometry::Vec2(0.15, 0.15);
     bool found = false;
     for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
-      const Plane p = std::get<Plane>(s->Current(surface, "surface.plane")->value);
+      const Descriptor* d = s->Current(surface, "surface.plane");
+      if (d == nullptr) continue;  // the top's points, its patch over the channel
+      const Plane& p = std::get<Plane>(d->value);
       found = found || (p.normal().head<2>().dot(normal) > std::cos(geometry::Radians(1)) &&
                         std::abs(p.SignedDistance(Vec3(at.x(), at.y(), 0.02))) < 0.001);
     }
@@ -582,11 +584,11 @@ TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheO
   }
   EXPECT_LT(least_tilt, 50);
   EXPECT_GE(least_tilt, 28);
-  // Every surface lies on a face of the U.
+  // Every plane lies on a face of the U.
   for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
-    EXPECT_GE(MatchingFace(truth.polyhedron,
-                           std::get<Plane>(s->Current(surface, "surface.plane")->value)),
-              0)
+    const Descriptor* d = s->Current(surface, "surface.plane");
+    if (d == nullptr) continue;
+    EXPECT_GE(MatchingFace(truth.polyhedron, std::get<Plane>(d->value)), 0)
         << "surface " << s->entity(surface)->label;
   }
 }
