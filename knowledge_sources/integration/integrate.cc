@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "knowledge_sources/integration/pose_doubt.h"
@@ -80,21 +81,52 @@ std::string Category(const State& s, EntityId object, const Options& o, const mo
 }
 
 // A side of the box that a view of the laser aimed at found no face on (nothing, or only
-// faces measured elsewhere), or that cuts no more than a sliver too small to verify, and that
-// the sensed planes close within a centimetre beyond it, is no face: the box (the camera's
-// outline, scan lines 6 mm apart) fell short of the object there and cut a corner off that
-// sensed faces bound. Such a side is moved out (in `model_options`' bounds, `model` built
-// again); where the model then has no face on it, it stays out.
-void GiveWayBoxSides(const State& s, EntityId object,
-                     const std::vector<modeler::SensedPlane>& planes, const Options& options,
-                     modeler::ModelOptions* model_options, modeler::Model* model) {
+// faces measured elsewhere), or that cuts no more than a sliver too small or too narrow (under
+// 3 mm) to verify, and that the sensed planes close within a centimetre beyond it, is no face:
+// the box (the camera's outline, scan lines 6 mm apart) fell short of the object there and cut
+// a corner off that sensed faces bound. Such a side is moved out (in `model_options`' bounds,
+// `model` built again); where the model then has no face on it, it stays out.
+//
+// `build` makes the model within given bounds (the convex one by clipping, or the one from the
+// evidence for a concave object).
+using ModelBuilder = std::function<modeler::Model(const modeler::ModelOptions&)>;
+
+// The sides of the bounds (as Model::box_faces numbers them: -1 - 2 * axis, one less for the
+// high side) that faces of `model` lie on.
+std::vector<int> BoxSidesOf(const modeler::Model& model, const modeler::ModelOptions& options) {
+  std::vector<int> out;
+  if (!options.bounds || !model.ok()) return out;
+  const geometry::Polyhedron& poly = model.polyhedron;
+  for (const auto& f : poly.faces) {
+    const geometry::Plane& p = poly.planes[f.plane];
+    for (int axis = 0; axis < 3; ++axis) {
+      for (const bool low : {true, false}) {
+        const double at = low ? -(options.bounds->min()[axis] - options.bounds_margin_m)
+                              : options.bounds->max()[axis] + options.bounds_margin_m;
+        if (std::abs(p.normal()[axis] - (low ? -1 : 1)) > 1e-9 || std::abs(p.offset() - at) > 1e-7)
+          continue;
+        const int side = -1 - (2 * axis + (low ? 0 : 1));
+        if (std::find(out.begin(), out.end(), side) == out.end()) out.push_back(side);
+      }
+    }
+  }
+  std::sort(out.rbegin(), out.rend());
+  return out;
+}
+
+void GiveWayBoxSides(const State& s, EntityId object, const ModelBuilder& build,
+                     const Options& options, modeler::ModelOptions* model_options,
+                     modeler::Model* model) {
   constexpr double kSlack = 0.01;
+  // A face narrower than this is the box falling short of a corner (its sides come from scan
+  // lines and a silhouette, good to a millimetre or two), however tall.
+  constexpr double kSliverWidth = 0.003;
   json views = json::array();
   if (const Descriptor* v = s.Current(object, "object.views")) {
     views = json::parse(std::get<JsonText>(v->value).text, nullptr, false);
     if (!views.is_array()) views = json::array();
   }
-  for (const int side : std::vector<int>(model->box_faces)) {
+  for (const int side : BoxSidesOf(*model, *model_options)) {
     if (side == -5) continue;  // below: the table
     const int axis = (-1 - side) / 2;
     const bool low = (-1 - side) % 2 == 0;
@@ -116,21 +148,29 @@ void GiveWayBoxSides(const State& s, EntityId object,
       looked = looked || (std::abs(wn[axis].get<double>() - n[axis]) < 1 - std::cos(0.17) &&
                           std::abs(wp[axis].get<double>() - at) < 0.008);
     }
-    double area = 0;  // of the model's faces on this side
+    double area = 0;    // of the model's faces on this side
+    double widest = 0;  // the widest of them: its area over its longest chord
     const geometry::Polyhedron& poly = model->polyhedron;
     for (const auto& f : poly.faces) {
-      if (!f.is_hole && f.plane >= static_cast<int>(planes.size()) &&
-          poly.planes[f.plane].normal().dot(n) >= 0.999)
-        area += FaceArea(poly, f);
+      const geometry::Plane& p = poly.planes[f.plane];
+      if (f.is_hole || p.normal().dot(n) < 0.999 || std::abs(p.offset() - n[axis] * at) > 1e-7)
+        continue;
+      const double a = FaceArea(poly, f);
+      double chord = 0;
+      for (int u : f.loop) {
+        for (int v : f.loop) chord = std::max(chord, (poly.vertices[u] - poly.vertices[v]).norm());
+      }
+      area += a;
+      if (chord > 0) widest = std::max(widest, a / chord);
     }
-    if (!looked && area >= options.least_face_m2) continue;
+    if (!looked && area >= options.least_face_m2 && widest >= kSliverWidth) continue;
     Vec3 lo = bounds.min(), hi = bounds.max();
     (low ? lo[axis] : hi[axis]) += low ? -kSlack : kSlack;
     modeler::ModelOptions wider = *model_options;
     wider.bounds = geometry::Box3(lo, hi);
-    modeler::Model trial = modeler::BuildByClipping(planes, wider);
-    if (trial.ok() &&
-        std::find(trial.box_faces.begin(), trial.box_faces.end(), side) == trial.box_faces.end()) {
+    modeler::Model trial = build(wider);
+    const std::vector<int> open = BoxSidesOf(trial, wider);
+    if (trial.ok() && std::find(open.begin(), open.end(), side) == open.end()) {
       *model_options = wider;
       *model = std::move(trial);
     }
@@ -265,8 +305,12 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   }
   std::optional<modeler::Model> model;
   if (!planes.empty()) model = modeler::BuildByClipping(planes, model_options);
-  if (model && model->ok() && model_options.bounds && !model->box_faces.empty())
-    GiveWayBoxSides(*s, object, planes, options, &model_options, &*model);
+  if (model && model->ok() && model_options.bounds && !model->box_faces.empty()) {
+    GiveWayBoxSides(
+        *s, object,
+        [&](const modeler::ModelOptions& o) { return modeler::BuildByClipping(planes, o); },
+        options, &model_options, &*model);
+  }
   // The points sensing touched on each fused surface.
   modeler::Evidence evidence;
   evidence.patches.resize(groups.size());
@@ -332,6 +376,16 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     if (concave.model.ok()) {
       model = std::move(concave.model);
       out.concave_model = true;
+      // The concave model reaches where the convex one did not (an L's other arm): the box may
+      // fall short of the object there too.
+      GiveWayBoxSides(
+          *s, object,
+          [&](const modeler::ModelOptions& o) {
+            modeler::EvidenceOptions e = evidence_options;
+            e.model = o;
+            return modeler::BuildFromEvidence(planes, evidence, e).model;
+          },
+          options, &evidence_options.model, &*model);
     } else {
       out.model_message = "the planes cannot explain a rejected vertex: " + concave.model.message;
     }

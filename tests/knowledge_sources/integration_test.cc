@@ -15,6 +15,7 @@ namespace aex::knowledge_sources::integration {
 namespace {
 
 using namespace aex::blackboard;
+using geometry::Vec2;
 using geometry::Vec3;
 
 std::unique_ptr<Blackboard> OpenWithRules() {
@@ -387,6 +388,58 @@ TEST(IntegrationTest, ABoxSideAViewFoundNoFaceOnGivesWayToTheMeasuredFaces) {
   EXPECT_EQ(after["features"]["surfaces"], 6);
   EXPECT_EQ(after["features"]["vertices"], 8);
   EXPECT_NEAR(after["features"]["volume_m3"].get<double>(), 0.04 * 0.04 * 0.03, 1e-7);
+}
+
+// An L 30 mm high turned 15 deg, every face measured (its plane and a point on it, the top and
+// the base at both arms), in a box whose +y side stops 3.5 mm short of the L's highest corner:
+// with the box's 3 mm margin its side cuts a sliver 0.5 mm deep and 2 mm wide off that corner,
+// 30 mm tall but too narrow to verify. The model, from the evidence (the L is concave), gives the
+// side way: the L's 8 surfaces and 12 vertices, no box plane left.
+TEST(IntegrationTest, ANarrowSliverABoxSideCutsOffAConcaveModelGivesWay) {
+  auto bb = OpenWithRules();
+  const Eigen::Rotation2Dd turn(geometry::Radians(15));
+  const Vec2 at(0.12, 0.11);
+  std::vector<Vec2> outline;  // counter-clockwise
+  for (const Vec2& v : std::vector<Vec2>{{-0.03, -0.02},
+                                         {0.03, -0.02},
+                                         {0.03, 0.0},
+                                         {-0.01, 0.0},
+                                         {-0.01, 0.025},
+                                         {-0.03, 0.025}})
+    outline.push_back(at + turn * v);
+  geometry::Box3 box;
+  for (const Vec2& v : outline) box.Extend(Vec3(v.x(), v.y(), 0));
+  box.Extend(Vec3(at.x(), at.y(), 0.03));
+  box = geometry::Box3(box.min(), box.max() - Vec3(0, 0.0035, 0));
+  Cell c = MakeObject(*bb, Vec3(at.x(), at.y(), 0.03), box);
+  const auto post = [&](const geometry::Plane& plane, const std::vector<Vec3>& points) {
+    ActionId a = *bb->BeginAction({c.session, "range.side_surfaces", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    PostOptions o = PostOptions::WithStatus(DescriptorStatus::kVerified);
+    o.uncertainty.covariance = {1e-6, 0, 0, 1e-8};
+    b.PostDescriptor(surface, "surface.plane", plane, o);
+    b.PostDescriptor(surface, "surface.points", points);
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  };
+  for (size_t i = 0; i < outline.size(); ++i) {
+    const Vec2 a = outline[i], b = outline[(i + 1) % outline.size()];
+    const Vec2 d = (b - a).normalized(), n(d.y(), -d.x());
+    // The short arm's end measured near its lower corner (what was measured extends the box).
+    const Vec2 m = i == 4 ? Vec2(a + 0.85 * (b - a)) : Vec2(0.5 * (a + b));
+    post(*geometry::Plane::Create(Vec3(n.x(), n.y(), 0), n.dot(a)), {Vec3(m.x(), m.y(), 0.015)});
+  }
+  const Vec2 long_arm = at + turn * Vec2(0, -0.01), short_arm = at + turn * Vec2(-0.02, 0.012);
+  post(*geometry::Plane::Create(Vec3::UnitZ(), 0.03),
+       {Vec3(long_arm.x(), long_arm.y(), 0.03), Vec3(short_arm.x(), short_arm.y(), 0.03)});
+  post(*geometry::Plane::Create(-Vec3::UnitZ(), 0),
+       {Vec3(long_arm.x(), long_arm.y(), 0), Vec3(short_arm.x(), short_arm.y(), 0)});
+  ASSERT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+  const nlohmann::json m = nlohmann::json::parse(
+      std::get<JsonText>(bb->snapshot()->Current(c.object, "object.model")->value).text);
+  EXPECT_EQ(m["features"]["surfaces"], 8) << m.dump();
+  EXPECT_EQ(m["features"]["vertices"], 12);
+  for (const auto& p : m["planes"]) EXPECT_NE(p["status"], "bounding_box") << p.dump();
 }
 
 // A side measured 6 mm beyond the object's box: a coarse box before any contact (no doubt);
