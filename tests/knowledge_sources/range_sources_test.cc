@@ -473,15 +473,24 @@ TEST(SurfaceCountTest, ATallObjectsTopIsReadFromHigherUp) {
 // Two blocks 12 mm apart that the camera saw as one object: the coarse scans find the table
 // between them, so the object keeps one block (its box shrinks to it) and the other is a new
 // object at that block's centre; neither has surfaces yet (each is scanned again in its box).
+// A scene of two blocks 30 mm high on the line y = 0.15: "a" at x = 0.12, "b" at `b_x`, with
+// their sizes in plan.
+std::string TwoBlocks(const char* name, double a_size, double b_x, double b_sx, double b_sy) {
+  const auto block = [](const char* id, double x, double sx, double sy) {
+    return nlohmann::json{{"id", id},
+                          {"shape", {{"type", "box"}, {"size", {sx, sy, 0.03}}}},
+                          {"pose", {{"position", {x, 0.15, 0}}, {"rpy_deg", {0, 0, 0}}}}};
+  };
+  return nlohmann::json{
+      {"format", "aex-scene/1"},
+      {"name", name},
+      {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
+      {"objects", {block("a", 0.12, a_size, a_size), block("b", b_x, b_sx, b_sy)}}}
+      .dump();
+}
+
 TEST(SurfaceCountTest, TwoBlocksTheCameraSawAsOneAreTwoObjects) {
-  SimCell cell(R"({"format": "aex-scene/1", "name": "pair",
-    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
-    "objects": [
-      {"id": "a", "shape": {"type": "box", "size": [0.03, 0.03, 0.03]},
-       "pose": {"position": [0.12, 0.15, 0], "rpy_deg": [0, 0, 0]}},
-      {"id": "b", "shape": {"type": "box", "size": [0.03, 0.03, 0.03]},
-       "pose": {"position": [0.162, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
-               "pair");
+  SimCell cell(TwoBlocks("pair", 0.03, 0.162, 0.03, 0.03), "pair");
   Sources ks;
   const EntityId o = cell.PostObject("ab", Vec3(0.141, 0.15, 0),
                                      Box3(Vec3(0.105, 0.135, 0), Vec3(0.177, 0.165, 0)));
@@ -505,14 +514,7 @@ TEST(SurfaceCountTest, TwoBlocksTheCameraSawAsOneAreTwoObjects) {
 // own. None of those readings becomes part of the first's surfaces (its top grouped with the
 // second's, in one plane, would reach over the gap): every point of its surfaces lies on it.
 TEST(SurfaceCountTest, ANeighboursEdgeInTheScansMarginIsNoPartOfTheObjectsSurfaces) {
-  SimCell cell(R"({"format": "aex-scene/1", "name": "close",
-    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
-    "objects": [
-      {"id": "a", "shape": {"type": "box", "size": [0.04, 0.04, 0.03]},
-       "pose": {"position": [0.12, 0.15, 0], "rpy_deg": [0, 0, 0]}},
-      {"id": "b", "shape": {"type": "box", "size": [0.04, 0.02, 0.03]},
-       "pose": {"position": [0.168, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
-               "close");
+  SimCell cell(TwoBlocks("close", 0.04, 0.168, 0.04, 0.02), "close");
   Sources ks;
   // The camera's box 6 mm wider than the block all round (its silhouette's shadow).
   const EntityId o =
@@ -531,18 +533,20 @@ TEST(SurfaceCountTest, ANeighboursEdgeInTheScansMarginIsNoPartOfTheObjectsSurfac
   EXPECT_GT(points, 100);
 }
 
+// A U 40 mm high, 60 x 50 mm, turned 20 deg, its channel 22 mm wide and 25 mm deep.
+constexpr const char* kUScene = R"({"format": "aex-scene/1", "name": "u",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "u", "shape": {"type": "prism", "height": 0.04, "polygon": [
+      [-0.03, -0.025], [0.03, -0.025], [0.03, 0.025], [0.011, 0.025], [0.011, 0.0],
+      [-0.011, 0.0], [-0.011, 0.025], [-0.03, 0.025]]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 20]}}]})";
+
 // A U 40 mm high whose channel is 22 mm wide: the walls inside its outline, which no side of
 // the outline's hull stands under, are found from the scans' jumps in height and measured, each
 // a surface within 1 deg and 1 mm of its face; the beam aimed at an arm's inner wall had to be
 // tilted less than the 55 deg of the outer sides to pass over the other arm.
 TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheOtherArm) {
-  SimCell cell(R"({"format": "aex-scene/1", "name": "u",
-    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
-    "objects": [{"id": "u", "shape": {"type": "prism", "height": 0.04, "polygon": [
-      [-0.03, -0.025], [0.03, -0.025], [0.03, 0.025], [0.011, 0.025], [0.011, 0.0],
-      [-0.011, 0.0], [-0.011, 0.025], [-0.03, 0.025]]},
-      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 20]}}]})",
-               "u");
+  SimCell cell(kUScene, "u");
   Sources ks;
   const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
   const EntityId o = PostSeenObject(cell, 0);
@@ -597,13 +601,7 @@ TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheO
 // followed by the data integration) keep the channel's walls, which the arms hide in part from
 // a view's beams, and end with the U: 9 surfaces and 16 vertices, each a sensed plane.
 TEST(ViewFacesTest, TheViewsKeepTheWallsOfAUsChannelAndEndWithTheU) {
-  SimCell cell(R"({"format": "aex-scene/1", "name": "u",
-    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
-    "objects": [{"id": "u", "shape": {"type": "prism", "height": 0.04, "polygon": [
-      [-0.03, -0.025], [0.03, -0.025], [0.03, 0.025], [0.011, 0.025], [0.011, 0.0],
-      [-0.011, 0.0], [-0.011, 0.025], [-0.03, 0.025]]},
-      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 20]}}]})",
-               "u");
+  SimCell cell(kUScene, "u");
   Sources ks;
   const EntityId o = PostSeenObject(cell, 0);
   ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
