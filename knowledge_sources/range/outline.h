@@ -57,8 +57,9 @@ struct Wall {
   geometry::Vec2 Middle() const { return 0.5 * (a + b); }
 };
 
-// Greedy: the line through two steps that gathers the most steps becomes a wall, its steps are
-// taken out, and so on while a line gathers `min_steps`. A step joins a line only if it steps
+// Greedy: the line through two steps that gathers the most steps (the closer, the better),
+// refined by least squares through what it gathered, becomes a wall; its steps are taken out,
+// and so on while a line gathers `min_steps`. A step joins a line only if it steps
 // down across it (its direction at least 12 deg from the line's).
 std::vector<Wall> WallsFromSteps(const std::vector<HeightStep>& steps, int min_steps = 2,
                                  double tolerance_m = 0.0008, double max_spacing_m = 0.012);

@@ -1064,10 +1064,14 @@ class SideSurfacesSource final : public KnowledgeSource {
         const double r = m.Radius(face, at);
         const Vec3 low(face.middle.x(), face.middle.y(),
                        face.floor + at * (face.top - face.floor) - r);
+        // Below 28 deg the beam meets the face beyond the 65 deg incidence limit.
         const double clear = std::min(55.0, ClearTilt(obstacles, low, face, r));
-        for (const double tilt : {clear, clear - 15, 28.0}) {
-          // Below 28 deg the beam meets the face beyond the 65 deg incidence limit.
-          if (tilt < 28 || (tilt != clear && tilt >= clear) || tries == 3) continue;
+        std::vector<double> tilts;
+        if (clear >= 28) tilts.push_back(clear);
+        if (clear - 15 >= 28) tilts.push_back(clear - 15);
+        if (clear > 28) tilts.push_back(28);
+        for (const double tilt : tilts) {
+          if (tries == 3) break;
           ++tries;
           j["tilt_deg"] = tilt;
           j.erase("why");

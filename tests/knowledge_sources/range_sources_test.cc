@@ -558,8 +558,8 @@ TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheO
   Snapshot s = cell.snapshot();
   const nlohmann::json outline =
       nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.outline")->value).text);
-  // The channel's faces: the prism's sides 3 to 5 (after the top and the base, in the truth's
-  // planes? found by their normals instead: each faces into the channel).
+  // The channel's faces, each by its normal (into the channel) and its middle, in the U's frame
+  // turned as the scene turns it.
   const Eigen::Rotation2Dd turn(geometry::Radians(20));
   const std::vector<std::pair<geometry::Vec2, geometry::Vec2>> channel = {
       {turn * geometry::Vec2(-1, 0), turn * geometry::Vec2(0.011, 0.0125)},
