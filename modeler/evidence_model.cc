@@ -72,11 +72,18 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
   }
   out.cells = static_cast<int>(cells.size());
 
-  // Which cells are material.
-  std::vector<Vec3> seeds;
+  // Which cells are material. A seed is a measured point taken `patch_depth_m` inside its own
+  // face; it makes a cell material only when it lies inside the cell's other sensed faces by
+  // `seed_margin_sigmas` of their offsets' uncertainty: a point at the edge of its face is as
+  // near the next face's plane as that plane is certain, and would fill the cell beyond it.
+  struct Seed {
+    Vec3 at;
+    int plane;
+  };
+  std::vector<Seed> seeds;
   for (size_t i = 0; i < planes.size() && i < evidence.patches.size(); ++i) {
     for (const Vec3& q : evidence.patches[i])
-      seeds.push_back(q - options.patch_depth_m * planes[i].normal());
+      seeds.push_back({q - options.patch_depth_m * planes[i].normal(), static_cast<int>(i)});
   }
   std::vector<ConvexPolytope> material;
   for (const Cell& c : cells) {
@@ -86,9 +93,18 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
       }
       return true;
     };
+    auto holds = [&](const Seed& seed) {
+      for (const auto& f : c.solid.faces()) {
+        const double margin = f.id >= 0 && f.id != seed.plane
+                                  ? options.seed_margin_sigmas * in[f.id].sigma_offset_m
+                                  : 0.0;
+        if (f.plane.SignedDistance(seed.at) > -margin) return false;
+      }
+      return true;
+    };
     bool is_material =
         std::all_of(c.side.begin(), c.side.end(), [](signed char s) { return s < 0; });
-    for (const Vec3& seed : seeds) is_material |= contains(seed, 0.0);
+    for (const Seed& seed : seeds) is_material = is_material || holds(seed);
     for (const Vec3& r : evidence.rejected_vertices)
       is_material &= !contains(r, options.vertex_match_m);
     if (is_material) material.push_back(c.solid);

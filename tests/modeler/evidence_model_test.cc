@@ -13,14 +13,16 @@ namespace {
 using namespace aex::modeler::testing;
 
 // The distinct planes of a union and, per plane, three points measured about the middle of
-// each of its faces (as the laser's normal mechanism takes them, a few millimetres apart).
+// the largest triangle of its faces (as the laser's normal mechanism takes them, a few
+// millimetres apart); with `every_triangle`, the middle of each of its triangles too.
 struct Sensed {
   std::vector<SensedPlane> planes;
   Evidence evidence;
   geometry::Box3 bounds;
 };
 
-Sensed SenseUnion(const std::vector<std::vector<geometry::Plane>>& cells) {
+Sensed SenseUnion(const std::vector<std::vector<geometry::Plane>>& cells,
+                  bool every_triangle = false) {
   std::vector<std::vector<SensedPlane>> in;
   for (const auto& c : cells) in.push_back(ExactPlanes(c));
   Model truth = BuildUnion(in);
@@ -40,6 +42,7 @@ Sensed SenseUnion(const std::vector<std::vector<geometry::Plane>>& cells) {
     const Vec3& c = truth.polyhedron.vertices[t.vertices[2]];
     const double area = 0.5 * (b - a).cross(c - a).norm();
     if (area > best_area[t.plane]) best_area[t.plane] = area, best[t.plane] = &t;
+    if (every_triangle) s.evidence.patches[t.plane].push_back((a + b + c) / 3.0);
   }
   for (size_t q = 0; q < s.planes.size(); ++q) {
     if (best[q] == nullptr) continue;
@@ -89,6 +92,44 @@ TEST(EvidenceModelTest, Experiment3ObjectFromItsPlanesAndMeasuredFaces) {
   EXPECT_EQ(f.vertices, 14);
   EXPECT_EQ(f.parallel_pairs, 4);
   EXPECT_NEAR(f.volume_m3, geometry::Polygon2(Experiment3Outline()).Area() * 0.03, 1e-12);
+}
+
+// A notch: two towers 40 mm tall on a middle 15 mm tall, its planes 0.4 mm uncertain (1 sigma).
+// A reading on a tower's top at the notch's edge, its spot half over the edge, lands 0.3 mm
+// beyond the plane of the tower's inner wall: within that plane's uncertainty, it says nothing
+// about the cell over the notch. A reading 3 mm beyond the wall says there is material.
+TEST(EvidenceModelTest, AReadingAtAnEdgeWithinThePlanesUncertaintyFillsNoCellBeyondIt) {
+  Sensed s = SenseUnion({Box({0, 0, 0}, {0.02, 0.03, 0.04}), Box({0.02, 0, 0}, {0.05, 0.03, 0.015}),
+                         Box({0.05, 0, 0}, {0.07, 0.03, 0.04})},
+                        true);
+  for (SensedPlane& p : s.planes) p.sigma_offset_m = 0.0004;
+  size_t top = s.planes.size();
+  for (size_t q = 0; q < s.planes.size(); ++q) {
+    if (s.planes[q].normal.z() > 0.999 && std::abs(s.planes[q].offset - 0.04) < 1e-9) top = q;
+  }
+  ASSERT_LT(top, s.planes.size());
+  EvidenceOptions options = OptionsFor(s);
+  auto features = [&] {
+    EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, options);
+    EXPECT_TRUE(m.model.ok()) << m.model.message;
+    return ComputeFeatures(m.model.polyhedron);
+  };
+  const Features notch = features();
+  EXPECT_EQ(notch.surfaces, 9);
+  EXPECT_EQ(notch.vertices, 16);
+
+  s.evidence.patches[top].push_back(Vec3(0.0203, 0.015, 0.04));
+  const Features edge = features();
+  EXPECT_EQ(edge.surfaces, 9);
+  EXPECT_EQ(edge.vertices, 16);
+  EXPECT_NEAR(edge.volume_m3, notch.volume_m3, 1e-12);
+
+  options.seed_margin_sigmas = 0;  // the point taken at its word: the notch is filled
+  EXPECT_EQ(features().vertices, 8);
+
+  options.seed_margin_sigmas = 2;
+  s.evidence.patches[top].back() = Vec3(0.023, 0.015, 0.04);
+  EXPECT_EQ(features().vertices, 8);
 }
 
 TEST(EvidenceModelTest, ConfirmedVerticesAreNotAskedForAndRejectedOnesAreRemoved) {
