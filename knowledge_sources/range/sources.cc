@@ -1056,11 +1056,13 @@ class SideSurfacesSource final : public KnowledgeSource {
         continue;
       }
       // The steepest tilt at which the beam clears what stands in front, aimed half-way up
-      // or, when that is blocked, higher; when the beam met something else on its way (what
+      // or, when that is blocked, higher (0.7, then 0.85 of the wall's height: over a deep
+      // narrow channel a beam within the incidence limit reaches only the wall's upper part);
+      // when the beam met something else on its way (what
       // stands beside the corridor the obstacles were taken from), tilted less. At most three
       // tries.
       int tries = 0;
-      for (const double at : {0.5, 0.7}) {
+      for (const double at : {0.5, 0.7, 0.85}) {
         const double r = m.Radius(face, at);
         const Vec3 low(face.middle.x(), face.middle.y(),
                        face.floor + at * (face.top - face.floor) - r);
@@ -1710,7 +1712,10 @@ class ViewFacesSource final : public KnowledgeSource {
     // it: when fewer than 60 % of the object's readings where its face would be (those not
     // well in front of it) lie on its plane (within 1 mm; a face that is there has nearly all
     // of them), the plane was wrong (a patch that reached over an edge); it is rejected, with
-    // what the view read.
+    // what the view read. Where the face would be is where the model has it and within 4 mm
+    // of where it was measured: beyond its measured points, a model's face can reach over
+    // where the object ends (a box side not yet measured), and readings past that end say the
+    // face is smaller, not that it is not there.
     nlohmann::json contradicted = nlohmann::json::array();
     for (const FaceToView& f : pending) {
       if (f.surface == 0 || std::find(taken.begin(), taken.end(), f.surface) != taken.end() ||
@@ -1724,6 +1729,20 @@ class ViewFacesSource final : public KnowledgeSource {
       std::vector<Vec2> outline;
       for (const Vec3& c : f.corners) outline.emplace_back(c.dot(t1), c.dot(t2));
       const geometry::Polygon2 polygon(outline);
+      std::vector<Vec2> where;
+      if (const Descriptor* pts = state.Current(f.surface, "surface.points")) {
+        for (const Vec3& x : std::get<std::vector<Vec3>>(pts->value))
+          where.emplace_back(x.dot(t1), x.dot(t2));
+      }
+      where = geometry::ConvexHull(std::move(where));
+      const auto near_measured = [&](const Vec2& q) {
+        if (where.size() >= 3 && geometry::Polygon2(where).Contains(q)) return true;
+        for (size_t k = 0; k < where.size(); ++k) {
+          if (geometry::SegmentDistance(q, where[k], where[(k + 1) % where.size()]) < 0.004)
+            return true;
+        }
+        return false;
+      };
       int inside = 0, on = 0;
       for (size_t i = 0; i < grid.points.size(); ++i) {
         if (!grid.valid[i] || !ours(grid.points[i])) continue;
@@ -1732,7 +1751,7 @@ class ViewFacesSource final : public KnowledgeSource {
         const double along = plane.SignedDistance(x) / plane.normal().dot(plan.beam);
         const Vec3 hit = x - along * plan.beam;
         const Vec2 q(hit.dot(t1), hit.dot(t2));
-        if (!polygon.Contains(q)) continue;
+        if (!polygon.Contains(q) || !near_measured(q)) continue;
         double edge = 1e9;
         for (size_t k = 0; k < outline.size(); ++k)
           edge = std::min(

@@ -533,6 +533,21 @@ TEST(SurfaceCountTest, ANeighboursEdgeInTheScansMarginIsNoPartOfTheObjectsSurfac
   EXPECT_GT(points, 100);
 }
 
+// Whether a surface of `object` faces `normal` (in plan) within 1 deg and lies within 1 mm of
+// (`at`, `z`).
+bool HasSurfaceOn(const State& s, EntityId object, const geometry::Vec2& normal,
+                  const geometry::Vec2& at, double z) {
+  for (EntityId surface : s.Children(object, EntityKind::kSurface)) {
+    const Descriptor* d = s.Current(surface, "surface.plane");
+    if (d == nullptr) continue;  // the top's points, its patch over the channel
+    const Plane& p = std::get<Plane>(d->value);
+    if (p.normal().head<2>().dot(normal) > std::cos(geometry::Radians(1)) &&
+        std::abs(p.SignedDistance(Vec3(at.x(), at.y(), z))) < 0.001)
+      return true;
+  }
+  return false;
+}
+
 // A U 40 mm high, 60 x 50 mm, turned 20 deg, its channel 22 mm wide and 25 mm deep.
 constexpr const char* kUScene = R"({"format": "aex-scene/1", "name": "u",
     "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
@@ -567,15 +582,7 @@ TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheO
       {turn * geometry::Vec2(1, 0), turn * geometry::Vec2(-0.011, 0.0125)}};
   int measured = 0;
   for (const auto& [normal, middle] : channel) {
-    const geometry::Vec2 at = middle + geometry::Vec2(0.15, 0.15);
-    bool found = false;
-    for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
-      const Descriptor* d = s->Current(surface, "surface.plane");
-      if (d == nullptr) continue;  // the top's points, its patch over the channel
-      const Plane& p = std::get<Plane>(d->value);
-      found = found || (p.normal().head<2>().dot(normal) > std::cos(geometry::Radians(1)) &&
-                        std::abs(p.SignedDistance(Vec3(at.x(), at.y(), 0.02))) < 0.001);
-    }
+    const bool found = HasSurfaceOn(*s, o, normal, middle + geometry::Vec2(0.15, 0.15), 0.02);
     EXPECT_TRUE(found) << "the channel's face facing (" << normal.transpose() << ") "
                        << outline["walls"].dump();
     measured += found;
@@ -594,6 +601,42 @@ TEST(SideSurfacesTest, TheWallsOfAUsChannelAreMeasuredWithTheBeamPassingOverTheO
     if (d == nullptr) continue;
     EXPECT_GE(MatchingFace(truth.polyhedron, std::get<Plane>(d->value)), 0)
         << "surface " << s->entity(surface)->label;
+  }
+}
+
+// A tall U, 84 mm high, its channel 17 mm wide and 40 mm deep: a beam that meets an arm's inner
+// wall within the incidence limit (tilted 28 deg or more) and passes over the other arm reaches
+// only the wall's upper third. The walls are aimed at there and measured.
+TEST(SideSurfacesTest, TheWallsOfADeepNarrowChannelAreMeasuredNearTheirTop) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "tall-u",
+      "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+      "objects": [{"id": "u", "shape": {"type": "prism", "height": 0.084, "polygon": [
+        [-0.03, -0.03], [0.03, -0.03], [0.03, 0.03], [0.0085, 0.03], [0.0085, -0.01],
+        [-0.0085, -0.01], [-0.0085, 0.03], [-0.03, 0.03]]},
+        "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, -30]}}]})",
+               "tall-u");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
+    cell.RunOn(ks["range.surface_normal"], s);
+  const SimCell::Outcome r = cell.RunOn(ks["range.side_surfaces"], o);
+  ASSERT_FALSE(r.failed) << r.reason;
+  Snapshot s = cell.snapshot();
+  const nlohmann::json outline =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.outline")->value).text);
+  const Eigen::Rotation2Dd turn(geometry::Radians(-30));
+  for (const double side : {-1.0, 1.0}) {
+    const geometry::Vec2 normal = turn * geometry::Vec2(-side, 0);
+    const geometry::Vec2 at =
+        turn * geometry::Vec2(side * 0.0085, 0.01) + geometry::Vec2(0.15, 0.15);
+    EXPECT_TRUE(HasSurfaceOn(*s, o, normal, at, 0.07))
+        << "the arm's inner wall facing (" << normal.transpose() << ") " << outline["walls"].dump();
+  }
+  for (const nlohmann::json& w : outline["walls"]) {
+    if (w.value("measured", false) && w.contains("tilt_deg")) {
+      EXPECT_GE(w["tilt_deg"], 28);
+    }
   }
 }
 
@@ -624,6 +667,48 @@ TEST(ViewFacesTest, TheViewsKeepTheWallsOfAUsChannelAndEndWithTheU) {
   // Every plane a sensed one (no side of the box closes it), none rejected.
   for (const nlohmann::json& p : model["planes"]) {
     EXPECT_TRUE(p["status"] == "verified" || p["status"] == "hypothesized") << p.dump();
+  }
+}
+
+// A notch: towers 102 mm tall either side of a middle 31 mm tall and 27 mm wide, 59 mm deep.
+// Its views end with the notch, 9 surfaces and 16 vertices, no measured surface rejected: where
+// the model's middle top reached beyond the object's end (its box side there not yet measured),
+// a view's beams passed the top's end and read the face below it, which says the top is smaller
+// than the model has it, not that it is not there.
+TEST(ViewFacesTest, ReadingsBeyondWhereAFaceWasMeasuredDoNotRejectIt) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "notch",
+      "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+      "objects": [{"id": "notch", "shape": {"type": "union", "parts": [
+        {"type": "box", "size": [0.0398, 0.0588, 0.1022],
+         "pose": {"position": [-0.0333, 0, 0], "rpy_deg": [0, 0, 0]}},
+        {"type": "box", "size": [0.0268, 0.0588, 0.0312],
+         "pose": {"position": [0, 0, 0], "rpy_deg": [0, 0, 0]}},
+        {"type": "box", "size": [0.0192, 0.0588, 0.1022],
+         "pose": {"position": [0.0230, 0, 0], "rpy_deg": [0, 0, 0]}}]},
+        "pose": {"position": [0.2208, 0.2157, 0], "rpy_deg": [0, 0, 290.39]}}]})",
+               "notch");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
+    cell.RunOn(ks["range.surface_normal"], s);
+  ASSERT_FALSE(cell.RunOn(ks["range.side_surfaces"], o).failed);
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  int views = 0;
+  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
+    EXPECT_FALSE(r.failed) << r.reason;
+    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  EXPECT_LT(views, 16) << "the views never ended";
+  Snapshot s = cell.snapshot();
+  const nlohmann::json model =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.model")->value).text);
+  EXPECT_EQ(model["features"]["surfaces"], 9) << model.dump();
+  EXPECT_EQ(model["features"]["vertices"], 16);
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    for (const Descriptor* d : s->History(surface, "surface.plane"))
+      EXPECT_NE(d->status, DescriptorStatus::kRejected) << s->entity(surface)->label;
   }
 }
 
