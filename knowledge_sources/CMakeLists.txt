@@ -1,4 +1,4 @@
-add_library(aex_ks_integration integration/integrate.cc integration/pose_doubt.cc
+add_library(aex_ks_integration integration/coverage.cc integration/integrate.cc integration/pose_doubt.cc
             integration/source.cc)
 target_link_libraries(aex_ks_integration
   PUBLIC aex_blackboard aex_modeler aex_drivers

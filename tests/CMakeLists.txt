@@ -39,7 +39,8 @@ aex_test(drivers_tests
           drivers/sim/random_scene_test.cc
   LIBS aex_sim nlohmann_json::nlohmann_json)
 aex_test(knowledge_sources_tests
-  SOURCES knowledge_sources/integration_test.cc knowledge_sources/dynamic_threshold_test.cc
+  SOURCES knowledge_sources/integration_test.cc knowledge_sources/coverage_test.cc
+          knowledge_sources/dynamic_threshold_test.cc
           knowledge_sources/localize_test.cc knowledge_sources/line_fit_test.cc
           knowledge_sources/surface_normal_test.cc knowledge_sources/surface_count_test.cc
           knowledge_sources/segmentation_test.cc knowledge_sources/planar_patches_test.cc

@@ -6,6 +6,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 
+#include "knowledge_sources/integration/coverage.h"
 #include "knowledge_sources/integration/pose_doubt.h"
 #include "modeler/evidence_model.h"
 #include "modeler/features.h"
@@ -521,12 +522,43 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
         unverified.push_back(face);
       }
     }
-    for (json* list : {&faces, &unverified}) {
+    // Then the parts of measured faces that no measurement on them came near (a side
+    // measured half-way up that the model carries down to the table, over an undercut), each
+    // face's largest such part. Not yet of a concave model: a look at such a part past a U's
+    // arm or a notch's tower reads neighbours' faces that a view cannot yet tell from the
+    // object's (generated concave objects 68 -> 63 % exact with them).
+    json unseen = json::array();
+    for (size_t q = 0; q < poly.planes.size() && !out.concave_model; ++q) {
+      const int g = group_of[q];
+      if (g < 0 || poly.planes[q].normal().z() < -0.99) continue;
+      std::vector<std::vector<Vec3>> measurements;
+      for (int m : groups[g].members) {
+        if (const Descriptor* p = s->Current(estimates[m].surface, "surface.points"))
+          measurements.push_back(std::get<std::vector<Vec3>>(p->value));
+      }
+      const std::optional<UnseenPart> part =
+          LargestUnseenPart(poly, static_cast<int>(q), measurements, options.coverage);
+      if (!part) continue;
+      json corners = json::array();
+      for (const Vec3& c : part->corners) corners.push_back(Vec(c));
+      unseen.push_back(
+          {{"point", Vec(part->centre)},
+           {"normal", Vec(poly.planes[q].normal())},
+           {"area_m2", part->area_m2},
+           {"corners", corners},
+           {"surface", survivor[g]},
+           {"part", true},
+           {"reason", "part of the face no sensor measured: " +
+                          std::to_string(std::lround(part->area_m2 * 1e6)) + " mm2 of its " +
+                          std::to_string(std::lround(part->face_m2 * 1e6)) + " mm2"}});
+    }
+    for (json* list : {&faces, &unverified, &unseen}) {
       std::stable_sort(list->begin(), list->end(), [](const json& a, const json& b) {
         return a["area_m2"].get<double>() > b["area_m2"].get<double>();
       });
     }
     for (json& f : unverified) faces.push_back(std::move(f));
+    for (json& f : unseen) faces.push_back(std::move(f));
     const std::string pending_text =
         json{{"vertices", requests}, {"surfaces", surfaces}, {"faces", faces}}.dump();
     const Descriptor* old_pending = s->Current(object, "object.verification");

@@ -15,8 +15,9 @@
 //  4. post what should be verified next: a hypothesized vertex.location for each model vertex
 //     that no sensing has confirmed, and the list of pending checks (object.verification):
 //     those vertices, the hypothesized surfaces, and the model's faces that no sensor measured
-//     (the bounding box closes the model there), largest first, each with its reason and its
-//     centre, normal and corners to aim at;
+//     (the bounding box closes the model there), then those measured once, then the parts of
+//     measured faces that no measurement came near (integration/coverage.h), each kind largest
+//     first, each with its reason and its centre, normal and corners to aim at;
 //  5. when what sensing found contradicts the model (points outside a measured face or the
 //     object's box, a vertex absent) after a contact with the object, post the doubt that it
 //     moved (object.pose_doubt, integration/pose_doubt.h).
@@ -30,6 +31,7 @@
 
 #include "base/status.h"
 #include "blackboard/blackboard.h"
+#include "knowledge_sources/integration/coverage.h"
 #include "modeler/fusion.h"
 #include "modeler/halfspace_modeler.h"
 
@@ -53,6 +55,9 @@ struct Options {
   double outside_box_m = 0.004;
   // A face of the model smaller than this is not asked to be verified (a sliver the box cuts).
   double least_face_m2 = 25e-6;
+  // How much of a measured face no measurement may have come near before that part is asked
+  // to be verified.
+  CoverageOptions coverage;
 };
 
 struct Outcome {

@@ -20,14 +20,19 @@ struct FaceToView {
   std::vector<geometry::Vec3> corners;
   double area_m2 = 0;
   int64_t surface = 0;  // the surface measured there (not verified), 0 for a box face
+  bool part = false;    // a part of a measured face that no measurement came near
 };
 
 struct FaceViewOptions {
   double max_tilt_rad = 0.96;       // of the beam from straight down (55 deg; the wrist: 60)
   double max_incidence_rad = 1.13;  // of the beam on a face it is to measure (65; the laser: 70)
-  double margin_m = 0.006;          // around the faces' corners, across the beam
-  double step_m = 0.002;            // between readings, at least
-  int max_cells = 45;               // readings along a row or a column, at most
+  // For a part of a face that no measurement came near, which nothing else sees: the limits
+  // of the wrist and the laser, less their calibration (0.5 deg).
+  double part_max_tilt_rad = 1.038;       // 59.5 deg
+  double part_max_incidence_rad = 1.213;  // 69.5 deg
+  double margin_m = 0.006;                // around the faces' corners, across the beam
+  double step_m = 0.002;                  // between readings, at least
+  int max_cells = 45;                     // readings along a row or a column, at most
   double standoff_m = 0.06, measuring_range_m = 0.08;
   double before_m = 0.012;  // how far in front of the nearest corner the first layer reads
   double behind_m = 0.03;   // how far behind the farthest corner the last layer still reads

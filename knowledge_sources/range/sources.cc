@@ -1331,6 +1331,10 @@ class ViewFacesSource final : public KnowledgeSource {
     const bool focused = coverage != Coverage::kNone;
     const int looks = coverage == Coverage::kAimed ? AimedLooks(first, views) : 0;
     FaceViewOptions options;
+    if (first.part) {
+      options.max_tilt_rad = options.part_max_tilt_rad;
+      options.max_incidence_rad = options.part_max_incidence_rad;
+    }
     if (focused) {
       options.step_m = 0.001;
       options.max_cells = 60;
@@ -1341,6 +1345,13 @@ class ViewFacesSource final : public KnowledgeSource {
     // listed faces, weighted by area and by how squarely.
     std::string why;
     std::vector<Vec3> beams = CandidateBeams(first, options);
+    // What hides in a part of a face that nothing measured is a face turned farther from the
+    // sensor than the one around it (an undercut below a side): first the beam tilted as far
+    // as the wrist lets it.
+    if (first.part) {
+      const Vec3 far = BeamFor(first, options, options.max_tilt_rad, 0, nullptr);
+      if (far.norm() > 0.5) beams.insert(beams.begin(), far);
+    }
     if (looks > 0) {
       const double turn_deg = looks == 1 ? 40 : -40;
       const Vec3 turned =
@@ -1480,11 +1491,13 @@ class ViewFacesSource final : public KnowledgeSource {
       if (face.normal.norm() < 0.5) continue;
       face.normal.normalize();
       for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
-      // A face no sensor measured that a view covered, and that is still there, gets a look
-      // of its own (a view aimed at it alone, with a finer grid: a small face a wide view
-      // passed over).
+      // A face no sensor measured, or a part of one that no measurement came near, that a
+      // view covered, and that is still there, gets a look of its own (a view aimed at it
+      // alone, with a finer grid: a small face a wide view passed over).
+      face.part = f.value("part", false);
       const Coverage covered = CoveredBy(face, views);
-      if (covered == Coverage::kNone || (covered == Coverage::kWide && face.surface == 0) ||
+      if (covered == Coverage::kNone ||
+          (covered == Coverage::kWide && (face.surface == 0 || face.part)) ||
           (covered == Coverage::kAimed && face.surface == 0 && AimedLooks(face, views) < 3))
         out.push_back(std::move(face));
     }
@@ -1611,6 +1624,8 @@ class ViewFacesSource final : public KnowledgeSource {
       known.push_back(std::move(k));
     }
     int next = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
+    const Descriptor* category = state.Current(object, "object.category");
+    const bool convex = category != nullptr && std::get<std::string>(category->value) == "convex";
     nlohmann::json found = nlohmann::json::array(), confirmed = nlohmann::json::array(),
                    rejected = nlohmann::json::array();
     std::vector<EntityId> taken;
@@ -1688,6 +1703,22 @@ class ViewFacesSource final : public KnowledgeSource {
         }
         confirmed.push_back(same);
         continue;
+      }
+      // A face of a convex object bounds every point measured on it: a plane with the
+      // object's points well outside it (3 mm and more) is another's face, seen past the
+      // object's edge within its box's margin.
+      if (convex) {
+        int outside = 0;
+        for (const Known& k : known) {
+          for (const Vec3& x : k.points) outside += measured.SignedDistance(x) > 0.003;
+        }
+        if (outside >= 3) {
+          rejected.push_back(
+              {{"points", patch.points.size()},
+               {"outside", outside},
+               {"why", "the object's measured points lie outside it: another's face"}});
+          continue;
+        }
       }
       // A new face: verified when it faces as a listed face did (the face was there), or when
       // the view measured it squarely and densely enough to stand alone (within 50 deg of its

@@ -712,6 +712,54 @@ TEST(ViewFacesTest, ReadingsBeyondWhereAFaceWasMeasuredDoNotRejectIt) {
   }
 }
 
+// A block 60 x 50 x 40 mm whose side facing +x is cut below 15 mm by an undercut facing 35 deg
+// below the horizontal. The side, measured half-way up, reaches down to the table in the convex
+// model; the part of it that no measurement came near is listed to verify, and a look at it with
+// the beam tilted as far as the wrist lets it (the undercut is met at 65.5 deg) finds the
+// undercut: 7 surfaces, the undercut's within 2 deg.
+TEST(ViewFacesTest, ALookAtThePartOfASideNoMeasurementCameNearFindsTheUndercutBelowIt) {
+  const Vec3 undercut(std::cos(geometry::Radians(35)), 0, -std::sin(geometry::Radians(35)));
+  const double offset = undercut.dot(Vec3(0.03, 0, 0.015));
+  SimCell cell(R"({"format": "aex-scene/1", "name": "undercut",
+      "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+      "objects": [{"id": "block", "shape": {"type": "halfspaces", "planes": [
+        [1, 0, 0, 0.03], [-1, 0, 0, 0.03], [0, 1, 0, 0.025], [0, -1, 0, 0.025],
+        [0, 0, 1, 0.04], [0, 0, -1, 0], [)" +
+                   std::to_string(undercut.x()) + ", 0, " + std::to_string(undercut.z()) + ", " +
+                   std::to_string(offset) + R"(]]},
+        "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "undercut");
+  Sources ks;
+  const EntityId o = PostSeenObject(cell, 0);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
+    cell.RunOn(ks["range.surface_normal"], s);
+  ASSERT_FALSE(cell.RunOn(ks["range.side_surfaces"], o).failed);
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  bool part_listed = false;
+  int views = 0;
+  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+    const nlohmann::json pending = nlohmann::json::parse(
+        std::get<JsonText>(cell.snapshot()->Current(o, "object.verification")->value).text);
+    for (const nlohmann::json& f : pending["faces"]) part_listed |= f.value("part", false);
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
+    EXPECT_FALSE(r.failed) << r.reason;
+    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  EXPECT_LT(views, 16) << "the views never ended";
+  EXPECT_TRUE(part_listed);
+  Snapshot s = cell.snapshot();
+  const nlohmann::json model =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.model")->value).text);
+  EXPECT_EQ(model["features"]["surfaces"], 7) << model.dump();
+  double best = 180;
+  for (const nlohmann::json& p : model["planes"]) {
+    const Vec3 n(p["normal"][0], p["normal"][1], p["normal"][2]);
+    best = std::min(best, geometry::Degrees(std::acos(std::clamp(n.dot(undercut), -1.0, 1.0))));
+  }
+  EXPECT_LT(best, 2.0);
+}
+
 // A box under 6 mm tall is a thin object's (the pad's composite imprint takes it): no view is
 // offered for it, while one is for a block's box with its height, before any model.
 TEST(ViewFacesTest, AThinObjectsBoxGetsNoView) {
