@@ -74,8 +74,10 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
 
   // Which cells are material. A seed is a measured point taken `patch_depth_m` inside its own
   // face; it makes a cell material only when it lies inside the cell's other sensed faces by
-  // `seed_margin_sigmas` of their offsets' uncertainty: a point at the edge of its face is as
-  // near the next face's plane as that plane is certain, and would fill the cell beyond it.
+  // `seed_margin_sigmas` of their offsets' uncertainty, and at least `seed_margin_m`: a point
+  // at the edge of its face is as near the next face's plane as that plane is certain and as
+  // the sensor's spot reads an edge, and would fill the cell beyond it. It takes
+  // `least_seeds` of them: one reading alone can be a stray's.
   struct Seed {
     Vec3 at;
     int plane;
@@ -96,7 +98,8 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
     auto holds = [&](const Seed& seed) {
       for (const auto& f : c.solid.faces()) {
         const double margin = f.id >= 0 && f.id != seed.plane
-                                  ? options.seed_margin_sigmas * in[f.id].sigma_offset_m
+                                  ? std::max(options.seed_margin_m,
+                                             options.seed_margin_sigmas * in[f.id].sigma_offset_m)
                                   : 0.0;
         if (f.plane.SignedDistance(seed.at) > -margin) return false;
       }
@@ -104,7 +107,11 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
     };
     bool is_material =
         std::all_of(c.side.begin(), c.side.end(), [](signed char s) { return s < 0; });
-    for (const Seed& seed : seeds) is_material = is_material || holds(seed);
+    if (!is_material) {
+      int held = 0;
+      for (const Seed& seed : seeds) held += holds(seed);
+      is_material = held >= options.least_seeds;
+    }
     for (const Vec3& r : evidence.rejected_vertices)
       is_material &= !contains(r, options.vertex_match_m);
     if (is_material) material.push_back(c.solid);

@@ -4,8 +4,8 @@
 //
 // The planes cut the bounding box into the cells of their arrangement. A cell is material when
 // it lies inside every half-space (the convex model), or when sensing touched material in it:
-// a point measured on a face, taken a little inside that face, lies in a material cell (and
-// clear of the cell's other faces by their planes' uncertainty). A cell
+// points measured on a face, taken a little inside that face, lie in a material cell (two or
+// more, clear of the cell's other faces by their planes' uncertainty). A cell
 // around a vertex that sensing looked for and found absent is empty, whatever else holds. The
 // model is the boundary of the material cells, with the vertices that no sensing has
 // confirmed listed for verification. For a convex object this is the convex model; for a
@@ -32,7 +32,9 @@ struct Evidence {
 struct EvidenceOptions {
   ModelOptions model;               // `bounds` is required
   double patch_depth_m = 0.001;     // how far inside its face a measured point is material
-  double seed_margin_sigmas = 2.0;  // how far inside a cell's other faces a point must lie
+  double seed_margin_sigmas = 2.0;  // how far inside a cell's other faces a point must lie,
+  double seed_margin_m = 0.001;     // and at least this (a laser's spot half over an edge)
+  int least_seeds = 2;              // measured points that make a cell material
   double vertex_match_m = 0.004;    // a sensed vertex this close to a model vertex is that vertex
 };
 

@@ -1453,6 +1453,22 @@ class ViewFacesSource final : public KnowledgeSource {
   static constexpr double kMountTiltRad = 0.0087;
 
   static nlohmann::json Json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+  // A known surface's points after a view measured it on `plane`: those it had that lie on the
+  // plane (a patch that reached over an edge had some off it), and the view's, `on`.
+  static void PostPoints(const State& state, EntityId surface, const Plane& plane,
+                         const std::vector<Vec3>& on, ActionBatch* batch) {
+    std::vector<Vec3> points = Subsample(on, 60);
+    const Descriptor* pts = state.Current(surface, "surface.points");
+    if (pts != nullptr) {
+      for (const Vec3& x : std::get<std::vector<Vec3>>(pts->value)) {
+        if (std::abs(plane.SignedDistance(x)) < 0.001) points.push_back(x);
+      }
+    }
+    batch->PostDescriptor(surface, "surface.points", points,
+                          pts != nullptr ? PostOptions::Superseding(pts->id) : PostOptions{});
+  }
+
   static Vec3 ToVec(const nlohmann::json& j) {
     return j.is_array() && j.size() == 3 && j[0].is_number() && j[1].is_number() && j[2].is_number()
                ? Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>())
@@ -1684,22 +1700,15 @@ class ViewFacesSource final : public KnowledgeSource {
           if (old->status != DescriptorStatus::kVerified)
             batch->ChangeStatus(old->id, DescriptorStatus::kVerified,
                                 "confirmed by a view of the laser (range.view_faces)");
+          // Where the view saw it joins where it was measured (what the integration asks of
+          // the parts of a face that nothing came near).
+          PostPoints(state, same, measured, on, batch);
         } else {
           PostOptions p = PlaneOptions(baseline, DescriptorStatus::kVerified);
           p.uncertainty.covariance[0] = std::max(p.uncertainty.covariance[0], sigma_n * sigma_n);
           p.supersedes = old->id;
           batch->PostDescriptor(same, "surface.plane", measured, p);
-          // Its points: those of the old that lie on the plane measured (a patch that reached
-          // over an edge had some off it), and the view's.
-          std::vector<Vec3> points = Subsample(on, 60);
-          const Descriptor* pts = state.Current(same, "surface.points");
-          if (pts != nullptr) {
-            for (const Vec3& x : std::get<std::vector<Vec3>>(pts->value)) {
-              if (std::abs(measured.SignedDistance(x)) < 0.001) points.push_back(x);
-            }
-          }
-          batch->PostDescriptor(same, "surface.points", points,
-                                pts != nullptr ? PostOptions::Superseding(pts->id) : PostOptions{});
+          PostPoints(state, same, measured, on, batch);
         }
         confirmed.push_back(same);
         continue;

@@ -14,7 +14,8 @@ using namespace aex::modeler::testing;
 
 // The distinct planes of a union and, per plane, three points measured about the middle of
 // the largest triangle of its faces (as the laser's normal mechanism takes them, a few
-// millimetres apart); with `every_triangle`, the middle of each of its triangles too.
+// millimetres apart); with `every_triangle`, three about the middle of each of its triangles
+// too.
 struct Sensed {
   std::vector<SensedPlane> planes;
   Evidence evidence;
@@ -42,7 +43,10 @@ Sensed SenseUnion(const std::vector<std::vector<geometry::Plane>>& cells,
     const Vec3& c = truth.polyhedron.vertices[t.vertices[2]];
     const double area = 0.5 * (b - a).cross(c - a).norm();
     if (area > best_area[t.plane]) best_area[t.plane] = area, best[t.plane] = &t;
-    if (every_triangle) s.evidence.patches[t.plane].push_back((a + b + c) / 3.0);
+    if (every_triangle) {
+      for (const Vec3* corner : {&a, &b, &c})
+        s.evidence.patches[t.plane].push_back((2 * (a + b + c) / 3.0 + *corner) / 3.0);
+    }
   }
   for (size_t q = 0; q < s.planes.size(); ++q) {
     if (best[q] == nullptr) continue;
@@ -95,9 +99,10 @@ TEST(EvidenceModelTest, Experiment3ObjectFromItsPlanesAndMeasuredFaces) {
 }
 
 // A notch: two towers 40 mm tall on a middle 15 mm tall, its planes 0.4 mm uncertain (1 sigma).
-// A reading on a tower's top at the notch's edge, its spot half over the edge, lands 0.3 mm
-// beyond the plane of the tower's inner wall: within that plane's uncertainty, it says nothing
-// about the cell over the notch. A reading 3 mm beyond the wall says there is material.
+// Readings on a tower's top at the notch's edge, the spot half over the edge, land 0.3 mm
+// beyond the plane of the tower's inner wall: within that plane's uncertainty, they say nothing
+// about the cell over the notch. Readings 3 mm beyond the wall say there is material there; one
+// such reading alone does not (a stray's).
 TEST(EvidenceModelTest, AReadingAtAnEdgeWithinThePlanesUncertaintyFillsNoCellBeyondIt) {
   Sensed s = SenseUnion({Box({0, 0, 0}, {0.02, 0.03, 0.04}), Box({0.02, 0, 0}, {0.05, 0.03, 0.015}),
                          Box({0.05, 0, 0}, {0.07, 0.03, 0.04})},
@@ -118,17 +123,23 @@ TEST(EvidenceModelTest, AReadingAtAnEdgeWithinThePlanesUncertaintyFillsNoCellBey
   EXPECT_EQ(notch.surfaces, 9);
   EXPECT_EQ(notch.vertices, 16);
 
-  s.evidence.patches[top].push_back(Vec3(0.0203, 0.015, 0.04));
+  std::vector<Vec3>& readings = s.evidence.patches[top];
+  readings.push_back(Vec3(0.0203, 0.012, 0.04));
+  readings.push_back(Vec3(0.0203, 0.018, 0.04));
   const Features edge = features();
   EXPECT_EQ(edge.surfaces, 9);
   EXPECT_EQ(edge.vertices, 16);
   EXPECT_NEAR(edge.volume_m3, notch.volume_m3, 1e-12);
 
-  options.seed_margin_sigmas = 0;  // the point taken at its word: the notch is filled
+  options.seed_margin_sigmas = 0;  // the points taken at their word: the notch is filled
+  options.seed_margin_m = 0;
   EXPECT_EQ(features().vertices, 8);
 
-  options.seed_margin_sigmas = 2;
-  s.evidence.patches[top].back() = Vec3(0.023, 0.015, 0.04);
+  options = OptionsFor(s);
+  readings.resize(readings.size() - 2);
+  readings.push_back(Vec3(0.023, 0.015, 0.04));
+  EXPECT_EQ(features().vertices, 16);  // one reading over the notch: a stray's
+  readings.push_back(Vec3(0.023, 0.02, 0.04));
   EXPECT_EQ(features().vertices, 8);
 }
 
