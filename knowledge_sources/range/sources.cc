@@ -1328,7 +1328,9 @@ class ViewFacesSource final : public KnowledgeSource {
     // need not be).
     const nlohmann::json views = Views(state, object);
     const Coverage coverage = CoveredBy(first, views);
-    const bool focused = coverage != Coverage::kNone;
+    // A part of a face is looked at alone from the first (a wide view is aimed at faces the
+    // model has, not at what may hide there).
+    const bool focused = coverage != Coverage::kNone || first.part;
     const int looks = coverage == Coverage::kAimed ? AimedLooks(first, views) : 0;
     FaceViewOptions options;
     if (first.part) {
@@ -1514,7 +1516,8 @@ class ViewFacesSource final : public KnowledgeSource {
       const Coverage covered = CoveredBy(face, views);
       if (covered == Coverage::kNone ||
           (covered == Coverage::kWide && (face.surface == 0 || face.part)) ||
-          (covered == Coverage::kAimed && face.surface == 0 && AimedLooks(face, views) < 3))
+          (covered == Coverage::kAimed && (face.surface == 0 || face.part) &&
+           AimedLooks(face, views) < 3))
         out.push_back(std::move(face));
     }
     return out;

@@ -712,52 +712,74 @@ TEST(ViewFacesTest, ReadingsBeyondWhereAFaceWasMeasuredDoNotRejectIt) {
   }
 }
 
-// A block 60 x 50 x 40 mm whose side facing +x is cut below 15 mm by an undercut facing 35 deg
-// below the horizontal. The side, measured half-way up, reaches down to the table in the convex
-// model; the part of it that no measurement came near is listed to verify, and a look at it with
-// the beam tilted as far as the wrist lets it (the undercut is met at 65.5 deg) finds the
-// undercut: 7 surfaces, the undercut's within 2 deg.
-TEST(ViewFacesTest, ALookAtThePartOfASideNoMeasurementCameNearFindsTheUndercutBelowIt) {
-  const Vec3 undercut(std::cos(geometry::Radians(35)), 0, -std::sin(geometry::Radians(35)));
-  const double offset = undercut.dot(Vec3(0.03, 0, 0.015));
+// A block 60 x 50 x 40 mm whose side facing +x is cut below 15 mm by an undercut facing
+// `below_deg` under the horizontal, turned `turn_deg` about the vertical from +x, explored by the
+// coarse scans, the sides and the views (each followed by the data integration) to the end.
+struct UndercutOutcome {
+  bool part_listed = false;  // a part of a face no measurement came near was asked for
+  int views = 0, surfaces = 0;
+  double undercut_deg = 180;  // the model's plane nearest the undercut's, how far off
+};
+UndercutOutcome ExploreUndercut(double below_deg, double turn_deg) {
+  const double b = geometry::Radians(below_deg), t = geometry::Radians(turn_deg);
+  const Vec3 n(std::cos(b) * std::cos(t), std::cos(b) * std::sin(t), -std::sin(b));
+  const double offset = n.dot(Vec3(0.03, 0, 0.015));
   SimCell cell(R"({"format": "aex-scene/1", "name": "undercut",
       "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
       "objects": [{"id": "block", "shape": {"type": "halfspaces", "planes": [
         [1, 0, 0, 0.03], [-1, 0, 0, 0.03], [0, 1, 0, 0.025], [0, -1, 0, 0.025],
         [0, 0, 1, 0.04], [0, 0, -1, 0], [)" +
-                   std::to_string(undercut.x()) + ", 0, " + std::to_string(undercut.z()) + ", " +
-                   std::to_string(offset) + R"(]]},
+                   std::to_string(n.x()) + ", " + std::to_string(n.y()) + ", " +
+                   std::to_string(n.z()) + ", " + std::to_string(offset) + R"(]]},
         "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
                "undercut");
   Sources ks;
+  UndercutOutcome out;
   const EntityId o = PostSeenObject(cell, 0);
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  if (cell.RunOn(ks["range.surface_count"], o).failed) return out;
   for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
     cell.RunOn(ks["range.surface_normal"], s);
-  ASSERT_FALSE(cell.RunOn(ks["range.side_surfaces"], o).failed);
-  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  bool part_listed = false;
-  int views = 0;
-  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+  if (cell.RunOn(ks["range.side_surfaces"], o).failed) return out;
+  if (!integration::IntegrateObject(*cell.bb, cell.session, o).ok()) return out;
+  for (; out.views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++out.views) {
     const nlohmann::json pending = nlohmann::json::parse(
         std::get<JsonText>(cell.snapshot()->Current(o, "object.verification")->value).text);
-    for (const nlohmann::json& f : pending["faces"]) part_listed |= f.value("part", false);
+    for (const nlohmann::json& f : pending["faces"]) out.part_listed |= f.value("part", false);
     const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
     EXPECT_FALSE(r.failed) << r.reason;
-    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+    if (!integration::IntegrateObject(*cell.bb, cell.session, o).ok()) return out;
   }
-  EXPECT_LT(views, 16) << "the views never ended";
-  EXPECT_TRUE(part_listed);
-  Snapshot s = cell.snapshot();
-  const nlohmann::json model =
-      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.model")->value).text);
-  EXPECT_EQ(model["features"]["surfaces"], 7) << model.dump();
-  double best = 180;
+  const nlohmann::json model = nlohmann::json::parse(
+      std::get<JsonText>(cell.snapshot()->Current(o, "object.model")->value).text);
+  out.surfaces = model["features"]["surfaces"];
   for (const nlohmann::json& p : model["planes"]) {
-    const Vec3 n(p["normal"][0], p["normal"][1], p["normal"][2]);
-    best = std::min(best, geometry::Degrees(std::acos(std::clamp(n.dot(undercut), -1.0, 1.0))));
+    const Vec3 q(p["normal"][0], p["normal"][1], p["normal"][2]);
+    out.undercut_deg =
+        std::min(out.undercut_deg, geometry::Degrees(std::acos(std::clamp(q.dot(n), -1.0, 1.0))));
   }
-  EXPECT_LT(best, 2.0);
+  return out;
+}
+
+// An undercut 35 deg below the horizontal under the block's +x side. The side, measured half-way
+// up, reaches down to the table in the convex model; the part of it that no measurement came
+// near is listed to verify, and a look at it with the beam tilted as far as the wrist lets it
+// (the undercut is met at 65.5 deg) finds the undercut: 7 surfaces, the undercut's within 2 deg.
+TEST(ViewFacesTest, ALookAtThePartOfASideNoMeasurementCameNearFindsTheUndercutBelowIt) {
+  const UndercutOutcome r = ExploreUndercut(35, 0);
+  EXPECT_LT(r.views, 16) << "the views never ended";
+  EXPECT_TRUE(r.part_listed);
+  EXPECT_EQ(r.surfaces, 7);
+  EXPECT_LT(r.undercut_deg, 2.0);
+}
+
+// The undercut turned 35 deg about the vertical from the side above it: the look along the
+// side's normal meets it at 73 deg, beyond the laser; a look turned 40 deg toward it, at 66.
+TEST(ViewFacesTest, AnUndercutTurnedFromTheSideAboveItIsFoundByATurnedLookAtThePart) {
+  const UndercutOutcome r = ExploreUndercut(35, 35);
+  EXPECT_LT(r.views, 16) << "the views never ended";
+  EXPECT_TRUE(r.part_listed);
+  EXPECT_EQ(r.surfaces, 7);
+  EXPECT_LT(r.undercut_deg, 2.0);
 }
 
 // A box under 6 mm tall is a thin object's (the pad's composite imprint takes it): no view is
