@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -640,30 +641,46 @@ TEST(SideSurfacesTest, TheWallsOfADeepNarrowChannelAreMeasuredNearTheirTop) {
   }
 }
 
+// The coarse scans of object `o`, the normals of its surfaces, its sides and walls, then the
+// views of what the model has not measured or verified (each followed by the data
+// integration) until none is left or `limit` were taken, `before_view` shown the blackboard
+// before each; returns how many views were taken.
+int SidesThenViews(SimCell& cell, EntityId o, int limit,
+                   const std::function<void(const State&)>& before_view = nullptr) {
+  Sources ks;
+  EXPECT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
+    cell.RunOn(ks["range.surface_normal"], s);
+  EXPECT_FALSE(cell.RunOn(ks["range.side_surfaces"], o).failed);
+  EXPECT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  int views = 0;
+  for (; views < limit && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
+    if (before_view) before_view(*cell.snapshot());
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
+    EXPECT_FALSE(r.failed) << r.reason;
+    EXPECT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  return views;
+}
+
+// SidesThenViews, which ends within 16 views with a model of `surfaces` and `vertices`;
+// returns the model.
+nlohmann::json ViewsEndWith(SimCell& cell, EntityId o, int surfaces, int vertices) {
+  EXPECT_LT(SidesThenViews(cell, o, 16), 16) << "the views never ended";
+  const nlohmann::json model = nlohmann::json::parse(
+      std::get<JsonText>(cell.snapshot()->Current(o, "object.model")->value).text);
+  EXPECT_EQ(model["features"]["surfaces"], surfaces) << model.dump();
+  EXPECT_EQ(model["features"]["vertices"], vertices);
+  return model;
+}
+
 // The same U after its walls: the views of what its model has not measured or verified (each
 // followed by the data integration) keep the channel's walls, which the arms hide in part from
 // a view's beams, and end with the U: 9 surfaces and 16 vertices, each a sensed plane.
 TEST(ViewFacesTest, TheViewsKeepTheWallsOfAUsChannelAndEndWithTheU) {
   SimCell cell(kUScene, "u");
-  Sources ks;
   const EntityId o = PostSeenObject(cell, 0);
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
-  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
-    cell.RunOn(ks["range.surface_normal"], s);
-  ASSERT_FALSE(cell.RunOn(ks["range.side_surfaces"], o).failed);
-  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  int views = 0;
-  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
-    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
-    EXPECT_FALSE(r.failed) << r.reason;
-    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  }
-  EXPECT_LT(views, 16) << "the views never ended";
-  Snapshot s = cell.snapshot();
-  const nlohmann::json model =
-      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.model")->value).text);
-  EXPECT_EQ(model["features"]["surfaces"], 9) << model.dump();
-  EXPECT_EQ(model["features"]["vertices"], 16);
+  const nlohmann::json model = ViewsEndWith(cell, o, 9, 16);
   // Every plane a sensed one (no side of the box closes it), none rejected.
   for (const nlohmann::json& p : model["planes"]) {
     EXPECT_TRUE(p["status"] == "verified" || p["status"] == "hypothesized") << p.dump();
@@ -687,25 +704,9 @@ TEST(ViewFacesTest, ReadingsBeyondWhereAFaceWasMeasuredDoNotRejectIt) {
          "pose": {"position": [0.0230, 0, 0], "rpy_deg": [0, 0, 0]}}]},
         "pose": {"position": [0.2208, 0.2157, 0], "rpy_deg": [0, 0, 290.39]}}]})",
                "notch");
-  Sources ks;
   const EntityId o = PostSeenObject(cell, 0);
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
-  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
-    cell.RunOn(ks["range.surface_normal"], s);
-  ASSERT_FALSE(cell.RunOn(ks["range.side_surfaces"], o).failed);
-  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  int views = 0;
-  for (; views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++views) {
-    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
-    EXPECT_FALSE(r.failed) << r.reason;
-    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
-  }
-  EXPECT_LT(views, 16) << "the views never ended";
+  ViewsEndWith(cell, o, 9, 16);
   Snapshot s = cell.snapshot();
-  const nlohmann::json model =
-      nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.model")->value).text);
-  EXPECT_EQ(model["features"]["surfaces"], 9) << model.dump();
-  EXPECT_EQ(model["features"]["vertices"], 16);
   for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
     for (const Descriptor* d : s->History(surface, "surface.plane"))
       EXPECT_NE(d->status, DescriptorStatus::kRejected) << s->entity(surface)->label;
@@ -733,22 +734,13 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg) {
                    std::to_string(n.z()) + ", " + std::to_string(offset) + R"(]]},
         "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
                "undercut");
-  Sources ks;
   UndercutOutcome out;
   const EntityId o = PostSeenObject(cell, 0);
-  if (cell.RunOn(ks["range.surface_count"], o).failed) return out;
-  for (EntityId s : ks["range.surface_normal"].Targets(*cell.snapshot()))
-    cell.RunOn(ks["range.surface_normal"], s);
-  if (cell.RunOn(ks["range.side_surfaces"], o).failed) return out;
-  if (!integration::IntegrateObject(*cell.bb, cell.session, o).ok()) return out;
-  for (; out.views < 16 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty(); ++out.views) {
-    const nlohmann::json pending = nlohmann::json::parse(
-        std::get<JsonText>(cell.snapshot()->Current(o, "object.verification")->value).text);
+  out.views = SidesThenViews(cell, o, 16, [&](const State& s) {
+    const nlohmann::json pending =
+        nlohmann::json::parse(std::get<JsonText>(s.Current(o, "object.verification")->value).text);
     for (const nlohmann::json& f : pending["faces"]) out.part_listed |= f.value("part", false);
-    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], o);
-    EXPECT_FALSE(r.failed) << r.reason;
-    if (!integration::IntegrateObject(*cell.bb, cell.session, o).ok()) return out;
-  }
+  });
   const nlohmann::json model = nlohmann::json::parse(
       std::get<JsonText>(cell.snapshot()->Current(o, "object.model")->value).text);
   out.surfaces = model["features"]["surfaces"];
@@ -760,26 +752,28 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg) {
   return out;
 }
 
-// An undercut 35 deg below the horizontal under the block's +x side. The side, measured half-way
-// up, reaches down to the table in the convex model; the part of it that no measurement came
-// near is listed to verify, and a look at it with the beam tilted as far as the wrist lets it
-// (the undercut is met at 65.5 deg) finds the undercut: 7 surfaces, the undercut's within 2 deg.
-TEST(ViewFacesTest, ALookAtThePartOfASideNoMeasurementCameNearFindsTheUndercutBelowIt) {
-  const UndercutOutcome r = ExploreUndercut(35, 0);
+// The views ended, a part of a face was asked for, and the model has the block's 7 surfaces,
+// the undercut's within 2 deg.
+void ExpectTheUndercutFound(double below_deg, double turn_deg) {
+  const UndercutOutcome r = ExploreUndercut(below_deg, turn_deg);
   EXPECT_LT(r.views, 16) << "the views never ended";
   EXPECT_TRUE(r.part_listed);
   EXPECT_EQ(r.surfaces, 7);
   EXPECT_LT(r.undercut_deg, 2.0);
 }
 
+// An undercut 35 deg below the horizontal under the block's +x side. The side, measured half-way
+// up, reaches down to the table in the convex model; the part of it that no measurement came
+// near is listed to verify, and a look at it with the beam tilted as far as the wrist lets it
+// (the undercut is met at 65.5 deg) finds the undercut: 7 surfaces, the undercut's within 2 deg.
+TEST(ViewFacesTest, ALookAtThePartOfASideNoMeasurementCameNearFindsTheUndercutBelowIt) {
+  ExpectTheUndercutFound(35, 0);
+}
+
 // The undercut turned 35 deg about the vertical from the side above it: the look along the
 // side's normal meets it at 73 deg, beyond the laser; a look turned 40 deg toward it, at 66.
 TEST(ViewFacesTest, AnUndercutTurnedFromTheSideAboveItIsFoundByATurnedLookAtThePart) {
-  const UndercutOutcome r = ExploreUndercut(35, 35);
-  EXPECT_LT(r.views, 16) << "the views never ended";
-  EXPECT_TRUE(r.part_listed);
-  EXPECT_EQ(r.surfaces, 7);
-  EXPECT_LT(r.undercut_deg, 2.0);
+  ExpectTheUndercutFound(35, 35);
 }
 
 // A box under 6 mm tall is a thin object's (the pad's composite imprint takes it): no view is
