@@ -1058,9 +1058,8 @@ class SideSurfacesSource final : public KnowledgeSource {
       // The steepest tilt at which the beam clears what stands in front, aimed half-way up
       // or, when that is blocked, higher (0.7, then 0.85 of the wall's height: over a deep
       // narrow channel a beam within the incidence limit reaches only the wall's upper part);
-      // when the beam met something else on its way (what
-      // stands beside the corridor the obstacles were taken from), tilted less. At most three
-      // tries.
+      // when the beam met something else on its way (what stands beside the corridor the
+      // obstacles were taken from), tilted less. At most three tries.
       int tries = 0;
       for (const double at : {0.5, 0.7, 0.85}) {
         const double r = m.Radius(face, at);
