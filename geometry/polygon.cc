@@ -183,6 +183,14 @@ double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
   return (p - (a + t * ab)).norm();
 }
 
+bool NearConvexHull(const std::vector<Vec2>& hull, const Vec2& p, double margin) {
+  if (hull.size() >= 3 && Polygon2(hull).Contains(p)) return true;
+  for (size_t k = 0; k < hull.size(); ++k) {
+    if (SegmentDistance(p, hull[k], hull[(k + 1) % hull.size()]) <= margin) return true;
+  }
+  return false;
+}
+
 std::vector<Vec2> ConvexHull(std::vector<Vec2> p) {
   std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());

@@ -54,6 +54,10 @@ double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b);
 // monotone chain); fewer than three distinct points give what there is.
 std::vector<Vec2> ConvexHull(std::vector<Vec2> points);
 
+// Whether `p` lies inside the convex hull `hull` (as ConvexHull gives it: one or two points
+// allowed) or within `margin` of it.
+bool NearConvexHull(const std::vector<Vec2>& hull, const Vec2& p, double margin);
+
 // The least-squares line through `points` (two or more): their mean and their principal axis
 // (unit; which way it points is the eigen-solver's choice: callers orient it).
 struct FittedLine {

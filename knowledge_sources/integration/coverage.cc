@@ -12,19 +12,6 @@ using geometry::Polygon2;
 using geometry::Vec2;
 using geometry::Vec3;
 
-namespace {
-
-// Whether `q` lies within `margin` of the convex hull `hull` (one, two or more points).
-bool NearHull(const std::vector<Vec2>& hull, const Vec2& q, double margin) {
-  if (hull.size() >= 3 && Polygon2(hull).Contains(q)) return true;
-  for (size_t k = 0; k < hull.size(); ++k) {
-    if (geometry::SegmentDistance(q, hull[k], hull[(k + 1) % hull.size()]) <= margin) return true;
-  }
-  return false;
-}
-
-}  // namespace
-
 std::optional<UnseenPart> LargestUnseenPart(const geometry::Polyhedron& poly, int plane,
                                             std::span<const std::vector<Vec3>> measurements,
                                             const CoverageOptions& options) {
@@ -74,7 +61,7 @@ std::optional<UnseenPart> LargestUnseenPart(const geometry::Polyhedron& poly, in
       for (const Polygon2& loop : loops) containing += loop.Contains(q);
       if (containing % 2 == 0) continue;
       const bool seen = std::any_of(hulls.begin(), hulls.end(), [&](const std::vector<Vec2>& h) {
-        return NearHull(h, q, options.margin_m);
+        return geometry::NearConvexHull(h, q, options.margin_m);
       });
       unseen[static_cast<size_t>(r) * cols + c] = !seen;
     }

@@ -1777,14 +1777,6 @@ class ViewFacesSource final : public KnowledgeSource {
           where.emplace_back(x.dot(t1), x.dot(t2));
       }
       where = geometry::ConvexHull(std::move(where));
-      const auto near_measured = [&](const Vec2& q) {
-        if (where.size() >= 3 && geometry::Polygon2(where).Contains(q)) return true;
-        for (size_t k = 0; k < where.size(); ++k) {
-          if (geometry::SegmentDistance(q, where[k], where[(k + 1) % where.size()]) < 0.004)
-            return true;
-        }
-        return false;
-      };
       int inside = 0, on = 0;
       for (size_t i = 0; i < grid.points.size(); ++i) {
         if (!grid.valid[i] || !ours(grid.points[i])) continue;
@@ -1793,7 +1785,7 @@ class ViewFacesSource final : public KnowledgeSource {
         const double along = plane.SignedDistance(x) / plane.normal().dot(plan.beam);
         const Vec3 hit = x - along * plan.beam;
         const Vec2 q(hit.dot(t1), hit.dot(t2));
-        if (!polygon.Contains(q) || !near_measured(q)) continue;
+        if (!polygon.Contains(q) || !geometry::NearConvexHull(where, q, 0.004)) continue;
         double edge = 1e9;
         for (size_t k = 0; k < outline.size(); ++k)
           edge = std::min(

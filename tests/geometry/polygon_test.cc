@@ -78,6 +78,19 @@ TEST(ConvexHullTest, TheHullIsCounterClockwiseAndDropsInnerAndCollinearPoints) {
   EXPECT_EQ(ConvexHull({{1, 1}, {1, 1}}).size(), 1u);
 }
 
+// Inside the hull, or within the margin of its edges; a hull of one point is a disc of the
+// margin's radius, one of two a rounded segment.
+TEST(NearConvexHullTest, InsideOrWithinTheMarginOfTheHull) {
+  const std::vector<Vec2> square = ConvexHull({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  EXPECT_TRUE(NearConvexHull(square, {0.5, 0.5}, 0));
+  EXPECT_TRUE(NearConvexHull(square, {1.05, 0.5}, 0.1));
+  EXPECT_FALSE(NearConvexHull(square, {1.2, 0.5}, 0.1));
+  EXPECT_TRUE(NearConvexHull({{0, 0}}, {0.06, 0.08}, 0.1));
+  EXPECT_FALSE(NearConvexHull({{0, 0}}, {0.1, 0.1}, 0.1));
+  EXPECT_TRUE(NearConvexHull({{0, 0}, {1, 0}}, {0.5, 0.09}, 0.1));
+  EXPECT_FALSE(NearConvexHull({}, {0, 0}, 1));
+}
+
 TEST(MinAreaExtentTest, ABarTurnedAnyWayAnLAndAT) {
   // A 60 x 20 bar turned 25 deg: its own length and width, not the axes'.
   std::vector<Vec2> bar;
