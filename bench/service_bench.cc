@@ -313,6 +313,7 @@ int main(int argc, char** argv) {
     Peer auth(port);
     Call(auth, "auth", {{"token", config.token}});
   }
+  double worst_ratio = 1e9;
   for (const auto& [name, method] : std::vector<std::pair<std::string, std::string>>{
            {"status", "status"}, {"objects (50 objects)", "objects"}}) {
     const std::string line = Request(method);
@@ -339,32 +340,42 @@ int main(int argc, char** argv) {
         "in the handler)\n",
         name.c_str(), Median(ours), Median(theirs), Median(ours_us), Median(theirs_us),
         Median(ours) / Median(theirs), reply, handler_us);
+    worst_ratio = std::min(worst_ratio, Median(ours) / Median(theirs));
   }
-  std::printf("aim: aexd >= 0.50x the line server's rate\n\n");
+  std::printf("aim: aexd >= 0.50x the line server's rate: %s\n\n",
+              worst_ratio >= 0.5 ? "met" : "not met");
 
   Peer control(port);
   Call(control, "auth", {{"token", config.token}});
   std::printf("%-12s %14s %10s %10s %10s %10s\n", "subscribers", "explore cpu s", "growth",
               "wall s", "lag ms", "events");
-  double baseline = 0;
-  for (const int subscribers : {0, 1, 10, 100}) {
-    std::vector<double> cpu, wall, lag;
-    int64_t events = 0;
-    bool complete = true;
-    for (int r = 0; r < repetitions; ++r) {
-      const Exploration e = Explore(port, control, subscribers);
-      cpu.push_back(e.thread_cpu_s);
-      wall.push_back(e.wall_s);
-      lag.push_back(e.lag_s * 1e3);
-      events = e.events;
-      complete = complete && e.complete;
+  // The repetitions outside, the subscriber counts inside: a slower or faster spell of the
+  // machine falls on every count alike, not on one.
+  const std::vector<int> counts = {0, 1, 10, 100};
+  std::vector<std::vector<double>> cpu(counts.size()), wall(counts.size()), lag(counts.size());
+  std::vector<int64_t> events(counts.size(), 0);
+  std::vector<bool> complete(counts.size(), true);
+  for (int r = 0; r < repetitions; ++r) {
+    for (size_t k = 0; k < counts.size(); ++k) {
+      const Exploration e = Explore(port, control, counts[k]);
+      cpu[k].push_back(e.thread_cpu_s);
+      wall[k].push_back(e.wall_s);
+      lag[k].push_back(e.lag_s * 1e3);
+      events[k] = e.events;
+      complete[k] = complete[k] && e.complete;
     }
-    if (subscribers == 0) baseline = Median(cpu);
-    std::printf("%-12d %14.4f %+9.1f%% %10.3f %10.1f %10lld%s\n", subscribers, Median(cpu),
-                100 * (Median(cpu) / baseline - 1), Median(wall), Median(lag),
-                static_cast<long long>(events), complete ? "" : "  (A SUBSCRIBER MISSED EVENTS)");
   }
-  std::printf("aim: the exploration's processor time grows by under 10%% with 100 subscribers\n");
+  const double baseline = Median(cpu[0]);
+  double growth = 0;
+  for (size_t k = 0; k < counts.size(); ++k) {
+    growth = Median(cpu[k]) / baseline - 1;
+    std::printf("%-12d %14.4f %+9.1f%% %10.3f %10.1f %10lld%s\n", counts[k], Median(cpu[k]),
+                100 * growth, Median(wall[k]), Median(lag[k]), static_cast<long long>(events[k]),
+                complete[k] ? "" : "  (A SUBSCRIBER MISSED EVENTS)");
+  }
+  std::printf(
+      "aim: the exploration's processor time grows by under 10%% with 100 subscribers: %s\n",
+      growth < 0.10 ? "met" : "not met");
   (*server)->Stop();
   io.stop();
   io_thread.join();

@@ -44,18 +44,6 @@ EntityId ObjectOf(const State& state, EntityId id) {
 
 }  // namespace
 
-json ActivationJson(const Activation& a) {
-  json c = json::array();
-  for (const Contribution& x : a.contributions)
-    c.push_back({{"source", x.source}, {"detail", x.detail}, {"value", x.value}});
-  return {{"knowledge_source", a.knowledge_source},
-          {"sensor", a.sensor},
-          {"target", a.target},
-          {"descriptor", a.descriptor},
-          {"rating", a.rating},
-          {"contributions", c}};
-}
-
 Controller::Held Controller::HeldBy(const State& state, EntityId object) {
   Held h;
   std::vector<EntityId> open = {object};
@@ -190,18 +178,26 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
     if (!settling) Settle(object, state);
   }
   const Agenda agenda = Rate(state, candidates);
-  json explanation;
-  explanation["mode"] = Name(mode_);
-  json list = json::array();
-  for (const Activation& a : agenda.activations) list.push_back(ActivationJson(a));
-  explanation["candidates"] = list;
-  json excluded = json::array();
-  for (const Excluded& e : agenda.excluded) {
-    excluded.push_back({{"knowledge_source", e.candidate.knowledge_source},
-                        {"target", e.candidate.target},
-                        {"reason", e.reason}});
+  JsonTextObject explanation;
+  explanation.SetString("mode", Name(mode_));
+  std::string list = "[";
+  for (const Activation& a : agenda.activations) {
+    if (list.size() > 1) list.push_back(',');
+    AppendActivationJson(a, &list);
   }
-  explanation["excluded"] = excluded;
+  list.push_back(']');
+  explanation.SetRaw("candidates", std::move(list));
+  std::string excluded = "[";
+  for (const Excluded& e : agenda.excluded) {
+    if (excluded.size() > 1) excluded.push_back(',');
+    excluded.append("{\"knowledge_source\":");
+    AppendJsonString(e.candidate.knowledge_source, &excluded);
+    excluded.append(",\"reason\":");
+    AppendJsonString(e.reason, &excluded);
+    excluded.append(",\"target\":" + std::to_string(e.candidate.target) + "}");
+  }
+  excluded.push_back(']');
+  explanation.SetRaw("excluded", std::move(excluded));
 
   std::string why;
   if (!aborted_.empty()) {
@@ -215,8 +211,8 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
     choice.stop_reason = "nothing applicable is left";
   }
   if (!choice.stop_reason.empty()) {
-    explanation["stop"] = choice.stop_reason;
-    choice.explanation_json = explanation.dump();
+    explanation.SetString("stop", choice.stop_reason);
+    choice.explanation_json = explanation.Text();
     return choice;
   }
   const auto settle = std::find_if(agenda.activations.begin(), agenda.activations.end(),
@@ -224,11 +220,11 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   if (settle != agenda.activations.end()) {
     choice.run = *settle;
     choice.chooser = "rules";
-    explanation["settles"] =
-        "what sensing found on its target is integrated before anything else is chosen";
-    explanation["winner"] = ActivationJson(*choice.run);
-    explanation["chooser"] = choice.chooser;
-    choice.explanation_json = explanation.dump();
+    explanation.SetString(
+        "settles", "what sensing found on its target is integrated before anything else is chosen");
+    explanation.SetRaw("winner", ActivationText(*choice.run));
+    explanation.SetString("chooser", choice.chooser);
+    choice.explanation_json = explanation.Text();
     return choice;
   }
   if (chosen_) {
@@ -238,19 +234,20 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
       if (a.knowledge_source == ks && a.target == target) choice.run = a;
     }
     if (!choice.run) {
-      explanation["refused"] = "the operator's choice " + ks + " on " + std::to_string(target) +
-                               " no longer holds (not on the agenda)";
+      explanation.SetString("refused", "the operator's choice " + ks + " on " +
+                                           std::to_string(target) +
+                                           " no longer holds (not on the agenda)");
       choice.waiting = true;
       choice.chooser = "operator";
-      choice.explanation_json = explanation.dump();
+      choice.explanation_json = explanation.Text();
       return choice;
     }
     choice.chooser = "operator";
-    explanation["operator"] = chosen_by_;
+    explanation.SetString("operator", chosen_by_);
   } else if (paused_ || mode_ == Mode::kOperator) {
     choice.waiting = true;
-    explanation["waiting"] = paused_ ? "paused" : "for the operator's choice";
-    choice.explanation_json = explanation.dump();
+    explanation.SetString("waiting", paused_ ? "paused" : "for the operator's choice");
+    choice.explanation_json = explanation.Text();
     return choice;
   } else {
     choice.run = agenda.activations.front();
@@ -261,9 +258,9 @@ Choice Controller::Decide(const State& state, const std::vector<Candidate>& cand
   } else {
     held_before_.reset();
   }
-  explanation["winner"] = ActivationJson(*choice.run);
-  explanation["chooser"] = choice.chooser;
-  choice.explanation_json = explanation.dump();
+  explanation.SetRaw("winner", ActivationText(*choice.run));
+  explanation.SetString("chooser", choice.chooser);
+  choice.explanation_json = explanation.Text();
   if (mode_ == Mode::kStep) paused_ = true;
   return choice;
 }

@@ -69,7 +69,7 @@ aex_test(rules_tests
   SOURCES rules/rulebook_test.cc
   LIBS aex_rules nlohmann_json::nlohmann_json)
 aex_test(scheduler_tests
-  SOURCES scheduler/cost_test.cc scheduler/agenda_test.cc
+  SOURCES scheduler/cost_test.cc scheduler/agenda_test.cc scheduler/explanation_test.cc
   LIBS aex_scheduler nlohmann_json::nlohmann_json)
 aex_test(exploration_tests
   SOURCES exploration/engine_test.cc exploration/recovery_test.cc exploration/haptic_test.cc
