@@ -3,13 +3,15 @@
 // the practical limit of this disk: a plain loop of prepared SQLite inserts into an
 // equivalent table, one transaction per batch, same WAL and synchronous=FULL settings.
 // A third series commits while a reader thread takes snapshots without pause (on this
-// two-core machine it takes a core of its own), to show that reads do not hold writes up. Prints
-// the ratios at the end.
+// two-core machine it takes a core of its own), to show that reads do not hold writes up. The
+// aim's figure is the fourth, the blackboard and the plain loop in turn
+// (BM_BlackboardAgainstPlain). Prints the ratios at the end.
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -53,6 +55,17 @@ Fixture MakeFixture(const std::string& path) {
   return f;
 }
 
+// One action of n descriptors through the blackboard, as aexd writes one; false when it failed.
+bool CommitOne(Fixture& f, int n, int64_t i) {
+  aex::Result<ActionId> a = f.bb->BeginAction({f.session, "range.scan", "range", f.object});
+  if (!a.ok()) return false;
+  ActionBatch b;
+  for (int k = 0; k < n; ++k) {
+    b.PostDescriptor(f.object, "object.position", Vec3(0.001 * k, 0.002 * (i % 100), 0.05));
+  }
+  return f.bb->Commit(*a, std::move(b)).ok();
+}
+
 void CommitActions(benchmark::State& state, int readers) {
   const int n = static_cast<int>(state.range(0));
   const std::string path = FreshPath(readers ? "store-readers" : "store");
@@ -71,13 +84,7 @@ void CommitActions(benchmark::State& state, int readers) {
   }
   int64_t i = 0;
   for (auto _ : state) {
-    ActionId a = *f.bb->BeginAction({f.session, "range.scan", "range", f.object});
-    ActionBatch b;
-    for (int k = 0; k < n; ++k) {
-      b.PostDescriptor(f.object, "object.position", Vec3(0.001 * k, 0.002 * (i % 100), 0.05));
-    }
-    if (!f.bb->Commit(a, std::move(b)).ok()) state.SkipWithError("commit failed");
-    ++i;
+    if (!CommitOne(f, n, i++)) state.SkipWithError("commit failed");
   }
   stop = true;
   for (auto& t : threads) t.join();
@@ -94,67 +101,114 @@ void CommitActions(benchmark::State& state, int readers) {
 void BM_BlackboardCommit(benchmark::State& state) { CommitActions(state, 0); }
 void BM_BlackboardCommitWhileReading(benchmark::State& state) { CommitActions(state, 1); }
 
+// The baseline: a plain loop of prepared inserts into an equivalent table, one transaction a
+// batch.
+class PlainInserts {
+ public:
+  explicit PlainInserts(const std::string& path) : path_(path) {
+    sqlite3_open(path.c_str(), &db_);
+    sqlite3_exec(db_,
+                 "PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL;"
+                 "CREATE TABLE descriptors (id INTEGER PRIMARY KEY, seq INTEGER NOT NULL UNIQUE,"
+                 " entity_id INTEGER NOT NULL, name TEXT NOT NULL, value_type TEXT NOT NULL,"
+                 " value_json TEXT NOT NULL, status TEXT NOT NULL, confidence REAL,"
+                 " covariance_json TEXT, knowledge_source TEXT NOT NULL, sensor TEXT NOT NULL,"
+                 " action_id INTEGER NOT NULL, supersedes_id INTEGER, time_s REAL NOT NULL,"
+                 " recorded_at REAL NOT NULL);"
+                 "CREATE INDEX d_by_entity ON descriptors(entity_id, name);"
+                 "CREATE INDEX d_by_action ON descriptors(action_id);",
+                 nullptr, nullptr, nullptr);
+    sqlite3_prepare_v2(db_,
+                       "INSERT INTO descriptors VALUES (?, ?, 2, 'object.position', 'point', ?,"
+                       " 'hypothesized', NULL, NULL, 'range.scan', 'range', ?, NULL, 0, 0)",
+                       -1, &insert_, nullptr);
+  }
+  ~PlainInserts() {
+    sqlite3_finalize(insert_);
+    sqlite3_close(db_);
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
+  }
+  // One batch of n; false when its commit failed.
+  bool Batch(int n) {
+    ++action_;
+    char value[96];
+    sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
+    for (int k = 0; k < n; ++k) {
+      ++id_;
+      const int len = std::snprintf(value, sizeof value, "[%.17g,%.17g,0.05]", 0.001 * k,
+                                    0.002 * (action_ % 100));
+      sqlite3_bind_int64(insert_, 1, id_);
+      sqlite3_bind_int64(insert_, 2, id_);
+      sqlite3_bind_text(insert_, 3, value, len, SQLITE_TRANSIENT);
+      sqlite3_bind_int64(insert_, 4, action_);
+      sqlite3_step(insert_);
+      sqlite3_reset(insert_);
+    }
+    return sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr) == SQLITE_OK;
+  }
+
+ private:
+  std::string path_;
+  sqlite3* db_ = nullptr;
+  sqlite3_stmt* insert_ = nullptr;
+  int64_t id_ = 0, action_ = 0;
+};
+
 void BM_PlainSqliteInsert(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const std::string path = FreshPath("plain");
-  sqlite3* db = nullptr;
-  sqlite3_open(path.c_str(), &db);
-  sqlite3_exec(db,
-               "PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL;"
-               "CREATE TABLE descriptors (id INTEGER PRIMARY KEY, seq INTEGER NOT NULL UNIQUE,"
-               " entity_id INTEGER NOT NULL, name TEXT NOT NULL, value_type TEXT NOT NULL,"
-               " value_json TEXT NOT NULL, status TEXT NOT NULL, confidence REAL,"
-               " covariance_json TEXT, knowledge_source TEXT NOT NULL, sensor TEXT NOT NULL,"
-               " action_id INTEGER NOT NULL, supersedes_id INTEGER, time_s REAL NOT NULL,"
-               " recorded_at REAL NOT NULL);"
-               "CREATE INDEX d_by_entity ON descriptors(entity_id, name);"
-               "CREATE INDEX d_by_action ON descriptors(action_id);",
-               nullptr, nullptr, nullptr);
-  sqlite3_stmt* insert = nullptr;
-  sqlite3_prepare_v2(db,
-                     "INSERT INTO descriptors VALUES (?, ?, 2, 'object.position', 'point', ?,"
-                     " 'hypothesized', NULL, NULL, 'range.scan', 'range', ?, NULL, 0, 0)",
-                     -1, &insert, nullptr);
-  int64_t id = 0, action = 0;
-  char value[96];
+  PlainInserts plain(FreshPath("plain"));
   for (auto _ : state) {
-    ++action;
-    sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr);
-    for (int k = 0; k < n; ++k) {
-      ++id;
-      const int len = std::snprintf(value, sizeof value, "[%.17g,%.17g,0.05]", 0.001 * k,
-                                    0.002 * (action % 100));
-      sqlite3_bind_int64(insert, 1, id);
-      sqlite3_bind_int64(insert, 2, id);
-      sqlite3_bind_text(insert, 3, value, len, SQLITE_TRANSIENT);
-      sqlite3_bind_int64(insert, 4, action);
-      sqlite3_step(insert);
-      sqlite3_reset(insert);
-    }
-    if (sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr) != SQLITE_OK) {
-      state.SkipWithError("commit failed");
-    }
+    if (!plain.Batch(n)) state.SkipWithError("commit failed");
   }
   state.SetItemsProcessed(state.iterations() * n);
-  sqlite3_finalize(insert);
-  sqlite3_close(db);
-  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+}
+
+// The aim's figure: the blackboard and the plain loop one action each in turn, each timed on its
+// own, so that both meet the disk in the same mood: on this virtual machine, runs of the two one
+// after the other gave ratios from 0.6 to 1.0 for the same code. Counters: each side's
+// descriptors per second, and their ratio.
+void BM_BlackboardAgainstPlain(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const int n = static_cast<int>(state.range(0));
+  const std::string path = FreshPath("paired");
+  PlainInserts plain(FreshPath("paired-plain"));
+  Fixture f = MakeFixture(path);
+  Clock::duration plain_time{}, ours_time{};
+  int64_t i = 0;
+  for (auto _ : state) {
+    const Clock::time_point t0 = Clock::now();
+    if (!plain.Batch(n)) state.SkipWithError("plain commit failed");
+    const Clock::time_point t1 = Clock::now();
+    if (!CommitOne(f, n, i++)) state.SkipWithError("commit failed");
+    const Clock::time_point t2 = Clock::now();
+    plain_time += t1 - t0;
+    ours_time += t2 - t1;
+  }
+  const double items = static_cast<double>(state.iterations() * n);
+  const double plain_s = std::chrono::duration<double>(plain_time).count();
+  const double ours_s = std::chrono::duration<double>(ours_time).count();
+  state.counters["plain_per_s"] = plain_s > 0 ? items / plain_s : 0;
+  state.counters["blackboard_per_s"] = ours_s > 0 ? items / ours_s : 0;
+  state.counters["ratio"] = ours_s > 0 ? plain_s / ours_s : 0;
+  f.bb.reset();
+  for (const char* suffix : {"", "-wal", "-shm", "-aexlock"})
+    std::filesystem::remove(path + suffix);
 }
 
 BENCHMARK(BM_PlainSqliteInsert)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardCommit)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardCommitWhileReading)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
+BENCHMARK(BM_BlackboardAgainstPlain)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 
 void PrintRatios(const aex::bench::RecordingReporter& r) {
   std::printf(
-      "\ndescriptors per action | plain inserts/s | blackboard/s | ratio | with a reader/s | "
-      "ratio\n");
+      "\ndescriptors per action | plain inserts/s | blackboard/s | ratio (in turn) | "
+      "with a reader/s\n");
   for (const char* n : {"1", "10", "1000"}) {
-    const double plain = r.Rate("BM_PlainSqliteInsert/" + std::string(n) + "/real_time");
-    const double store = r.Rate("BM_BlackboardCommit/" + std::string(n) + "/real_time");
+    const std::string paired = "BM_BlackboardAgainstPlain/" + std::string(n) + "/real_time";
     const double read = r.Rate("BM_BlackboardCommitWhileReading/" + std::string(n) + "/real_time");
-    std::printf("%22s | %15.0f | %12.0f | %5.2f | %15.0f | %5.2f\n", n, plain, store,
-                plain > 0 ? store / plain : 0.0, read, store > 0 ? read / store : 0.0);
+    std::printf("%22s | %15.0f | %12.0f | %15.2f | %15.0f\n", n, r.Counter(paired, "plain_per_s"),
+                r.Counter(paired, "blackboard_per_s"), r.Counter(paired, "ratio"), read);
   }
 }
 

@@ -18,11 +18,17 @@ class RecordingReporter : public benchmark::ConsoleReporter {
       time_[r.benchmark_name()] = r.GetAdjustedRealTime();
       auto it = r.counters.find("items_per_second");
       if (it != r.counters.end()) rate_[r.benchmark_name()] = it->second.value;
+      for (const auto& [name, counter] : r.counters)
+        counter_[r.benchmark_name() + "#" + name] = counter.value;
     }
   }
   // Real time per iteration in the benchmark's unit, or items per second; 0 when not run.
   double Time(const std::string& name) const { return Find(time_, name); }
   double Rate(const std::string& name) const { return Find(rate_, name); }
+  // A user counter of the last run of a benchmark; 0 when not run.
+  double Counter(const std::string& name, const std::string& counter) const {
+    return Find(counter_, name + "#" + counter);
+  }
 
  private:
   static double Find(const std::map<std::string, double>& m, const std::string& name) {
@@ -31,6 +37,7 @@ class RecordingReporter : public benchmark::ConsoleReporter {
   }
   std::map<std::string, double> time_;
   std::map<std::string, double> rate_;
+  std::map<std::string, double> counter_;
 };
 
 // Runs the benchmarks named on the command line with a RecordingReporter, then `summary` with

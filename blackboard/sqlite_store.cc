@@ -5,6 +5,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
+#include "blackboard/pending.h"
 #include "schema/migrations.h"
 
 namespace aex::blackboard {
@@ -252,15 +254,22 @@ struct SqliteStore::Impl {
   mutable std::mutex read_mu;
   int version = 0;
 
+  // Actions started and decisions made that the next transaction writes first (see
+  // blackboard/pending.h); recorded in the lock file meanwhile. Guarded by write_mu.
+  Pending pending;
+
   Stmt insert_session, insert_action, finish_action, insert_entity, insert_observation,
       insert_descriptor, insert_status, insert_decision, synchronous_normal, synchronous_full;
   mutable Stmt read_observation;
 
-  // Everything into the database file and the log emptied: once closed, the file alone holds
-  // the data (while open, the log keeps its space to be written over instead of grown).
+  // What is pending into the database, everything into the database file and the log emptied:
+  // once closed, the file alone holds the data (while open, the log keeps its space to be
+  // written over instead of grown). An action still running is stored as such, and the next
+  // open marks it interrupted.
   ~Impl() {
-    if (db)
-      sqlite3_wal_checkpoint_v2(db.get(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+    if (!db) return;
+    if (!pending.empty() && WritePendingAlone().ok()) (void)RecordPending();
+    sqlite3_wal_checkpoint_v2(db.get(), nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
   }
 
   Status Migrate();
@@ -269,7 +278,17 @@ struct SqliteStore::Impl {
   Status InsertDescriptor(const Descriptor& d);
   Status InsertStatus(const StatusChange& s);
   Status InsertEntity(const Entity& e);
-  Status WithoutFsync(Stmt& statement, const char* doing);
+  Status InsertAction(const Action& a);
+  Status InsertDecision(const Decision& d);
+  // Inserts the pending rows, inside the caller's transaction (`pending` is kept: the
+  // transaction may yet roll back).
+  Status WritePending();
+  // The pending rows in a transaction of their own, without an fsync.
+  Status WritePendingAlone();
+  // `pending` into the lock file, over what it held. Errors: the write failed.
+  Status RecordPending();
+  // At open: the rows a killed process left in the lock file, into the database.
+  Status RecoverPending();
 };
 
 SqliteStore::SqliteStore(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -390,6 +409,7 @@ Result<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& given,
   AEX_RETURN_IF_ERROR(impl->Migrate());
   AEX_RETURN_IF_ERROR(Exec(raw, path, "PRAGMA foreign_keys = ON", "enabling foreign keys"));
   AEX_RETURN_IF_ERROR(impl->PrepareStatements());
+  AEX_RETURN_IF_ERROR(impl->RecoverPending());
 
   rc = sqlite3_open_v2(path.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
   impl->reader.reset(raw);
@@ -497,37 +517,122 @@ std::string SqliteStore::Describe() const { return "sqlite:" + impl_->path; }
 
 Status SqliteStore::AddSession(const Session& s) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
+  Transaction txn(impl_->db.get(), impl_->path);
+  AEX_RETURN_IF_ERROR(txn.Begin());
+  AEX_RETURN_IF_ERROR(impl_->WritePending());
   impl_->insert_session.Bind(1, s.id)
       .Bind(2, s.seq)
       .Bind(3, s.name)
       .Bind(4, s.started_at)
       .Bind(5, s.config_json);
-  return impl_->insert_session.Run("storing a session");
+  AEX_RETURN_IF_ERROR(impl_->insert_session.Run("storing a session"));
+  AEX_RETURN_IF_ERROR(txn.Commit());
+  impl_->pending = Pending();
+  return impl_->RecordPending();
 }
 
-// A write that must outlive the process but need not wait for the disk: with synchronous =
-// NORMAL a WAL commit is written to the log without an fsync, so a killed process leaves it
-// there, and the next FULL commit's fsync of the log (which holds every frame before its own)
-// makes it durable. The start of an action and a decision pay no fsync of their own: one a step,
-// the action's commit.
-Status SqliteStore::Impl::WithoutFsync(Stmt& statement, const char* doing) {
-  AEX_RETURN_IF_ERROR(synchronous_normal.Run("setting synchronous"));
-  const Status written = statement.Run(doing);
-  AEX_RETURN_IF_ERROR(synchronous_full.Run("setting synchronous"));
-  return written;
-}
-
-Status SqliteStore::StartAction(const Action& a) {
-  std::lock_guard<std::mutex> lock(impl_->write_mu);
-  impl_->insert_action.Bind(1, a.id)
+Status SqliteStore::Impl::InsertAction(const Action& a) {
+  insert_action.Bind(1, a.id)
       .Bind(2, a.seq)
       .BindId(3, a.session)
       .Bind(4, a.knowledge_source)
       .Bind(5, a.sensor)
       .BindId(6, a.target)
-      .Bind(7, Name(a.state))
+      .Bind(7, Name(ActionState::kRunning))
       .Bind(8, a.started_at);
-  return impl_->WithoutFsync(impl_->insert_action, "storing the start of an action");
+  return insert_action.Run("storing the start of an action");
+}
+
+Status SqliteStore::Impl::InsertDecision(const Decision& d) {
+  insert_decision.Bind(1, d.id)
+      .Bind(2, d.seq)
+      .BindId(3, d.session)
+      .Bind(4, d.decided_at)
+      .Bind(5, d.chooser)
+      .Bind(6, d.knowledge_source)
+      .BindId(7, d.target)
+      .BindId(8, d.action)
+      .Bind(9, d.explanation_json);
+  return insert_decision.Run("storing a decision");
+}
+
+Status SqliteStore::Impl::WritePending() {
+  for (const Action& a : pending.actions) AEX_RETURN_IF_ERROR(InsertAction(a));
+  for (const Decision& d : pending.decisions) AEX_RETURN_IF_ERROR(InsertDecision(d));
+  return Status::Ok();
+}
+
+// Rows that must outlive the process but need not wait for the disk: with synchronous = NORMAL
+// a WAL commit is written to the log without an fsync, so a killed process leaves it there, and
+// the next FULL commit's fsync of the log (which holds every frame before its own) makes it
+// durable.
+Status SqliteStore::Impl::WritePendingAlone() {
+  AEX_RETURN_IF_ERROR(synchronous_normal.Run("setting synchronous"));
+  Status written;
+  {
+    Transaction txn(db.get(), path);
+    written = txn.Begin();
+    if (written.ok()) written = WritePending();
+    if (written.ok()) written = txn.Commit();
+  }
+  AEX_RETURN_IF_ERROR(synchronous_full.Run("setting synchronous"));
+  if (written.ok()) pending = Pending();
+  return written;
+}
+
+Status SqliteStore::Impl::RecordPending() {
+  const std::string record = pending.empty() ? std::string() : EncodePending(pending);
+  // An empty record is a line that decodes to nothing; what follows it in the file is old.
+  const std::string text = record.empty() ? std::string("\n") : record;
+  const ssize_t n = ::pwrite(lock.fd, text.data(), text.size(), 0);
+  if (n != static_cast<ssize_t>(text.size())) {
+    return IoError(path + "-aexlock: cannot record the start of an action: " +
+                   (n < 0 ? std::strerror(errno) : "short write") +
+                   " (free disk space; what was committed before is intact)");
+  }
+  return Status::Ok();
+}
+
+Status SqliteStore::Impl::RecoverPending() {
+  std::string text;
+  char buf[65536];
+  for (off_t at = 0;;) {
+    const ssize_t n = ::pread(lock.fd, buf, sizeof buf, at);
+    if (n <= 0) break;
+    text.append(buf, static_cast<size_t>(n));
+    at += n;
+  }
+  std::optional<Pending> found = DecodePending(text);
+  if (!found || found->empty()) return Status::Ok();
+  // Only rows that continue the database are taken (the record of a process that died after
+  // its last commit, but before it cleared the record, holds rows the database has).
+  Result<int64_t> actions = QueryInt(db.get(), path, "SELECT COALESCE(MAX(id), 0) FROM actions");
+  if (!actions.ok()) return actions.status();
+  Result<int64_t> decisions =
+      QueryInt(db.get(), path, "SELECT COALESCE(MAX(id), 0) FROM decisions");
+  if (!decisions.ok()) return decisions.status();
+  std::erase_if(found->actions, [&](const Action& a) { return a.id <= *actions; });
+  std::erase_if(found->decisions, [&](const Decision& d) { return d.id <= *decisions; });
+  bool dense = true;
+  for (size_t i = 0; i < found->actions.size(); ++i) {
+    dense = dense && found->actions[i].id == *actions + 1 + static_cast<int64_t>(i);
+  }
+  for (size_t i = 0; i < found->decisions.size(); ++i) {
+    dense = dense && found->decisions[i].id == *decisions + 1 + static_cast<int64_t>(i);
+  }
+  pending = dense ? std::move(*found) : Pending();
+  // Rows that do not continue this database's ids, or that refer to what it does not hold, are
+  // another database's (the file was replaced): left out, as a power loss would have lost them.
+  if (!pending.empty() && !WritePendingAlone().ok()) pending = Pending();
+  return RecordPending();
+}
+
+Status SqliteStore::StartAction(const Action& a) {
+  std::lock_guard<std::mutex> lock(impl_->write_mu);
+  impl_->pending.actions.push_back(a);
+  Status recorded = impl_->RecordPending();
+  if (!recorded.ok()) impl_->pending.actions.pop_back();
+  return recorded;
 }
 
 Status SqliteStore::Impl::InsertEntity(const Entity& e) {
@@ -597,6 +702,7 @@ Status SqliteStore::CommitAction(const ActionCommit& commit) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
   Transaction txn(impl_->db.get(), impl_->path);
   AEX_RETURN_IF_ERROR(txn.Begin());
+  AEX_RETURN_IF_ERROR(impl_->WritePending());
   const Action& a = commit.action;
   impl_->finish_action.Bind(1, Name(a.state))
       .Bind(2, a.reason)
@@ -615,21 +721,34 @@ Status SqliteStore::CommitAction(const ActionCommit& commit) {
   for (const Observation& o : commit.observations) AEX_RETURN_IF_ERROR(impl_->InsertObservation(o));
   for (const Descriptor& d : commit.descriptors) AEX_RETURN_IF_ERROR(impl_->InsertDescriptor(d));
   for (const StatusChange& c : commit.status_changes) AEX_RETURN_IF_ERROR(impl_->InsertStatus(c));
-  return txn.Commit();
+  AEX_RETURN_IF_ERROR(txn.Commit());
+  impl_->pending = Pending();
+  // Committed: a failure to clear the record loses nothing (the next open skips the rows the
+  // database holds).
+  (void)impl_->RecordPending();
+  return Status::Ok();
 }
 
 Status SqliteStore::AddDecision(const Decision& d) {
   std::lock_guard<std::mutex> lock(impl_->write_mu);
-  impl_->insert_decision.Bind(1, d.id)
-      .Bind(2, d.seq)
-      .BindId(3, d.session)
-      .Bind(4, d.decided_at)
-      .Bind(5, d.chooser)
-      .Bind(6, d.knowledge_source)
-      .BindId(7, d.target)
-      .BindId(8, d.action)
-      .Bind(9, d.explanation_json);
-  return impl_->WithoutFsync(impl_->insert_decision, "storing a decision");
+  Pending& pending = impl_->pending;
+  const bool of_pending = std::any_of(pending.actions.begin(), pending.actions.end(),
+                                      [&](const Action& a) { return a.id == d.action; });
+  if (of_pending) {  // written with its action
+    pending.decisions.push_back(d);
+    Status recorded = impl_->RecordPending();
+    if (!recorded.ok()) pending.decisions.pop_back();
+    return recorded;
+  }
+  // Not an action's (a decision to stop): now, after what is pending, without an fsync.
+  const bool recorded = !pending.empty();
+  pending.decisions.push_back(d);
+  Status written = impl_->WritePendingAlone();
+  if (!written.ok()) {
+    pending.decisions.pop_back();
+    return written;
+  }
+  return recorded ? impl_->RecordPending() : Status::Ok();
 }
 
 Result<Observation> SqliteStore::ReadObservation(ObservationId id) const {

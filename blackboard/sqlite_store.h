@@ -7,7 +7,10 @@
 // this build's); in each case the file is left untouched. The database runs in WAL mode, so
 // other programs may read it while aexd writes, and every action commits with
 // synchronous=FULL (durable once CommitAction returns). One process at a time may open a
-// database for writing: a lock file "<path>-aexlock" held with flock(2) says which.
+// database for writing: a lock file "<path>-aexlock" held with flock(2) says which. The lock
+// file also holds, until the action commits, the start of the running action and the decision
+// that chose it (blackboard/pending.h): an action is one transaction, and an open after a
+// killed process stores them from there (the action marked interrupted by the blackboard).
 //
 // Thread-safe: writes are serialized on one connection; ReadObservation uses a second,
 // read-only connection and does not wait for writes.

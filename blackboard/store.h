@@ -46,11 +46,12 @@ class Store {
 
   virtual Status AddSession(const Session& session) = 0;
   // Records that an action started: a crash of the process afterwards leaves it 'running'. (The
-  // SQLite store writes it without waiting for the disk; the action's commit, or the next one,
-  // makes it durable against a power loss too.)
+  // SQLite store records it in its lock file and writes it to the database with the action's
+  // commit, which makes it durable against a power loss too; see blackboard/pending.h.)
   virtual Status StartAction(const Action& action) = 0;
   // One transaction; on error nothing of it is stored.
   virtual Status CommitAction(const ActionCommit& commit) = 0;
+  // A decision of a running action is kept with the action's start, and stored with its commit.
   virtual Status AddDecision(const Decision& decision) = 0;
 
   // The bytes of an observation. NotFound when there is none with that id.

@@ -20,6 +20,8 @@ std::string Met(bool ok) { return ok ? "met" : "**not met**"; }
 // items per second (0 when it counts none).
 struct Median {
   double us = 0, per_s = 0;
+  json entry;  // the whole entry, for its counters
+  double Counter(const char* name) const { return entry.value(name, 0.0); }
 };
 
 Result<Median> Find(const std::map<std::string, json>& outputs, const std::string& program,
@@ -33,7 +35,7 @@ Result<Median> Find(const std::map<std::string, json>& outputs, const std::strin
       continue;
     const std::string unit = b.value("time_unit", "ns");
     const double scale = unit == "ns" ? 1e-3 : unit == "us" ? 1 : unit == "ms" ? 1e3 : 1e6;
-    return Median{b.value("real_time", 0.0) * scale, b.value("items_per_second", 0.0)};
+    return Median{b.value("real_time", 0.0) * scale, b.value("items_per_second", 0.0), b};
   }
   return NotFound(program + ": no benchmark " + name + " in its output");
 }
@@ -72,24 +74,28 @@ Result<std::string> PerformanceMarkdown(const std::map<std::string, json>& outpu
       "\n## The blackboard's store against plain SQLite inserts\n\nDescriptors written per "
       "second through the blackboard (one durable transaction an action, as aexd writes them) "
       "against a plain loop of prepared SQLite inserts into an equivalent table, one "
-      "transaction a batch, the same WAL and synchronous=FULL settings; and the blackboard "
-      "again while a reader thread takes snapshots without pause. Aim: at least 0.8 of the "
-      "plain loop at every size.\n\n"
-      "| descriptors an action | plain inserts/s | blackboard/s | ratio | with a reader/s | "
-      "ratio | aim |\n|---|---|---|---|---|---|---|\n";
+      "transaction a batch, the same WAL and synchronous=FULL settings: the two one action each "
+      "in turn, each timed on its own, so that both meet the disk in the same mood (run one "
+      "after the other, the ratio varied from 0.6 to 1.0 between runs of the same code on this "
+      "machine); the ratio is the median of the repetitions' ratios. Beside them, the blackboard "
+      "alone while a reader thread takes snapshots without pause, against the blackboard alone "
+      "(not in turn: its own runs). Aim: at least 0.8 of the plain loop at every size.\n\n"
+      "| descriptors an action | plain inserts/s | blackboard/s | ratio | blackboard alone/s | "
+      "with a reader/s | ratio | aim |\n|---|---|---|---|---|---|---|---|\n";
   for (int n : {1, 10, 1000}) {
     const std::string arg = "/" + std::to_string(n) + "/real_time";
-    Result<Median> plain = Find(outputs, "blackboard_bench", "BM_PlainSqliteInsert" + arg);
-    Result<Median> ours = Find(outputs, "blackboard_bench", "BM_BlackboardCommit" + arg);
+    Result<Median> paired = Find(outputs, "blackboard_bench", "BM_BlackboardAgainstPlain" + arg);
+    Result<Median> alone = Find(outputs, "blackboard_bench", "BM_BlackboardCommit" + arg);
     Result<Median> reading =
         Find(outputs, "blackboard_bench", "BM_BlackboardCommitWhileReading" + arg);
-    for (const auto* r : {&plain, &ours, &reading}) {
+    for (const auto* r : {&paired, &alone, &reading}) {
       if (!r->ok()) return r->status();
     }
-    const double ratio = ours->per_s / plain->per_s, with = reading->per_s / plain->per_s;
-    md += "| " + std::to_string(n) + " | " + Num(plain->per_s, 0) + " | " + Num(ours->per_s, 0) +
-          " | " + Num(ratio, 2) + " | " + Num(reading->per_s, 0) + " | " + Num(with, 2) + " | " +
-          Met(ratio >= 0.8) + " |\n";
+    const double ratio = paired->Counter("ratio");
+    md += "| " + std::to_string(n) + " | " + Num(paired->Counter("plain_per_s"), 0) + " | " +
+          Num(paired->Counter("blackboard_per_s"), 0) + " | " + Num(ratio, 2) + " | " +
+          Num(alone->per_s, 0) + " | " + Num(reading->per_s, 0) + " | " +
+          Num(reading->per_s / alone->per_s, 2) + " | " + Met(ratio >= 0.8) + " |\n";
   }
 
   // The modeler.

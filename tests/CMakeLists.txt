@@ -29,7 +29,7 @@ aex_test(modeler_tests
   LIBS aex_modeler aex_ks_common aex_test_qhull ${OpenCV_LIBS})
 aex_test(blackboard_tests
   SOURCES blackboard/value_test.cc blackboard/blackboard_test.cc blackboard/sqlite_store_test.cc
-          blackboard/crash_test.cc
+          blackboard/crash_test.cc blackboard/pending_test.cc
   LIBS aex_blackboard SQLite::SQLite3)
 aex_test(schema_tests
   SOURCES schema/migrations_test.cc

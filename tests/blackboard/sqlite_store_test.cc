@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "blackboard/blackboard.h"
+#include "blackboard/pending.h"
 #include "fixtures.h"
 #include "schema/migrations.h"
 #include "support/temp_dir.h"
@@ -492,10 +493,12 @@ TEST_F(SqliteStoreTest, ClosingLeavesTheLogEmptyAndEverythingInTheDatabaseFile) 
   EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM descriptors"), 52);
 }
 
-// What one small action writes to the log: its start one page (the actions table's), its
-// commit the pages of its descriptor (the table's and its three indexes') and the action's
-// page again. The actions table has no index of its own to write (schema 3).
-TEST_F(SqliteStoreTest, AnActionsStartWritesOnePageAndItsCommitOneMoreThanItsDescriptor) {
+// What one small action writes to the log: nothing at its start nor for the decision that chose
+// it (both wait in memory and in the lock file), then one transaction: the pages of its
+// descriptor (the table's and its three indexes'), the action's page and the decisions' two (the
+// table's and its seq index's). Before, the start and the decision were each a transaction of
+// their own.
+TEST_F(SqliteStoreTest, AnActionIsOneTransactionWithItsStartAndItsDecision) {
   auto bb = *Blackboard::OpenFile(path_);
   Cell cell = MakeCell(*bb);
   const std::string wal = path_ + "-wal";
@@ -504,13 +507,107 @@ TEST_F(SqliteStoreTest, AnActionsStartWritesOnePageAndItsCommitOneMoreThanItsDes
   const int64_t before = log_size();
   Result<ActionId> a = bb->BeginAction({cell.session, "range.scan", "range", cell.object});
   ASSERT_TRUE(a.ok());
-  const int64_t started = log_size();
+  Decision d;
+  d.session = cell.session;
+  d.chooser = "rules";
+  d.knowledge_source = "range.scan";
+  d.target = cell.object;
+  d.action = *a;
+  ASSERT_TRUE(bb->RecordDecision(d).ok());
+  EXPECT_EQ(log_size(), before);
   ActionBatch b;
   b.PostDescriptor(cell.object, "object.position", Vec3(0.2, 0.1, 0.05));
   ASSERT_TRUE(bb->Commit(*a, std::move(b)).ok());
-  const int64_t committed = log_size();
-  EXPECT_EQ((started - before) / frame, 1);
-  EXPECT_EQ((committed - started) / frame, 5);
+  EXPECT_EQ((log_size() - before) / frame, 7);
+  EXPECT_EQ(
+      RawCount(path_, "SELECT count(*) FROM decisions WHERE action_id = " + std::to_string(*a)), 1);
+  // A decision of no action (a stop) is written at once, after what waits.
+  Result<ActionId> next = bb->BeginAction({cell.session, "range.scan", "range", cell.object});
+  ASSERT_TRUE(next.ok());
+  Decision stop;
+  stop.session = cell.session;
+  stop.chooser = "rules";
+  ASSERT_TRUE(bb->RecordDecision(stop).ok());
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM decisions"), 2);
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions WHERE state = 'running'"), 1);
+}
+
+// A process killed while an action runs, after the decision that chose it: the next open finds
+// both in the lock file, stores them, and marks the action interrupted.
+TEST_F(SqliteStoreTest, AKilledProcessLeavesItsRunningActionAndItsDecisionToTheNextOpen) {
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(fds[0]);
+    auto bb = Blackboard::OpenFile(path_);
+    if (!bb.ok()) _exit(2);
+    Cell cell = MakeCell(**bb);
+    Result<ActionId> a =
+        (*bb)->BeginAction({cell.session, "tactile.trace_contour", "tactile", cell.surface});
+    Decision d;
+    d.session = cell.session;
+    d.chooser = "operator";
+    d.knowledge_source = "tactile.trace_contour";
+    d.target = cell.surface;
+    d.action = a.ok() ? *a : 0;
+    d.explanation_json = R"({"operator":"trace it"})";
+    if (!a.ok() || !(*bb)->RecordDecision(d).ok()) _exit(3);
+    const int64_t id = *a;
+    if (write(fds[1], &id, sizeof id) != sizeof id) _exit(4);
+    pause();  // killed here, the action running
+    _exit(5);
+  }
+  close(fds[1]);
+  int64_t running = 0;
+  ASSERT_EQ(read(fds[0], &running, sizeof running), static_cast<ssize_t>(sizeof running));
+  close(fds[0]);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions WHERE id = " + std::to_string(running)),
+            0);  // it never reached the database
+
+  auto bb = *Blackboard::OpenFile(path_);
+  EXPECT_EQ(bb->interrupted_at_open(), std::vector<ActionId>{running});
+  const Snapshot s = bb->snapshot();
+  EXPECT_EQ(s->action(running)->state, ActionState::kInterrupted);
+  EXPECT_EQ(s->action(running)->knowledge_source, "tactile.trace_contour");
+  ASSERT_EQ(s->decision_count(), 1u);
+  EXPECT_EQ(s->decision(1)->action, running);
+  EXPECT_EQ(s->decision(1)->chooser, "operator");
+  EXPECT_EQ(s->decision(1)->explanation_json, R"({"operator":"trace it"})");
+  bb.reset();
+  EXPECT_TRUE((*Blackboard::OpenFile(path_))->interrupted_at_open().empty());
+}
+
+// What the lock file holds is taken only when it continues the database: a damaged record, or
+// one whose ids do not follow the database's (another database's, the file having been
+// replaced), is left out and the open goes on.
+TEST_F(SqliteStoreTest, ALockFileRecordThatDoesNotContinueTheDatabaseIsNotTaken) {
+  {
+    auto bb = *Blackboard::OpenFile(path_);
+    MakeCell(*bb);
+  }
+  const int64_t actions = RawCount(path_, "SELECT count(*) FROM actions");
+  Pending stale;
+  Action a;
+  a.id = actions + 5;  // not the next id
+  a.seq = 1000;
+  a.session = 1;
+  a.knowledge_source = "range.scan";
+  a.sensor = "range";
+  stale.actions.push_back(a);
+  for (const std::string& record : {EncodePending(stale), std::string("aex-pending 1 99 12\n{")}) {
+    std::ofstream(path_ + "-aexlock", std::ios::binary | std::ios::trunc) << record;
+    Result<std::unique_ptr<Blackboard>> bb = Blackboard::OpenFile(path_);
+    ASSERT_TRUE(bb.ok()) << bb.status().ToString();
+    EXPECT_TRUE((*bb)->interrupted_at_open().empty());
+    EXPECT_EQ((*bb)->snapshot()->action_count(), static_cast<size_t>(actions));
+  }
+  EXPECT_EQ(RawCount(path_, "SELECT count(*) FROM actions"), actions);
 }
 
 // The seqs the actions table no longer indexes are checked when a database is loaded.

@@ -11,7 +11,7 @@ using nlohmann::json;
 
 // An aggregate as Google Benchmark writes it (the mean too, to be passed over).
 void Add(json* out, const std::string& name, double real_time, const std::string& unit,
-         double per_s = 0) {
+         double per_s = 0, const json& counters = json::object()) {
   for (const char* aggregate : {"mean", "median"}) {
     json b = {{"run_name", name},
               {"run_type", "aggregate"},
@@ -19,6 +19,8 @@ void Add(json* out, const std::string& name, double real_time, const std::string
               {"real_time", aggregate == std::string("mean") ? 1e9 : real_time},
               {"time_unit", unit}};
     if (per_s > 0) b["items_per_second"] = aggregate == std::string("mean") ? 1.0 : per_s;
+    for (const auto& [counter, value] : counters.items())
+      b[counter] = aggregate == std::string("mean") ? json(-1.0) : value;
     (*out)["benchmarks"].push_back(b);
   }
 }
@@ -27,8 +29,10 @@ std::map<std::string, json> Outputs() {
   std::map<std::string, json> o;
   for (int n : {1, 10, 1000}) {
     const std::string arg = "/" + std::to_string(n) + "/real_time";
-    Add(&o["blackboard_bench"], "BM_PlainSqliteInsert" + arg, 1, "ns", 1000 * n);
-    Add(&o["blackboard_bench"], "BM_BlackboardCommit" + arg, 1, "ns", (n == 1 ? 500 : 900) * n);
+    const double ratio = n == 1 ? 0.5 : 0.9;
+    Add(&o["blackboard_bench"], "BM_BlackboardAgainstPlain" + arg, 1, "ns", 0,
+        {{"plain_per_s", 1000 * n}, {"blackboard_per_s", 1100 * n * ratio}, {"ratio", ratio}});
+    Add(&o["blackboard_bench"], "BM_BlackboardCommit" + arg, 1, "ns", 1000 * n);
     Add(&o["blackboard_bench"], "BM_BlackboardCommitWhileReading" + arg, 1, "ns", 850 * n);
   }
   for (int n : {10, 100, 1000, 10000}) {
@@ -47,10 +51,14 @@ std::map<std::string, json> Outputs() {
 TEST(PerformanceTest, RatiosOfTheMediansAgainstTheBaselinesWithTheirAims) {
   Result<std::string> md = PerformanceMarkdown(Outputs(), "status 0.93x\n", "today", 5);
   ASSERT_TRUE(md.ok()) << md.status().ToString();
-  // The store: 500 / 1000 at one descriptor an action (below 0.8), 900 / 1000 above.
-  EXPECT_NE(md->find("| 1 | 1000 | 500 | 0.50 | 850 | 0.85 | **not met** |"), std::string::npos)
+  // The store: the median of the ratios in turn judged (0.5 at one descriptor an action, below
+  // 0.8; 0.9 above), not the ratio of the median rates (0.55 and 0.99); with a reader, 850 of the
+  // blackboard's 1000 alone.
+  EXPECT_NE(md->find("| 1 | 1000 | 550 | 0.50 | 1000 | 850 | 0.85 | **not met** |"),
+            std::string::npos)
       << *md;
-  EXPECT_NE(md->find("| 10 | 10000 | 9000 | 0.90 | 8500 | 0.85 | met |"), std::string::npos);
+  EXPECT_NE(md->find("| 10 | 10000 | 9900 | 0.90 | 10000 | 8500 | 0.85 | met |"),
+            std::string::npos);
   // The modeler: 0.8 of Qhull up to 100 (met), 2.5 at 1,000 (not), none asked at 10,000.
   EXPECT_NE(md->find("| 100 | 10000.0 | 8000.0 | 0.80 | — | — | met |"), std::string::npos);
   EXPECT_NE(md->find("| 1000 | 100000.0 | 250000.0 | 2.50 | — | — | **not met** |"),
