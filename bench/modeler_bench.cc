@@ -1,8 +1,10 @@
 // Half-space intersection of N planes tangent to a sphere: the modeler's clipping method next
 // to Qhull's in-process half-space intersection (libqhull_r) in the same run, and the
-// reference's triple intersection (O(N^4), up to N = 100 only). Prints our time over Qhull's.
+// reference's triple intersection (O(N^4), up to N = 100 only). Prints our time over Qhull's,
+// the two timed in turn (BM_ClippingAgainstQhull).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -60,17 +62,52 @@ void BM_TripleIntersection(benchmark::State& state) {
   }
 }
 
+// The aim's figure: the two in turn, each timed on its own, so that both meet the machine in
+// the same state (run apart, the ratio at N = 1,000 went from 1.57 to 2.17 between two runs of
+// the same code on this machine). Counters: each one's microseconds and their ratio.
+void BM_ClippingAgainstQhull(benchmark::State& state) {
+  using Clock = std::chrono::steady_clock;
+  const auto planes = TangentPlanes(static_cast<int>(state.range(0)));
+  const auto in = aex::modeler::ExactPlanes(planes);
+  Clock::duration qhull{}, clipping{};
+  for (auto _ : state) {
+    const Clock::time_point t0 = Clock::now();
+    auto v = aex::testing::QhullHalfspaceVertices(planes, Vec3(0.15, 0.15, 0.1));
+    const Clock::time_point t1 = Clock::now();
+    auto m = aex::modeler::BuildByClipping(in);
+    const Clock::time_point t2 = Clock::now();
+    if (!v || !m.ok()) state.SkipWithError("a method failed");
+    benchmark::DoNotOptimize(v->data());
+    benchmark::DoNotOptimize(m.polyhedron.vertices.data());
+    qhull += t1 - t0;
+    clipping += t2 - t1;
+  }
+  const double n = static_cast<double>(state.iterations());
+  const double q = std::chrono::duration<double, std::micro>(qhull).count() / n;
+  const double c = std::chrono::duration<double, std::micro>(clipping).count() / n;
+  state.counters["qhull_us"] = q;
+  state.counters["clipping_us"] = c;
+  state.counters["ratio"] = q > 0 ? c / q : 0;
+}
+
 BENCHMARK(BM_Qhull)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Clipping)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TripleIntersection)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ClippingAgainstQhull)
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMicrosecond);
 
 void PrintRatios(const aex::bench::RecordingReporter& r) {
   std::printf("\n    N |   qhull us | clipping us | clipping/qhull | triple us | triple/qhull\n");
   for (const char* n : {"10", "100", "1000", "10000"}) {
-    const double q = r.Time("BM_Qhull/" + std::string(n));
-    const double c = r.Time("BM_Clipping/" + std::string(n));
+    const std::string paired = "BM_ClippingAgainstQhull/" + std::string(n);
+    const double q = r.Counter(paired, "qhull_us");
+    const double c = r.Counter(paired, "clipping_us");
     const double t = r.Time("BM_TripleIntersection/" + std::string(n));
-    std::printf("%5s | %10.2f | %11.2f | %14.2f |", n, q, c, q > 0 ? c / q : 0.0);
+    std::printf("%5s | %10.2f | %11.2f | %14.2f |", n, q, c, r.Counter(paired, "ratio"));
     if (t > 0)
       std::printf(" %9.1f | %12.1f\n", t, t / q);
     else

@@ -101,21 +101,24 @@ Result<std::string> PerformanceMarkdown(const std::map<std::string, json>& outpu
   // The modeler.
   md +=
       "\n## The half-space modeler against Qhull\n\nN random planes tangent to a sphere to a "
-      "polytope: ours by clipping a box, and the reference's triple intersection (every three "
-      "planes, O(N^4)), against Qhull's halfspace intersection (`libqhull_r`); microseconds. "
-      "Aim: faster than Qhull up to N = 100, within 2x at 1,000.\n\n| N | Qhull µs | clipping "
-      "µs | ratio | triple intersection µs | ratio | aim |\n|---|---|---|---|---|---|---|\n";
+      "polytope: ours by clipping a box against Qhull's halfspace intersection (`libqhull_r`), "
+      "the two in turn, each timed on its own (the ratio the median of the repetitions'); and "
+      "the reference's triple intersection (every three planes, O(N^4)) in runs of its own, "
+      "against Qhull's own runs; microseconds. Aim: faster than Qhull up to N = 100, within 2x "
+      "at 1,000.\n\n| N | Qhull µs | clipping µs | ratio | triple intersection µs | ratio | aim "
+      "|\n|---|---|---|---|---|---|---|\n";
   for (int n : {10, 100, 1000, 10000}) {
     const std::string arg = "/" + std::to_string(n);
+    Result<Median> paired = Find(outputs, "modeler_bench", "BM_ClippingAgainstQhull" + arg);
     Result<Median> qhull = Find(outputs, "modeler_bench", "BM_Qhull" + arg);
-    Result<Median> clip = Find(outputs, "modeler_bench", "BM_Clipping" + arg);
+    if (!paired.ok()) return paired.status();
     if (!qhull.ok()) return qhull.status();
-    if (!clip.ok()) return clip.status();
     Result<Median> triple = Find(outputs, "modeler_bench", "BM_TripleIntersection" + arg);
-    const double ratio = clip->us / qhull->us;
+    const double ratio = paired->Counter("ratio");
     const std::string aim = n <= 100 ? Met(ratio < 1) : n == 1000 ? Met(ratio <= 2) : "—";
-    md += "| " + std::to_string(n) + " | " + Num(qhull->us, 1) + " | " + Num(clip->us, 1) + " | " +
-          Num(ratio, 2) + " | " + (triple.ok() ? Num(triple->us, 1) : "—") + " | " +
+    md += "| " + std::to_string(n) + " | " + Num(paired->Counter("qhull_us"), 1) + " | " +
+          Num(paired->Counter("clipping_us"), 1) + " | " + Num(ratio, 2) + " | " +
+          (triple.ok() ? Num(triple->us, 1) : "—") + " | " +
           (triple.ok() ? Num(triple->us / qhull->us, 2) : "—") + " | " + aim + " |\n";
   }
 

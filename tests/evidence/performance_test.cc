@@ -37,8 +37,9 @@ std::map<std::string, json> Outputs() {
   }
   for (int n : {10, 100, 1000, 10000}) {
     Add(&o["modeler_bench"], "BM_Qhull/" + std::to_string(n), 100.0 * n, "us");
-    Add(&o["modeler_bench"], "BM_Clipping/" + std::to_string(n), (n <= 100 ? 80.0 : 250.0) * n,
-        "us");
+    const double ratio = n <= 100 ? 0.8 : 2.5;
+    Add(&o["modeler_bench"], "BM_ClippingAgainstQhull/" + std::to_string(n), 1, "us", 0,
+        {{"qhull_us", 110.0 * n}, {"clipping_us", 110.0 * n * ratio}, {"ratio", ratio}});
   }
   Add(&o["modeler_bench"], "BM_TripleIntersection/10", 5000, "us");
   Add(&o["knowledge_sources_bench"], "BM_DynamicThresholdAndLabel", 3.0, "ms");
@@ -59,11 +60,12 @@ TEST(PerformanceTest, RatiosOfTheMediansAgainstTheBaselinesWithTheirAims) {
       << *md;
   EXPECT_NE(md->find("| 10 | 10000 | 9900 | 0.90 | 10000 | 8500 | 0.85 | met |"),
             std::string::npos);
-  // The modeler: 0.8 of Qhull up to 100 (met), 2.5 at 1,000 (not), none asked at 10,000.
-  EXPECT_NE(md->find("| 100 | 10000.0 | 8000.0 | 0.80 | — | — | met |"), std::string::npos);
-  EXPECT_NE(md->find("| 1000 | 100000.0 | 250000.0 | 2.50 | — | — | **not met** |"),
+  // The modeler: 0.8 of Qhull in turn up to 100 (met), 2.5 at 1,000 (not), none asked at
+  // 10,000; the triple intersection against Qhull's own runs (5000 / 1000 us).
+  EXPECT_NE(md->find("| 100 | 11000.0 | 8800.0 | 0.80 | — | — | met |"), std::string::npos);
+  EXPECT_NE(md->find("| 1000 | 110000.0 | 275000.0 | 2.50 | — | — | **not met** |"),
             std::string::npos);
-  EXPECT_NE(md->find("| 10 | 1000.0 | 800.0 | 0.80 | 5000.0 | 5.00 | met |"), std::string::npos);
+  EXPECT_NE(md->find("| 10 | 1100.0 | 880.0 | 0.80 | 5000.0 | 5.00 | met |"), std::string::npos);
   // Vision at 3x Otsu, the aim 2x.
   EXPECT_NE(md->find("| 3.000 | 1.000 | 3.00 | **not met** |"), std::string::npos);
   // A decision among 100 activations in 1 ms: 0.2 % of a settle, the aim (under 1 ms) not met.
