@@ -1,5 +1,9 @@
 #include "base/heap.h"
 
+// <cstddef> brings in <features.h> on glibc, which defines __GLIBC__: tested before any system
+// header was included, the test was false and KeepHeap did nothing.
+#include <cstddef>
+
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif

@@ -11,7 +11,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -20,6 +19,7 @@
 #include <vector>
 
 #include "blackboard/blackboard.h"
+#include "in_turn.h"
 #include "recording_reporter.h"
 
 namespace {
@@ -163,33 +163,20 @@ void BM_PlainSqliteInsert(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * n);
 }
 
-// The aim's figure: the blackboard and the plain loop one action each in turn, each timed on its
-// own, so that both meet the disk in the same mood: on this virtual machine, runs of the two one
-// after the other gave ratios from 0.6 to 1.0 for the same code. Counters: each side's
-// descriptors per second, and their ratio.
+// The aim's figure: the blackboard and the plain loop one action each in turn (bench/in_turn.h).
+// Counters: each side's descriptors per second, and their ratio.
 void BM_BlackboardAgainstPlain(benchmark::State& state) {
-  using Clock = std::chrono::steady_clock;
   const int n = static_cast<int>(state.range(0));
   const std::string path = FreshPath("paired");
   PlainInserts plain(FreshPath("paired-plain"));
   Fixture f = MakeFixture(path);
-  Clock::duration plain_time{}, ours_time{};
   int64_t i = 0;
-  for (auto _ : state) {
-    const Clock::time_point t0 = Clock::now();
-    if (!plain.Batch(n)) state.SkipWithError("plain commit failed");
-    const Clock::time_point t1 = Clock::now();
-    if (!CommitOne(f, n, i++)) state.SkipWithError("commit failed");
-    const Clock::time_point t2 = Clock::now();
-    plain_time += t1 - t0;
-    ours_time += t2 - t1;
-  }
+  const aex::bench::InTurnTimes t = aex::bench::TimeInTurn(
+      state, [&] { return plain.Batch(n); }, [&] { return CommitOne(f, n, i++); });
   const double items = static_cast<double>(state.iterations() * n);
-  const double plain_s = std::chrono::duration<double>(plain_time).count();
-  const double ours_s = std::chrono::duration<double>(ours_time).count();
-  state.counters["plain_per_s"] = plain_s > 0 ? items / plain_s : 0;
-  state.counters["blackboard_per_s"] = ours_s > 0 ? items / ours_s : 0;
-  state.counters["ratio"] = ours_s > 0 ? plain_s / ours_s : 0;
+  state.counters["plain_per_s"] = t.baseline_s > 0 ? items / t.baseline_s : 0;
+  state.counters["blackboard_per_s"] = t.ours_s > 0 ? items / t.ours_s : 0;
+  state.counters["ratio"] = t.ours_s > 0 ? t.baseline_s / t.ours_s : 0;
   f.bb.reset();
   for (const char* suffix : {"", "-wal", "-shm", "-aexlock"})
     std::filesystem::remove(path + suffix);

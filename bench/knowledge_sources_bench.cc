@@ -10,8 +10,10 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "base/heap.h"
 #include "drivers/sim/camera.h"
 #include "geometry/angles.h"
+#include "in_turn.h"
 #include "knowledge_sources/range/line_fit.h"
 #include "knowledge_sources/range/segmentation.h"
 #include "knowledge_sources/vision/localize.h"
@@ -54,6 +56,32 @@ void BM_OtsuAndLabel(benchmark::State& state) {
     const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
     benchmark::DoNotOptimize(n);
   }
+}
+
+// The aim's figure: the two in turn (bench/in_turn.h). Counters: each one's milliseconds and
+// their ratio.
+void BM_DynamicThresholdAgainstOtsu(benchmark::State& state) {
+  aex::knowledge_sources::vision::LocalizeOptions options;
+  const auto frame = Scene6Frame(&options.table_area);
+  const cv::Mat image(frame.image.height, frame.image.width, CV_8UC1,
+                      const_cast<uint8_t*>(frame.image.pixels.data()));
+  cv::Mat binary, labels, stats, centroids;
+  const aex::bench::InTurnTimes t = aex::bench::TimeInTurn(
+      state,
+      [&] {
+        cv::threshold(image, binary, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+        benchmark::DoNotOptimize(
+            cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S));
+        return true;
+      },
+      [&] {
+        auto found = aex::knowledge_sources::vision::LocalizeObjects(frame, 0.0, options);
+        if (found.ok()) benchmark::DoNotOptimize(found->regions.data());
+        return found.ok();
+      });
+  state.counters["otsu_ms"] = t.PerCallUs(t.baseline_s, state) / 1000;
+  state.counters["ours_ms"] = t.PerCallUs(t.ours_s, state) / 1000;
+  state.counters["ratio"] = t.baseline_s > 0 ? t.ours_s / t.baseline_s : 0;
 }
 
 void BM_LineFit1000(benchmark::State& state) {
@@ -114,6 +142,7 @@ void BM_FilterOnly200(benchmark::State& state) {
 
 BENCHMARK(BM_DynamicThresholdAndLabel)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OtsuAndLabel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DynamicThresholdAgainstOtsu)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LineFit1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment200)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FilterOnly200)->Unit(benchmark::kMillisecond);
@@ -121,10 +150,13 @@ BENCHMARK(BM_FilterOnly200)->Unit(benchmark::kMillisecond);
 }  // namespace
 
 int main(int argc, char** argv) {
+  aex::KeepHeap();  // as aexd runs
   return aex::bench::RunAndSummarize(argc, argv, [](const aex::bench::RecordingReporter& r) {
-    const double ours = r.Time("BM_DynamicThresholdAndLabel"), otsu = r.Time("BM_OtsuAndLabel");
-    std::printf("\ndynamic thresholds + labelling %.3f ms, Otsu + labelling %.3f ms, ratio %.2f\n",
-                ours, otsu, otsu > 0 ? ours / otsu : 0.0);
+    const std::string paired = "BM_DynamicThresholdAgainstOtsu";
+    std::printf(
+        "\ndynamic thresholds + labelling %.3f ms, Otsu + labelling %.3f ms, ratio %.2f (in "
+        "turn)\n",
+        r.Counter(paired, "ours_ms"), r.Counter(paired, "otsu_ms"), r.Counter(paired, "ratio"));
     std::printf("line fitting of a 1,000-point profile %.3f ms\n", r.Time("BM_LineFit1000"));
     const double seg = r.Time("BM_Segment200"), filter = r.Time("BM_FilterOnly200");
     std::printf(

@@ -4,13 +4,13 @@
 // the two timed in turn (BM_ClippingAgainstQhull).
 #include <benchmark/benchmark.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
 
 #include "../tests/support/qhull_halfspaces.h"
+#include "in_turn.h"
 #include "modeler/halfspace_modeler.h"
 #include "recording_reporter.h"
 
@@ -62,32 +62,26 @@ void BM_TripleIntersection(benchmark::State& state) {
   }
 }
 
-// The aim's figure: the two in turn, each timed on its own, so that both meet the machine in
-// the same state (run apart, the ratio at N = 1,000 went from 1.57 to 2.17 between two runs of
-// the same code on this machine). Counters: each one's microseconds and their ratio.
+// The aim's figure: the two in turn (bench/in_turn.h). Counters: each one's microseconds and
+// their ratio.
 void BM_ClippingAgainstQhull(benchmark::State& state) {
-  using Clock = std::chrono::steady_clock;
   const auto planes = TangentPlanes(static_cast<int>(state.range(0)));
   const auto in = aex::modeler::ExactPlanes(planes);
-  Clock::duration qhull{}, clipping{};
-  for (auto _ : state) {
-    const Clock::time_point t0 = Clock::now();
-    auto v = aex::testing::QhullHalfspaceVertices(planes, Vec3(0.15, 0.15, 0.1));
-    const Clock::time_point t1 = Clock::now();
-    auto m = aex::modeler::BuildByClipping(in);
-    const Clock::time_point t2 = Clock::now();
-    if (!v || !m.ok()) state.SkipWithError("a method failed");
-    benchmark::DoNotOptimize(v->data());
-    benchmark::DoNotOptimize(m.polyhedron.vertices.data());
-    qhull += t1 - t0;
-    clipping += t2 - t1;
-  }
-  const double n = static_cast<double>(state.iterations());
-  const double q = std::chrono::duration<double, std::micro>(qhull).count() / n;
-  const double c = std::chrono::duration<double, std::micro>(clipping).count() / n;
-  state.counters["qhull_us"] = q;
-  state.counters["clipping_us"] = c;
-  state.counters["ratio"] = q > 0 ? c / q : 0;
+  const aex::bench::InTurnTimes t = aex::bench::TimeInTurn(
+      state,
+      [&] {
+        auto v = aex::testing::QhullHalfspaceVertices(planes, Vec3(0.15, 0.15, 0.1));
+        if (v) benchmark::DoNotOptimize(v->data());
+        return v.has_value();
+      },
+      [&] {
+        auto m = aex::modeler::BuildByClipping(in);
+        benchmark::DoNotOptimize(m.polyhedron.vertices.data());
+        return m.ok();
+      });
+  state.counters["qhull_us"] = t.PerCallUs(t.baseline_s, state);
+  state.counters["clipping_us"] = t.PerCallUs(t.ours_s, state);
+  state.counters["ratio"] = t.baseline_s > 0 ? t.ours_s / t.baseline_s : 0;
 }
 
 BENCHMARK(BM_Qhull)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);

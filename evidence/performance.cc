@@ -124,21 +124,20 @@ Result<std::string> PerformanceMarkdown(const std::map<std::string, json>& outpu
 
   // Vision.
   {
-    Result<Median> ours = Find(outputs, "knowledge_sources_bench", "BM_DynamicThresholdAndLabel");
-    Result<Median> otsu = Find(outputs, "knowledge_sources_bench", "BM_OtsuAndLabel");
-    if (!ours.ok()) return ours.status();
-    if (!otsu.ok()) return otsu.status();
-    const double ratio = ours->us / otsu->us;
+    Result<Median> paired =
+        Find(outputs, "knowledge_sources_bench", "BM_DynamicThresholdAgainstOtsu");
+    if (!paired.ok()) return paired.status();
+    const double ratio = paired->Counter("ratio");
     md +=
         "\n## Vision against Otsu's threshold\n\nScene 6's camera image (512 x 480) to object "
         "regions: ours (`LocalizeObjects`: the dynamic thresholds of section 4.1, the table's "
         "class, shadows, the dark around the table, thin regions, labelling; given the table's "
         "area as the vision knowledge source gives it, so that only the part of the image it is "
         "seen in is looked at) against OpenCV's Otsu threshold and labelling of the whole "
-        "image. Aim: within 2x.\n\n| ours ms | Otsu ms | ratio | aim "
-        "|\n|---|---|---|---|\n| " +
-        Num(ours->us / 1000, 3) + " | " + Num(otsu->us / 1000, 3) + " | " + Num(ratio, 2) + " | " +
-        Met(ratio <= 2) + " |\n";
+        "image, the two in turn, each timed on its own. Aim: within 2x.\n\n| ours ms | Otsu ms | "
+        "ratio | aim |\n|---|---|---|---|\n| " +
+        Num(paired->Counter("ours_ms"), 3) + " | " + Num(paired->Counter("otsu_ms"), 3) + " | " +
+        Num(ratio, 2) + " | " + Met(ratio <= 2) + " |\n";
   }
 
   // Decisions.

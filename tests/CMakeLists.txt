@@ -12,7 +12,7 @@ function(aex_test name)
 endfunction()
 
 aex_test(base_tests
-  SOURCES base/json_file_test.cc base/base64_test.cc
+  SOURCES base/json_file_test.cc base/base64_test.cc base/heap_test.cc
   LIBS aex_base)
 aex_test(geometry_tests
   SOURCES geometry/pose_test.cc geometry/plane_test.cc geometry/polygon_test.cc

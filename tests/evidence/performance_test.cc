@@ -42,8 +42,8 @@ std::map<std::string, json> Outputs() {
         {{"qhull_us", 110.0 * n}, {"clipping_us", 110.0 * n * ratio}, {"ratio", ratio}});
   }
   Add(&o["modeler_bench"], "BM_TripleIntersection/10", 5000, "us");
-  Add(&o["knowledge_sources_bench"], "BM_DynamicThresholdAndLabel", 3.0, "ms");
-  Add(&o["knowledge_sources_bench"], "BM_OtsuAndLabel", 1.0, "ms");
+  Add(&o["knowledge_sources_bench"], "BM_DynamicThresholdAgainstOtsu", 4.0, "ms", 0,
+      {{"ours_ms", 3.0}, {"otsu_ms", 1.0}, {"ratio", 3.0}});
   for (int n : {10, 100, 1000})
     Add(&o["scheduler_bench"], "BM_Decide/" + std::to_string(n), 0.01 * n, "ms");
   return o;
@@ -79,7 +79,7 @@ TEST(PerformanceTest, ABenchmarkMissingIsAnErrorThatNamesIt) {
   o["knowledge_sources_bench"]["benchmarks"] = json::array();
   Result<std::string> md = PerformanceMarkdown(o, "", "today", 5);
   ASSERT_FALSE(md.ok());
-  EXPECT_NE(md.status().message().find("BM_DynamicThresholdAndLabel"), std::string::npos);
+  EXPECT_NE(md.status().message().find("BM_DynamicThresholdAgainstOtsu"), std::string::npos);
   o.erase("modeler_bench");
   EXPECT_NE(PerformanceMarkdown(o, "", "today", 5).status().message().find("modeler_bench"),
             std::string::npos);
