@@ -26,9 +26,12 @@ struct FaceToView {
 struct FaceViewOptions {
   double max_tilt_rad = 0.96;       // of the beam from straight down (55 deg; the wrist: 60)
   double max_incidence_rad = 1.13;  // of the beam on a face it is to measure (65; the laser: 70)
-  // For a part of a face that no measurement came near, which nothing else sees: the limits
-  // of the wrist and the laser, less their calibration (0.5 deg).
-  double part_max_tilt_rad = 1.038;       // 59.5 deg
+  // For a part of a face that no measurement came near, which nothing else sees: the wrist's
+  // own limit (the arm's check of the flange's pose, which the laser's calibration turns by up
+  // to 0.5 deg from the beam, decides), then 0.5 deg inside it; and the laser's, less its
+  // calibration.
+  double part_max_tilt_rad = 1.0472;      // 60 deg
+  double part_inside_tilt_rad = 0.0087;   // 0.5 deg
   double part_max_incidence_rad = 1.213;  // 69.5 deg
   double margin_m = 0.006;                // around the faces' corners, across the beam
   double step_m = 0.002;                  // between readings, at least

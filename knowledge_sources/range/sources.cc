@@ -1349,15 +1349,27 @@ class ViewFacesSource final : public KnowledgeSource {
     // What hides in a part of a face that nothing measured is a face turned farther from the
     // sensor than the one around it (an undercut below a side): first the beam tilted as far
     // as the wrist lets it.
+    // At the wrist's limit first; where the calibrated mount puts the flange beyond it, 0.5 deg
+    // inside.
     if (first.part) {
-      const Vec3 far = BeamFor(first, options, options.max_tilt_rad, 0, nullptr);
-      if (far.norm() > 0.5) beams.insert(beams.begin(), far);
+      std::vector<Vec3> far;
+      for (const double tilt :
+           {options.max_tilt_rad, options.max_tilt_rad - options.part_inside_tilt_rad}) {
+        const Vec3 b = BeamFor(first, options, tilt, 0, nullptr);
+        if (b.norm() > 0.5) far.push_back(b);
+      }
+      beams.insert(beams.begin(), far.begin(), far.end());
     }
     if (looks > 0) {
       const double turn_deg = looks == 1 ? 40 : -40;
-      const Vec3 turned =
-          BeamFor(first, options, options.max_tilt_rad, geometry::Radians(turn_deg), nullptr);
-      if (turned.norm() > 0.5) beams.insert(beams.begin(), turned);
+      std::vector<Vec3> turned;
+      for (const double tilt :
+           {options.max_tilt_rad, first.part ? options.max_tilt_rad - options.part_inside_tilt_rad
+                                             : options.max_tilt_rad}) {
+        const Vec3 b = BeamFor(first, options, tilt, geometry::Radians(turn_deg), nullptr);
+        if (b.norm() > 0.5) turned.push_back(b);
+      }
+      beams.insert(beams.begin(), turned.begin(), turned.end());
       view["turn_deg"] = turn_deg;
     }
     if (beams.empty()) {

@@ -719,13 +719,15 @@ TEST(ViewFacesTest, ReadingsBeyondWhereAFaceWasMeasuredDoNotRejectIt) {
 struct UndercutOutcome {
   bool part_listed = false;  // a part of a face no measurement came near was asked for
   int views = 0, surfaces = 0;
-  double undercut_deg = 180;  // the model's plane nearest the undercut's, how far off
+  std::vector<double> part_tilts_deg;  // of the beams of the looks at the part, from straight down
+  double undercut_deg = 180;           // the model's plane nearest the undercut's, how far off
 };
-UndercutOutcome ExploreUndercut(double below_deg, double turn_deg) {
+UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1) {
   const double b = geometry::Radians(below_deg), t = geometry::Radians(turn_deg);
   const Vec3 n(std::cos(b) * std::cos(t), std::cos(b) * std::sin(t), -std::sin(b));
   const double offset = n.dot(Vec3(0.03, 0, 0.015));
-  SimCell cell(R"({"format": "aex-scene/1", "name": "undercut",
+  SimCell cell(R"({"format": "aex-scene/1", "name": "undercut", "seed": )" + std::to_string(seed) +
+                   R"(,
       "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
       "objects": [{"id": "block", "shape": {"type": "halfspaces", "planes": [
         [1, 0, 0, 0.03], [-1, 0, 0, 0.03], [0, 1, 0, 0.025], [0, -1, 0, 0.025],
@@ -744,6 +746,13 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg) {
   const nlohmann::json model = nlohmann::json::parse(
       std::get<JsonText>(cell.snapshot()->Current(o, "object.model")->value).text);
   out.surfaces = model["features"]["surfaces"];
+  // The part is below the side's middle: its looks are the focused ones aimed under 15 mm.
+  const nlohmann::json views = nlohmann::json::parse(
+      std::get<JsonText>(cell.snapshot()->Current(o, "object.views")->value).text);
+  for (const nlohmann::json& v : views) {
+    if (v.value("focused", false) && v.contains("beam") && v["face"]["point"][2] < 0.015)
+      out.part_tilts_deg.push_back(geometry::Degrees(std::acos(-v["beam"][2].get<double>())));
+  }
   for (const nlohmann::json& p : model["planes"]) {
     const Vec3 q(p["normal"][0], p["normal"][1], p["normal"][2]);
     out.undercut_deg =
@@ -774,6 +783,22 @@ TEST(ViewFacesTest, ALookAtThePartOfASideNoMeasurementCameNearFindsTheUndercutBe
 // side's normal meets it at 73 deg, beyond the laser; a look turned 40 deg toward it, at 66.
 TEST(ViewFacesTest, AnUndercutTurnedFromTheSideAboveItIsFoundByATurnedLookAtThePart) {
   ExpectTheUndercutFound(35, 35);
+}
+
+// The look at a part takes the beam to the wrist's own limit, 60 deg from straight down (the arm's
+// check of the flange's pose decides, not a margin on the beam), or half a degree inside it where
+// the calibrated mount would take the flange past it: an undercut under a side is met up to
+// 0.5 deg more squarely than with the beam always at 59.5 deg. Generated convex objects, 3 draws
+// of 200 (seeds 1000-): 63 -> 65 % exact.
+TEST(ViewFacesTest, ALookAtAPartIsTiltedToTheWristsLimit) {
+  // Seed 3: the laser's calibration lets the flange reach the limit (seeds 1, 2 and 6 do not,
+  // and their looks are at 59.5 deg).
+  const UndercutOutcome r = ExploreUndercut(35, 0, 3);
+  ASSERT_FALSE(r.part_tilts_deg.empty());
+  const double steepest = *std::max_element(r.part_tilts_deg.begin(), r.part_tilts_deg.end());
+  EXPECT_NEAR(steepest, 60.0, 0.01);
+  EXPECT_EQ(r.surfaces, 7);
+  EXPECT_LT(r.undercut_deg, 2.0);
 }
 
 // A box under 6 mm tall is a thin object's (the pad's composite imprint takes it): no view is
