@@ -1,11 +1,10 @@
 // Descriptor writes per second through the blackboard (one durable transaction per action,
-// as aexd writes them) when an action carries 1, 10 and 1,000 descriptors, side by side with
-// the practical limit of this disk: a plain loop of prepared SQLite inserts into an
-// equivalent table, one transaction per batch, same WAL and synchronous=FULL settings.
-// A third series commits while a reader thread takes snapshots without pause (on this
-// two-core machine it takes a core of its own), to show that reads do not hold writes up. The
-// aim's figure is the fourth, the blackboard and the plain loop in turn
-// (BM_BlackboardAgainstPlain). Prints the ratios at the end.
+// as aexd writes them) when an action carries 1, 10 and 1,000 descriptors, in turn with the
+// practical limit of this disk: a plain loop of prepared SQLite inserts into an equivalent table,
+// one transaction per batch, same WAL and synchronous=FULL settings (BM_BlackboardAgainstPlain,
+// the aim's figure). Beside it the blackboard alone, and again while a reader thread takes
+// snapshots without pause (on this two-core machine it takes a core of its own), to show that
+// reads do not hold writes up. Prints the ratios at the end.
 #include <benchmark/benchmark.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -154,15 +153,6 @@ class PlainInserts {
   int64_t id_ = 0, action_ = 0;
 };
 
-void BM_PlainSqliteInsert(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  PlainInserts plain(FreshPath("plain"));
-  for (auto _ : state) {
-    if (!plain.Batch(n)) state.SkipWithError("commit failed");
-  }
-  state.SetItemsProcessed(state.iterations() * n);
-}
-
 // The aim's figure: the blackboard and the plain loop one action each in turn (bench/in_turn.h).
 // Counters: each side's descriptors per second, and their ratio.
 void BM_BlackboardAgainstPlain(benchmark::State& state) {
@@ -182,7 +172,6 @@ void BM_BlackboardAgainstPlain(benchmark::State& state) {
     std::filesystem::remove(path + suffix);
 }
 
-BENCHMARK(BM_PlainSqliteInsert)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardCommit)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardCommitWhileReading)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();
 BENCHMARK(BM_BlackboardAgainstPlain)->Arg(1)->Arg(10)->Arg(1000)->UseRealTime();

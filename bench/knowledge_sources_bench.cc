@@ -1,6 +1,7 @@
 // Vision and range mechanisms on their own data: dynamic thresholding and labelling of a
 // 512 x 480 frame (scene 6, simulated; with the table's area, as the vision knowledge source
-// calls it) next to OpenCV's Otsu threshold plus labelling on the same frame, with the ratio; line
+// calls it), alone and in turn with OpenCV's Otsu threshold plus labelling on the same frame,
+// with the ratio; line
 // fitting of a 1,000-point profile; and segmentation of a 200 x 200 range image next to its
 // filtering alone (median + two Sobel passes, OpenCV), which shows what the region growing adds.
 #include <benchmark/benchmark.h>
@@ -43,18 +44,6 @@ void BM_DynamicThresholdAndLabel(benchmark::State& state) {
   for (auto _ : state) {
     auto found = aex::knowledge_sources::vision::LocalizeObjects(frame, 0.0, options);
     benchmark::DoNotOptimize(found->regions.data());
-  }
-}
-
-void BM_OtsuAndLabel(benchmark::State& state) {
-  const auto frame = Scene6Frame();
-  const cv::Mat image(frame.image.height, frame.image.width, CV_8UC1,
-                      const_cast<uint8_t*>(frame.image.pixels.data()));
-  cv::Mat binary, labels, stats, centroids;
-  for (auto _ : state) {
-    cv::threshold(image, binary, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-    const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
-    benchmark::DoNotOptimize(n);
   }
 }
 
@@ -141,7 +130,6 @@ void BM_FilterOnly200(benchmark::State& state) {
 }
 
 BENCHMARK(BM_DynamicThresholdAndLabel)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_OtsuAndLabel)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DynamicThresholdAgainstOtsu)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LineFit1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Segment200)->Unit(benchmark::kMillisecond);

@@ -35,15 +35,6 @@ std::vector<Plane> TangentPlanes(int n) {
   return planes;
 }
 
-void BM_Clipping(benchmark::State& state) {
-  const auto in = aex::modeler::ExactPlanes(TangentPlanes(static_cast<int>(state.range(0))));
-  for (auto _ : state) {
-    auto m = aex::modeler::BuildByClipping(in);
-    if (!m.ok()) state.SkipWithError(m.message.c_str());
-    benchmark::DoNotOptimize(m.polyhedron.vertices.data());
-  }
-}
-
 void BM_Qhull(benchmark::State& state) {
   const auto planes = TangentPlanes(static_cast<int>(state.range(0)));
   for (auto _ : state) {
@@ -85,7 +76,6 @@ void BM_ClippingAgainstQhull(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Qhull)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Clipping)->Arg(10)->Arg(100)->Arg(1000)->Arg(10000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TripleIntersection)->Arg(10)->Arg(30)->Arg(100)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ClippingAgainstQhull)
     ->Arg(10)

@@ -581,9 +581,8 @@ Status SqliteStore::Impl::WritePendingAlone() {
 }
 
 Status SqliteStore::Impl::RecordPending() {
-  const std::string record = pending.empty() ? std::string() : EncodePending(pending);
-  // An empty record is a line that decodes to nothing; what follows it in the file is old.
-  const std::string text = record.empty() ? std::string("\n") : record;
+  // Nothing pending: an empty line, which decodes to nothing (what follows it in the file is old).
+  const std::string text = pending.empty() ? std::string("\n") : EncodePending(pending);
   const ssize_t n = ::pwrite(lock.fd, text.data(), text.size(), 0);
   if (n != static_cast<ssize_t>(text.size())) {
     return IoError(path + "-aexlock: cannot record the start of an action: " +
@@ -620,9 +619,10 @@ Status SqliteStore::Impl::RecoverPending() {
   for (size_t i = 0; i < found->decisions.size(); ++i) {
     dense = dense && found->decisions[i].id == *decisions + 1 + static_cast<int64_t>(i);
   }
+  // Rows that do not continue this database's ids, or that refer to what it does not hold (their
+  // insert fails), are another database's (the file was replaced): left out, as a power loss
+  // would have lost them.
   pending = dense ? std::move(*found) : Pending();
-  // Rows that do not continue this database's ids, or that refer to what it does not hold, are
-  // another database's (the file was replaced): left out, as a power loss would have lost them.
   if (!pending.empty() && !WritePendingAlone().ok()) pending = Pending();
   return RecordPending();
 }

@@ -1346,30 +1346,25 @@ class ViewFacesSource final : public KnowledgeSource {
     // listed faces, weighted by area and by how squarely.
     std::string why;
     std::vector<Vec3> beams = CandidateBeams(first, options);
-    // What hides in a part of a face that nothing measured is a face turned farther from the
-    // sensor than the one around it (an undercut below a side): first the beam tilted as far
-    // as the wrist lets it.
-    // At the wrist's limit first; where the calibrated mount puts the flange beyond it, 0.5 deg
-    // inside.
-    if (first.part) {
-      std::vector<Vec3> far;
+    // The beam tilted as far as the wrist lets it, turned `turn_rad`, first of the candidates;
+    // for a part, where the calibrated mount would take the flange past the wrist's limit, next
+    // 0.5 deg inside it.
+    const auto at_the_limit_first = [&](double turn_rad) {
+      std::vector<Vec3> limit;
       for (const double tilt :
            {options.max_tilt_rad, options.max_tilt_rad - options.part_inside_tilt_rad}) {
-        const Vec3 b = BeamFor(first, options, tilt, 0, nullptr);
-        if (b.norm() > 0.5) far.push_back(b);
+        const Vec3 b = BeamFor(first, options, tilt, turn_rad, nullptr);
+        if (b.norm() > 0.5) limit.push_back(b);
+        if (!first.part) break;
       }
-      beams.insert(beams.begin(), far.begin(), far.end());
-    }
+      beams.insert(beams.begin(), limit.begin(), limit.end());
+    };
+    // What hides in a part of a face that nothing measured is a face turned farther from the
+    // sensor than the one around it (an undercut below a side).
+    if (first.part) at_the_limit_first(0);
     if (looks > 0) {
       const double turn_deg = looks == 1 ? 40 : -40;
-      std::vector<Vec3> turned;
-      for (const double tilt :
-           {options.max_tilt_rad, first.part ? options.max_tilt_rad - options.part_inside_tilt_rad
-                                             : options.max_tilt_rad}) {
-        const Vec3 b = BeamFor(first, options, tilt, geometry::Radians(turn_deg), nullptr);
-        if (b.norm() > 0.5) turned.push_back(b);
-      }
-      beams.insert(beams.begin(), turned.begin(), turned.end());
+      at_the_limit_first(geometry::Radians(turn_deg));
       view["turn_deg"] = turn_deg;
     }
     if (beams.empty()) {
