@@ -44,7 +44,7 @@ aex_test(knowledge_sources_tests
           knowledge_sources/localize_test.cc knowledge_sources/line_fit_test.cc
           knowledge_sources/surface_normal_test.cc knowledge_sources/surface_count_test.cc
           knowledge_sources/segmentation_test.cc knowledge_sources/planar_patches_test.cc
-          knowledge_sources/range_sources_test.cc
+          knowledge_sources/range_sources_test.cc knowledge_sources/face_view_test.cc
           knowledge_sources/outline_test.cc knowledge_sources/force_sources_test.cc
           knowledge_sources/force_normal_test.cc knowledge_sources/imprint_type_test.cc
           knowledge_sources/composite_test.cc knowledge_sources/tactile_sources_test.cc

@@ -116,4 +116,36 @@ bool ViewCovers(const Vec3& beam, const Vec3& corner, const Vec3& along_row, con
   return u >= inset_m && u <= lr - inset_m && w >= inset_m && w <= lc - inset_m;
 }
 
+std::optional<FootLine> FootOfMissingFace(const std::vector<Vec3>& inside, double azimuth_rad,
+                                          const FootOptions& o) {
+  std::optional<FootLine> best;
+  const int turns = static_cast<int>(std::floor(geometry::Degrees(o.max_turn_rad)));
+  // The straightest first: a tie goes to the smaller turn.
+  for (int k = 0; k <= 2 * turns; ++k) {
+    const int turn = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
+    const double psi = azimuth_rad + geometry::Radians(turn);
+    const Vec3 out(std::cos(psi), std::sin(psi), 0), along(-std::sin(psi), std::cos(psi), 0);
+    double least = 1e9;
+    for (const Vec3& x : inside) least = std::min(least, x.dot(out));
+    int on = 0;
+    double lo = 1e9, hi = -1e9;
+    for (const Vec3& x : inside) {
+      if (x.dot(out) > least + o.band_m) continue;
+      ++on;
+      lo = std::min(lo, x.dot(along)), hi = std::max(hi, x.dot(along));
+    }
+    if (on < o.least_readings || hi - lo < o.least_length_m || (best && on <= best->readings))
+      continue;
+    FootLine f;
+    f.azimuth_rad = std::remainder(psi, 2 * M_PI);
+    f.readings = on;
+    double z = 0;
+    for (const Vec3& x : inside) z += x.z() / static_cast<double>(inside.size());
+    f.a = least * out + lo * along + Vec3(0, 0, z);
+    f.b = least * out + hi * along + Vec3(0, 0, z);
+    best = f;
+  }
+  return best;
+}
+
 }  // namespace aex::knowledge_sources::range

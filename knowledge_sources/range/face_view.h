@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,5 +75,26 @@ FaceView PlanView(const std::vector<FaceToView>& faces, const geometry::Vec3& be
 bool ViewCovers(const geometry::Vec3& beam, const geometry::Vec3& corner,
                 const geometry::Vec3& along_row, const geometry::Vec3& along_col,
                 const geometry::Vec3& x, double inset_m);
+
+// Where table readings inside an object's convex model say that the model misses a face that
+// meets the table (an undercut below a side the model carries down to the table): the line on
+// the table that bounds those readings on the object's side is the missing face's foot. Of the
+// directions 1 deg apart within `max_turn_rad` of `azimuth_rad` (the outward direction, in plan,
+// of the model's face above them), the one with the most readings within `band_m` of the line
+// that every reading lies outside of; nullopt when fewer than `least_readings` lie on it or they
+// span less than `least_length_m` along it.
+struct FootOptions {
+  double max_turn_rad = 1.309;  // 75 deg
+  double band_m = 0.001;
+  int least_readings = 8;
+  double least_length_m = 0.008;
+};
+struct FootLine {
+  double azimuth_rad = 0;  // the missing face's outward direction in plan
+  geometry::Vec3 a = geometry::Vec3::Zero(), b = geometry::Vec3::Zero();  // its ends, on the line
+  int readings = 0;                                                       // within band_m of it
+};
+std::optional<FootLine> FootOfMissingFace(const std::vector<geometry::Vec3>& inside,
+                                          double azimuth_rad, const FootOptions& options = {});
 
 }  // namespace aex::knowledge_sources::range

@@ -1452,6 +1452,8 @@ class ViewFacesSource final : public KnowledgeSource {
     laser.SetTime(batch);
     batch->AddObservation(ScanObservation(all, "range_view", view.dump()));
     Interpret(state, object, box, table, grid, plan, pending, &view, batch);
+    if (first.part && view.value("outcome", "") != "measured")
+      Suspect(state, object, table, grid, first, &view);
     Record(state, object, view, batch);
   }
 
@@ -1490,6 +1492,66 @@ class ViewFacesSource final : public KnowledgeSource {
     return j.is_array() ? j : nlohmann::json::array();
   }
 
+  // Table readings of a look at a part that lie inside the object's convex model (2 mm and more
+  // inside each of its faces but the base) say that the model is too big there: a face it
+  // misses meets the table along the line that bounds them on the object's side
+  // (FootOfMissingFace). Such a face, turned 8 deg and more from the part's (one straight below
+  // the part the look itself would have met), is suspected and kept with the view: its normal a
+  // guess, 30 deg below the horizontal (a look at it is at the wrist's limit whatever its
+  // slope), its corners the foot's ends and the part's.
+  static void Suspect(const State& state, EntityId object, double table, const PointGrid& grid,
+                      const FaceToView& part, nlohmann::json* view) {
+    const Descriptor* category = state.Current(object, "object.category");
+    const Descriptor* model = state.Current(object, "object.model");
+    if (category == nullptr || std::get<std::string>(category->value) != "convex" ||
+        model == nullptr)
+      return;
+    const nlohmann::json m =
+        nlohmann::json::parse(std::get<JsonText>(model->value).text, nullptr, false);
+    if (!m.is_object() || !m.contains("planes") || !m["planes"].is_array()) return;
+    std::vector<Plane> planes;
+    for (const nlohmann::json& p : m["planes"]) {
+      if (!p.is_object() || !p.contains("offset") || !p["offset"].is_number()) continue;
+      Result<Plane> plane =
+          Plane::Create(ToVec(p.value("normal", nlohmann::json())), p["offset"].get<double>());
+      if (plane.ok() && plane->normal().z() > -0.99) planes.push_back(*plane);
+    }
+    const Vec3 side(part.normal.x(), part.normal.y(), 0);
+    if (planes.empty() || side.norm() < 0.3) return;
+    std::vector<Vec3> inside;
+    for (size_t i = 0; i < grid.points.size(); ++i) {
+      const Vec3& x = grid.points[i];
+      if (!grid.valid[i] || std::abs(x.z() - table) > 0.0015) continue;
+      if (std::all_of(planes.begin(), planes.end(),
+                      [&](const Plane& p) { return p.SignedDistance(x) < -0.002; }))
+        inside.push_back(x);
+    }
+    const double azimuth = std::atan2(side.y(), side.x());
+    const std::optional<FootLine> foot = FootOfMissingFace(inside, azimuth);
+    if (!foot) return;
+    const double turn = std::remainder(foot->azimuth_rad - azimuth, 2 * M_PI);
+    if (std::abs(turn) < geometry::Radians(8)) return;
+    const double down = geometry::Radians(30);
+    const Vec3 normal(std::cos(foot->azimuth_rad) * std::cos(down),
+                      std::sin(foot->azimuth_rad) * std::cos(down), -std::sin(down));
+    nlohmann::json corners = {Json(foot->a), Json(foot->b)};
+    Vec3 centre = foot->a + foot->b;
+    for (const Vec3& c : part.corners) {
+      corners.push_back(Json(c));
+      centre += c;
+    }
+    centre /= static_cast<double>(part.corners.size() + 2);
+    (*view)["suspected_face"] = {
+        {"point", Json(centre)},
+        {"normal", Json(normal)},
+        {"corners", corners},
+        {"area_m2", part.area_m2},
+        {"reason", std::to_string(inside.size()) + " readings of the table inside the model, " +
+                       std::to_string(foot->readings) + " of them along a line turned " +
+                       std::to_string(std::lround(geometry::Degrees(turn))) +
+                       " deg from the face: a face the model misses meets the table there"}};
+  }
+
   // The faces the integration asks to measure, in its order, that no view covered: a view
   // covers a face it met within the incidence limit with the face's centre inside its grid; a
   // view that could not be taken covers the face it was for (its normal within 10 deg, its
@@ -1505,6 +1567,22 @@ class ViewFacesSource final : public KnowledgeSource {
     if (!j.is_object() || !j.contains("faces") || !j["faces"].is_array()) return out;
     const nlohmann::json views = Views(state, object);
     const FaceViewOptions options;
+    // First what a look at a part suspected (Suspect), once: a look of its own, at the wrist's
+    // limit.
+    for (const nlohmann::json& w : views) {
+      if (!w.is_object() || !w.contains("suspected_face")) continue;
+      const nlohmann::json& f = w["suspected_face"];
+      if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;
+      FaceToView face;
+      face.point = ToVec(f.value("point", nlohmann::json()));
+      face.normal = ToVec(f.value("normal", nlohmann::json()));
+      face.area_m2 = f.value("area_m2", 0.0);
+      face.part = true;
+      if (face.normal.norm() < 0.5) continue;
+      face.normal.normalize();
+      for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
+      if (CoveredBy(face, views) != Coverage::kAimed) out.push_back(std::move(face));
+    }
     for (const nlohmann::json& f : j["faces"]) {
       if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;
       FaceToView face;

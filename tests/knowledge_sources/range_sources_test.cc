@@ -721,6 +721,7 @@ struct UndercutOutcome {
   int views = 0, surfaces = 0;
   std::vector<double> part_tilts_deg;  // of the beams of the looks at the part, from straight down
   double undercut_deg = 180;           // the model's plane nearest the undercut's, how far off
+  std::vector<double> suspected_turns_deg;  // of the faces the looks suspected, from the side's
 };
 UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1) {
   const double b = geometry::Radians(below_deg), t = geometry::Radians(turn_deg);
@@ -752,6 +753,11 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1)
   for (const nlohmann::json& v : views) {
     if (v.value("focused", false) && v.contains("beam") && v["face"]["point"][2] < 0.015)
       out.part_tilts_deg.push_back(geometry::Degrees(std::acos(-v["beam"][2].get<double>())));
+    if (v.contains("suspected_face")) {
+      const nlohmann::json& normal = v["suspected_face"]["normal"];
+      out.suspected_turns_deg.push_back(
+          geometry::Degrees(std::atan2(normal[1].get<double>(), normal[0].get<double>())));
+    }
   }
   for (const nlohmann::json& p : model["planes"]) {
     const Vec3 q(p["normal"][0], p["normal"][1], p["normal"][2]);
@@ -797,6 +803,19 @@ TEST(ViewFacesTest, ALookAtAPartIsTiltedToTheWristsLimit) {
   ASSERT_FALSE(r.part_tilts_deg.empty());
   const double steepest = *std::max_element(r.part_tilts_deg.begin(), r.part_tilts_deg.end());
   EXPECT_NEAR(steepest, 60.0, 0.01);
+  EXPECT_EQ(r.surfaces, 7);
+  EXPECT_LT(r.undercut_deg, 2.0);
+}
+
+// An undercut 38 deg below the horizontal turned 20 deg from the side above it is met at 70.5 deg
+// both by the look along the side's normal and by the one turned 40 deg: beyond the laser. The
+// first look reads the table under the side inside the model, bounded by the undercut's foot; the
+// face that meets the table there is suspected, turned as its foot, and a look of its own along
+// it (at 68 deg) finds it. Without the suspicion the model has 6 surfaces.
+TEST(ViewFacesTest, TheTableReadInsideTheModelDirectsALookAtTheFaceItsFootBounds) {
+  const UndercutOutcome r = ExploreUndercut(38, 20);
+  ASSERT_FALSE(r.suspected_turns_deg.empty());
+  EXPECT_NEAR(r.suspected_turns_deg.front(), 20.0, 3.0);
   EXPECT_EQ(r.surfaces, 7);
   EXPECT_LT(r.undercut_deg, 2.0);
 }
