@@ -1426,8 +1426,21 @@ class ViewFacesSource final : public KnowledgeSource {
     grid.valid.assign(cells, false);
     std::vector<drivers::RangeReading> all;
     for (const Vec3& corner : plan.corners) {
-      const Pose start = FlangeFor(laser.mount, corner, plan.beam);
-      if (Status moved = MoveClear(laser, box, table, start); !moved.ok()) {
+      Pose start = FlangeFor(laser.mount, corner, plan.beam);
+      Status moved = MoveClear(laser, box, table, start);
+      // The laser sits off the flange's axis: turned about the beam, the flange goes above it,
+      // clear of what it met (an object's edge under a steep beam).
+      const Vec3 up = Vec3::UnitZ() - Vec3::UnitZ().dot(plan.beam) * plan.beam;
+      if (first.part && !moved.ok() && FailureOf(moved).kind != FailureKind::kAborted &&
+          up.norm() > 0.1) {
+        const Pose raised = FlangeFor(laser.mount, corner, plan.beam, -up.normalized());
+        if (Status again = MoveClear(laser, box, table, raised);
+            again.ok() || FailureOf(again).kind == FailureKind::kAborted) {
+          start = raised;
+          moved = again;
+        }
+      }
+      if (!moved.ok()) {
         laser.SetTime(batch);
         const blackboard::Failure failure = FailureOf(moved);
         if (failure.kind == FailureKind::kAborted) return batch->Fail(failure);
@@ -1452,8 +1465,7 @@ class ViewFacesSource final : public KnowledgeSource {
     laser.SetTime(batch);
     batch->AddObservation(ScanObservation(all, "range_view", view.dump()));
     Interpret(state, object, box, table, grid, plan, pending, &view, batch);
-    if (first.part && view.value("outcome", "") != "measured")
-      Suspect(state, object, table, grid, first, &view);
+    Suspect(state, object, table, grid, first, &view);
     Record(state, object, view, batch);
   }
 
@@ -1492,64 +1504,147 @@ class ViewFacesSource final : public KnowledgeSource {
     return j.is_array() ? j : nlohmann::json::array();
   }
 
-  // Table readings of a look at a part that lie inside the object's convex model (2 mm and more
-  // inside each of its faces but the base) say that the model is too big there: a face it
-  // misses meets the table along the line that bounds them on the object's side
-  // (FootOfMissingFace). Such a face, turned 8 deg and more from the part's (one straight below
-  // the part the look itself would have met), is suspected and kept with the view: its normal a
-  // guess, 30 deg below the horizontal (a look at it is at the wrist's limit whatever its
-  // slope), its corners the foot's ends and the part's.
+  // Table readings of a view that lie inside the object's convex model (2 mm and more inside
+  // each of its faces but the base, and outside the faces the view found) say that the model is
+  // too big there: a face it misses meets the table along the line that bounds them on the
+  // object's side (FootOfMissingFace, within 75 deg of the measured face of the model they lie
+  // under). Each group of them (readings within 3 mm of one another) suspects such a face, kept
+  // with the view (object.views "suspected_faces") for a look of its own: its normal a guess,
+  // 30 deg below the horizontal (the look is at the wrist's limit along the foot whatever the
+  // slope), its corners the foot's ends and 20 mm up the guessed face from them (a look at a
+  // part: the part's corners). Not a face under a part that was looked at turned less than
+  // 8 deg from it (that look would have met it), nor one that a view already suspected (its
+  // foot within 10 deg and 15 mm).
   static void Suspect(const State& state, EntityId object, double table, const PointGrid& grid,
-                      const FaceToView& part, nlohmann::json* view) {
+                      const FaceToView& first, nlohmann::json* view) {
     const Descriptor* category = state.Current(object, "object.category");
     const Descriptor* model = state.Current(object, "object.model");
-    if (category == nullptr || std::get<std::string>(category->value) != "convex" ||
+    if (!first.part || category == nullptr || std::get<std::string>(category->value) != "convex" ||
         model == nullptr)
       return;
     const nlohmann::json m =
         nlohmann::json::parse(std::get<JsonText>(model->value).text, nullptr, false);
     if (!m.is_object() || !m.contains("planes") || !m["planes"].is_array()) return;
     std::vector<Plane> planes;
+    std::vector<bool> sensed;
     for (const nlohmann::json& p : m["planes"]) {
       if (!p.is_object() || !p.contains("offset") || !p["offset"].is_number()) continue;
       Result<Plane> plane =
           Plane::Create(ToVec(p.value("normal", nlohmann::json())), p["offset"].get<double>());
-      if (plane.ok() && plane->normal().z() > -0.99) planes.push_back(*plane);
+      if (!plane.ok() || plane->normal().z() < -0.99) continue;
+      planes.push_back(*plane);
+      sensed.push_back(p.value("status", "") != "bounding_box");
     }
-    const Vec3 side(part.normal.x(), part.normal.y(), 0);
-    if (planes.empty() || side.norm() < 0.3) return;
+    std::vector<Plane> found;
+    for (const nlohmann::json& f : view->value("new_surfaces", nlohmann::json::array())) {
+      Result<Plane> plane =
+          Plane::Create(ToVec(f.value("normal", nlohmann::json())), f.value("offset", 0.0));
+      if (plane.ok()) found.push_back(*plane);
+    }
+    if (planes.empty()) return;
     std::vector<Vec3> inside;
     for (size_t i = 0; i < grid.points.size(); ++i) {
       const Vec3& x = grid.points[i];
       if (!grid.valid[i] || std::abs(x.z() - table) > 0.0015) continue;
       if (std::all_of(planes.begin(), planes.end(),
-                      [&](const Plane& p) { return p.SignedDistance(x) < -0.002; }))
+                      [&](const Plane& p) { return p.SignedDistance(x) < -0.002; }) &&
+          std::none_of(found.begin(), found.end(),
+                       [&](const Plane& p) { return p.SignedDistance(x) > -0.002; }))
         inside.push_back(x);
     }
-    const double azimuth = std::atan2(side.y(), side.x());
-    const std::optional<FootLine> foot = FootOfMissingFace(inside, azimuth);
-    if (!foot) return;
-    const double turn = std::remainder(foot->azimuth_rad - azimuth, 2 * M_PI);
-    if (std::abs(turn) < geometry::Radians(8)) return;
-    const double down = geometry::Radians(30);
-    const Vec3 normal(std::cos(foot->azimuth_rad) * std::cos(down),
-                      std::sin(foot->azimuth_rad) * std::cos(down), -std::sin(down));
-    nlohmann::json corners = {Json(foot->a), Json(foot->b)};
-    Vec3 centre = foot->a + foot->b;
-    for (const Vec3& c : part.corners) {
-      corners.push_back(Json(c));
-      centre += c;
+    // The groups: readings within 3 mm of one another.
+    std::vector<int> group(inside.size(), -1);
+    int groups = 0;
+    for (size_t start = 0; start < inside.size(); ++start) {
+      if (group[start] >= 0) continue;
+      std::vector<size_t> stack = {start};
+      group[start] = groups;
+      while (!stack.empty()) {
+        const size_t k = stack.back();
+        stack.pop_back();
+        for (size_t l = 0; l < inside.size(); ++l) {
+          if (group[l] < 0 && (inside[l] - inside[k]).squaredNorm() < 0.003 * 0.003) {
+            group[l] = groups;
+            stack.push_back(l);
+          }
+        }
+      }
+      ++groups;
     }
-    centre /= static_cast<double>(part.corners.size() + 2);
-    (*view)["suspected_face"] = {
-        {"point", Json(centre)},
-        {"normal", Json(normal)},
-        {"corners", corners},
-        {"area_m2", part.area_m2},
-        {"reason", std::to_string(inside.size()) + " readings of the table inside the model, " +
-                       std::to_string(foot->readings) + " of them along a line turned " +
-                       std::to_string(std::lround(geometry::Degrees(turn))) +
-                       " deg from the face: a face the model misses meets the table there"}};
+    const nlohmann::json views = Views(state, object);
+    nlohmann::json suspected = nlohmann::json::array();
+    for (int g = 0; g < groups; ++g) {
+      std::vector<Vec3> readings;
+      Vec3 middle = Vec3::Zero();
+      for (size_t k = 0; k < inside.size(); ++k) {
+        if (group[k] != g) continue;
+        readings.push_back(inside[k]);
+        middle += inside[k];
+      }
+      if (readings.size() < static_cast<size_t>(FootOptions().least_readings)) continue;
+      middle /= static_cast<double>(readings.size());
+      // The face they lie under: the part's, or the model's nearest to them that stands.
+      Vec3 above = first.normal;
+      if (!first.part) {
+        double nearest = 1e9;
+        for (size_t q = 0; q < planes.size(); ++q) {
+          const Vec3& n = planes[q].normal();
+          if (std::hypot(n.x(), n.y()) < 0.3 || -planes[q].SignedDistance(middle) >= nearest)
+            continue;
+          nearest = -planes[q].SignedDistance(middle);
+          above = sensed[q] ? n : Vec3::Zero();
+        }
+      }
+      if (std::hypot(above.x(), above.y()) < 0.3) continue;
+      const double azimuth = std::atan2(above.y(), above.x());
+      const std::optional<FootLine> foot = FootOfMissingFace(readings, azimuth);
+      if (!foot) continue;
+      const double turn = std::remainder(foot->azimuth_rad - azimuth, 2 * M_PI);
+      if (first.part && std::abs(turn) < geometry::Radians(8)) continue;
+      const Vec3 mid = (foot->a + foot->b) / 2;
+      bool known = false;
+      for (const nlohmann::json& w : views) {
+        if (!w.is_object() || !w.contains("suspected_faces")) continue;
+        for (const nlohmann::json& f : w["suspected_faces"]) {
+          const Vec3 n = ToVec(f.value("normal", nlohmann::json()));
+          const Vec3 at = ToVec(f.value("foot", nlohmann::json()));
+          known = known || (std::abs(std::remainder(std::atan2(n.y(), n.x()) - foot->azimuth_rad,
+                                                    2 * M_PI)) < geometry::Radians(10) &&
+                            (at - mid).norm() < 0.015);
+        }
+      }
+      if (known) continue;
+      const double down = geometry::Radians(30);
+      const Vec3 out(std::cos(foot->azimuth_rad), std::sin(foot->azimuth_rad), 0);
+      const Vec3 normal = std::cos(down) * out - std::sin(down) * Vec3::UnitZ();
+      const Vec3 up = std::sin(down) * out + std::cos(down) * Vec3::UnitZ();
+      std::vector<Vec3> corners = {foot->a, foot->b};
+      if (first.part) {
+        corners.insert(corners.end(), first.corners.begin(), first.corners.end());
+      } else {
+        corners.push_back(foot->b + 0.02 * up);
+        corners.push_back(foot->a + 0.02 * up);
+      }
+      Vec3 centre = Vec3::Zero();
+      nlohmann::json list = nlohmann::json::array();
+      for (const Vec3& c : corners) {
+        centre += c / static_cast<double>(corners.size());
+        list.push_back(Json(c));
+      }
+      suspected.push_back(
+          {{"point", Json(centre)},
+           {"normal", Json(normal)},
+           {"foot", Json(mid)},
+           {"corners", list},
+           {"area_m2", first.part ? first.area_m2 : 0.02 * (foot->b - foot->a).norm()},
+           {"reason", std::to_string(readings.size()) +
+                          " readings of the table inside the model, " +
+                          std::to_string(foot->readings) + " of them along a line turned " +
+                          std::to_string(std::lround(geometry::Degrees(turn))) +
+                          " deg from the face above: a face the model misses meets the table "
+                          "there"}});
+    }
+    if (!suspected.empty()) (*view)["suspected_faces"] = suspected;
   }
 
   // The faces the integration asks to measure, in its order, that no view covered: a view
@@ -1567,21 +1662,22 @@ class ViewFacesSource final : public KnowledgeSource {
     if (!j.is_object() || !j.contains("faces") || !j["faces"].is_array()) return out;
     const nlohmann::json views = Views(state, object);
     const FaceViewOptions options;
-    // First what a look at a part suspected (Suspect), once: a look of its own, at the wrist's
-    // limit.
+    // First the faces the views suspected (Suspect), once each: a look of its own, at the
+    // wrist's limit.
     for (const nlohmann::json& w : views) {
-      if (!w.is_object() || !w.contains("suspected_face")) continue;
-      const nlohmann::json& f = w["suspected_face"];
-      if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;
-      FaceToView face;
-      face.point = ToVec(f.value("point", nlohmann::json()));
-      face.normal = ToVec(f.value("normal", nlohmann::json()));
-      face.area_m2 = f.value("area_m2", 0.0);
-      face.part = true;
-      if (face.normal.norm() < 0.5) continue;
-      face.normal.normalize();
-      for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
-      if (CoveredBy(face, views) != Coverage::kAimed) out.push_back(std::move(face));
+      if (!w.is_object() || !w.contains("suspected_faces")) continue;
+      for (const nlohmann::json& f : w["suspected_faces"]) {
+        if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;
+        FaceToView face;
+        face.point = ToVec(f.value("point", nlohmann::json()));
+        face.normal = ToVec(f.value("normal", nlohmann::json()));
+        face.area_m2 = f.value("area_m2", 0.0);
+        face.part = true;
+        if (face.normal.norm() < 0.5) continue;
+        face.normal.normalize();
+        for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
+        if (CoveredBy(face, views) != Coverage::kAimed) out.push_back(std::move(face));
+      }
     }
     for (const nlohmann::json& f : j["faces"]) {
       if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;

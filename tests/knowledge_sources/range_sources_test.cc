@@ -753,8 +753,8 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1)
   for (const nlohmann::json& v : views) {
     if (v.value("focused", false) && v.contains("beam") && v["face"]["point"][2] < 0.015)
       out.part_tilts_deg.push_back(geometry::Degrees(std::acos(-v["beam"][2].get<double>())));
-    if (v.contains("suspected_face")) {
-      const nlohmann::json& normal = v["suspected_face"]["normal"];
+    for (const nlohmann::json& f : v.value("suspected_faces", nlohmann::json::array())) {
+      const nlohmann::json& normal = f["normal"];
       out.suspected_turns_deg.push_back(
           geometry::Degrees(std::atan2(normal[1].get<double>(), normal[0].get<double>())));
     }
