@@ -222,8 +222,7 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   }
   std::vector<modeler::SensedPlane> sensed;
   for (const Estimate& e : estimates) sensed.push_back(e.sensed);
-  const std::vector<modeler::FusedPlane> groups = modeler::FusePlanes(sensed, fusion);
-  out.surfaces = static_cast<int>(groups.size());
+  std::vector<modeler::FusedPlane> groups = modeler::FusePlanes(sensed, fusion);
 
   std::vector<EntityId> survivor(groups.size());
   std::vector<DescriptorStatus> status(groups.size());
@@ -248,6 +247,54 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
       ++out.merged;
     }
   }
+
+  // A surface measured once whose points lie on a verified surface's plane (80 % of them within
+  // 1 mm; the planes within 15 deg) is that face, its plane tilted by a patch too small to tell
+  // it (or one that reached over an edge): superseded by it, and no plane of the model.
+  {
+    std::vector<bool> drop(groups.size(), false);
+    for (size_t g = 0; g < groups.size(); ++g) {
+      if (status[g] == DescriptorStatus::kVerified) continue;
+      std::vector<Vec3> points;
+      for (int m : groups[g].members) {
+        if (const Descriptor* p = s->Current(estimates[m].surface, "surface.points")) {
+          const auto& pts = std::get<std::vector<Vec3>>(p->value);
+          points.insert(points.end(), pts.begin(), pts.end());
+        }
+      }
+      if (points.size() < 3) continue;
+      for (size_t h = 0; h < groups.size() && !drop[g]; ++h) {
+        const modeler::SensedPlane& q = groups[h].plane;
+        if (h == g || drop[h] || status[h] != DescriptorStatus::kVerified ||
+            q.normal.dot(groups[g].plane.normal) < std::cos(15 * M_PI / 180))
+          continue;
+        size_t on = 0;
+        for (const Vec3& x : points) on += std::abs(q.normal.dot(x) - q.offset) < 0.001;
+        if (on * 10 < points.size() * 8) continue;
+        drop[g] = true;
+        for (int m : groups[g].members) {
+          batch.ChangeStatus(estimates[m].plane->id, DescriptorStatus::kSuperseded,
+                             std::to_string(on) + " of its " + std::to_string(points.size()) +
+                                 " points lie on surface " + std::to_string(survivor[h]) +
+                                 "'s plane: the same face");
+        }
+      }
+    }
+    size_t kept = 0;
+    for (size_t g = 0; g < groups.size(); ++g) {
+      if (drop[g]) continue;
+      if (kept != g) {
+        groups[kept] = std::move(groups[g]);
+        survivor[kept] = survivor[g];
+        status[kept] = status[g];
+      }
+      ++kept;
+    }
+    groups.resize(kept);
+    survivor.resize(kept);
+    status.resize(kept);
+  }
+  out.surfaces = static_cast<int>(groups.size());
 
   // A neighbour the pad hypothesized across a haptic edge is explained once a surface holds
   // that edge (both ends within 2.5 mm of its plane, its direction within 5 deg, facing out

@@ -198,6 +198,86 @@ TEST(IntegrationTest, VerifiedKnowledgeSurvivesAndHypothesesStayApart) {
   EXPECT_EQ(r->requests_posted, 0);
 }
 
+// A surface measured once on a few points that all lie on a verified face, its plane tilted
+// 6 deg by the small patch (the fusion's gate keeps the two apart), is that face: superseded,
+// and the model has the face's verified plane only. One whose points lie off the verified
+// plane (a face of its own, 6 deg from it) stays.
+void PostWithPoints(Blackboard& bb, const Cell& c, const char* ks, const geometry::Plane& plane,
+                    const std::vector<Vec3>& points, DescriptorStatus status) {
+  ActionId a = *bb.BeginAction({c.session, ks, "range", c.object});
+  ActionBatch b;
+  EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+  PostOptions o = PostOptions::WithStatus(status);
+  o.uncertainty.covariance = {1e-6, 0, 0, 1e-8};
+  b.PostDescriptor(surface, "surface.plane", plane, o);
+  b.PostDescriptor(surface, "surface.points", points);
+  ASSERT_TRUE(bb.Commit(a, std::move(b)).ok());
+}
+
+void ExpectTheTiltedPatch(bool on_the_face) {
+  auto bb = OpenWithRules();
+  const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
+  Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02),
+                      geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
+  // Every face but the base, verified, with its points over its middle.
+  const auto centres = FaceCentres(truth);
+  for (size_t q = 0; q < truth.size(); ++q) {
+    if (truth[q].normal().z() < -0.5) continue;
+    const auto [u, v] = geometry::PlaneBasis(truth[q].normal());
+    std::vector<Vec3> points;
+    for (double a = -0.01; a <= 0.01; a += 0.005) {
+      for (double b = -0.01; b <= 0.01; b += 0.005) points.push_back(centres[q] + a * u + b * v);
+    }
+    PostWithPoints(*bb, c, "range.view_faces", truth[q], points, DescriptorStatus::kVerified);
+  }
+  // The +x side (x = 0.04) measured again low down by a patch 4 mm across, its plane tilted
+  // 6 deg about the y axis through the patch.
+  const Vec3 at(0.04, 0.02, 0.008);
+  const double tilt = geometry::Radians(6);
+  const Vec3 n(std::cos(tilt), 0, std::sin(tilt));
+  std::vector<Vec3> points;
+  for (double y = -0.002; y <= 0.002; y += 0.001) {
+    for (double z = -0.002; z <= 0.002; z += 0.001) {
+      Vec3 x = at + Vec3(0, y, z);
+      // On the side's plane, or 1.5 mm and more inside it (a face of its own).
+      if (!on_the_face) x.x() -= (x - at).dot(Vec3(0, 0, 1)) * std::tan(tilt) + 0.0015;
+      points.push_back(x);
+    }
+  }
+  const geometry::Plane tilted = *geometry::Plane::FromPointNormal(at, n);
+  PostWithPoints(*bb, c, "range.side_surfaces", tilted, points, DescriptorStatus::kHypothesized);
+  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(r.ok());
+  Snapshot s = bb->snapshot();
+  const auto surfaces = s->Children(c.object, EntityKind::kSurface);
+  const Descriptor* patch = s->Current(surfaces.back(), "surface.plane");
+  const auto j =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(c.object, "object.model")->value).text);
+  int sensed = 0;
+  for (const auto& p : j["planes"]) sensed += p["status"] != "bounding_box";
+  if (on_the_face) {
+    EXPECT_EQ(patch, nullptr);  // superseded
+    EXPECT_EQ(r->surfaces, 5);
+    EXPECT_EQ(sensed, 5);
+    const std::vector<const Descriptor*> history = s->History(surfaces.back(), "surface.plane");
+    ASSERT_FALSE(history.empty());
+    EXPECT_EQ(history.back()->status, DescriptorStatus::kSuperseded);
+  } else {
+    ASSERT_NE(patch, nullptr);
+    EXPECT_EQ(patch->status, DescriptorStatus::kHypothesized);
+    EXPECT_EQ(r->surfaces, 6);
+    EXPECT_EQ(sensed, 6);
+  }
+}
+
+TEST(IntegrationTest, ASurfaceWhosePointsLieOnAVerifiedFaceIsThatFace) {
+  ExpectTheTiltedPatch(true);
+}
+
+TEST(IntegrationTest, ASurfaceWhosePointsLieOffTheVerifiedFaceStaysApart) {
+  ExpectTheTiltedPatch(false);
+}
+
 TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
   constexpr double deg = geometry::Radians(1);  // radians per degree
   {
