@@ -41,7 +41,16 @@ inline constexpr const char* kName = "integration.fuse";
 
 struct Options {
   modeler::FusionOptions fusion;
-  modeler::ModelOptions model;
+  // Vertices merge within 2 sigmas of the posted planes' uncertainty, not the modeler's 3 (right
+  // for sigmas that are the noise's own): the sigmas the sources post carry the calibration's
+  // limits besides, and at 3 the model of a generated object merged corners 10-12 mm apart into
+  // one (build/bin/generality --kind convex --noise-seeds 3: 74 -> 76 % exact at 2, held out
+  // 71 -> 76 %).
+  modeler::ModelOptions model = [] {
+    modeler::ModelOptions o;
+    o.merge_sigmas = 2.0;
+    return o;
+  }();
   // Used for a plane posted without a covariance.
   double default_sigma_normal_rad = 1.0 * 3.14159265358979 / 180.0;
   double default_sigma_offset_m = 0.001;

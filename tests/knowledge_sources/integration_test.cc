@@ -278,6 +278,51 @@ TEST(IntegrationTest, ASurfaceWhosePointsLieOffTheVerifiedFaceStaysApart) {
   ExpectTheTiltedPatch(false);
 }
 
+// Two corners 10 mm apart on one edge, fixed by planes a small patch each measured (2 deg and
+// 1 mm), stay two vertices: the integration merges vertices within 2 sigmas of the planes'
+// uncertainty. The block's vertical edge at x = y = 0 runs between a face sloping 15 deg up
+// and one 30 deg under, both across the corner; at 3 sigmas its two ends were one vertex.
+TEST(IntegrationTest, CornersTenMillimetresApartOnAnUncertainEdgeStayTwoVertices) {
+  auto bb = OpenWithRules();
+  const geometry::Box3 box(Vec3(0, 0, 0), Vec3(0.06, 0.06, 0.05));
+  Cell c = MakeObject(*bb, box.Center(), box);
+  const auto post = [&](const Vec3& normal, const Vec3& through, double sigma_n, double sigma_d) {
+    ActionId a = *bb->BeginAction({c.session, "range.view_faces", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    PostOptions o = PostOptions::WithStatus(DescriptorStatus::kVerified);
+    o.uncertainty.covariance = {sigma_n * sigma_n, 0, 0, sigma_d * sigma_d};
+    b.PostDescriptor(surface, "surface.plane",
+                     *geometry::Plane::FromPointNormal(through, normal.normalized()), o);
+    ASSERT_TRUE(bb->Commit(a, std::move(b)).ok());
+  };
+  const double precise = geometry::Radians(0.2), small_patch = geometry::Radians(2);
+  post(-Vec3::UnitX(), Vec3::Zero(), precise, 0.0002);
+  post(-Vec3::UnitY(), Vec3::Zero(), precise, 0.0002);
+  post(Vec3::UnitX(), Vec3(0.06, 0, 0), precise, 0.0002);
+  post(Vec3::UnitY(), Vec3(0, 0.06, 0), precise, 0.0002);
+  post(Vec3::UnitZ(), Vec3(0, 0, 0.05), precise, 0.0002);
+  post(-Vec3::UnitZ(), Vec3::Zero(), precise, 0.0002);
+  const Vec3 out = Vec3(-1, -1, 0).normalized();
+  const double up = geometry::Radians(15), under = geometry::Radians(30);
+  post(std::cos(up) * out + std::sin(up) * Vec3::UnitZ(), Vec3(0, 0, 0.035), small_patch, 0.001);
+  post(std::cos(under) * out - std::sin(under) * Vec3::UnitZ(), Vec3(0, 0, 0.025), small_patch,
+       0.001);
+  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(r.ok());
+  const auto j = nlohmann::json::parse(
+      std::get<JsonText>(bb->snapshot()->Current(c.object, "object.model")->value).text);
+  int at_top = 0, at_bottom = 0;
+  for (const auto& v : j["vertices"]) {
+    const Vec3 x(v[0], v[1], v[2]);
+    at_top += (x - Vec3(0, 0, 0.035)).norm() < 0.002;
+    at_bottom += (x - Vec3(0, 0, 0.025)).norm() < 0.002;
+  }
+  EXPECT_EQ(at_top, 1);
+  EXPECT_EQ(at_bottom, 1);
+  EXPECT_EQ(j["features"]["surfaces"], 8);
+}
+
 TEST(IntegrationTest, CategoriesFromComplianceHeightAndRejectedVertices) {
   constexpr double deg = geometry::Radians(1);  // radians per degree
   {
