@@ -1667,40 +1667,42 @@ class ViewFacesSource final : public KnowledgeSource {
     for (const nlohmann::json& w : views) {
       if (!w.is_object() || !w.contains("suspected_faces")) continue;
       for (const nlohmann::json& f : w["suspected_faces"]) {
-        if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;
-        FaceToView face;
-        face.point = ToVec(f.value("point", nlohmann::json()));
-        face.normal = ToVec(f.value("normal", nlohmann::json()));
-        face.area_m2 = f.value("area_m2", 0.0);
-        face.part = true;
-        if (face.normal.norm() < 0.5) continue;
-        face.normal.normalize();
-        for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
-        if (CoveredBy(face, views) != Coverage::kAimed) out.push_back(std::move(face));
+        std::optional<FaceToView> face = FaceFromJson(f);
+        if (!face) continue;
+        face->part = true;
+        if (CoveredBy(*face, views) != Coverage::kAimed) out.push_back(std::move(*face));
       }
     }
     for (const nlohmann::json& f : j["faces"]) {
-      if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) continue;
-      FaceToView face;
-      face.point = ToVec(f.value("point", nlohmann::json()));
-      face.normal = ToVec(f.value("normal", nlohmann::json()));
-      face.area_m2 = f.value("area_m2", 0.0);
-      face.surface = f.value("surface", int64_t{0});
-      if (face.normal.norm() < 0.5) continue;
-      face.normal.normalize();
-      for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
+      std::optional<FaceToView> face = FaceFromJson(f);
+      if (!face) continue;
       // A face no sensor measured, or a part of one that no measurement came near, that a
       // view covered, and that is still there, gets a look of its own (a view aimed at it
       // alone, with a finer grid: a small face a wide view passed over).
-      face.part = f.value("part", false);
-      const Coverage covered = CoveredBy(face, views);
+      const Coverage covered = CoveredBy(*face, views);
       if (covered == Coverage::kNone ||
-          (covered == Coverage::kWide && (face.surface == 0 || face.part)) ||
-          (covered == Coverage::kAimed && (face.surface == 0 || face.part) &&
-           AimedLooks(face, views) < 3))
-        out.push_back(std::move(face));
+          (covered == Coverage::kWide && (face->surface == 0 || face->part)) ||
+          (covered == Coverage::kAimed && (face->surface == 0 || face->part) &&
+           AimedLooks(*face, views) < 3))
+        out.push_back(std::move(*face));
     }
     return out;
+  }
+
+  // A listed face (its point, outward normal, corners, area, surface and whether it is a part);
+  // nullopt without corners or a normal.
+  static std::optional<FaceToView> FaceFromJson(const nlohmann::json& f) {
+    if (!f.is_object() || !f.contains("corners") || !f["corners"].is_array()) return std::nullopt;
+    FaceToView face;
+    face.point = ToVec(f.value("point", nlohmann::json()));
+    face.normal = ToVec(f.value("normal", nlohmann::json()));
+    face.area_m2 = f.value("area_m2", 0.0);
+    face.surface = f.value("surface", int64_t{0});
+    face.part = f.value("part", false);
+    if (face.normal.norm() < 0.5) return std::nullopt;
+    face.normal.normalize();
+    for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
+    return face;
   }
 
   enum class Coverage { kNone, kWide, kAimed };
