@@ -1504,17 +1504,17 @@ class ViewFacesSource final : public KnowledgeSource {
     return j.is_array() ? j : nlohmann::json::array();
   }
 
-  // Table readings of a view that lie inside the object's convex model (2 mm and more inside
-  // each of its faces but the base, and outside the faces the view found) say that the model is
-  // too big there: a face it misses meets the table along the line that bounds them on the
-  // object's side (FootOfMissingFace, within 75 deg of the measured face of the model they lie
-  // under). Each group of them (readings within 3 mm of one another) suspects such a face, kept
-  // with the view (object.views "suspected_faces") for a look of its own: its normal a guess,
-  // 30 deg below the horizontal (the look is at the wrist's limit along the foot whatever the
-  // slope), its corners the foot's ends and 20 mm up the guessed face from them (a look at a
-  // part: the part's corners). Not a face under a part that was looked at turned less than
-  // 8 deg from it (that look would have met it), nor one that a view already suspected (its
-  // foot within 10 deg and 15 mm).
+  // Table readings of a look at a part of a face that lie inside the object's convex model (2 mm
+  // and more inside each of its faces but the base, and outside the faces the look found) say
+  // that the model is too big there: a face it misses meets the table along the line that bounds
+  // them on the object's side (FootOfMissingFace, within 75 deg of the part's face). Each group
+  // of them (readings within 3 mm of one another) suspects such a face, kept with the view
+  // (object.views "suspected_faces") for a look of its own: its normal a guess, 30 deg below the
+  // horizontal (the look is at the wrist's limit along the foot whatever the slope), its corners
+  // the foot's ends and the part's. Not a face turned less than 8 deg from the part's (the look
+  // at the part would have met it), nor one that a view already suspected (its foot within
+  // 10 deg and 15 mm). From other views than a part's, such readings suspected faces where the
+  // box only closed the model (generated convex objects 72 -> 69 % exact).
   static void Suspect(const State& state, EntityId object, double table, const PointGrid& grid,
                       const FaceToView& first, nlohmann::json* view) {
     const Descriptor* category = state.Current(object, "object.category");
@@ -1526,14 +1526,11 @@ class ViewFacesSource final : public KnowledgeSource {
         nlohmann::json::parse(std::get<JsonText>(model->value).text, nullptr, false);
     if (!m.is_object() || !m.contains("planes") || !m["planes"].is_array()) return;
     std::vector<Plane> planes;
-    std::vector<bool> sensed;
     for (const nlohmann::json& p : m["planes"]) {
       if (!p.is_object() || !p.contains("offset") || !p["offset"].is_number()) continue;
       Result<Plane> plane =
           Plane::Create(ToVec(p.value("normal", nlohmann::json())), p["offset"].get<double>());
-      if (!plane.ok() || plane->normal().z() < -0.99) continue;
-      planes.push_back(*plane);
-      sensed.push_back(p.value("status", "") != "bounding_box");
+      if (plane.ok() && plane->normal().z() > -0.99) planes.push_back(*plane);
     }
     std::vector<Plane> found;
     for (const nlohmann::json& f : view->value("new_surfaces", nlohmann::json::array())) {
@@ -1541,7 +1538,9 @@ class ViewFacesSource final : public KnowledgeSource {
           Plane::Create(ToVec(f.value("normal", nlohmann::json())), f.value("offset", 0.0));
       if (plane.ok()) found.push_back(*plane);
     }
-    if (planes.empty()) return;
+    const Vec3 side(first.normal.x(), first.normal.y(), 0);
+    if (planes.empty() || side.norm() < 0.3) return;
+    const double azimuth = std::atan2(side.y(), side.x());
     std::vector<Vec3> inside;
     for (size_t i = 0; i < grid.points.size(); ++i) {
       const Vec3& x = grid.points[i];
@@ -1575,32 +1574,13 @@ class ViewFacesSource final : public KnowledgeSource {
     nlohmann::json suspected = nlohmann::json::array();
     for (int g = 0; g < groups; ++g) {
       std::vector<Vec3> readings;
-      Vec3 middle = Vec3::Zero();
       for (size_t k = 0; k < inside.size(); ++k) {
-        if (group[k] != g) continue;
-        readings.push_back(inside[k]);
-        middle += inside[k];
+        if (group[k] == g) readings.push_back(inside[k]);
       }
-      if (readings.size() < static_cast<size_t>(FootOptions().least_readings)) continue;
-      middle /= static_cast<double>(readings.size());
-      // The face they lie under: the part's, or the model's nearest to them that stands.
-      Vec3 above = first.normal;
-      if (!first.part) {
-        double nearest = 1e9;
-        for (size_t q = 0; q < planes.size(); ++q) {
-          const Vec3& n = planes[q].normal();
-          if (std::hypot(n.x(), n.y()) < 0.3 || -planes[q].SignedDistance(middle) >= nearest)
-            continue;
-          nearest = -planes[q].SignedDistance(middle);
-          above = sensed[q] ? n : Vec3::Zero();
-        }
-      }
-      if (std::hypot(above.x(), above.y()) < 0.3) continue;
-      const double azimuth = std::atan2(above.y(), above.x());
       const std::optional<FootLine> foot = FootOfMissingFace(readings, azimuth);
       if (!foot) continue;
       const double turn = std::remainder(foot->azimuth_rad - azimuth, 2 * M_PI);
-      if (first.part && std::abs(turn) < geometry::Radians(8)) continue;
+      if (std::abs(turn) < geometry::Radians(8)) continue;
       const Vec3 mid = (foot->a + foot->b) / 2;
       bool known = false;
       for (const nlohmann::json& w : views) {
@@ -1617,14 +1597,8 @@ class ViewFacesSource final : public KnowledgeSource {
       const double down = geometry::Radians(30);
       const Vec3 out(std::cos(foot->azimuth_rad), std::sin(foot->azimuth_rad), 0);
       const Vec3 normal = std::cos(down) * out - std::sin(down) * Vec3::UnitZ();
-      const Vec3 up = std::sin(down) * out + std::cos(down) * Vec3::UnitZ();
       std::vector<Vec3> corners = {foot->a, foot->b};
-      if (first.part) {
-        corners.insert(corners.end(), first.corners.begin(), first.corners.end());
-      } else {
-        corners.push_back(foot->b + 0.02 * up);
-        corners.push_back(foot->a + 0.02 * up);
-      }
+      corners.insert(corners.end(), first.corners.begin(), first.corners.end());
       Vec3 centre = Vec3::Zero();
       nlohmann::json list = nlohmann::json::array();
       for (const Vec3& c : corners) {
@@ -1636,12 +1610,12 @@ class ViewFacesSource final : public KnowledgeSource {
            {"normal", Json(normal)},
            {"foot", Json(mid)},
            {"corners", list},
-           {"area_m2", first.part ? first.area_m2 : 0.02 * (foot->b - foot->a).norm()},
+           {"area_m2", first.area_m2},
            {"reason", std::to_string(readings.size()) +
                           " readings of the table inside the model, " +
                           std::to_string(foot->readings) + " of them along a line turned " +
                           std::to_string(std::lround(geometry::Degrees(turn))) +
-                          " deg from the face above: a face the model misses meets the table "
+                          " deg from the part's face: a face the model misses meets the table "
                           "there"}});
     }
     if (!suspected.empty()) (*view)["suspected_faces"] = suspected;
