@@ -223,6 +223,17 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   std::vector<modeler::SensedPlane> sensed;
   for (const Estimate& e : estimates) sensed.push_back(e.sensed);
   std::vector<modeler::FusedPlane> groups = modeler::FusePlanes(sensed, fusion);
+  // The points sensing touched on a fused surface, of all its estimates.
+  const auto points_of = [&](const modeler::FusedPlane& group) {
+    std::vector<Vec3> points;
+    for (int m : group.members) {
+      if (const Descriptor* p = s->Current(estimates[m].surface, "surface.points")) {
+        const auto& pts = std::get<std::vector<Vec3>>(p->value);
+        points.insert(points.end(), pts.begin(), pts.end());
+      }
+    }
+    return points;
+  };
 
   std::vector<EntityId> survivor(groups.size());
   std::vector<DescriptorStatus> status(groups.size());
@@ -255,13 +266,7 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     std::vector<bool> drop(groups.size(), false);
     for (size_t g = 0; g < groups.size(); ++g) {
       if (status[g] == DescriptorStatus::kVerified) continue;
-      std::vector<Vec3> points;
-      for (int m : groups[g].members) {
-        if (const Descriptor* p = s->Current(estimates[m].surface, "surface.points")) {
-          const auto& pts = std::get<std::vector<Vec3>>(p->value);
-          points.insert(points.end(), pts.begin(), pts.end());
-        }
-      }
+      const std::vector<Vec3> points = points_of(groups[g]);
       if (points.size() < 3) continue;
       for (size_t h = 0; h < groups.size() && !drop[g]; ++h) {
         const modeler::SensedPlane& q = groups[h].plane;
@@ -365,12 +370,7 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   bool touched_outside = false;
   std::vector<Contradiction> contradictions;
   for (size_t g = 0; g < groups.size(); ++g) {
-    for (int m : groups[g].members) {
-      if (const Descriptor* p = s->Current(estimates[m].surface, "surface.points")) {
-        const auto& pts = std::get<std::vector<Vec3>>(p->value);
-        evidence.patches[g].insert(evidence.patches[g].end(), pts.begin(), pts.end());
-      }
-    }
+    evidence.patches[g] = points_of(groups[g]);
     double worst = 0;
     size_t worst_plane = 0;
     for (const Vec3& x : evidence.patches[g]) {

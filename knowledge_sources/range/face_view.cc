@@ -119,6 +119,9 @@ bool ViewCovers(const Vec3& beam, const Vec3& corner, const Vec3& along_row, con
 std::optional<FootLine> FootOfMissingFace(const std::vector<Vec3>& inside, double azimuth_rad,
                                           const FootOptions& o) {
   std::optional<FootLine> best;
+  if (inside.empty()) return best;
+  double z = 0;  // the table's height there
+  for (const Vec3& x : inside) z += x.z() / static_cast<double>(inside.size());
   const int turns = static_cast<int>(std::floor(geometry::Degrees(o.max_turn_rad)));
   // The straightest first: a tie goes to the smaller turn.
   for (int k = 0; k <= 2 * turns; ++k) {
@@ -139,8 +142,6 @@ std::optional<FootLine> FootOfMissingFace(const std::vector<Vec3>& inside, doubl
     FootLine f;
     f.azimuth_rad = std::remainder(psi, 2 * M_PI);
     f.readings = on;
-    double z = 0;
-    for (const Vec3& x : inside) z += x.z() / static_cast<double>(inside.size());
     f.a = least * out + lo * along + Vec3(0, 0, z);
     f.b = least * out + hi * along + Vec3(0, 0, z);
     best = f;

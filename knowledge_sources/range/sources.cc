@@ -1465,7 +1465,7 @@ class ViewFacesSource final : public KnowledgeSource {
     laser.SetTime(batch);
     batch->AddObservation(ScanObservation(all, "range_view", view.dump()));
     Interpret(state, object, box, table, grid, plan, pending, &view, batch);
-    Suspect(state, object, table, grid, first, &view);
+    Suspect(state, object, table, grid, first, views, &view);
     Record(state, object, view, batch);
   }
 
@@ -1516,7 +1516,7 @@ class ViewFacesSource final : public KnowledgeSource {
   // 10 deg and 15 mm). From other views than a part's, such readings suspected faces where the
   // box only closed the model (generated convex objects 72 -> 69 % exact).
   static void Suspect(const State& state, EntityId object, double table, const PointGrid& grid,
-                      const FaceToView& first, nlohmann::json* view) {
+                      const FaceToView& first, const nlohmann::json& views, nlohmann::json* view) {
     const Descriptor* category = state.Current(object, "object.category");
     const Descriptor* model = state.Current(object, "object.model");
     if (!first.part || category == nullptr || std::get<std::string>(category->value) != "convex" ||
@@ -1570,7 +1570,6 @@ class ViewFacesSource final : public KnowledgeSource {
       }
       ++groups;
     }
-    const nlohmann::json views = Views(state, object);
     nlohmann::json suspected = nlohmann::json::array();
     for (int g = 0; g < groups; ++g) {
       std::vector<Vec3> readings;

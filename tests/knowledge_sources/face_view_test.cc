@@ -70,13 +70,11 @@ TEST(FootOfMissingFaceTest, TooFewReadingsOrTooShortALineIsNoFoot) {
   for (int i = 0; i < 20; ++i) short_line.emplace_back(-0.01 - 0.0002 * (i % 2), 0.00025 * i, 0);
   EXPECT_FALSE(FootOfMissingFace(short_line, 0).has_value());
   // Directions farther from the side than allowed are not tried: a foot turned 60 deg is not
-  // found within 30.
+  // found with at most 30 allowed (what is found, if anything, is within 30).
   FootOptions narrow;
   narrow.max_turn_rad = geometry::Radians(30);
   const std::optional<FootLine> f = FootOfMissingFace(Sliver(0.012, 60), 0, narrow);
-  if (f) {
-    EXPECT_LE(std::abs(geometry::Degrees(f->azimuth_rad)), 30.0 + 1e-9);
-  }
+  EXPECT_TRUE(!f || std::abs(geometry::Degrees(f->azimuth_rad)) <= 30.0 + 1e-9);
 }
 
 }  // namespace
