@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "geometry/angles.h"
 #include "geometry/polygon.h"
@@ -339,21 +340,34 @@ class SurfaceTypeSource final : public KnowledgeSource {
       "range.surface_type", "range", {"object.position", "object.bbox"}, {"object.surface_type"}};
 };
 
-// Splits what the scan lines measured above the table into groups: readings within 7 mm of
-// one another in plan (the lines are 6.35 mm apart) are one group, and so are two groups that a
-// line passes from one to the other without meeting the table between them (a steep face the
-// beam cannot read leaves a gap, not the table). Groups of 30 readings or more, 10 mm across,
-// with their middle inside the object's box and outside every other object's, are objects:
-// with two or more, the largest stays with `object` (`seen` becomes its extent) and each other
-// is posted as a new object beside it; a camera object the object runs on into is merged into
-// it (`seen` becomes both boxes). False when the scans measured one object in its box; then
-// `stray` holds the readings of the groups other than the object's (the edge of a neighbour
-// the lines reached into, a speck), which are not the object's.
-bool Regroup(const State& state, EntityId object, const Box3& box, double table,
-             const std::vector<std::vector<drivers::RangeReading>>& lines, Box3* seen,
-             std::vector<Vec3>* stray, ActionBatch* batch) {
-  constexpr double kTableBand = 0.0015;
+// What scan lines measured above the table, joined into groups: readings within 7 mm of one
+// another in plan (the lines are 6.35 mm apart) touch, and two groups that a line passes from
+// one to the other without meeting the table between them are one (a steep face the beam cannot
+// read leaves a gap, not the table).
+struct ReadingGroups {
   std::vector<Vec3> points;
+  std::vector<int> touching;  // per point: the root of the readings it touches
+  std::vector<int> group;     // per point: the root of its group
+
+  // The touching readings with the most of them in `area`: their root, -1 for none.
+  int CoreIn(const geometry::Box2& area) const {
+    std::map<int, size_t> in;
+    for (size_t i = 0; i < points.size(); ++i)
+      in[touching[i]] += area.Contains(points[i].head<2>());
+    int core = -1;
+    size_t most = 0;
+    for (const auto& [root, count] : in) {
+      if (count > most) most = count, core = root;
+    }
+    return core;
+  }
+};
+
+ReadingGroups GroupReadings(const std::vector<std::vector<drivers::RangeReading>>& lines,
+                            double table) {
+  constexpr double kTableBand = 0.0015;
+  ReadingGroups out;
+  std::vector<Vec3>& points = out.points;
   std::vector<std::vector<int>> on_line;  // per line: the index of each reading's point, -1 for
                                           // the table, -2 for none
   for (const auto& line : lines) {
@@ -371,7 +385,6 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
     on_line.push_back(std::move(idx));
   }
   const size_t n = points.size();
-  if (n < 60) return false;
   std::vector<int> parent(n);
   for (size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);
   const auto find = [&](int i) {
@@ -401,6 +414,8 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
       }
     }
   }
+  out.touching.resize(n);
+  for (size_t i = 0; i < n; ++i) out.touching[i] = find(static_cast<int>(i));
   for (const std::vector<int>& idx : on_line) {
     int last = -1;
     for (int k : idx) {
@@ -410,14 +425,71 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
       last = k;
     }
   }
+  out.group.resize(n);
+  for (size_t i = 0; i < n; ++i) out.group[i] = find(static_cast<int>(i));
+  return out;
+}
+
+// The camera's objects, unmeasured still, that the object's readings run on into: the readings
+// touching those in its own box go on beyond that box (3 mm and more) into the other's, 10 of
+// them or more. The camera may have seen one object as two there, or its box may only be short
+// of the object (the near side of a tall top falls outside its silhouette).
+std::vector<EntityId> RunsOnInto(const State& state, EntityId object, const Box3& box,
+                                 const ReadingGroups& r) {
+  const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
+  const geometry::Box2 near = own.Inflated(0.003);
+  const int core = r.CoreIn(own);
+  std::vector<EntityId> out;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
+    if (b == nullptr || b->provenance.sensor != "vision" ||
+        state.Current(o, "object.position") == nullptr ||
+        !state.Children(o, EntityKind::kSurface).empty())
+      continue;
+    const Box3 other = std::get<Box3>(b->value);
+    const geometry::Box2 plan =
+        geometry::Box2(other.min().head<2>(), other.max().head<2>()).Inflated(-0.001);
+    size_t in = 0;
+    for (size_t i = 0; i < r.points.size(); ++i) {
+      const geometry::Vec2 q = r.points[i].head<2>();
+      in += r.touching[i] == core && plan.Contains(q) && !near.Contains(q);
+    }
+    if (in >= 10) out.push_back(o);
+  }
+  return out;
+}
+
+// Whether the scans `r`, which cover `other`'s box, measured it as one with the object in
+// `own`: 60 % and more of what they read in the other's box (1 mm in from its sides) touches
+// the object's readings.
+bool OneObject(const ReadingGroups& r, const geometry::Box2& own, const geometry::Box2& other) {
+  const int core = r.CoreIn(own);
+  const geometry::Box2 inner = other.Inflated(-0.001);
+  size_t read = 0, ours = 0;
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    if (!inner.Contains(r.points[i].head<2>())) continue;
+    ++read;
+    ours += r.touching[i] == core;
+  }
+  return read > 0 && 10 * ours >= 6 * read;
+}
+
+// Splits the groups of the object's scans: groups of 30 readings or more, 10 mm across, with
+// their middle inside the object's box and outside every other object's, are objects: with two
+// or more, the largest stays with `object` (`seen` becomes its extent) and each other is posted
+// as a new object beside it. False when the scans measured one object in its box; then `stray`
+// holds the readings of the groups other than the object's (the edge of a neighbour the lines
+// reached into, a speck), which are not the object's.
+bool Regroup(const State& state, EntityId object, const Box3& box, double table,
+             const ReadingGroups& r, Box3* seen, std::vector<Vec3>* stray, ActionBatch* batch) {
+  const std::vector<Vec3>& points = r.points;
+  const size_t n = points.size();
+  if (n < 60) return false;
   std::map<int, std::vector<int>> groups;
-  for (size_t i = 0; i < n; ++i) groups[find(static_cast<int>(i))].push_back(static_cast<int>(i));
+  for (size_t i = 0; i < n; ++i) groups[r.group[i]].push_back(static_cast<int>(i));
   std::vector<Box3> others;
   const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
-  // The group with the most readings in the object's own box is the object; when it goes on
-  // beyond that box (3 mm and more) into the box of another object that nothing has measured
-  // yet (the camera saw one object as two), that one is this one: its position and box are
-  // rejected and this box grows over it, for scans again.
+  // The group with the most readings in the object's own box is the object.
   int main = -1;
   size_t most = 0;
   for (const auto& [root, members] : groups) {
@@ -429,39 +501,9 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
     if (root == main) continue;
     for (int i : members) stray->push_back(points[i]);
   }
-  bool merged = false;
-  Box3 grown = box;
   for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
     const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-    if (b == nullptr) continue;
-    const Box3 other = std::get<Box3>(b->value);
-    const geometry::Box2 plan =
-        geometry::Box2(other.min().head<2>(), other.max().head<2>()).Inflated(-0.001);
-    // Readings of the object beyond its own box (3 mm and more) in the other's.
-    size_t in = 0;
-    const geometry::Box2 near = own.Inflated(0.003);
-    if (main >= 0) {
-      for (int i : groups[main])
-        in += plan.Contains(points[i].head<2>()) && !near.Contains(points[i].head<2>());
-    }
-    const Descriptor* p = state.Current(o, "object.position");
-    if (in >= 10 && state.Children(o, EntityKind::kSurface).empty() && p != nullptr &&
-        b->provenance.sensor == "vision") {
-      const std::string why = "the laser measured it as one with object " + std::to_string(object);
-      batch->ChangeStatus(b->id, DescriptorStatus::kRejected, why);
-      batch->ChangeStatus(p->id, DescriptorStatus::kRejected, why);
-      grown.Extend(other.min());
-      grown.Extend(other.max());
-      merged = true;
-      continue;
-    }
-    others.push_back(other);
-  }
-  if (merged) {
-    *seen =
-        Box3(Vec3(grown.min().x(), grown.min().y(), table),
-             Vec3(grown.max().x(), grown.max().y(), std::max(grown.max().z(), seen->max().z())));
-    return true;
+    if (b != nullptr) others.push_back(std::get<Box3>(b->value));
   }
   std::vector<std::vector<int>> big;
   for (auto& [root, members] : groups) {
@@ -524,44 +566,51 @@ class SurfaceCountSource final : public KnowledgeSource {
     std::vector<std::vector<drivers::RangeReading>> lines;
     std::vector<HeightStep> steps;
     Box3 seen;
-    for (int axis = 0; axis < 2; ++axis) {
-      const int other = 1 - axis;
-      const double lo = box.min()(other) - margin, hi = box.max()(other) + margin;
-      const double from = box.min()(axis) - margin, to = box.max()(axis) + margin;
-      const int samples = static_cast<int>(std::round((to - from) / step)) + 1;
-      std::vector<drivers::RangeReading> all;
-      std::vector<double> positions;
-      for (double at = lo; at <= hi + 1e-9; at += spacing) {
-        positions.push_back(at);
-        Vec2 a, b;
-        a(axis) = from;
-        b(axis) = to;
-        a(other) = b(other) = at;
-        Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, window, samples);
-        if (!profile.ok()) {
-          laser.SetTime(batch);
-          return batch->Fail(FailureOf(profile.status()));
+    // Scans `area` (6 mm beyond it all round) along x and then y, into the lines above; false
+    // (the action failed) when the laser failed.
+    const auto scan = [&](const Box3& area) {
+      for (int axis = 0; axis < 2; ++axis) {
+        const int other = 1 - axis;
+        const double lo = area.min()(other) - margin, hi = area.max()(other) + margin;
+        const double from = area.min()(axis) - margin, to = area.max()(axis) + margin;
+        const int samples = static_cast<int>(std::round((to - from) / step)) + 1;
+        std::vector<drivers::RangeReading> all;
+        std::vector<double> positions;
+        for (double at = lo; at <= hi + 1e-9; at += spacing) {
+          positions.push_back(at);
+          Vec2 a, b;
+          a(axis) = from;
+          b(axis) = to;
+          a(other) = b(other) = at;
+          Result<Profile> profile = ScanDown(*laser.sensor, laser.mount, a, b, window, samples);
+          if (!profile.ok()) {
+            laser.SetTime(batch);
+            batch->Fail(FailureOf(profile.status()));
+            return false;
+          }
+          lines.push_back(profile->readings);
+          const std::vector<Vec2> heights = profile->Heights();
+          const std::vector<Vec3> on_line = profile->Points();
+          for (const HeightStep& h : LineSteps(heights, on_line)) steps.push_back(h);
+          LineCount line = CountLineSurfaces(heights, on_line, step, table);
+          for (ScanPiece& p : line.pieces) p.line = static_cast<int>(lines.size()) - 1;
+          counts[axis].push_back(line.surfaces);
+          for (const ScanPiece& p : line.pieces) {
+            for (const Vec3& q : p.points) seen.Extend(q);
+          }
+          pieces.insert(pieces.end(), line.pieces.begin(), line.pieces.end());
+          all.insert(all.end(), profile->readings.begin(), profile->readings.end());
         }
-        lines.push_back(profile->readings);
-        const std::vector<Vec2> heights = profile->Heights();
-        const std::vector<Vec3> on_line = profile->Points();
-        for (const HeightStep& h : LineSteps(heights, on_line)) steps.push_back(h);
-        LineCount line = CountLineSurfaces(heights, on_line, step, table);
-        for (ScanPiece& p : line.pieces) p.line = static_cast<int>(lines.size()) - 1;
-        counts[axis].push_back(line.surfaces);
-        for (const ScanPiece& p : line.pieces) {
-          for (const Vec3& q : p.points) seen.Extend(q);
-        }
-        pieces.insert(pieces.end(), line.pieces.begin(), line.pieces.end());
-        all.insert(all.end(), profile->readings.begin(), profile->readings.end());
+        nlohmann::json meta{{"direction", axis == 0 ? "x" : "y"},
+                            {"lines", counts[axis].size()},
+                            {"samples_per_line", samples},
+                            {"at_m", positions},
+                            {"surfaces_per_line", counts[axis]}};
+        batch->AddObservation(ScanObservation(all, "range_scans", meta.dump()));
       }
-      nlohmann::json meta{{"direction", axis == 0 ? "x" : "y"},
-                          {"lines", counts[axis].size()},
-                          {"samples_per_line", samples},
-                          {"at_m", positions},
-                          {"surfaces_per_line", counts[axis]}};
-      batch->AddObservation(ScanObservation(all, "range_scans", meta.dump()));
-    }
+      return true;
+    };
+    if (!scan(box)) return;
     laser.SetTime(batch);
     const double estimate = EstimateSurfaceCount(counts[0], counts[1]);
     if (estimate == 0 || seen.empty()) {
@@ -569,11 +618,52 @@ class SurfaceCountSource final : public KnowledgeSource {
           FailureKind::kTargetGone,
           "target vanished: no scan line found anything above the table in the object's box");
     }
+    const ReadingGroups groups = GroupReadings(lines, table);
+    // The readings run on into the box of an object the camera saw beside this one: the scans
+    // look at both boxes, and where they measure the two as one object the other is this one
+    // (its position and box rejected, this box grown over it, for scans again).
+    if (const std::vector<EntityId> into = RunsOnInto(state, object, box, groups); !into.empty()) {
+      Box3 both = box;
+      for (EntityId o : into) both.Extend(std::get<Box3>(state.Current(o, "object.bbox")->value));
+      const auto kept = std::tuple(counts[0], counts[1], pieces, lines, steps, seen);
+      for (auto& c : counts) c.clear();
+      lines.clear();
+      if (!scan(both)) return;
+      laser.SetTime(batch);
+      const ReadingGroups wide = GroupReadings(lines, table);
+      const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
+      Box3 grown = box;
+      bool merged = false;
+      for (EntityId o : into) {
+        const Descriptor* b = state.Current(o, "object.bbox");
+        const Box3 other = std::get<Box3>(b->value);
+        if (!OneObject(wide, own, geometry::Box2(other.min().head<2>(), other.max().head<2>())))
+          continue;
+        const std::string why =
+            "the laser measured it as one with object " + std::to_string(object);
+        batch->ChangeStatus(b->id, DescriptorStatus::kRejected, why);
+        batch->ChangeStatus(state.Current(o, "object.position")->id, DescriptorStatus::kRejected,
+                            why);
+        grown.Extend(other);
+        merged = true;
+      }
+      if (merged) {
+        const double top = std::get<5>(kept).max().z();
+        PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
+        batch->PostDescriptor(object, "object.bbox",
+                              Box3(Vec3(grown.min().x(), grown.min().y(), table),
+                                   Vec3(grown.max().x(), grown.max().y(), top)),
+                              b);
+        return;  // scanned again in its new box
+      }
+      // Apart: what the first scans measured is the object's.
+      std::tie(counts[0], counts[1], pieces, lines, steps, seen) = kept;
+    }
     // What the scans measured falls apart into pieces with the table between them (the
     // camera saw two objects close together as one): the largest piece is this object, each
     // other a new one, with its own box, for its own scans.
     std::vector<Vec3> stray;
-    if (Regroup(state, object, box, table, lines, &seen, &stray, batch)) {
+    if (Regroup(state, object, box, table, groups, &seen, &stray, batch)) {
       PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
       batch->PostDescriptor(
           object, "object.bbox",

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
+#include <tuple>
 
 #include "drivers/sim/scene.h"
 #include "geometry/angles.h"
@@ -532,6 +533,68 @@ TEST(SurfaceCountTest, ANeighboursEdgeInTheScansMarginIsNoPartOfTheObjectsSurfac
     }
   }
   EXPECT_GT(points, 100);
+}
+
+// A scene of blocks on the line y = 0.15, each {id, x, size in x, size in y, height}.
+std::string BlocksInARow(
+    const char* name,
+    const std::vector<std::tuple<const char*, double, double, double, double>>& blocks) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& [id, x, sx, sy, h] : blocks) {
+    objects.push_back({{"id", id},
+                       {"shape", {{"type", "box"}, {"size", {sx, sy, h}}}},
+                       {"pose", {{"position", {x, 0.15, 0}}, {"rpy_deg", {0, 0, 0}}}}});
+  }
+  return nlohmann::json{{"format", "aex-scene/1"},
+                        {"name", name},
+                        {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
+                        {"objects", objects}}
+      .dump();
+}
+
+// A tower 100 mm high (x 0.10 to 0.14) and a block 30 mm high 12 mm beside it, each seen by
+// the camera: the tower's box 6 mm short toward the block (the near side of a tall top falls
+// outside its silhouette), the block's 8 mm wide toward the tower, over the tower's edge. The
+// tower's readings run on into the block's box; the scans of both boxes tell the two apart
+// (of what they read in the block's box, little touches the tower), so the block keeps its own
+// position and box, and the tower's box grows to its own side only.
+TEST(SurfaceCountTest, ATowerWhoseCameraBoxFallsShortOfItIsNotMergedWithItsNeighbour) {
+  SimCell cell(BlocksInARow("short", {{"tower", 0.12, 0.04, 0.04, 0.10},
+                                      {"block", 0.167, 0.03, 0.03, 0.03}}),
+               "short");
+  Sources ks;
+  const EntityId tower = cell.PostObject("tower", Vec3(0.117, 0.15, 0),
+                                         Box3(Vec3(0.10, 0.13, 0), Vec3(0.134, 0.17, 0)), "vision");
+  const EntityId block = cell.PostObject(
+      "block", Vec3(0.16, 0.15, 0), Box3(Vec3(0.136, 0.135, 0), Vec3(0.182, 0.165, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], tower).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(block, "object.bbox"), nullptr) << "the block was merged into the tower";
+  EXPECT_EQ(s->Current(block, "object.bbox")->provenance.sensor, "vision");
+  ASSERT_NE(s->Current(tower, "object.surface_count"), nullptr);
+  const Box3 box = std::get<Box3>(s->Current(tower, "object.bbox")->value);
+  EXPECT_NEAR(box.max().x(), 0.14, 0.0025);
+  EXPECT_NEAR(box.max().z(), 0.10, 0.001);
+}
+
+// One block (x 0.08 to 0.16) that the camera saw as two objects side by side: the first's
+// readings run on into the second's box, the scans of both find one object, and the second's
+// position and box are rejected; the first's box grows over both, to be scanned again.
+TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsIsOne) {
+  SimCell cell(BlocksInARow("split", {{"bar", 0.12, 0.08, 0.03, 0.04}}), "split");
+  Sources ks;
+  const EntityId first = cell.PostObject(
+      "bar", Vec3(0.099, 0.15, 0), Box3(Vec3(0.08, 0.135, 0), Vec3(0.118, 0.165, 0)), "vision");
+  const EntityId second = cell.PostObject(
+      "bar", Vec3(0.14, 0.15, 0), Box3(Vec3(0.119, 0.135, 0), Vec3(0.16, 0.165, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], first).failed);
+  Snapshot s = cell.snapshot();
+  EXPECT_EQ(s->Current(second, "object.bbox"), nullptr);
+  EXPECT_EQ(s->Current(second, "object.position"), nullptr);
+  EXPECT_EQ(s->Current(first, "object.surface_count"), nullptr);  // scanned again first
+  const Box3 box = std::get<Box3>(s->Current(first, "object.bbox")->value);
+  EXPECT_NEAR(box.min().x(), 0.08, 0.001);
+  EXPECT_NEAR(box.max().x(), 0.16, 0.001);
 }
 
 // Whether a surface of `object` faces `normal` (in plan) within 1 deg and lies within 1 mm of

@@ -100,11 +100,14 @@ struct SimCell {
 
   // Posts an object by hand, as a look at the cell would have found it, in one action of its
   // own; `position` and `box` may be left out (a target with nothing known).
+  // `sensor` is the one the posts name as theirs ("vision": as the camera's look).
   blackboard::EntityId PostObject(const std::string& label,
                                   std::optional<geometry::Vec3> position = {},
-                                  std::optional<geometry::Box3> box = {}) {
-    const blackboard::ActionId a =
-        *bb->BeginAction({session, "operator.objects", "none", workspace});
+                                  std::optional<geometry::Box3> box = {},
+                                  const std::string& sensor = "none") {
+    const blackboard::ActionId a = *bb->BeginAction(
+        {session, sensor == "none" ? "operator.objects" : sensor + ".localize_objects", sensor,
+         workspace});
     blackboard::ActionBatch batch;
     blackboard::EntityRef o = batch.NewEntity(blackboard::EntityKind::kObject, workspace, label);
     if (position) batch.PostDescriptor(o, "object.position", *position);
