@@ -94,9 +94,9 @@ Result<Motion> SimArm::MoveTo(const Pose& target, double speed) {
     if (world_->InsideObject(x, tool_radius_ * 0.25, &object) || x.z() < world_->table_z()) {
       std::ostringstream s;
       s.precision(3);
-      s << "collision: the tool would hit "
-        << (object >= 0 ? "object " + world_->scene().objects[object].id : std::string("the table"))
-        << " at (" << x.x() << ", " << x.y() << ", " << x.z() << ")";
+      // The scene's ids are ground truth: a collision names only what it met, not which one.
+      s << "collision: the tool would hit " << (object >= 0 ? "an object" : "the table") << " at ("
+        << x.x() << ", " << x.y() << ", " << x.z() << ")";
       return FailedPrecondition(s.str());
     }
   }

@@ -1474,9 +1474,32 @@ class ViewFacesSource final : public KnowledgeSource {
       order.emplace_back(-score, i);
     }
     if (!focused) std::stable_sort(order.begin(), order.end());
+    // The arm at the first layer's corner of `p`: the flange as the beam needs it, or, the
+    // laser sitting off the flange's axis, for a part turned about the beam so that the flange
+    // goes above it, clear of what it met (an object's edge under a steep beam).
+    const auto move_to = [&](const FaceView& p, const Vec3& corner, Pose* start) {
+      *start = FlangeFor(laser.mount, corner, p.beam);
+      Status moved = MoveClear(laser, box, table, *start);
+      const Vec3 up = Vec3::UnitZ() - Vec3::UnitZ().dot(p.beam) * p.beam;
+      if (first.part && !moved.ok() && FailureOf(moved).kind != FailureKind::kAborted &&
+          up.norm() > 0.1) {
+        const Pose raised = FlangeFor(laser.mount, corner, p.beam, -up.normalized());
+        if (Status again = MoveClear(laser, box, table, raised);
+            again.ok() || FailureOf(again).kind == FailureKind::kAborted) {
+          *start = raised;
+          moved = again;
+        }
+      }
+      return moved;
+    };
+    // The first direction whose grid the arm reaches and whose first corner it gets to; where
+    // the way there is blocked (a neighbour in the tool's way), the next, three at most.
     FaceView plan;
     bool planned = false;
-    for (size_t k = 0; k < order.size() && k < 8 && !planned; ++k) {
+    Pose start;
+    std::string blocked;
+    int tries = 0;
+    for (size_t k = 0; k < order.size() && k < 8 && !planned && tries < 3; ++k) {
       const Vec3& beam = beams[order[k].second];
       std::vector<FaceToView> seen;
       for (const FaceToView& f : pending) {
@@ -1485,16 +1508,30 @@ class ViewFacesSource final : public KnowledgeSource {
       }
       const FaceView p = PlanView(seen, beam, options);
       std::string unreachable;
-      if (GridReachable(laser, p, &unreachable)) {
+      if (!GridReachable(laser, p, &unreachable)) {
+        if (why.empty()) why = unreachable;
+        continue;
+      }
+      const Status moved = move_to(p, p.corners[0], &start);
+      if (moved.ok()) {
         plan = p;
         planned = true;
-      } else if (why.empty()) {
-        why = unreachable;
+      } else if (FailureOf(moved).kind == FailureKind::kAborted) {
+        laser.SetTime(batch);
+        return batch->Fail(FailureOf(moved));
+      } else {
+        blocked = FailureOf(moved).reason;
+        ++tries;
+        view["beam"] = Json(p.beam);  // the last direction tried, for the coverage of faces
+        view["corner"] = Json(p.corners[0]);
+        view["along_row"] = Json(p.along_row);
+        view["along_col"] = Json(p.along_col);
       }
     }
+    if (tries > 0) view["blocked_directions"] = tries;
     if (!planned) {
-      view["outcome"] = "unreachable";
-      view["reason"] = why;
+      view["outcome"] = blocked.empty() ? "unreachable" : "blocked";
+      view["reason"] = blocked.empty() ? why : blocked;
       laser.SetTime(batch);
       return Record(state, object, view, batch);
     }
@@ -1515,28 +1552,17 @@ class ViewFacesSource final : public KnowledgeSource {
     grid.points.assign(cells, Vec3::Zero());
     grid.valid.assign(cells, false);
     std::vector<drivers::RangeReading> all;
-    for (const Vec3& corner : plan.corners) {
-      Pose start = FlangeFor(laser.mount, corner, plan.beam);
-      Status moved = MoveClear(laser, box, table, start);
-      // The laser sits off the flange's axis: turned about the beam, the flange goes above it,
-      // clear of what it met (an object's edge under a steep beam).
-      const Vec3 up = Vec3::UnitZ() - Vec3::UnitZ().dot(plan.beam) * plan.beam;
-      if (first.part && !moved.ok() && FailureOf(moved).kind != FailureKind::kAborted &&
-          up.norm() > 0.1) {
-        const Pose raised = FlangeFor(laser.mount, corner, plan.beam, -up.normalized());
-        if (Status again = MoveClear(laser, box, table, raised);
-            again.ok() || FailureOf(again).kind == FailureKind::kAborted) {
-          start = raised;
-          moved = again;
+    for (size_t layer = 0; layer < plan.corners.size(); ++layer) {
+      if (layer > 0) {
+        const Status moved = move_to(plan, plan.corners[layer], &start);
+        if (!moved.ok()) {
+          laser.SetTime(batch);
+          const blackboard::Failure failure = FailureOf(moved);
+          if (failure.kind == FailureKind::kAborted) return batch->Fail(failure);
+          view["outcome"] = "blocked";
+          view["reason"] = failure.reason;
+          return Record(state, object, view, batch);
         }
-      }
-      if (!moved.ok()) {
-        laser.SetTime(batch);
-        const blackboard::Failure failure = FailureOf(moved);
-        if (failure.kind == FailureKind::kAborted) return batch->Fail(failure);
-        view["outcome"] = "blocked";
-        view["reason"] = failure.reason;
-        return Record(state, object, view, batch);
       }
       Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout([&] {
         return laser.sensor->Grid(start, plan.along_row, plan.along_col, plan.rows, plan.cols);

@@ -457,6 +457,38 @@ TEST(ViewFacesTest, AnUndercutFaceTurnedFromTheBoxsAxesIsFoundByATurnedLook) {
   EXPECT_TRUE(turned);
 }
 
+// A low block with a wall 65 mm in front of its -y side, 100 mm taller than the block: the look
+// along that side's normal would put the tool into the wall. The look goes on in the next
+// direction that gets there (turned, or tilted less), and the side is measured: its plane
+// verified within 1 degree.
+TEST(ViewFacesTest, ALookAWallBlocksGoesOnInAnotherDirection) {
+  SimCell scene(R"({"format": "aex-scene/1", "name": "blocked",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "block", "shape": {"type": "box", "size": [0.04, 0.04, 0.02]},
+       "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}},
+      {"id": "wall", "shape": {"type": "box", "size": [0.14, 0.02, 0.12]},
+       "pose": {"position": [0.15, 0.055, 0], "rpy_deg": [0, 0, 0]}}]})",
+                "blocked");
+  const EntityId o = PostSeenObject(scene, 0);
+  ScanAndViewUntilDone(scene, o, 16);
+  Snapshot s = scene.snapshot();
+  const Plane side = *Plane::Create(-Vec3::UnitY(), -0.13);
+  double best = 180;
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    const Descriptor* p = s->Current(surface, "surface.plane");
+    if (p == nullptr || p->status != DescriptorStatus::kVerified) continue;
+    best = std::min(best, geometry::Degrees(std::get<Plane>(p->value).AngleTo(side)));
+  }
+  EXPECT_LT(best, 1.0);
+  int blocked = 0;
+  for (const auto& w :
+       nlohmann::json::parse(std::get<JsonText>(s->Current(o, "object.views")->value).text)) {
+    blocked += w.value("blocked_directions", 0);
+  }
+  EXPECT_GT(blocked, 0);
+}
+
 // A block 110 mm tall, beyond the 70 mm the first window reads down to the table: the coarse
 // scans read its top from higher up, so its box reaches the top (within 1 mm), not 70 mm.
 TEST(SurfaceCountTest, ATallObjectsTopIsReadFromHigherUp) {

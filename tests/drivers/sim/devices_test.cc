@@ -192,7 +192,7 @@ TEST(SimArmTest, ReachTiltCollisionRepeatabilityAndTime) {
   ASSERT_TRUE(c.arm->MoveTo(Pose::FromRpy(Vec3(0.15, 0.05, 0.015), M_PI, 0, 0), 0.1).ok());
   Result<Motion> through = c.arm->MoveTo(Pose::FromRpy(Vec3(0.15, 0.25, 0.015), M_PI, 0, 0), 0.1);
   EXPECT_EQ(through.status().code(), StatusCode::kFailedPrecondition);
-  EXPECT_NE(through.status().message().find("collision: the tool would hit object box"),
+  EXPECT_NE(through.status().message().find("collision: the tool would hit an object at (0.15"),
             std::string::npos);
   // A free move: within the repeatability, and the time from distance and speed.
   const Pose target = Pose::FromRpy(Vec3(0.25, 0.25, 0.1), M_PI, 0, 0);
