@@ -431,9 +431,9 @@ ReadingGroups GroupReadings(const std::vector<std::vector<drivers::RangeReading>
 }
 
 // The camera's objects, unmeasured still, that the object's readings run on into: the readings
-// touching those in its own box go on beyond that box (3 mm and more) into the other's, 10 of
-// them or more. The camera may have seen one object as two there, or its box may only be short
-// of the object (the near side of a tall top falls outside its silhouette).
+// touching those in its own box go on beyond that box (3 mm and more) into the other's or to
+// within 8 mm of it, 10 of them or more. The camera may have seen one object as two there, or its
+// box may only be short of the object (the near side of a tall top falls outside its silhouette).
 std::vector<EntityId> RunsOnInto(const State& state, EntityId object, const Box3& box,
                                  const ReadingGroups& r) {
   const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
@@ -447,8 +447,10 @@ std::vector<EntityId> RunsOnInto(const State& state, EntityId object, const Box3
         !state.Children(o, EntityKind::kSurface).empty())
       continue;
     const Box3 other = std::get<Box3>(b->value);
+    // Within 8 mm of it: a strip the camera lost between two parts of one object (a notch's
+    // shaded floor) may leave the scans' margin short of the other's box.
     const geometry::Box2 plan =
-        geometry::Box2(other.min().head<2>(), other.max().head<2>()).Inflated(-0.001);
+        geometry::Box2(other.min().head<2>(), other.max().head<2>()).Inflated(0.008);
     size_t in = 0;
     for (size_t i = 0; i < r.points.size(); ++i) {
       const geometry::Vec2 q = r.points[i].head<2>();

@@ -629,6 +629,26 @@ TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsIsOne) {
   EXPECT_NEAR(box.max().x(), 0.16, 0.001);
 }
 
+// The same block, the camera's two boxes 7 mm apart (a strip of it the camera lost): the first's
+// scans, 6 mm beyond its box, end short of the second's, with the block going on to their end;
+// it is one object all the same.
+TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsAStripApartIsOne) {
+  SimCell cell(BlocksInARow("split", {{"bar", 0.12, 0.08, 0.03, 0.04}}), "split");
+  Sources ks;
+  const EntityId first = cell.PostObject(
+      "bar", Vec3(0.099, 0.15, 0), Box3(Vec3(0.08, 0.135, 0), Vec3(0.116, 0.165, 0)), "vision");
+  const EntityId second = cell.PostObject(
+      "bar", Vec3(0.14, 0.15, 0), Box3(Vec3(0.123, 0.135, 0), Vec3(0.16, 0.165, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], first).failed);
+  Snapshot s = cell.snapshot();
+  EXPECT_EQ(s->Current(second, "object.bbox"), nullptr);
+  EXPECT_EQ(s->Current(second, "object.position"), nullptr);
+  EXPECT_EQ(s->Current(first, "object.surface_count"), nullptr);  // scanned again first
+  const Box3 box = std::get<Box3>(s->Current(first, "object.bbox")->value);
+  EXPECT_NEAR(box.min().x(), 0.08, 0.001);
+  EXPECT_NEAR(box.max().x(), 0.16, 0.001);
+}
+
 // Whether a surface of `object` faces `normal` (in plan) within 1 deg and lies within 1 mm of
 // (`at`, `z`).
 bool HasSurfaceOn(const State& s, EntityId object, const geometry::Vec2& normal,
