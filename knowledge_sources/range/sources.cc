@@ -1991,8 +1991,23 @@ class ViewFacesSource final : public KnowledgeSource {
       }
       // A face of a convex object bounds every point measured on it: a plane with the
       // object's points well outside it (3 mm and more) is another's face, seen past the
-      // object's edge within its box's margin.
-      if (convex) {
+      // object's edge within its box's margin; unless the patch, parallel to a known face
+      // (within 10 deg), lies inside the object's model (80 % of it within every known plane
+      // and the box, to 1.5 mm): a face the model does not have yet, which makes the object
+      // concave (an inner corner, a notch's wall, beside the face it parallels). Measured: any
+      // patch inside the model, parallel or not, took in more of a neighbour's faces where the
+      // box reached over it (build/bin/generality --kind convex: 16 -> 18 over 3 deg).
+      int inside = 0;
+      bool parallel = false;
+      for (const Known& k : known)
+        parallel =
+            parallel || k.plane.normal().dot(measured.normal()) > std::cos(geometry::Radians(10));
+      for (const Vec3& x : on) {
+        bool in = parallel && BoxDistance(box, x) < 0.0015;
+        for (const Known& k : known) in = in && k.plane.SignedDistance(x) < 0.0015;
+        inside += in;
+      }
+      if (convex && inside * 10 < static_cast<int>(on.size()) * 8) {
         int outside = 0;
         for (const Known& k : known) {
           for (const Vec3& x : k.points) outside += measured.SignedDistance(x) > 0.003;

@@ -489,6 +489,36 @@ TEST(ViewFacesTest, ALookAWallBlocksGoesOnInAnotherDirection) {
   EXPECT_GT(blocked, 0);
 }
 
+// A T 22 mm high whose stem is wide and short (57 by 16 mm, under a bar 94 by 24 mm): the
+// coarse scans and the first views give the box's planes, the stem's end among them. The
+// views aimed at the -y side also read the bar's underside beside the stem, 16 mm in, inside
+// the box's model and parallel to its side: a face of the object (not another's), measured
+// within 1 degree and 1 mm, and the model, integrated, is concave.
+TEST(ViewFacesTest, AFaceInsideTheModelParallelToItsSideIsTheObjectsOwn) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "tee",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "tee", "shape": {"type": "prism", "height": 0.022, "polygon": [
+      [-0.027, -0.018], [0.030, -0.018], [0.030, -0.002], [0.046, -0.002], [0.046, 0.022],
+      [-0.049, 0.022], [-0.049, -0.002], [-0.027, -0.002]]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "tee");
+  const EntityId o = PostSeenObject(cell, 0);
+  ScanAndViewUntilDone(cell, o, 16);
+  Snapshot s = cell.snapshot();
+  const Plane underside = *Plane::Create(-Vec3::UnitY(), -0.148);
+  bool found = false;
+  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
+    const Descriptor* p = s->Current(surface, "surface.plane");
+    if (p == nullptr) continue;
+    const Plane& plane = std::get<Plane>(p->value);
+    found = found || (geometry::Degrees(plane.AngleTo(underside)) < 1.0 &&
+                      std::abs(plane.offset() - underside.offset()) < 0.001);
+  }
+  EXPECT_TRUE(found) << "the bar's underside was not measured";
+  ASSERT_NE(s->Current(o, "object.category"), nullptr);
+  EXPECT_EQ(std::get<std::string>(s->Current(o, "object.category")->value), "concave");
+}
+
 // A block 110 mm tall, beyond the 70 mm the first window reads down to the table: the coarse
 // scans read its top from higher up, so its box reaches the top (within 1 mm), not 70 mm.
 TEST(SurfaceCountTest, ATallObjectsTopIsReadFromHigherUp) {
