@@ -690,6 +690,22 @@ class SurfaceCountSource final : public KnowledgeSource {
     }
     batch->PostDescriptor(object, "object.steps", JsonText{jumps.dump()});
 
+    // Readings apart from the object (a neighbour's edge in the scans' margin) are no part of
+    // its surfaces, nor of its box or footprint.
+    if (!stray.empty()) {
+      const auto key = [](const Vec3& q) { return std::array<double, 3>{q.x(), q.y(), q.z()}; };
+      std::set<std::array<double, 3>> apart;
+      for (const Vec3& q : stray) apart.insert(key(q));
+      for (ScanPiece& p : pieces) {
+        std::erase_if(p.points, [&](const Vec3& q) { return apart.count(key(q)) > 0; });
+      }
+      std::erase_if(pieces, [](const ScanPiece& p) { return p.points.size() < 3; });
+      Box3 own;
+      for (const ScanPiece& p : pieces) {
+        for (const Vec3& q : p.points) own.Extend(q);
+      }
+      if (!own.empty()) seen = own;
+    }
     // The 3-D box: the camera's outline (which sees steep sides the beam cannot) and what the
     // scans measured, from the table up to the highest reading.
     Box3 bbox(Vec3(box.min().x(), box.min().y(), table),
@@ -727,16 +743,6 @@ class SurfaceCountSource final : public KnowledgeSource {
     }
 
     int k = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
-    // Readings apart from the object are no part of its surfaces.
-    if (!stray.empty()) {
-      const auto key = [](const Vec3& q) { return std::array<double, 3>{q.x(), q.y(), q.z()}; };
-      std::set<std::array<double, 3>> apart;
-      for (const Vec3& q : stray) apart.insert(key(q));
-      for (ScanPiece& p : pieces) {
-        std::erase_if(p.points, [&](const Vec3& q) { return apart.count(key(q)) > 0; });
-      }
-      std::erase_if(pieces, [](const ScanPiece& p) { return p.points.size() < 3; });
-    }
     // A piece's end readings may lie on the next face (where the fit gave way): trimmed.
     for (ScanPiece& p : pieces) {
       if (p.points.size() >= 6)

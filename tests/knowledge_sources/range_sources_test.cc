@@ -614,6 +614,26 @@ std::string BlocksInARow(
       .dump();
 }
 
+// A block 30 mm high (x 0.10 to 0.14) and a tower 90 mm high 8 mm beside it, the block's
+// camera box 6 mm wider than it all round: the scans reach 4 mm over the tower's edge. Those
+// readings are apart from the block (the table between), so they are no part of its box: its
+// top stays at the block's 30 mm (within 1 mm), not the tower's 90, and its side short of the
+// tower.
+TEST(SurfaceCountTest, ANeighboursReadingsInTheScansMarginAreNoPartOfTheObjectsBox) {
+  SimCell cell(BlocksInARow("margin", {{"block", 0.12, 0.04, 0.04, 0.03},
+                                       {"tower", 0.163, 0.03, 0.03, 0.09}}),
+               "margin");
+  Sources ks;
+  const EntityId o = cell.PostObject("block", Vec3(0.12, 0.15, 0),
+                                     Box3(Vec3(0.094, 0.124, 0), Vec3(0.146, 0.176, 0)));
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(o, "object.surface_count"), nullptr);
+  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  EXPECT_NEAR(box.max().z(), 0.03, 0.001);
+  EXPECT_LT(box.max().x(), 0.1475);
+}
+
 // A tower 100 mm high (x 0.10 to 0.14) and a block 30 mm high 12 mm beside it, each seen by
 // the camera: the tower's box 6 mm short toward the block (the near side of a tall top falls
 // outside its silhouette), the block's 8 mm wide toward the tower, over the tower's edge. The
