@@ -1894,16 +1894,43 @@ class ViewFacesSource final : public KnowledgeSource {
     }
     patch_options.noise_m = 5e-5 / std::max(0.3, std::cos(worst));
     const PatchSegmentation seg = SegmentPointGrid(grid, patch_options);
-    std::vector<Box3> others;
+    // The measured points of an object's surfaces.
+    const auto measured_points = [&](EntityId o) {
+      std::vector<Vec3> out;
+      for (EntityId e : state.Children(o, EntityKind::kSurface)) {
+        if (const Descriptor* p = state.Current(e, "surface.points")) {
+          const auto& points = std::get<std::vector<Vec3>>(p->value);
+          out.insert(out.end(), points.begin(), points.end());
+        }
+      }
+      return out;
+    };
+    const auto nearest = [](const std::vector<Vec3>& points, const Vec3& x) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const Vec3& q : points) best = std::min(best, (q - x).squaredNorm());
+      return best;
+    };
+    struct Other {
+      Box3 box;
+      std::vector<Vec3> points;
+    };
+    std::vector<Other> others;
     for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
       const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-      if (b != nullptr) others.push_back(std::get<Box3>(b->value));
+      if (b != nullptr) others.push_back({std::get<Box3>(b->value), measured_points(o)});
     }
+    const std::vector<Vec3> own_points = measured_points(object);
+    // Where the boxes overlap (those of objects turned in plan do), a point is the object's
+    // whose measured points lie nearest it.
     const auto ours = [&](const Vec3& x) {
       const double d = BoxDistance(box, x);
       if (d > 0.012 || x.z() < table + 0.0008) return false;
-      for (const Box3& other : others) {
-        if (BoxDistance(other, x) < d) return false;
+      for (const Other& other : others) {
+        const double od = BoxDistance(other.box, x);
+        if (od < d) return false;
+        if (od == d && !other.points.empty() && !own_points.empty() &&
+            nearest(other.points, x) < nearest(own_points, x))
+          return false;
       }
       return true;
     };

@@ -519,6 +519,55 @@ TEST(ViewFacesTest, AFaceInsideTheModelParallelToItsSideIsTheObjectsOwn) {
   EXPECT_EQ(std::get<std::string>(s->Current(o, "object.category")->value), "concave");
 }
 
+// A low L (25 mm) and a tall block (70 mm) turned 45 deg, 12 mm apart, their boxes in plan
+// overlapping; the block's coarse scans came first. The L's views read the block's sides inside
+// both boxes; those readings lie nearer the block's measured points, so no surface of the L
+// has them (the L is concave: no face of it need bound the others): every surface its views
+// measured lies on a face of the L (within 3 deg and 3 mm; the block's sides facing it are
+// parallel to the L's and 12 mm away).
+TEST(ViewFacesTest, WhereTwoBoxesOverlapAReadingIsTheObjectsWhosePointsLieNearer) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "overlap",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "low", "shape": {"type": "prism", "height": 0.025, "polygon": [[-0.025, -0.015],
+        [0.025, -0.015], [0.025, 0.0], [0.0, 0.0], [0.0, 0.015], [-0.025, 0.015]]},
+       "pose": {"position": [0.13, 0.13, 0], "rpy_deg": [0, 0, 45]}},
+      {"id": "tall", "shape": {"type": "box", "size": [0.05, 0.03, 0.07]},
+       "pose": {"position": [0.1091, 0.1685, 0], "rpy_deg": [0, 0, 45]}}]})",
+               "overlap");
+  Sources ks;
+  const EntityId low = PostSeenObject(cell, 0);
+  const EntityId tall = PostSeenObject(cell, 1);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], tall).failed);
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, tall).ok());
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], low).failed);
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, low).ok());
+  for (int views = 0; views < 16; ++views) {
+    const std::vector<EntityId> targets = ks["range.view_faces"].Targets(*cell.snapshot());
+    if (std::find(targets.begin(), targets.end(), low) == targets.end()) break;
+    const SimCell::Outcome r = cell.RunOn(ks["range.view_faces"], low);
+    ASSERT_FALSE(r.failed) << r.reason;
+    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, low).ok());
+  }
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
+  Snapshot s = cell.snapshot();
+  int viewed = 0;
+  for (EntityId surface : s->Children(low, EntityKind::kSurface)) {
+    const Descriptor* p = s->Current(surface, "surface.points");
+    if (p == nullptr || p->provenance.knowledge_source != "range.view_faces") continue;
+    ++viewed;
+    const Plane& plane = std::get<Plane>(s->Current(surface, "surface.plane")->value);
+    bool on_the_l = false;
+    for (const Plane& face : truth.polyhedron.planes) {
+      on_the_l = on_the_l || (geometry::Degrees(plane.AngleTo(face)) < 3 &&
+                              std::abs(plane.offset() - face.offset()) < 0.003);
+    }
+    EXPECT_TRUE(on_the_l) << "surface " << surface << " (" << plane.normal().transpose() << ", "
+                          << plane.offset() << ") is no face of the L";
+  }
+  EXPECT_GT(viewed, 0);
+}
+
 // A block 110 mm tall, beyond the 70 mm the first window reads down to the table: the coarse
 // scans read its top from higher up, so its box reaches the top (within 1 mm), not 70 mm.
 TEST(SurfaceCountTest, ATallObjectsTopIsReadFromHigherUp) {
