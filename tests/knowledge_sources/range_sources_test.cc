@@ -708,16 +708,18 @@ TEST(SurfaceCountTest, ATowerWhoseCameraBoxFallsShortOfItIsNotMergedWithItsNeigh
   EXPECT_NEAR(box.max().z(), 0.10, 0.001);
 }
 
-// One block (x 0.08 to 0.16) that the camera saw as two objects side by side: the first's
-// readings run on into the second's box, the scans of both find one object, and the second's
+// One block (x 0.08 to 0.16) that the camera saw as two objects side by side, the first's box
+// ending at `first_to` in x, the second's starting at `second_from`: the first's readings run on
+// into the second's box or to near it, the scans of both find one object, and the second's
 // position and box are rejected; the first's box grows over both, to be scanned again.
-TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsIsOne) {
+void ExpectTheCamerasTwoObjectsAreOne(double first_to, double second_from) {
   SimCell cell(BlocksInARow("split", {{"bar", 0.12, 0.08, 0.03, 0.04}}), "split");
   Sources ks;
   const EntityId first = cell.PostObject(
-      "bar", Vec3(0.099, 0.15, 0), Box3(Vec3(0.08, 0.135, 0), Vec3(0.118, 0.165, 0)), "vision");
-  const EntityId second = cell.PostObject(
-      "bar", Vec3(0.14, 0.15, 0), Box3(Vec3(0.119, 0.135, 0), Vec3(0.16, 0.165, 0)), "vision");
+      "bar", Vec3(0.099, 0.15, 0), Box3(Vec3(0.08, 0.135, 0), Vec3(first_to, 0.165, 0)), "vision");
+  const EntityId second =
+      cell.PostObject("bar", Vec3(0.14, 0.15, 0),
+                      Box3(Vec3(second_from, 0.135, 0), Vec3(0.16, 0.165, 0)), "vision");
   ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], first).failed);
   Snapshot s = cell.snapshot();
   EXPECT_EQ(s->Current(second, "object.bbox"), nullptr);
@@ -728,24 +730,15 @@ TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsIsOne) {
   EXPECT_NEAR(box.max().x(), 0.16, 0.001);
 }
 
-// The same block, the camera's two boxes 7 mm apart (a strip of it the camera lost): the first's
-// scans, 6 mm beyond its box, end short of the second's, with the block going on to their end;
-// it is one object all the same.
+TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsIsOne) {
+  ExpectTheCamerasTwoObjectsAreOne(0.118, 0.119);
+}
+
+// The camera's two boxes 7 mm apart (a strip of the block the camera lost): the first's scans,
+// 6 mm beyond its box, end short of the second's, with the block going on to their end; it is
+// one object all the same.
 TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsAStripApartIsOne) {
-  SimCell cell(BlocksInARow("split", {{"bar", 0.12, 0.08, 0.03, 0.04}}), "split");
-  Sources ks;
-  const EntityId first = cell.PostObject(
-      "bar", Vec3(0.099, 0.15, 0), Box3(Vec3(0.08, 0.135, 0), Vec3(0.116, 0.165, 0)), "vision");
-  const EntityId second = cell.PostObject(
-      "bar", Vec3(0.14, 0.15, 0), Box3(Vec3(0.123, 0.135, 0), Vec3(0.16, 0.165, 0)), "vision");
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], first).failed);
-  Snapshot s = cell.snapshot();
-  EXPECT_EQ(s->Current(second, "object.bbox"), nullptr);
-  EXPECT_EQ(s->Current(second, "object.position"), nullptr);
-  EXPECT_EQ(s->Current(first, "object.surface_count"), nullptr);  // scanned again first
-  const Box3 box = std::get<Box3>(s->Current(first, "object.bbox")->value);
-  EXPECT_NEAR(box.min().x(), 0.08, 0.001);
-  EXPECT_NEAR(box.max().x(), 0.16, 0.001);
+  ExpectTheCamerasTwoObjectsAreOne(0.116, 0.123);
 }
 
 // Whether a surface of `object` faces `normal` (in plan) within 1 deg and lies within 1 mm of
