@@ -8,7 +8,6 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <tuple>
 
 #include "geometry/angles.h"
 #include "geometry/polygon.h"
@@ -461,11 +460,10 @@ std::vector<EntityId> RunsOnInto(const State& state, EntityId object, const Box3
   return out;
 }
 
-// Whether the scans `r`, which cover `other`'s box, measured it as one with the object in
-// `own`: 60 % and more of what they read in the other's box (1 mm in from its sides) touches
-// the object's readings.
-bool OneObject(const ReadingGroups& r, const geometry::Box2& own, const geometry::Box2& other) {
-  const int core = r.CoreIn(own);
+// Whether the scans `r`, which cover `other`'s box, measured it as one with the object whose
+// touching readings have the root `core`: 60 % and more of what they read in the other's box
+// (1 mm in from its sides) touches the object's readings.
+bool OneObject(const ReadingGroups& r, int core, const geometry::Box2& other) {
   const geometry::Box2 inner = other.Inflated(-0.001);
   size_t read = 0, ours = 0;
   for (size_t i = 0; i < r.points.size(); ++i) {
@@ -563,14 +561,19 @@ class SurfaceCountSource final : public KnowledgeSource {
     if (!OpenOnObject(state, object, devices, batch, &laser, &box, &table)) return;
     const double margin = 0.006, spacing = 0.25 * kInch, step = 0.001;
     const double window = WindowHeight(table, box.max().z());
-    std::vector<int> counts[2];
-    std::vector<ScanPiece> pieces;
-    std::vector<std::vector<drivers::RangeReading>> lines;
-    std::vector<HeightStep> steps;
-    Box3 seen;
-    // Scans `area` (6 mm beyond it all round) along x and then y, into the lines above; false
-    // (the action failed) when the laser failed.
-    const auto scan = [&](const Box3& area) {
+    // What scans along x and then y measured: the surfaces each line crossed, the line's
+    // pieces, its readings, its jumps in height, and the extent of the pieces.
+    struct Scans {
+      std::vector<int> counts[2];
+      std::vector<ScanPiece> pieces;
+      std::vector<std::vector<drivers::RangeReading>> lines;
+      std::vector<HeightStep> steps;
+      Box3 seen;
+    };
+    // Scans `area` (6 mm beyond it all round) into `out`; false (the action failed) when the
+    // laser failed.
+    const auto scan = [&](const Box3& area, Scans* out) {
+      auto& [counts, pieces, lines, steps, seen] = *out;
       for (int axis = 0; axis < 2; ++axis) {
         const int other = 1 - axis;
         const double lo = area.min()(other) - margin, hi = area.max()(other) + margin;
@@ -612,7 +615,9 @@ class SurfaceCountSource final : public KnowledgeSource {
       }
       return true;
     };
-    if (!scan(box)) return;
+    Scans scans;
+    if (!scan(box, &scans)) return;
+    auto& [counts, pieces, lines, steps, seen] = scans;
     laser.SetTime(batch);
     const double estimate = EstimateSurfaceCount(counts[0], counts[1]);
     if (estimate == 0 || seen.empty()) {
@@ -627,19 +632,17 @@ class SurfaceCountSource final : public KnowledgeSource {
     if (const std::vector<EntityId> into = RunsOnInto(state, object, box, groups); !into.empty()) {
       Box3 both = box;
       for (EntityId o : into) both.Extend(std::get<Box3>(state.Current(o, "object.bbox")->value));
-      const auto kept = std::tuple(counts[0], counts[1], pieces, lines, steps, seen);
-      for (auto& c : counts) c.clear();
-      lines.clear();
-      if (!scan(both)) return;
+      Scans both_scans;
+      if (!scan(both, &both_scans)) return;
       laser.SetTime(batch);
-      const ReadingGroups wide = GroupReadings(lines, table);
-      const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
+      const ReadingGroups wide = GroupReadings(both_scans.lines, table);
+      const int core = wide.CoreIn(geometry::Box2(box.min().head<2>(), box.max().head<2>()));
       Box3 grown = box;
       bool merged = false;
       for (EntityId o : into) {
         const Descriptor* b = state.Current(o, "object.bbox");
         const Box3 other = std::get<Box3>(b->value);
-        if (!OneObject(wide, own, geometry::Box2(other.min().head<2>(), other.max().head<2>())))
+        if (!OneObject(wide, core, geometry::Box2(other.min().head<2>(), other.max().head<2>())))
           continue;
         const std::string why =
             "the laser measured it as one with object " + std::to_string(object);
@@ -650,7 +653,7 @@ class SurfaceCountSource final : public KnowledgeSource {
         merged = true;
       }
       if (merged) {
-        const double top = std::get<5>(kept).max().z();
+        const double top = seen.max().z();
         PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);
         batch->PostDescriptor(object, "object.bbox",
                               Box3(Vec3(grown.min().x(), grown.min().y(), table),
@@ -658,8 +661,7 @@ class SurfaceCountSource final : public KnowledgeSource {
                               b);
         return;  // scanned again in its new box
       }
-      // Apart: what the first scans measured is the object's.
-      std::tie(counts[0], counts[1], pieces, lines, steps, seen) = kept;
+      // Apart: what the first scans measured is the object's, as it stands.
     }
     // What the scans measured falls apart into pieces with the table between them (the
     // camera saw two objects close together as one): the largest piece is this object, each
@@ -2030,17 +2032,21 @@ class ViewFacesSource final : public KnowledgeSource {
       // concave (an inner corner, a notch's wall, beside the face it parallels). Measured: any
       // patch inside the model, parallel or not, took in more of a neighbour's faces where the
       // box reached over it (build/bin/generality --kind convex: 16 -> 18 over 3 deg).
-      int inside = 0;
-      bool parallel = false;
-      for (const Known& k : known)
-        parallel =
-            parallel || k.plane.normal().dot(measured.normal()) > std::cos(geometry::Radians(10));
-      for (const Vec3& x : on) {
-        bool in = parallel && BoxDistance(box, x) < 0.0015;
-        for (const Known& k : known) in = in && k.plane.SignedDistance(x) < 0.0015;
-        inside += in;
-      }
-      if (convex && inside * 10 < static_cast<int>(on.size()) * 8) {
+      const auto inside_the_model = [&] {
+        bool parallel = false;
+        for (const Known& k : known)
+          parallel =
+              parallel || k.plane.normal().dot(measured.normal()) > std::cos(geometry::Radians(10));
+        if (!parallel) return false;
+        int inside = 0;
+        for (const Vec3& x : on) {
+          bool in = BoxDistance(box, x) < 0.0015;
+          for (const Known& k : known) in = in && k.plane.SignedDistance(x) < 0.0015;
+          inside += in;
+        }
+        return inside * 10 >= static_cast<int>(on.size()) * 8;
+      };
+      if (convex && !inside_the_model()) {
         int outside = 0;
         for (const Known& k : known) {
           for (const Vec3& x : k.points) outside += measured.SignedDistance(x) > 0.003;
