@@ -1446,11 +1446,29 @@ class ViewFacesSource final : public KnowledgeSource {
     // listed faces, weighted by area and by how squarely.
     std::string why;
     std::vector<Vec3> beams = CandidateBeams(first, options);
-    // The beam tilted as far as the wrist lets it, turned `turn_rad`, first of the candidates;
-    // for a part, where the calibrated mount would take the flange past the wrist's limit, next
-    // 0.5 deg inside it.
+    // The beam tilted as far as the wrist lets it, turned `turn_rad`, first of the candidates.
+    // For a part, the limit is the flange's, and the beam the laser's through the calibrated
+    // mount (a little turned from the flange's axis): first the beam whose flange is at the
+    // wrist's very limit (a face that only a beam at the limit meets within the laser's
+    // incidence); where the arm's check refuses it, the beam at the limit, then 0.5 deg inside.
+    const auto flange_tilt = [&](const Vec3& beam) {
+      const Pose f = FlangeFor(laser.mount, Vec3::Zero(), beam);
+      return std::acos(std::clamp(f.Rotate(Vec3::UnitZ()).dot(-Vec3::UnitZ()), -1.0, 1.0));
+    };
     const auto at_the_limit_first = [&](double turn_rad) {
       std::vector<Vec3> limit;
+      if (first.part) {
+        FaceViewOptions wider = options;
+        wider.max_tilt_rad += geometry::Radians(2);
+        double tilt = options.max_tilt_rad;
+        for (int k = 0; k < 3; ++k) {
+          const Vec3 b = BeamFor(first, wider, tilt, turn_rad, nullptr);
+          if (b.norm() < 0.5) break;
+          tilt += options.max_tilt_rad - kFlangeMarginRad - flange_tilt(b);
+        }
+        const Vec3 b = BeamFor(first, wider, tilt, turn_rad, nullptr);
+        if (b.norm() > 0.5) limit.push_back(b);
+      }
       for (const double tilt :
            {options.max_tilt_rad, options.max_tilt_rad - options.part_inside_tilt_rad}) {
         const Vec3 b = BeamFor(first, options, tilt, turn_rad, nullptr);
@@ -1599,6 +1617,7 @@ class ViewFacesSource final : public KnowledgeSource {
   static constexpr size_t kMaxViews = 16;
   static constexpr size_t kMinPoints = 20;
   static constexpr double kMountTiltRad = 0.0087;
+  static constexpr double kFlangeMarginRad = 1e-4;  // inside the wrist's limit, for rounding
 
   static nlohmann::json Json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 

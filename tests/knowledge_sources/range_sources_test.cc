@@ -11,6 +11,7 @@
 
 #include "drivers/sim/scene.h"
 #include "geometry/angles.h"
+#include "knowledge_sources/common/flange.h"
 #include "knowledge_sources/integration/integrate.h"
 #include "knowledge_sources/range/sources.h"
 #include "knowledge_sources/range/surface_count.h"
@@ -927,7 +928,8 @@ struct UndercutOutcome {
   bool part_listed = false;  // a part of a face no measurement came near was asked for
   int views = 0, surfaces = 0;
   std::vector<double> part_tilts_deg;  // of the beams of the looks at the part, from straight down
-  double undercut_deg = 180;           // the model's plane nearest the undercut's, how far off
+  std::vector<double> part_flange_tilts_deg;  // of the flange (the calibrated mount) for them
+  double undercut_deg = 180;                // the model's plane nearest the undercut's, how far off
   std::vector<double> suspected_turns_deg;  // of the faces the looks suspected, from the side's
 };
 UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1) {
@@ -958,8 +960,14 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1)
   const nlohmann::json views = nlohmann::json::parse(
       std::get<JsonText>(cell.snapshot()->Current(o, "object.views")->value).text);
   for (const nlohmann::json& v : views) {
-    if (v.value("focused", false) && v.contains("beam") && v["face"]["point"][2] < 0.015)
-      out.part_tilts_deg.push_back(geometry::Degrees(std::acos(-v["beam"][2].get<double>())));
+    if (v.value("focused", false) && v.contains("beam") && v["face"]["point"][2] < 0.015) {
+      const Vec3 beam(v["beam"][0], v["beam"][1], v["beam"][2]);
+      out.part_tilts_deg.push_back(geometry::Degrees(std::acos(-beam.z())));
+      const geometry::Pose flange =
+          knowledge_sources::FlangeFor(*cell.arm->Mount("range"), Vec3::Zero(), beam);
+      out.part_flange_tilts_deg.push_back(
+          geometry::Degrees(std::acos(-flange.Rotate(Vec3::UnitZ()).z())));
+    }
     for (const nlohmann::json& f : v.value("suspected_faces", nlohmann::json::array())) {
       const nlohmann::json& normal = f["normal"];
       out.suspected_turns_deg.push_back(
@@ -998,20 +1006,24 @@ TEST(ViewFacesTest, AnUndercutTurnedFromTheSideAboveItIsFoundByATurnedLookAtTheP
   ExpectTheUndercutFound(35, 35);
 }
 
-// The look at a part takes the beam to the wrist's own limit, 60 deg from straight down (the arm's
-// check of the flange's pose decides, not a margin on the beam), or half a degree inside it where
-// the calibrated mount would take the flange past it: an undercut under a side is met up to
-// 0.5 deg more squarely than with the beam always at 59.5 deg. Generated convex objects, 3 draws
-// of 200 (seeds 1000-): 63 -> 65 % exact.
-TEST(ViewFacesTest, ALookAtAPartIsTiltedToTheWristsLimit) {
-  // Seed 3: the laser's calibration lets the flange reach the limit (seeds 1, 2 and 6 do not,
-  // and their looks are at 59.5 deg).
-  const UndercutOutcome r = ExploreUndercut(35, 0, 3);
-  ASSERT_FALSE(r.part_tilts_deg.empty());
-  const double steepest = *std::max_element(r.part_tilts_deg.begin(), r.part_tilts_deg.end());
-  EXPECT_NEAR(steepest, 60.0, 0.01);
-  EXPECT_EQ(r.surfaces, 7);
-  EXPECT_LT(r.undercut_deg, 2.0);
+// The look at a part takes the flange to the wrist's own limit, 60 deg from straight down (the
+// arm's check of the flange's pose decides, not a margin on the beam): the beam is the laser's
+// through the calibrated mount, turned a little from the flange's axis, so the beam that puts the
+// flange there is found (within 0.01 deg) whichever way the calibration turns it; the beam at 60
+// deg and then at 59.5 are what is left where the arm's check refuses that. An undercut 39.8 deg
+// below the horizontal is met at 69.8 deg with the flange at the limit, within the laser's 70;
+// with the beam at 60 or 59.5 the flange stopped 0.03 to 0.39 deg short (by the seed's
+// calibration), and with seeds 1 and 3 the laser met the undercut beyond 70 deg: 6 surfaces.
+TEST(ViewFacesTest, ALookAtAPartPutsTheFlangeAtTheWristsLimit) {
+  for (const int seed : {1, 2, 3, 6}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const UndercutOutcome r = ExploreUndercut(39.8, 0, seed);
+    ASSERT_FALSE(r.part_flange_tilts_deg.empty());
+    EXPECT_NEAR(*std::max_element(r.part_flange_tilts_deg.begin(), r.part_flange_tilts_deg.end()),
+                60.0, 0.01);
+    EXPECT_EQ(r.surfaces, 7);
+    EXPECT_LT(r.undercut_deg, 2.0);
+  }
 }
 
 // An undercut 38 deg below the horizontal turned 20 deg from the side above it is met at 70.5 deg
