@@ -2024,12 +2024,35 @@ class ViewFacesSource final : public KnowledgeSource {
         double off = 0;
         for (const Vec3& x : on) off += std::abs(was.SignedDistance(x));
         off /= static_cast<double>(on.size());
-        // A plane within what the view itself can tell is verified as it stands (a view at a
-        // steep incidence is no better than a squarer measurement); one farther off is replaced.
+        // A plane within what the view itself can tell is verified, and known as well as the
+        // two measurements together tell: their inverse-variance weighted mean (the offsets
+        // compared at the patch's middle; a view at a steep incidence weighs less, its normal
+        // known no better than the mount's tilt there), its sigmas no smaller than the
+        // calibration's share (or the earlier measurement's, where that was squarer). Kept as
+        // it stood, with the sigmas of one small patch, two corners the views saw 10 mm apart
+        // could not be told apart (build/bin/generality --noise-seeds 3: convex 79 -> 81 %
+        // exact, the normal error's median 0.25 -> 0.13 deg). One farther off is replaced.
         if (was.AngleTo(measured) < std::max(geometry::Radians(1.0), 2 * sigma_n) && off < 0.0008) {
-          if (old->status != DescriptorStatus::kVerified)
-            batch->ChangeStatus(old->id, DescriptorStatus::kVerified,
-                                "confirmed by a view of the laser (range.view_faces)");
+          const PostOptions view_sigmas = PlaneOptions(baseline);
+          const std::vector<double>& c = old->uncertainty.covariance;
+          const double vn_old = c.size() == 4 && c[0] > 0 ? c[0] : 1e-4;
+          const double vd_old = c.size() == 4 && c[3] > 0 ? c[3] : 1e-6;
+          const double vn_view = std::max(view_sigmas.uncertainty.covariance[0], sigma_n * sigma_n);
+          const double vd_view = view_sigmas.uncertainty.covariance[3];
+          const Vec3 n = (was.normal() / vn_old + measured.normal() / vn_view).normalized();
+          Vec3 middle = Vec3::Zero();
+          for (const Vec3& x : on) middle += x / static_cast<double>(on.size());
+          const double shift =
+              (was.SignedDistance(middle) / vd_old + measured.SignedDistance(middle) / vd_view) /
+              (1 / vd_old + 1 / vd_view);
+          PostOptions p = PostOptions::WithStatus(DescriptorStatus::kVerified);
+          p.uncertainty.covariance = {
+              std::max(1 / (1 / vn_old + 1 / vn_view),
+                       std::min(vn_old, std::max(4e-6, sigma_n * sigma_n))),
+              0, 0, std::max(1 / (1 / vd_old + 1 / vd_view), std::min(vd_old, 0.0002 * 0.0002))};
+          p.supersedes = old->id;
+          batch->PostDescriptor(same, "surface.plane", *Plane::Create(n, n.dot(middle - shift * n)),
+                                p);
           // Where the view saw it joins where it was measured (what the integration asks of
           // the parts of a face that nothing came near).
           PostPoints(state, same, measured, on, batch);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -424,6 +425,62 @@ TEST(ViewFacesTest, EveryFaceOfASlopedAndUndercutBlockIsMeasuredAndVerified) {
     if (p == nullptr || p->provenance.knowledge_source != "range.view_faces") continue;
     EXPECT_GE(TrueFaceOf(truth, std::get<std::vector<Vec3>>(p->value)), 0);
   }
+}
+
+// A block with a face sloping 35 degrees: the coarse scans find its surfaces and the three-point
+// patch measures both, the top and the slope (range.surface_normal: a small patch, its normal
+// known to about a degree); then the views go on until none is left. A view that confirms a plane
+// verifies it with what the two measurements tell together, weighted by their sigmas: the plane the
+// patch knew least (the slope's, its patch seen at a steep incidence) is known at least twice as
+// well, and each lies within 0.5 deg of its face (a view farther off replaces the patch's plane).
+// Before, a confirmed plane was verified as the patch measured it, with the patch's sigmas (and two
+// corners the views saw 10 mm apart merged into one).
+TEST(ViewFacesTest, AConfirmedPlaneIsKnownAsWellAsBothMeasurementsTell) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "confirm",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "block", "shape": {"type": "halfspaces", "planes": [
+      [1, 0, 0, 0.03], [-1, 0, 0, 0.03], [0, 1, 0, 0.025], [0, -1, 0, 0.025],
+      [0, 0, 1, 0.04], [0, 0, -1, 0], )" +
+                   PlaneText(55, 0, 0.03) + R"(]},
+      "pose": {"position": [0.15, 0.15, 0], "rpy_deg": [0, 0, 20]}}]})",
+               "confirm");
+  const EntityId o = PostSeenObject(cell, 0);
+  Sources ks;
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  std::map<EntityId, double> patch_sigma_deg;  // of each surface the patch measured
+  for (EntityId surface : ks["range.surface_normal"].Targets(*cell.snapshot())) {
+    if (cell.RunOn(ks["range.surface_normal"], surface).failed) continue;
+    const Descriptor* p = cell.snapshot()->Current(surface, "surface.plane");
+    ASSERT_NE(p, nullptr);
+    patch_sigma_deg[surface] = geometry::Degrees(std::sqrt(p->uncertainty.covariance[0]));
+  }
+  ASSERT_EQ(patch_sigma_deg.size(), 2u);  // the top and the slope
+  ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  for (int views = 0; views < 12 && !ks["range.view_faces"].Targets(*cell.snapshot()).empty();
+       ++views) {
+    ASSERT_FALSE(cell.RunOn(ks["range.view_faces"], o).failed);
+    ASSERT_TRUE(integration::IntegrateObject(*cell.bb, cell.session, o).ok());
+  }
+  const drivers::sim::TruthObject truth = *drivers::sim::GroundTruth(cell.scene.objects[0]);
+  Snapshot s = cell.snapshot();
+  int confirmed = 0;
+  double largest = 0;
+  for (const auto& [surface, sigma_deg] : patch_sigma_deg) largest = std::max(largest, sigma_deg);
+  for (const auto& [surface, sigma_deg] : patch_sigma_deg) {
+    const Descriptor* p = s->Current(surface, "surface.plane");
+    if (p == nullptr || p->status != DescriptorStatus::kVerified) continue;
+    ++confirmed;
+    const Plane& plane = std::get<Plane>(p->value);
+    const double after_deg = geometry::Degrees(std::sqrt(p->uncertainty.covariance[0]));
+    if (sigma_deg == largest) {
+      EXPECT_LT(after_deg, sigma_deg / 2) << "surface " << surface;
+    }
+    double best = 180;
+    for (const Plane& face : truth.polyhedron.planes)
+      best = std::min(best, geometry::Degrees(plane.AngleTo(face)));
+    EXPECT_LT(best, 0.5) << "surface " << surface << " (" << plane.normal().transpose() << ")";
+  }
+  EXPECT_EQ(confirmed, 2);
 }
 
 // A block whose face on its -y side is undercut 28 degrees below the horizon and turned 35
