@@ -1618,6 +1618,7 @@ class ViewFacesSource final : public KnowledgeSource {
   static constexpr size_t kMinPoints = 20;
   static constexpr double kMountTiltRad = 0.0087;
   static constexpr double kFlangeMarginRad = 1e-4;  // inside the wrist's limit, for rounding
+  static constexpr double kReadDistanceM = 0.1;     // from the laser's window to what it reads
 
   static nlohmann::json Json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -2030,7 +2031,7 @@ class ViewFacesSource final : public KnowledgeSource {
         // known no better than the mount's tilt there), its sigmas no smaller than the
         // calibration's share (or the earlier measurement's, where that was squarer). Kept as
         // it stood, with the sigmas of one small patch, two corners the views saw 10 mm apart
-        // could not be told apart (build/bin/generality --noise-seeds 3: convex 79 -> 81 %
+        // could not be told apart (build/bin/generality --noise-seeds 3: convex 79 -> 80 %
         // exact, the normal error's median 0.25 -> 0.13 deg). One farther off is replaced.
         if (was.AngleTo(measured) < std::max(geometry::Radians(1.0), 2 * sigma_n) && off < 0.0008) {
           const PostOptions view_sigmas = PlaneOptions(baseline);
@@ -2038,7 +2039,10 @@ class ViewFacesSource final : public KnowledgeSource {
           const double vn_old = c.size() == 4 && c[0] > 0 ? c[0] : 1e-4;
           const double vd_old = c.size() == 4 && c[3] > 0 ? c[3] : 1e-6;
           const double vn_view = std::max(view_sigmas.uncertainty.covariance[0], sigma_n * sigma_n);
-          const double vd_view = view_sigmas.uncertainty.covariance[3];
+          // The mount's tilt moves what the beam reads, some 100 mm from the window, sideways
+          // as well: the offset is known no better than that share of it either.
+          const double vd_view =
+              view_sigmas.uncertainty.covariance[3] + std::pow(kReadDistanceM * sigma_n, 2);
           const Vec3 n = (was.normal() / vn_old + measured.normal() / vn_view).normalized();
           Vec3 middle = Vec3::Zero();
           for (const Vec3& x : on) middle += x / static_cast<double>(on.size());
