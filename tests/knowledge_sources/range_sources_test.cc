@@ -984,8 +984,9 @@ TEST(ViewFacesTest, ReadingsBeyondWhereAFaceWasMeasuredDoNotRejectIt) {
 struct UndercutOutcome {
   bool part_listed = false;  // a part of a face no measurement came near was asked for
   int views = 0, surfaces = 0;
-  std::vector<double> part_tilts_deg;  // of the beams of the looks at the part, from straight down
-  std::vector<double> part_flange_tilts_deg;  // of the flange (the calibrated mount) for them
+  // Of the flange (the laser's beam through the calibrated mount) for the looks at the part,
+  // from straight down.
+  std::vector<double> part_flange_tilts_deg;
   double undercut_deg = 180;                // the model's plane nearest the undercut's, how far off
   std::vector<double> suspected_turns_deg;  // of the faces the looks suspected, from the side's
 };
@@ -1019,7 +1020,6 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1)
   for (const nlohmann::json& v : views) {
     if (v.value("focused", false) && v.contains("beam") && v["face"]["point"][2] < 0.015) {
       const Vec3 beam(v["beam"][0], v["beam"][1], v["beam"][2]);
-      out.part_tilts_deg.push_back(geometry::Degrees(std::acos(-beam.z())));
       const geometry::Pose flange =
           knowledge_sources::FlangeFor(*cell.arm->Mount("range"), Vec3::Zero(), beam);
       out.part_flange_tilts_deg.push_back(
