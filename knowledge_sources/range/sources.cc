@@ -460,6 +460,57 @@ std::vector<EntityId> RunsOnInto(const State& state, EntityId object, const Box3
   return out;
 }
 
+// Grows `box` where the object's readings run on to the end of the scans, `margin` beyond it:
+// three readings or more touching those in the box, within 1.5 mm of the scans' end on a side
+// and in no other object's box, grow it 30 mm that way, within the workspace's `cell`, and mark
+// that side in `grown` ([axis][low side, high side]). The camera's box is the silhouette of
+// what it sees bright, on the table: the top of a tall object away from under the camera is
+// seen shifted outward, and its near side lies outside. False when the readings end inside on
+// every side (or the box is at the workspace's edge there).
+bool GrowWhereReadingsRunOn(const State& state, EntityId object, const Box3& cell, double margin,
+                            const ReadingGroups& r, Box3* box, bool grown[2][2]) {
+  constexpr double kAtEnd = 0.0015, kGrowth = 0.030;
+  constexpr int kReadings = 3;
+  const geometry::Box2 own(box->min().head<2>(), box->max().head<2>());
+  // The object's readings: those touching the most in its box or, with none there (the
+  // camera's box of a tall top in a corner of the cell can lie nearly all beside the object),
+  // in the margin the scans reach beyond it.
+  int core = r.CoreIn(own);
+  if (core < 0) core = r.CoreIn(own.Inflated(margin));
+  std::vector<geometry::Box2> others;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
+    if (b == nullptr) continue;
+    const Box3 other = std::get<Box3>(b->value);
+    others.emplace_back(other.min().head<2>(), other.max().head<2>());
+  }
+  int at_end[2][2] = {{0, 0}, {0, 0}};
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    const geometry::Vec2 q = r.points[i].head<2>();
+    if (r.touching[i] != core ||
+        std::any_of(others.begin(), others.end(), [&](const auto& o) { return o.Contains(q); }))
+      continue;
+    for (int k = 0; k < 2; ++k) {
+      at_end[k][0] += q(k) < box->min()(k) - margin + kAtEnd;
+      at_end[k][1] += q(k) > box->max()(k) + margin - kAtEnd;
+    }
+  }
+  Vec3 lo = box->min(), hi = box->max();
+  bool any = false;
+  for (int k = 0; k < 2; ++k) {
+    if (at_end[k][0] >= kReadings && lo(k) - cell.min()(k) > 0.002) {
+      lo(k) = std::max(cell.min()(k), lo(k) - kGrowth);
+      any = grown[k][0] = true;
+    }
+    if (at_end[k][1] >= kReadings && cell.max()(k) - hi(k) > 0.002) {
+      hi(k) = std::min(cell.max()(k), hi(k) + kGrowth);
+      any = grown[k][1] = true;
+    }
+  }
+  if (any) *box = Box3(lo, hi);
+  return any;
+}
+
 // Whether the scans `r`, which cover `other`'s box, measured it as one with the object whose
 // touching readings have the root `core`: 60 % and more of what they read in the other's box
 // (1 mm in from its sides) touches the object's readings.
@@ -619,13 +670,13 @@ class SurfaceCountSource final : public KnowledgeSource {
     if (!scan(box, &scans)) return;
     auto& [counts, pieces, lines, steps, seen] = scans;
     laser.SetTime(batch);
-    const double estimate = EstimateSurfaceCount(counts[0], counts[1]);
+    double estimate = EstimateSurfaceCount(counts[0], counts[1]);
     if (estimate == 0 || seen.empty()) {
       return batch->Fail(
           FailureKind::kTargetGone,
           "target vanished: no scan line found anything above the table in the object's box");
     }
-    const ReadingGroups groups = GroupReadings(lines, table);
+    ReadingGroups groups = GroupReadings(lines, table);
     // The readings run on into the box of an object the camera saw beside this one: the scans
     // look at both boxes, and where they measure the two as one object the other is this one
     // (its position and box rejected, this box grown over it, for scans again).
@@ -662,6 +713,24 @@ class SurfaceCountSource final : public KnowledgeSource {
         return;  // scanned again in its new box
       }
       // Apart: what the first scans measured is the object's, as it stands.
+    }
+    // The readings run on to the scans' end: the object goes on beyond the camera's box, which
+    // grows that way and is scanned again (three times at most).
+    bool grown[2][2] = {{false, false}, {false, false}};
+    if (const Entity* ws = state.AncestorOfKind(object, EntityKind::kWorkspace)) {
+      if (const Descriptor* bounds = state.Current(ws->id, "workspace.bounds")) {
+        const Box3 cell = std::get<Box3>(bounds->value);
+        for (int i = 0;
+             i < 3 && GrowWhereReadingsRunOn(state, object, cell, margin, groups, &box, grown);
+             ++i) {
+          Scans again;
+          if (!scan(box, &again)) return;
+          laser.SetTime(batch);
+          scans = std::move(again);
+          groups = GroupReadings(lines, table);
+        }
+        estimate = EstimateSurfaceCount(counts[0], counts[1]);
+      }
     }
     // What the scans measured falls apart into pieces with the table between them (the
     // camera saw two objects close together as one): the largest piece is this object, each
@@ -709,9 +778,14 @@ class SurfaceCountSource final : public KnowledgeSource {
       if (!own.empty()) seen = own;
     }
     // The 3-D box: the camera's outline (which sees steep sides the beam cannot) and what the
-    // scans measured, from the table up to the highest reading.
-    Box3 bbox(Vec3(box.min().x(), box.min().y(), table),
-              Vec3(box.max().x(), box.max().y(), seen.max().z()));
+    // scans measured, from the table up to the highest reading; on a side the camera's box fell
+    // short of (grown above), what the scans measured and 2 mm.
+    Vec3 lo(box.min().x(), box.min().y(), table), hi(box.max().x(), box.max().y(), seen.max().z());
+    for (int k = 0; k < 2; ++k) {
+      if (grown[k][0]) lo(k) = seen.min()(k) - 0.002;
+      if (grown[k][1]) hi(k) = seen.max()(k) + 0.002;
+    }
+    Box3 bbox(lo, hi);
     bbox.Extend(Vec3(seen.min().x(), seen.min().y(), table));
     bbox.Extend(Vec3(seen.max().x(), seen.max().y(), seen.max().z()));
     PostOptions b = PostOptions::Superseding(state.Current(object, "object.bbox")->id);

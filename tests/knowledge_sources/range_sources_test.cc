@@ -766,6 +766,58 @@ TEST(SurfaceCountTest, ATowerWhoseCameraBoxFallsShortOfItIsNotMergedWithItsNeigh
   EXPECT_NEAR(box.max().z(), 0.10, 0.001);
 }
 
+// A tower 91 mm tall near the workspace's corner (x 0.008 to 0.068, y 0.207 to 0.239), its
+// camera box as the camera saw it in random-convex-1070: its top, seen from above the middle
+// of the cell, falls outward on the table, 21 mm short of the tower's +x side and 11 mm of its
+// -y side. The scans' readings run on to their end on those two sides; the box grows that way
+// and is scanned again until the readings end on the table, in the one action: the box posted
+// holds the tower, within 2.5 mm of each side it was short of, and the count with it.
+TEST(SurfaceCountTest, ATowerRunningOnBeyondItsCameraBoxGetsABoxThatHoldsIt) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "corner-tower",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "tower", "shape": {"type": "box", "size": [0.06, 0.032, 0.091]},
+      "pose": {"position": [0.038, 0.223, 0], "rpy_deg": [0, 0, 0]}}]})",
+               "corner-tower");
+  Sources ks;
+  const EntityId o =
+      cell.PostObject("tower", Vec3(0.024, 0.241, 0),
+                      Box3(Vec3(0.0018, 0.218, 0), Vec3(0.0474, 0.263, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(o, "object.surface_count"), nullptr);
+  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  EXPECT_NEAR(box.max().x(), 0.068, 0.0025);
+  EXPECT_NEAR(box.min().y(), 0.207, 0.0025);
+  EXPECT_LT(box.min().x(), 0.0085);
+  EXPECT_GT(box.max().y(), 0.2385);
+  EXPECT_NEAR(box.max().z(), 0.091, 0.001);
+}
+
+// A tower 103 mm tall turned 242 deg near the cell's far corner, its camera box as the camera
+// saw it in random-convex-1039: 25 mm beside the tower toward the corner, the scans' margin
+// only grazing it (none of their readings on the tower lies in the box). The readings in the
+// margin are the object's all the same: the box grows toward the tower until it holds it,
+// within 2.5 mm of its near sides.
+TEST(SurfaceCountTest, ATowerItsCameraBoxLiesNearlyBesideGetsABoxThatHoldsIt) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "far-corner-tower",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [{"id": "tower", "shape": {"type": "box", "size": [0.0194, 0.0464, 0.103]},
+      "pose": {"position": [0.265, 0.2447, 0], "rpy_deg": [0, 0, 241.88]}}]})",
+               "far-corner-tower");
+  Sources ks;
+  const Box3 truth = drivers::sim::GroundTruth(cell.scene.objects[0])->polyhedron.Bounds();
+  const EntityId o =
+      cell.PostObject("tower", Vec3(0.285, 0.281, 0),
+                      Box3(Vec3(0.266, 0.2596, 0), Vec3(0.3033, 0.3017, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(o, "object.surface_count"), nullptr);
+  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  EXPECT_NEAR(box.min().x(), truth.min().x(), 0.0025);
+  EXPECT_NEAR(box.min().y(), truth.min().y(), 0.0025);
+  EXPECT_NEAR(box.max().z(), 0.103, 0.001);
+}
+
 // One block (x 0.08 to 0.16) that the camera saw as two objects side by side, the first's box
 // ending at `first_to` in x, the second's starting at `second_from`: the first's readings run on
 // into the second's box or to near it, the scans of both find one object, and the second's
