@@ -548,13 +548,24 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
     for (int i : members) in += own.Contains(points[i].head<2>());
     if (in > most) most = in, main = root;
   }
-  for (const auto& [root, members] : groups) {
-    if (root == main) continue;
-    for (int i : members) stray->push_back(points[i]);
-  }
   for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
     const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
     if (b != nullptr) others.push_back(std::get<Box3>(b->value));
+  }
+  // Besides the other groups, the readings of the object's own group that lie beyond its box,
+  // in another object's, apart from those it measured in its own box (joined to them only along
+  // a line, over a stretch without readings: the shade at the foot of a tall neighbour).
+  const int core = r.CoreIn(own);
+  for (const auto& [root, members] : groups) {
+    for (int i : members) {
+      const geometry::Vec2 q = points[i].head<2>();
+      if (root != main ||
+          (r.touching[i] != core && !own.Contains(q) &&
+           std::any_of(others.begin(), others.end(), [&](const Box3& o) {
+             return geometry::Box2(o.min().head<2>(), o.max().head<2>()).Contains(q);
+           })))
+        stray->push_back(points[i]);
+    }
   }
   std::vector<std::vector<int>> big;
   for (auto& [root, members] : groups) {

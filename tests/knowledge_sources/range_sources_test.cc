@@ -818,6 +818,53 @@ TEST(SurfaceCountTest, ATowerItsCameraBoxLiesNearlyBesideGetsABoxThatHoldsIt) {
   EXPECT_NEAR(box.max().z(), 0.103, 0.001);
 }
 
+// The two objects of random-convex-1002 that stand 12-17 mm apart: a tower 100 mm tall and a
+// block 61 mm tall before it, each with the box the camera gave it (the tower's reaching down
+// to y = 0.1897, the block's up to 0.1987), the tower's as high as its first scans measured it
+// (they look down from higher up then). The tower's scans reach 6 mm beyond its box, onto
+// the block's top; along the lines in y, the shade at the tower's foot leaves no table reading
+// between the two, which joins them. Those readings lie beyond the tower's box, in the block's,
+// apart from the tower's own: no surface of the tower holds any of them (y under 0.195).
+TEST(SurfaceCountTest, ANeighboursReadingsJoinedAlongALineAreNoPartOfTheObjectsSurfaces) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "shade",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "block", "pose": {"position": [0.0726, 0.1313, 0.0], "rpy_deg": [0.0, 0.0, 39.65]},
+       "shape": {"type": "halfspaces", "planes": [[1.0, 0.0, 0.0, 0.04292],
+         [-1.0, 0.0, 0.0, 0.04292], [0.0, 1.0, 0.0, 0.04843], [0.0, -1.0, 0.0, 0.04843],
+         [0.0, 0.0, 1.0, 0.06119], [0.0, 0.0, -1.0, 0.0], [0.45584, -0.29204, 0.84079, 0.07485],
+         [-0.609, 0.49124, -0.62274, 0.02866], [0.845, 0.23483, -0.48045, 0.03501],
+         [0.07327, 0.76688, 0.63759, 0.06639], [-0.78582, 0.41454, 0.45896, 0.05337],
+         [-0.39158, -0.19991, 0.89817, 0.07093], [0.64943, -0.42828, -0.62835, 0.03888],
+         [0.58538, 0.76763, -0.26092, 0.04516], [-0.56194, -0.76094, -0.32434, 0.05022]]}},
+      {"id": "tower", "pose": {"position": [0.1036, 0.2411, 0.0], "rpy_deg": [0.0, 0.0, 82.9]},
+       "shape": {"type": "halfspaces", "planes": [[1.0, 0.0, 0.0, 0.0343],
+         [-1.0, 0.0, 0.0, 0.0343], [0.0, 1.0, 0.0, 0.03994], [0.0, -1.0, 0.0, 0.03994],
+         [0.0, 0.0, 1.0, 0.0999], [0.0, 0.0, -1.0, 0.0], [-0.34828, 0.29473, 0.88985, 0.07966],
+         [0.73844, 0.6354, -0.22576, 0.02402], [-0.86864, 0.20469, 0.45119, 0.05364],
+         [-0.66483, -0.4943, -0.56006, 0.02416], [0.28877, -0.77006, 0.56888, 0.08985],
+         [0.46109, 0.88649, 0.03912, 0.04285], [0.77217, 0.09732, -0.62792, 0.00701]]}}]})",
+               "shade");
+  Sources ks;
+  cell.PostObject("block", Vec3(0.076, 0.128, 0),
+                  Box3(Vec3(0.0161, 0.0576, 0), Vec3(0.1354, 0.1987, 0)), "vision");
+  const EntityId tower =
+      cell.PostObject("tower", Vec3(0.095, 0.246, 0),
+                      Box3(Vec3(0.0418, 0.1897, 0), Vec3(0.1477, 0.3032, 0.0999)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], tower).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(tower, "object.surface_count"), nullptr);
+  int points = 0;
+  for (EntityId surface : s->Children(tower, EntityKind::kSurface)) {
+    for (const Vec3& p :
+         std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value)) {
+      EXPECT_GT(p.y(), 0.195) << "a point of surface " << surface << " on the block";
+      ++points;
+    }
+  }
+  EXPECT_GT(points, 100);
+}
+
 // One block (x 0.08 to 0.16) that the camera saw as two objects side by side, the first's box
 // ending at `first_to` in x, the second's starting at `second_from`: the first's readings run on
 // into the second's box or to near it, the scans of both find one object, and the second's
