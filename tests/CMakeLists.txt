@@ -73,6 +73,7 @@ aex_test(scheduler_tests
   LIBS aex_scheduler nlohmann_json::nlohmann_json)
 aex_test(exploration_tests
   SOURCES exploration/engine_test.cc exploration/recovery_test.cc exploration/haptic_test.cc
+          exploration/views_test.cc
   LIBS aex_exploration aex_daemon nlohmann_json::nlohmann_json)
 target_compile_definitions(exploration_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
 add_dependencies(exploration_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)

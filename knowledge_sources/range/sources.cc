@@ -1565,9 +1565,13 @@ class ViewFacesSource final : public KnowledgeSource {
     // What hides in a part of a face that nothing measured is a face turned farther from the
     // sensor than the one around it (an undercut below a side).
     if (first.part) at_the_limit_first(0);
+    // A turned look: 40 deg to the one side, then the other; where the arm cannot take the
+    // beam so far turned (a face near the cell's edge), 30 and then 20 deg (not the direction
+    // of the looks before, which found nothing new).
     if (looks > 0) {
       const double turn_deg = looks == 1 ? 40 : -40;
-      at_the_limit_first(geometry::Radians(turn_deg));
+      for (const double share : {0.5, 0.75, 1.0})
+        at_the_limit_first(geometry::Radians(share * turn_deg));
       view["turn_deg"] = turn_deg;
     }
     if (beams.empty()) {
@@ -1612,7 +1616,7 @@ class ViewFacesSource final : public KnowledgeSource {
     Pose start;
     std::string blocked;
     int tries = 0;
-    for (size_t k = 0; k < order.size() && k < 8 && !planned && tries < 3; ++k) {
+    for (size_t k = 0; k < order.size() && k < 12 && !planned && tries < 3; ++k) {
       const Vec3& beam = beams[order[k].second];
       std::vector<FaceToView> seen;
       for (const FaceToView& f : pending) {
