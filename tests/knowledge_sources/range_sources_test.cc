@@ -680,6 +680,16 @@ TEST(SurfaceCountTest, TwoBlocksTheCameraSawAsOneAreTwoObjects) {
   EXPECT_EQ(s->Current(o, "object.surface_count"), nullptr);
 }
 
+// The measured points of the object's surfaces, all together.
+std::vector<Vec3> SurfacePoints(const Snapshot& s, EntityId object) {
+  std::vector<Vec3> out;
+  for (EntityId surface : s->Children(object, EntityKind::kSurface)) {
+    const auto& points = std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value);
+    out.insert(out.end(), points.begin(), points.end());
+  }
+  return out;
+}
+
 // Two blocks of one height 8 mm apart, the camera's box 6 mm wider than the first: the coarse
 // scans reach 6 mm beyond that, 4 mm over the second's edge, too little to be an object of its
 // own. None of those readings becomes part of the first's surfaces (its top grouped with the
@@ -693,15 +703,9 @@ TEST(SurfaceCountTest, ANeighboursEdgeInTheScansMarginIsNoPartOfTheObjectsSurfac
   ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
   Snapshot s = cell.snapshot();
   EXPECT_EQ(s->EntitiesOfKind(EntityKind::kObject).size(), 1u);
-  int points = 0;
-  for (EntityId surface : s->Children(o, EntityKind::kSurface)) {
-    for (const Vec3& p :
-         std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value)) {
-      EXPECT_LT(p.x(), 0.1405) << "a point of surface " << surface << " on the neighbour";
-      ++points;
-    }
-  }
-  EXPECT_GT(points, 100);
+  const std::vector<Vec3> points = SurfacePoints(s, o);
+  for (const Vec3& p : points) EXPECT_LT(p.x(), 0.1405) << "a point on the neighbour";
+  EXPECT_GT(points.size(), 100u);
 }
 
 // A scene of blocks on the line y = 0.15, each {id, x, size in x, size in y, height}.
@@ -766,6 +770,33 @@ TEST(SurfaceCountTest, ATowerWhoseCameraBoxFallsShortOfItIsNotMergedWithItsNeigh
   EXPECT_NEAR(box.max().z(), 0.10, 0.001);
 }
 
+// A scene of boxes, each {id, x, y, yaw in deg, size in x, y and z}.
+std::string BlocksAt(
+    const char* name,
+    const std::vector<std::tuple<const char*, double, double, double, double, double, double>>&
+        blocks) {
+  nlohmann::json objects = nlohmann::json::array();
+  for (const auto& [id, x, y, yaw, sx, sy, sz] : blocks) {
+    objects.push_back({{"id", id},
+                       {"shape", {{"type", "box"}, {"size", {sx, sy, sz}}}},
+                       {"pose", {{"position", {x, y, 0}}, {"rpy_deg", {0, 0, yaw}}}}});
+  }
+  return nlohmann::json{{"format", "aex-scene/1"},
+                        {"name", name},
+                        {"workspace", {{"min", {0, 0, 0}}, {"max", {0.305, 0.305, 0.2}}}},
+                        {"objects", objects}}
+      .dump();
+}
+
+// The box range.surface_count leaves the object with; the count is posted with it.
+Box3 BoxAfterTheCount(SimCell& cell, EntityId o) {
+  Sources ks;
+  EXPECT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
+  Snapshot s = cell.snapshot();
+  EXPECT_NE(s->Current(o, "object.surface_count"), nullptr);
+  return std::get<Box3>(s->Current(o, "object.bbox")->value);
+}
+
 // A tower 91 mm tall near the workspace's corner (x 0.008 to 0.068, y 0.207 to 0.239), its
 // camera box as the camera saw it in random-convex-1070: its top, seen from above the middle
 // of the cell, falls outward on the table, 21 mm short of the tower's +x side and 11 mm of its
@@ -773,19 +804,11 @@ TEST(SurfaceCountTest, ATowerWhoseCameraBoxFallsShortOfItIsNotMergedWithItsNeigh
 // and is scanned again until the readings end on the table, in the one action: the box posted
 // holds the tower, within 2.5 mm of each side it was short of, and the count with it.
 TEST(SurfaceCountTest, ATowerRunningOnBeyondItsCameraBoxGetsABoxThatHoldsIt) {
-  SimCell cell(R"({"format": "aex-scene/1", "name": "corner-tower",
-    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
-    "objects": [{"id": "tower", "shape": {"type": "box", "size": [0.06, 0.032, 0.091]},
-      "pose": {"position": [0.038, 0.223, 0], "rpy_deg": [0, 0, 0]}}]})",
+  SimCell cell(BlocksAt("corner-tower", {{"tower", 0.038, 0.223, 0, 0.06, 0.032, 0.091}}),
                "corner-tower");
-  Sources ks;
-  const EntityId o =
-      cell.PostObject("tower", Vec3(0.024, 0.241, 0),
-                      Box3(Vec3(0.0018, 0.218, 0), Vec3(0.0474, 0.263, 0)), "vision");
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
-  Snapshot s = cell.snapshot();
-  ASSERT_NE(s->Current(o, "object.surface_count"), nullptr);
-  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  const Box3 box = BoxAfterTheCount(
+      cell, cell.PostObject("tower", Vec3(0.024, 0.241, 0),
+                            Box3(Vec3(0.0018, 0.218, 0), Vec3(0.0474, 0.263, 0)), "vision"));
   EXPECT_NEAR(box.max().x(), 0.068, 0.0025);
   EXPECT_NEAR(box.min().y(), 0.207, 0.0025);
   EXPECT_LT(box.min().x(), 0.0085);
@@ -799,20 +822,13 @@ TEST(SurfaceCountTest, ATowerRunningOnBeyondItsCameraBoxGetsABoxThatHoldsIt) {
 // margin are the object's all the same: the box grows toward the tower until it holds it,
 // within 2.5 mm of its near sides.
 TEST(SurfaceCountTest, ATowerItsCameraBoxLiesNearlyBesideGetsABoxThatHoldsIt) {
-  SimCell cell(R"({"format": "aex-scene/1", "name": "far-corner-tower",
-    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
-    "objects": [{"id": "tower", "shape": {"type": "box", "size": [0.0194, 0.0464, 0.103]},
-      "pose": {"position": [0.265, 0.2447, 0], "rpy_deg": [0, 0, 241.88]}}]})",
-               "far-corner-tower");
-  Sources ks;
+  SimCell cell(
+      BlocksAt("far-corner-tower", {{"tower", 0.265, 0.2447, 241.88, 0.0194, 0.0464, 0.103}}),
+      "far-corner-tower");
   const Box3 truth = drivers::sim::GroundTruth(cell.scene.objects[0])->polyhedron.Bounds();
-  const EntityId o =
-      cell.PostObject("tower", Vec3(0.285, 0.281, 0),
-                      Box3(Vec3(0.266, 0.2596, 0), Vec3(0.3033, 0.3017, 0)), "vision");
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], o).failed);
-  Snapshot s = cell.snapshot();
-  ASSERT_NE(s->Current(o, "object.surface_count"), nullptr);
-  const Box3 box = std::get<Box3>(s->Current(o, "object.bbox")->value);
+  const Box3 box = BoxAfterTheCount(
+      cell, cell.PostObject("tower", Vec3(0.285, 0.281, 0),
+                            Box3(Vec3(0.266, 0.2596, 0), Vec3(0.3033, 0.3017, 0)), "vision"));
   EXPECT_NEAR(box.min().x(), truth.min().x(), 0.0025);
   EXPECT_NEAR(box.min().y(), truth.min().y(), 0.0025);
   EXPECT_NEAR(box.max().z(), 0.103, 0.001);
@@ -854,15 +870,9 @@ TEST(SurfaceCountTest, ANeighboursReadingsJoinedAlongALineAreNoPartOfTheObjectsS
   ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], tower).failed);
   Snapshot s = cell.snapshot();
   ASSERT_NE(s->Current(tower, "object.surface_count"), nullptr);
-  int points = 0;
-  for (EntityId surface : s->Children(tower, EntityKind::kSurface)) {
-    for (const Vec3& p :
-         std::get<std::vector<Vec3>>(s->Current(surface, "surface.points")->value)) {
-      EXPECT_GT(p.y(), 0.195) << "a point of surface " << surface << " on the block";
-      ++points;
-    }
-  }
-  EXPECT_GT(points, 100);
+  const std::vector<Vec3> points = SurfacePoints(s, tower);
+  for (const Vec3& p : points) EXPECT_GT(p.y(), 0.195) << "a point on the block";
+  EXPECT_GT(points.size(), 100u);
 }
 
 // One block (x 0.08 to 0.16) that the camera saw as two objects side by side, the first's box
