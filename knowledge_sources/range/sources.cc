@@ -683,6 +683,31 @@ class SurfaceCountSource final : public KnowledgeSource {
     laser.SetTime(batch);
     double estimate = EstimateSurfaceCount(counts[0], counts[1]);
     if (estimate == 0 || seen.empty()) {
+      // The laser read the table there, and nothing else (half the readings and more, 98 %
+      // of those at the table; the others lost in the shade of something tall beside): nothing
+      // stands where the camera saw something (the top of a tall object seen shifted outward
+      // on the table, which another of the camera's objects holds). The object is no object:
+      // its position and box rejected, with the reason.
+      size_t readings = 0, valid = 0, on_table = 0;
+      for (const auto& line : lines) {
+        for (const drivers::RangeReading& r : line) {
+          ++readings;
+          valid += r.valid;
+          on_table += r.valid && std::abs(r.point.z() - table) <= 0.0015;
+        }
+      }
+      const Descriptor* position = state.Current(object, "object.position");
+      if (position != nullptr && valid > 0 && 2 * valid >= readings &&
+          50 * on_table >= 49 * valid) {
+        const std::string why =
+            "the laser's scans of its box and 6 mm around read only the table (" +
+            std::to_string(on_table) + " of " + std::to_string(readings) +
+            " readings, the others lost): nothing stands there";
+        batch->ChangeStatus(position->id, DescriptorStatus::kRejected, why);
+        batch->ChangeStatus(state.Current(object, "object.bbox")->id, DescriptorStatus::kRejected,
+                            why);
+        return;
+      }
       return batch->Fail(
           FailureKind::kTargetGone,
           "target vanished: no scan line found anything above the table in the object's box");

@@ -1254,6 +1254,29 @@ TEST(ScanWorkspaceTest, FindsTheThreeLargerObjectsOfScene8WithoutTheCamera) {
   EXPECT_TRUE(ks["range.scan_workspace"].Targets(*s).empty());
 }
 
+// An object the camera saw where nothing stands (the top of a tall object seen shifted outward
+// falls on the table beside it): the scans of its box read only the table. It is no object: its
+// position and box are rejected, with the reason, and nothing else is posted; the action did not
+// fail (the scheduler does not try it again).
+TEST(SurfaceCountTest, AnObjectSeenWhereTheScansReadOnlyTheTableIsNoObject) {
+  auto owned = SimCell::FromSceneFile("experiment-1.json");
+  SimCell& cell = *owned;
+  Sources ks;
+  const EntityId none = cell.PostObject("nothing", Vec3(0.25, 0.25, 0),
+                                        Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
+  const SimCell::Outcome nothing_there = cell.RunOn(ks["range.surface_count"], none);
+  EXPECT_FALSE(nothing_there.failed) << nothing_there.reason;
+  EXPECT_EQ(nothing_there.descriptors, 0u);
+  {
+    Snapshot s = cell.snapshot();
+    EXPECT_EQ(s->Current(none, "object.position"), nullptr);
+    EXPECT_EQ(s->Current(none, "object.bbox"), nullptr);
+    const std::vector<const blackboard::Descriptor*> was = s->History(none, "object.position");
+    ASSERT_FALSE(was.empty());
+    EXPECT_EQ(was.back()->status, blackboard::DescriptorStatus::kRejected);
+  }
+}
+
 TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) {
   auto cell = SimCell::FromSceneFile("experiment-1.json");
   Sources ks;
@@ -1273,14 +1296,6 @@ TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) 
   const SimCell::Outcome gone = cell->RunOn(ks["range.surface_count"], ghost);
   EXPECT_TRUE(gone.failed);
   EXPECT_EQ(gone.reason, "target vanished: the object has no box any more");
-  // An object seen where nothing is: the scans find nothing above the table.
-  const EntityId none = cell->PostObject("nothing", Vec3(0.25, 0.25, 0),
-                                         Box3(Vec3(0.24, 0.24, 0), Vec3(0.26, 0.26, 0)));
-  const SimCell::Outcome nothing_there = cell->RunOn(ks["range.surface_count"], none);
-  EXPECT_TRUE(nothing_there.failed);
-  EXPECT_NE(nothing_there.reason.find("target vanished: no scan line found anything"),
-            std::string::npos)
-      << nothing_there.reason;
   // An object out of the arm's reach.
   const EntityId out_of_reach =
       cell->PostObject("away", Vec3(1.5, 0.1, 0), Box3(Vec3(1.49, 0.09, 0), Vec3(1.51, 0.11, 0)));
