@@ -5,11 +5,18 @@
 
 namespace aex::knowledge_sources {
 
-double TableZ(const blackboard::State& state, blackboard::EntityId entity) {
+std::optional<geometry::Box3> WorkspaceBounds(const blackboard::State& state,
+                                              blackboard::EntityId entity) {
   const blackboard::Entity* ws = state.AncestorOfKind(entity, blackboard::EntityKind::kWorkspace);
-  if (ws == nullptr) return 0.0;
+  if (ws == nullptr) return std::nullopt;
   const blackboard::Descriptor* b = state.Current(ws->id, "workspace.bounds");
-  return b != nullptr ? std::get<geometry::Box3>(b->value).min().z() : 0.0;
+  if (b == nullptr) return std::nullopt;
+  return std::get<geometry::Box3>(b->value);
+}
+
+double TableZ(const blackboard::State& state, blackboard::EntityId entity) {
+  const std::optional<geometry::Box3> bounds = WorkspaceBounds(state, entity);
+  return bounds ? bounds->min().z() : 0.0;
 }
 
 bool ReadObject(const blackboard::State& state, blackboard::EntityId object,

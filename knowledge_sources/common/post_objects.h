@@ -5,6 +5,7 @@
 // the laser's workspace scan when there is no camera).
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "blackboard/action_batch.h"
@@ -17,6 +18,10 @@ struct FoundEntity {
   geometry::Vec3 position = geometry::Vec3::Zero();
   geometry::Box3 bbox;
 };
+
+// The bounds of the workspace `entity` is in; none when none is known.
+std::optional<geometry::Box3> WorkspaceBounds(const blackboard::State& state,
+                                              blackboard::EntityId entity);
 
 // The table height under `entity` (from its workspace's bounds; 0 when none is known).
 double TableZ(const blackboard::State& state, blackboard::EntityId entity);

@@ -429,6 +429,32 @@ ReadingGroups GroupReadings(const std::vector<std::vector<drivers::RangeReading>
   return out;
 }
 
+// The other objects' boxes, in plan.
+std::vector<geometry::Box2> OtherPlans(const State& state, EntityId object) {
+  std::vector<geometry::Box2> out;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
+    if (b == nullptr) continue;
+    const Box3 box = std::get<Box3>(b->value);
+    out.emplace_back(box.min().head<2>(), box.max().head<2>());
+  }
+  return out;
+}
+
+// Whether `q` lies in one of `plans`.
+bool InAny(const std::vector<geometry::Box2>& plans, const geometry::Vec2& q) {
+  return std::any_of(plans.begin(), plans.end(),
+                     [&](const geometry::Box2& p) { return p.Contains(q); });
+}
+
+// The object is no object (part of another, or nothing there): its position and box rejected.
+void RejectObject(const State& state, EntityId object, const std::string& why, ActionBatch* batch) {
+  for (const char* name : {"object.position", "object.bbox"}) {
+    if (const Descriptor* d = state.Current(object, name))
+      batch->ChangeStatus(d->id, DescriptorStatus::kRejected, why);
+  }
+}
+
 // The camera's objects, unmeasured still, that the object's readings run on into: the readings
 // touching those in its own box go on beyond that box (3 mm and more) into the other's or to
 // within 8 mm of it, 10 of them or more. The camera may have seen one object as two there, or its
@@ -477,19 +503,11 @@ bool GrowWhereReadingsRunOn(const State& state, EntityId object, const Box3& cel
   // in the margin the scans reach beyond it.
   int core = r.CoreIn(own);
   if (core < 0) core = r.CoreIn(own.Inflated(margin));
-  std::vector<geometry::Box2> others;
-  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
-    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-    if (b == nullptr) continue;
-    const Box3 other = std::get<Box3>(b->value);
-    others.emplace_back(other.min().head<2>(), other.max().head<2>());
-  }
+  const std::vector<geometry::Box2> others = OtherPlans(state, object);
   int at_end[2][2] = {{0, 0}, {0, 0}};
   for (size_t i = 0; i < r.points.size(); ++i) {
     const geometry::Vec2 q = r.points[i].head<2>();
-    if (r.touching[i] != core ||
-        std::any_of(others.begin(), others.end(), [&](const auto& o) { return o.Contains(q); }))
-      continue;
+    if (r.touching[i] != core || InAny(others, q)) continue;
     for (int k = 0; k < 2; ++k) {
       at_end[k][0] += q(k) < box->min()(k) - margin + kAtEnd;
       at_end[k][1] += q(k) > box->max()(k) + margin - kAtEnd;
@@ -538,7 +556,6 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
   if (n < 60) return false;
   std::map<int, std::vector<int>> groups;
   for (size_t i = 0; i < n; ++i) groups[r.group[i]].push_back(static_cast<int>(i));
-  std::vector<Box3> others;
   const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
   // The group with the most readings in the object's own box is the object.
   int main = -1;
@@ -548,10 +565,7 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
     for (int i : members) in += own.Contains(points[i].head<2>());
     if (in > most) most = in, main = root;
   }
-  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
-    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-    if (b != nullptr) others.push_back(std::get<Box3>(b->value));
-  }
+  const std::vector<geometry::Box2> others = OtherPlans(state, object);
   // Besides the other groups, the readings of the object's own group that lie beyond its box,
   // in another object's, apart from those it measured in its own box (joined to them only along
   // a line, over a stretch without readings: the shade at the foot of a tall neighbour).
@@ -559,11 +573,7 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
   for (const auto& [root, members] : groups) {
     for (int i : members) {
       const geometry::Vec2 q = points[i].head<2>();
-      if (root != main ||
-          (r.touching[i] != core && !own.Contains(q) &&
-           std::any_of(others.begin(), others.end(), [&](const Box3& o) {
-             return geometry::Box2(o.min().head<2>(), o.max().head<2>()).Contains(q);
-           })))
+      if (root != main || (r.touching[i] != core && !own.Contains(q) && InAny(others, q)))
         stray->push_back(points[i]);
     }
   }
@@ -572,11 +582,7 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
     Box3 b;
     for (int i : members) b.Extend(points[i]);
     const geometry::Vec2 middle = b.Center().head<2>();
-    bool elsewhere = !own.Contains(middle);
-    for (const Box3& other : others) {
-      elsewhere = elsewhere ||
-                  geometry::Box2(other.min().head<2>(), other.max().head<2>()).Contains(middle);
-    }
+    const bool elsewhere = !own.Contains(middle) || InAny(others, middle);
     if (members.size() >= 30 && b.Size().head<2>().maxCoeff() >= 0.010 && !elsewhere)
       big.push_back(std::move(members));
   }
@@ -696,17 +702,13 @@ class SurfaceCountSource final : public KnowledgeSource {
           on_table += r.valid && std::abs(r.point.z() - table) <= 0.0015;
         }
       }
-      const Descriptor* position = state.Current(object, "object.position");
-      if (position != nullptr && valid > 0 && 2 * valid >= readings &&
-          50 * on_table >= 49 * valid) {
+      if (state.Current(object, "object.position") != nullptr && valid > 0 &&
+          2 * valid >= readings && 50 * on_table >= 49 * valid) {
         const std::string why =
             "the laser's scans of its box and 6 mm around read only the table (" +
             std::to_string(on_table) + " of " + std::to_string(readings) +
             " readings, the others lost): nothing stands there";
-        batch->ChangeStatus(position->id, DescriptorStatus::kRejected, why);
-        batch->ChangeStatus(state.Current(object, "object.bbox")->id, DescriptorStatus::kRejected,
-                            why);
-        return;
+        return RejectObject(state, object, why, batch);
       }
       return batch->Fail(
           FailureKind::kTargetGone,
@@ -733,9 +735,7 @@ class SurfaceCountSource final : public KnowledgeSource {
           continue;
         const std::string why =
             "the laser measured it as one with object " + std::to_string(object);
-        batch->ChangeStatus(b->id, DescriptorStatus::kRejected, why);
-        batch->ChangeStatus(state.Current(o, "object.position")->id, DescriptorStatus::kRejected,
-                            why);
+        RejectObject(state, o, why, batch);
         grown.Extend(other);
         merged = true;
       }
@@ -753,18 +753,15 @@ class SurfaceCountSource final : public KnowledgeSource {
     // The readings run on to the scans' end: the object goes on beyond the camera's box, which
     // grows that way and is scanned again (three times at most).
     bool grown[2][2] = {{false, false}, {false, false}};
-    if (const Entity* ws = state.AncestorOfKind(object, EntityKind::kWorkspace)) {
-      if (const Descriptor* bounds = state.Current(ws->id, "workspace.bounds")) {
-        const Box3 cell = std::get<Box3>(bounds->value);
-        for (int i = 0;
-             i < 3 && GrowWhereReadingsRunOn(state, object, cell, margin, groups, &box, grown);
-             ++i) {
-          Scans again;
-          if (!scan(box, &again)) return;
-          laser.SetTime(batch);
-          scans = std::move(again);
-          groups = GroupReadings(lines, table);
-        }
+    if (const std::optional<Box3> cell = WorkspaceBounds(state, object)) {
+      for (int i = 0;
+           i < 3 && GrowWhereReadingsRunOn(state, object, *cell, margin, groups, &box, grown);
+           ++i) {
+        Scans again;
+        if (!scan(box, &again)) return;
+        laser.SetTime(batch);
+        scans = std::move(again);
+        groups = GroupReadings(lines, table);
         estimate = EstimateSurfaceCount(counts[0], counts[1]);
       }
     }
@@ -1592,7 +1589,8 @@ class ViewFacesSource final : public KnowledgeSource {
     if (first.part) at_the_limit_first(0);
     // A turned look: 40 deg to the one side, then the other; where the arm cannot take the
     // beam so far turned (a face near the cell's edge), 30 and then 20 deg (not the direction
-    // of the looks before, which found nothing new).
+    // of the looks before, which found nothing new). Each call puts its beams first: the
+    // smallest turn goes in first, so that 40 deg is tried first.
     if (looks > 0) {
       const double turn_deg = looks == 1 ? 40 : -40;
       for (const double share : {0.5, 0.75, 1.0})

@@ -7,6 +7,7 @@
 #include "drivers/sim/profiles.h"
 #include "drivers/sim/random_scene.h"
 #include "explore.h"
+#include "geometry/angles.h"
 
 namespace aex::exploration {
 namespace {
@@ -20,7 +21,7 @@ geometry::Vec3 Vec(const nlohmann::json& a) { return geometry::Vec3(a[0], a[1], 
 // Whether two views were aimed at one face: normals within 5 deg, points within 10 mm.
 bool AtTheSameFace(const nlohmann::json& a, const nlohmann::json& b) {
   const geometry::Vec3 na = Vec(a["face"]["normal"]), nb = Vec(b["face"]["normal"]);
-  return na.normalized().dot(nb.normalized()) > std::cos(5 * M_PI / 180) &&
+  return na.normalized().dot(nb.normalized()) > std::cos(geometry::Radians(5)) &&
          (Vec(a["face"]["point"]) - Vec(b["face"]["point"])).norm() < 0.010;
 }
 
@@ -67,7 +68,7 @@ TEST(ViewsTest, ATurnedLookTheArmCannotTakeSoFarIsTurnedLessNotRepeated) {
         const geometry::Vec3 before = Vec(w["beam"]);
         const double apart =
             std::acos(std::clamp(beam.normalized().dot(before.normalized()), -1.0, 1.0));
-        EXPECT_GT(apart, 10 * M_PI / 180)
+        EXPECT_GT(apart, geometry::Radians(10))
             << "object " << o << ": look " << i << " repeats look " << k;
       }
     }

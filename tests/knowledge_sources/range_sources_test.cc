@@ -1267,14 +1267,12 @@ TEST(SurfaceCountTest, AnObjectSeenWhereTheScansReadOnlyTheTableIsNoObject) {
   const SimCell::Outcome nothing_there = cell.RunOn(ks["range.surface_count"], none);
   EXPECT_FALSE(nothing_there.failed) << nothing_there.reason;
   EXPECT_EQ(nothing_there.descriptors, 0u);
-  {
-    Snapshot s = cell.snapshot();
-    EXPECT_EQ(s->Current(none, "object.position"), nullptr);
-    EXPECT_EQ(s->Current(none, "object.bbox"), nullptr);
-    const std::vector<const blackboard::Descriptor*> was = s->History(none, "object.position");
-    ASSERT_FALSE(was.empty());
-    EXPECT_EQ(was.back()->status, blackboard::DescriptorStatus::kRejected);
-  }
+  Snapshot s = cell.snapshot();
+  EXPECT_EQ(s->Current(none, "object.position"), nullptr);
+  EXPECT_EQ(s->Current(none, "object.bbox"), nullptr);
+  const std::vector<const blackboard::Descriptor*> was = s->History(none, "object.position");
+  ASSERT_FALSE(was.empty());
+  EXPECT_EQ(was.back()->status, blackboard::DescriptorStatus::kRejected);
 }
 
 TEST(RangeFailuresTest, EachBadCaseIsAFailedOutcomeWithAReasonAndNoDescriptors) {
