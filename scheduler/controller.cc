@@ -59,6 +59,16 @@ Controller::Held Controller::HeldBy(const State& state, EntityId object) {
       for (EntityId c : state.Children(e, kind)) open.push_back(c);
     }
   }
+  // A face a view suspected is a new hypothesis to verify, as a new descriptor is.
+  if (const blackboard::Descriptor* v = state.Current(object, "object.views")) {
+    const json views = json::parse(std::get<blackboard::JsonText>(v->value).text, nullptr, false);
+    if (views.is_array()) {
+      for (const json& w : views) {
+        if (w.is_object() && w.contains("suspected_faces") && w["suspected_faces"].is_array())
+          h.suspected += w["suspected_faces"].size();
+      }
+    }
+  }
   if (const blackboard::Descriptor* m = state.Current(object, "object.model")) {
     const json model = json::parse(std::get<blackboard::JsonText>(m->value).text, nullptr, false);
     if (model.is_object() && model.contains("features")) {
@@ -345,7 +355,7 @@ void Controller::Settle(EntityId object, const State& now) {
     const Held held = HeldBy(now, object);
     const Held& before = *u.before;
     for (const auto& d : held.descriptors) changed = changed || !before.descriptors.count(d);
-    changed = changed || held.features != before.features;
+    changed = changed || held.features != before.features || held.suspected > before.suspected;
     changed = changed || std::abs(held.volume_m3 - before.volume_m3) >=
                              policy_.min_progress * std::max(before.volume_m3, 1e-12);
   }

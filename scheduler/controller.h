@@ -164,6 +164,7 @@ class Controller {
     std::set<std::pair<blackboard::EntityId, std::string>> descriptors;  // current, on it and below
     std::string features;  // of its model, "" without one
     double volume_m3 = 0;
+    size_t suspected = 0;  // faces its views suspected (object.views "suspected_faces")
   };
   std::map<blackboard::EntityId, std::vector<bool>> progress_;
   // What the object of the activation chosen last held when it was chosen.

@@ -441,6 +441,24 @@ std::vector<geometry::Box2> OtherPlans(const State& state, EntityId object) {
   return out;
 }
 
+// The boxes of the other objects that their scans measured (with the height of their tops).
+std::vector<Box3> OthersMeasured(const State& state, EntityId object) {
+  std::vector<Box3> out;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
+    if (b != nullptr && b->provenance.sensor == "range") out.push_back(std::get<Box3>(b->value));
+  }
+  return out;
+}
+
+// Whether `q` lies in one of `boxes` in plan, no higher than 2 mm above its top.
+bool UnderAny(const std::vector<Box3>& boxes, const Vec3& q) {
+  return std::any_of(boxes.begin(), boxes.end(), [&](const Box3& b) {
+    return geometry::Box2(b.min().head<2>(), b.max().head<2>()).Contains(q.head<2>()) &&
+           q.z() <= b.max().z() + 0.002;
+  });
+}
+
 // Whether `q` lies in one of `plans`.
 bool InAny(const std::vector<geometry::Box2>& plans, const geometry::Vec2& q) {
   return std::any_of(plans.begin(), plans.end(),
@@ -568,13 +586,17 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
   const std::vector<geometry::Box2> others = OtherPlans(state, object);
   // Besides the other groups, the readings of the object's own group that lie beyond its box,
   // in another object's, apart from those it measured in its own box (joined to them only along
-  // a line, over a stretch without readings: the shade at the foot of a tall neighbour).
+  // a line, over a stretch without readings: the shade at the foot of a tall neighbour), or,
+  // so joined, in the box another object's scans measured and no higher than its top (where the
+  // camera's boxes of the two overlap).
   const int core = r.CoreIn(own);
+  const std::vector<Box3> measured = OthersMeasured(state, object);
   for (const auto& [root, members] : groups) {
     for (int i : members) {
       const geometry::Vec2 q = points[i].head<2>();
-      if (root != main || (r.touching[i] != core && !own.Contains(q) && InAny(others, q)))
-        stray->push_back(points[i]);
+      const bool apart = r.touching[i] != core &&
+                         ((!own.Contains(q) && InAny(others, q)) || UnderAny(measured, points[i]));
+      if (root != main || apart) stray->push_back(points[i]);
     }
   }
   std::vector<std::vector<int>> big;

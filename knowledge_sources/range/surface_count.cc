@@ -6,6 +6,8 @@
 #include <map>
 #include <optional>
 
+#include "geometry/angles.h"
+
 namespace aex::knowledge_sources::range {
 
 using geometry::Vec2;
@@ -116,6 +118,10 @@ Result<PlaneFit> FitPlane(const std::vector<Vec3>& points) {
 
 namespace {
 
+// The steepest face the beam looking down measures: the laser's incidence limit, 70 deg, and
+// 2 deg for the noise of a plane fitted across two lines.
+const double kSteepestSeenCos = std::cos(geometry::Radians(72));
+
 PieceGroup OfPiece(const ScanPiece& piece) {
   PieceGroup g{piece.points, 1, {}};
   if (piece.line >= 0) g.by_line.emplace_back(piece.line, piece.points);
@@ -137,8 +143,11 @@ bool LinesAgree(const PieceGroup& a, const PieceGroup& b) {
   return true;
 }
 
-// The rms of one plane through the points of both, when it fits them within the limits and
-// they spread across it (collinear points fit any plane through their line); none otherwise.
+// The rms of one plane through the points of both, when it fits them within the limits, they
+// spread across it (collinear points fit any plane through their line) and the beam looking
+// down could have measured it (two straight pieces of two lines, parallel or crossing, always
+// fit a plane: a piece of the top and one of a groove's floor beside it fit one as steep as a
+// wall, which no reading of the scans lies on); none otherwise.
 std::optional<double> JoinedRms(const PieceGroup& a, const PieceGroup& b, double rms_limit_m,
                                 double worst_limit_m) {
   if (!LinesAgree(a, b)) return std::nullopt;
@@ -146,10 +155,63 @@ std::optional<double> JoinedRms(const PieceGroup& a, const PieceGroup& b, double
   joined.insert(joined.end(), b.points.begin(), b.points.end());
   Result<PlaneFit> fit = FitPlane(joined);
   if (!fit.ok() || fit->spread_m < 0.0015 || fit->rms_m > rms_limit_m ||
-      fit->worst_m > worst_limit_m) {
+      fit->worst_m > worst_limit_m || fit->plane.normal().z() < kSteepestSeenCos) {
     return std::nullopt;
   }
   return fit->rms_m;
+}
+
+// Where a group's points lie in plan, in cells of 7 mm (the scan lines are 6.35 mm apart), for
+// telling whether another's touch them.
+class Footprint {
+ public:
+  explicit Footprint(const std::vector<Vec3>& points) { Add(points); }
+
+  void Add(const std::vector<Vec3>& points) {
+    for (const Vec3& q : points) cells_[CellOf(q)].push_back(q.head<2>());
+  }
+  void Add(const Footprint& other) {
+    for (const auto& [cell, flat] : other.cells_) {
+      std::vector<Vec2>& mine = cells_[cell];
+      mine.insert(mine.end(), flat.begin(), flat.end());
+    }
+  }
+  // Whether one of `points` lies within 7 mm of one of the group's, in plan.
+  bool Touches(const std::vector<Vec3>& points) const {
+    for (const Vec3& q : points) {
+      const auto [cx, cy] = CellOf(q);
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          const auto it = cells_.find({cx + dx, cy + dy});
+          if (it == cells_.end()) continue;
+          for (const Vec2& f : it->second) {
+            if ((f - q.head<2>()).norm() <= kLink) return true;
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  static constexpr double kLink = 0.007;
+  static std::pair<int, int> CellOf(const Vec3& q) {
+    return {static_cast<int>(std::floor(q.x() / kLink)),
+            static_cast<int>(std::floor(q.y() / kLink))};
+  }
+  std::map<std::pair<int, int>, std::vector<Vec2>> cells_;
+};
+
+// Whether `b` continues `a` on the table: its points touch a's in plan, or it lies on one of
+// a's lines (LinesAgree then says it goes straight on, across a dropout). Two pieces apart fit
+// a plane as well as two pieces of one face do; a face's lines lie side by side.
+bool Continues(const PieceGroup& a, const Footprint& where, const PieceGroup& b) {
+  for (const auto& [line, points] : b.by_line) {
+    for (const auto& [other, theirs] : a.by_line) {
+      if (other == line) return true;
+    }
+  }
+  return where.Touches(b.points);
 }
 
 void Absorb(PieceGroup* into, const PieceGroup& g) {
@@ -171,30 +233,37 @@ void Absorb(PieceGroup* into, const PieceGroup& g) {
 std::vector<PieceGroup> GroupPieces(const std::vector<ScanPiece>& pieces, double rms_limit_m,
                                     double worst_limit_m) {
   std::vector<PieceGroup> groups;
+  std::vector<Footprint> where;  // per group
   for (const ScanPiece& piece : pieces) {
     if (piece.surface.type != "planar" || piece.points.size() < 3) continue;
     const PieceGroup one = OfPiece(piece);
     int best = -1;
     double best_rms = rms_limit_m;
     for (size_t g = 0; g < groups.size(); ++g) {
+      if (!Continues(groups[g], where[g], one)) continue;
       const std::optional<double> rms = JoinedRms(groups[g], one, rms_limit_m, worst_limit_m);
       if (rms && *rms <= best_rms) best = static_cast<int>(g), best_rms = *rms;
     }
     if (best < 0) {
       groups.push_back(one);
+      where.emplace_back(one.points);
     } else {
       Absorb(&groups[best], one);
+      where[best].Add(one.points);
     }
   }
   // Groups that one plane fits once they have grown (a face whose first pieces, of one line,
-  // could not tell its plane and started two groups) become one.
+  // could not tell its plane and started two groups) become one, where they touch.
   for (bool merged = true; merged;) {
     merged = false;
     for (size_t i = 0; i < groups.size() && !merged; ++i) {
       for (size_t j = i + 1; j < groups.size() && !merged; ++j) {
-        if (JoinedRms(groups[i], groups[j], rms_limit_m, worst_limit_m)) {
+        if (Continues(groups[i], where[i], groups[j]) &&
+            JoinedRms(groups[i], groups[j], rms_limit_m, worst_limit_m)) {
           Absorb(&groups[i], groups[j]);
+          where[i].Add(where[j]);
           groups.erase(groups.begin() + static_cast<std::ptrdiff_t>(j));
+          where.erase(where.begin() + static_cast<std::ptrdiff_t>(j));
           merged = true;
         }
       }

@@ -51,7 +51,10 @@ double EstimateSurfaceCount(const std::vector<int>& along_x, const std::vector<i
 
 // Planar pieces grouped into surfaces: two groups join when one least-squares plane fits all
 // their points (rms and worst residual within the limits) and the points spread at least
-// 1.5 mm across it (collinear points fit any plane through their line). Groups made of one scan
+// 1.5 mm across it (collinear points fit any plane through their line) and the plane is one the
+// beam looking down could measure (within the laser's incidence limit), and they touch: a
+// piece's points within 7 mm in plan of the group's (region growing across the lines, 6.35 mm
+// apart), or the piece on one of the group's lines. Groups made of one scan
 // direction only are kept (small faces), with their points. Two pieces of one scan line join
 // only where they continue one straight segment (a dropout split it): the pieces of a line
 // that crosses two faces all lie in the line's own vertical plane, which would otherwise fit

@@ -875,6 +875,50 @@ TEST(SurfaceCountTest, ANeighboursReadingsJoinedAlongALineAreNoPartOfTheObjectsS
   EXPECT_GT(points.size(), 100u);
 }
 
+// The notch and the U of random-concave-1054, 10 mm apart and more, with the camera's boxes as
+// it saw them: the notch's overlapping the U's by 20 mm in x, and a third box on the notch's far
+// end (its scans find it part of the notch and its box joins the notch's). The U, 46 mm tall,
+// is counted first. The notch's scans, over the overlap, read the U's top there, joined to the
+// notch's readings along lines whose readings at the notch's foot are lost in its shade; those
+// lie in the box the U's scans measured, no higher than its top: no surface of the notch holds
+// any of them (none under 60 mm: the notch's lowest face above the table, its groove's floor,
+// is at 83 mm).
+TEST(SurfaceCountTest, ANeighboursReadingsInItsMeasuredBoxAreNoPartOfTheObjectsSurfaces) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "overlap",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "notch", "pose": {"position": [0.12134, 0.17033, 0.0], "rpy_deg": [0, 0, 145.94]},
+       "shape": {"type": "union", "parts": [
+         {"type": "box", "size": [0.03599, 0.06882, 0.11399],
+          "pose": {"position": [-0.02947, 0, 0], "rpy_deg": [0, 0, 0]}},
+         {"type": "box", "size": [0.02295, 0.06882, 0.08309],
+          "pose": {"position": [0, 0, 0], "rpy_deg": [0, 0, 0]}},
+         {"type": "box", "size": [0.02869, 0.06882, 0.11399],
+          "pose": {"position": [0.02582, 0, 0], "rpy_deg": [0, 0, 0]}}]}},
+      {"id": "U", "pose": {"position": [0.21911, 0.1305, 0.0], "rpy_deg": [0, 0, 141.69]},
+       "shape": {"type": "prism", "height": 0.04619, "polygon": [[-0.0349, -0.08025],
+         [0.03773, -0.08025], [0.03773, 0.0346], [0.01361, 0.0346], [0.01361, 0.01105],
+         [-0.01644, 0.01105], [-0.01644, 0.0346], [-0.0349, 0.0346]]}}]})",
+               "overlap");
+  Sources ks;
+  const EntityId u =
+      cell.PostObject("U", Vec3(0.2455, 0.1513, 0),
+                      Box3(Vec3(0.1718, 0.0719, 0), Vec3(0.3031, 0.2233, 0)), "vision");
+  const EntityId notch =
+      cell.PostObject("notch", Vec3(0.1354, 0.1599, 0),
+                      Box3(Vec3(0.0797, 0.1005, 0), Vec3(0.1916, 0.2171, 0)), "vision");
+  cell.PostObject("end", Vec3(0.0821, 0.1957, 0),
+                  Box3(Vec3(0.0398, 0.1452, 0), Vec3(0.1244, 0.2455, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], u).failed);
+  for (int k = 0; k < 3 && cell.snapshot()->Current(notch, "object.surface_count") == nullptr; ++k)
+    ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], notch).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(notch, "object.surface_count"), nullptr);
+  const std::vector<Vec3> points = SurfacePoints(s, notch);
+  for (const Vec3& p : points) EXPECT_GT(p.z(), 0.06) << "a point on the U";
+  EXPECT_GT(points.size(), 100u);
+}
+
 // One block (x 0.08 to 0.16) that the camera saw as two objects side by side, the first's box
 // ending at `first_to` in x, the second's starting at `second_from`: the first's readings run on
 // into the second's box or to near it, the scans of both find one object, and the second's

@@ -122,11 +122,11 @@ TEST(SurfaceCountTest, PiecesOfOneLineJoinOnlyAsAStraightContinuation) {
   const std::vector<ScanPiece> ridge = {piece(0, 0.00, 0.02, 0.03, rise),
                                         piece(0, 0.02, 0.04, 0.03 + 0.02 * rise, -rise)};
   EXPECT_EQ(GroupPieces(ridge).size(), 2u);
-  // The same two pieces said to come from no particular line fit the vertical plane y = 0.05:
-  // what the line number prevents.
+  // The same two pieces said to come from no particular line fit the vertical plane y = 0.05,
+  // which no reading of a beam looking down lies on: two still.
   std::vector<ScanPiece> unsaid = ridge;
   for (ScanPiece& p : unsaid) p.line = -1;
-  EXPECT_EQ(GroupPieces(unsaid).size(), 1u);
+  EXPECT_EQ(GroupPieces(unsaid).size(), 2u);
   // One face, a line with a gap in the middle (its two pieces alone cannot tell the plane), then
   // a line across: one group of three pieces on two lines.
   std::vector<ScanPiece> gap = {piece(1, 0.00, 0.015, 0.03, rise),
@@ -141,6 +141,47 @@ TEST(SurfaceCountTest, PiecesOfOneLineJoinOnlyAsAStraightContinuation) {
   ASSERT_EQ(groups.size(), 1u);
   EXPECT_EQ(groups[0].pieces, 3);
   EXPECT_EQ(groups[0].lines(), 2);
+}
+
+// Pieces of flat readings along x at `y`, height `z`, from `x0` to `x1`, a reading a millimetre,
+// said to come from `line`.
+ScanPiece LevelPiece(int line, double y, double z, double x0, double x1) {
+  ScanPiece p;
+  p.surface.type = "planar";
+  p.line = line;
+  for (double x = x0; x <= x1 + 1e-9; x += 0.001) p.points.emplace_back(x, y, z);
+  return p;
+}
+
+// Across a groove, two lines 6.35 mm apart: one on the top at 114 mm, the next on the floor at
+// 83 mm. Two parallel straight pieces always fit a plane; this one would stand 78 deg from
+// level, steeper than any face the beam looking down reads. Each stays a group of its own; a
+// face sloped 40 deg across the same lines is one group.
+TEST(SurfaceCountTest, PiecesOfTheTopAndOfAGroovesFloorAreNoSteepFace) {
+  const std::vector<ScanPiece> groove = {LevelPiece(0, 0.158, 0.083, 0.10, 0.125),
+                                         LevelPiece(1, 0.1643, 0.114, 0.07, 0.10)};
+  EXPECT_EQ(GroupPieces(groove).size(), 2u);
+  const double rise = 0.00635 * std::tan(geometry::Radians(40));
+  const std::vector<ScanPiece> slope = {LevelPiece(0, 0.158, 0.083, 0.10, 0.125),
+                                        LevelPiece(1, 0.1643, 0.083 + rise, 0.10, 0.125)};
+  const std::vector<PieceGroup> one = GroupPieces(slope);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].lines(), 2);
+}
+
+// Two tops 10 mm apart in height on lines 30 mm apart fit one plane sloped 18 deg, but the lines
+// between them crossed something else: pieces join only where they lie side by side, within
+// 7 mm in plan of the group's. A line between them, on the same slope, joins all three.
+TEST(SurfaceCountTest, PiecesApartOnTheTableAreNoOneFace) {
+  const std::vector<ScanPiece> apart = {LevelPiece(0, 0.0, 0.05, 0.0, 0.03),
+                                        LevelPiece(5, 0.03, 0.06, 0.0, 0.03)};
+  EXPECT_EQ(GroupPieces(apart).size(), 2u);
+  std::vector<ScanPiece> between = apart;
+  for (int k = 1; k < 5; ++k)
+    between.push_back(LevelPiece(k, 0.006 * k, 0.05 + 0.002 * k, 0, 0.03));
+  const std::vector<PieceGroup> one = GroupPieces(between);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].lines(), 6);
 }
 
 }  // namespace

@@ -481,6 +481,36 @@ TEST(ControllerTest, ProgressIsWhatTheObjectGainedNotWhatWasPosted) {
   EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
 }
 
+// A view that confirms what was known is no progress; one that suspects a face no sensor has
+// measured yet (a new hypothesis, for a look of its own) is, though it posts the same
+// descriptor.
+TEST(ControllerTest, AViewSuspectingAFaceIsProgress) {
+  Board b;
+  SchedulingPolicy policy = Policy(b.rules);
+  policy.progress_window = 2;
+  Controller c(&b.rules, policy);
+  const auto view = [&](const char* views) {
+    const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+    ASSERT_TRUE(choice.run.has_value());
+    b.Post(b.object, "object.views", JsonText{views}, choice.run->sensor);
+    c.Record(*choice.run, {false, FailureKind::kNone, "", 1, 1.0}, *b.bb->snapshot());
+  };
+  const char* one = R"([{"outcome": "confirmed"}])";
+  const char* suspecting =
+      R"([{"outcome": "confirmed"}, {"outcome": "confirmed", "suspected_faces": [{"area_m2": 1e-4}]}])";
+  const char* three =
+      R"([{"outcome": "confirmed"}, {"outcome": "confirmed", "suspected_faces": [{"area_m2": 1e-4}]},
+          {"outcome": "confirmed"}])";
+  view(one);         // a new descriptor: progress
+  view(suspecting);  // a suspected face: progress
+  c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_TRUE(c.finished_objects().empty());
+  view(three);  // nothing new
+  view(three);
+  c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+}
+
 // Given a sensing action whose finding the data integration settles, the integration runs
 // before anything else — before an operator's pending choice, in operator mode — and the
 // sensing action's progress is what the object held after the integration.
