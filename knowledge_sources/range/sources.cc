@@ -459,6 +459,32 @@ bool UnderAny(const std::vector<Box3>& boxes, const Vec3& q) {
   });
 }
 
+// The other object whose scans measured what the object's scans did: nine in ten and more of
+// the object's readings (those touching the most in its box `own`, 30 and more) lie in the box
+// its scans measured, no higher than its top. Why the object is no object of its own, or
+// nullopt.
+std::optional<std::string> MeasuredBefore(const State& state, EntityId object,
+                                          const geometry::Box2& own, const ReadingGroups& r) {
+  const int core = r.CoreIn(own);
+  size_t ours = 0;
+  for (int t : r.touching) ours += t == core;
+  if (core < 0 || ours < 30) return std::nullopt;
+  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
+    if (b == nullptr || b->provenance.sensor != "range") continue;
+    const std::vector<Box3> theirs = {std::get<Box3>(b->value)};
+    size_t in = 0;
+    for (size_t i = 0; i < r.points.size(); ++i)
+      in += r.touching[i] == core && UnderAny(theirs, r.points[i]);
+    if (10 * in >= 9 * ours) {
+      return "the laser's scans of its box read object " + std::to_string(o) + " (" +
+             std::to_string(in) + " of " + std::to_string(ours) +
+             " readings in the box its scans measured): the camera saw part of it again";
+    }
+  }
+  return std::nullopt;
+}
+
 // Whether `q` lies in one of `plans`.
 bool InAny(const std::vector<geometry::Box2>& plans, const geometry::Vec2& q) {
   return std::any_of(plans.begin(), plans.end(),
@@ -737,6 +763,12 @@ class SurfaceCountSource final : public KnowledgeSource {
           "target vanished: no scan line found anything above the table in the object's box");
     }
     ReadingGroups groups = GroupReadings(lines, table);
+    // What the scans measured is another object's, as its own scans measured it (the camera
+    // saw a part of a tall object a second time, shifted outward on the table): the object is
+    // no object, its position and box rejected with the reason.
+    if (std::optional<std::string> why = MeasuredBefore(
+            state, object, geometry::Box2(box.min().head<2>(), box.max().head<2>()), groups))
+      return RejectObject(state, object, *why, batch);
     // The readings run on into the box of an object the camera saw beside this one: the scans
     // look at both boxes, and where they measure the two as one object the other is this one
     // (its position and box rejected, this box grown over it, for scans again).

@@ -952,6 +952,43 @@ TEST(SurfaceCountTest, OneBlockTheCameraSawAsTwoObjectsAStripApartIsOne) {
   ExpectTheCamerasTwoObjectsAreOne(0.116, 0.123);
 }
 
+// The notch of random-concave-1026, 118 mm tall, near the cell's edge: the camera saw it as
+// the object it is and once more as a second object, shifted outward, whose box overlaps the
+// first's by 22 mm in x and holds a quarter of the notch. Once the first's scans measured the
+// notch, the second's read nothing but what lies in the box they measured: the second is no
+// object (its position and box rejected, with the reason); the first stands.
+TEST(SurfaceCountTest, AnObjectWhoseScansReadOnlyAMeasuredNeighbourIsNoObject) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "towers",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "notch", "pose": {"position": [0.10355, 0.22357, 0.0], "rpy_deg": [0, 0, 161.35]},
+       "shape": {"type": "union", "parts": [
+         {"type": "box", "size": [0.02805, 0.08577, 0.1185],
+          "pose": {"position": [-0.02155, 0, 0], "rpy_deg": [0, 0, 0]}},
+         {"type": "box", "size": [0.01506, 0.08577, 0.07251],
+          "pose": {"position": [0, 0, 0], "rpy_deg": [0, 0, 0]}},
+         {"type": "box", "size": [0.0172, 0.08577, 0.1185],
+          "pose": {"position": [0.01613, 0, 0], "rpy_deg": [0, 0, 0]}}]}}]})",
+               "towers");
+  Sources ks;
+  const EntityId first =
+      cell.PostObject("notch", Vec3(0.1089, 0.2404, 0),
+                      Box3(Vec3(0.0675, 0.1774, 0), Vec3(0.1496, 0.3033, 0)), "vision");
+  const EntityId second =
+      cell.PostObject("notch", Vec3(0.0605, 0.2519, 0),
+                      Box3(Vec3(0.0316, 0.1970, 0), Vec3(0.0900, 0.3032, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], first).failed);
+  ASSERT_NE(cell.snapshot()->Current(first, "object.surface_count"), nullptr);
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], second).failed);
+  Snapshot s = cell.snapshot();
+  EXPECT_EQ(s->Current(second, "object.bbox"), nullptr);
+  EXPECT_EQ(s->Current(second, "object.position"), nullptr);
+  EXPECT_EQ(s->Current(second, "object.surface_count"), nullptr);
+  EXPECT_TRUE(s->Children(second, EntityKind::kSurface).empty());
+  EXPECT_NE(s->Current(first, "object.bbox"), nullptr);
+  EXPECT_NE(s->Current(first, "object.position"), nullptr);
+}
+
 // Whether a surface of `object` faces `normal` (in plan) within 1 deg and lies within 1 mm of
 // (`at`, `z`).
 bool HasSurfaceOn(const State& s, EntityId object, const geometry::Vec2& normal,
