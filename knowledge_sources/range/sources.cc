@@ -610,18 +610,18 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
     if (in > most) most = in, main = root;
   }
   const std::vector<geometry::Box2> others = OtherPlans(state, object);
-  // Besides the other groups, the readings of the object's own group that lie beyond its box,
-  // in another object's, apart from those it measured in its own box (joined to them only along
-  // a line, over a stretch without readings: the shade at the foot of a tall neighbour), or,
-  // so joined, in the box another object's scans measured and no higher than its top (where the
-  // camera's boxes of the two overlap).
+  // Besides the other groups, the readings of the object's own group apart from those it
+  // measured in its own box (joined to them only along a line, over a stretch without
+  // readings: the shade at the foot of a tall neighbour) that lie in another object's box, or
+  // in the box another object's scans measured, no higher than its top: its own box may hold
+  // them too (where the camera's boxes overlap, or a box grown over two of the camera's).
   const int core = r.CoreIn(own);
   const std::vector<Box3> measured = OthersMeasured(state, object);
   for (const auto& [root, members] : groups) {
     for (int i : members) {
       const geometry::Vec2 q = points[i].head<2>();
-      const bool apart = r.touching[i] != core &&
-                         ((!own.Contains(q) && InAny(others, q)) || UnderAny(measured, points[i]));
+      const bool apart =
+          r.touching[i] != core && (InAny(others, q) || UnderAny(measured, points[i]));
       if (root != main || apart) stray->push_back(points[i]);
     }
   }

@@ -919,6 +919,49 @@ TEST(SurfaceCountTest, ANeighboursReadingsInItsMeasuredBoxAreNoPartOfTheObjectsS
   EXPECT_GT(points.size(), 100u);
 }
 
+// The step of random-concave-1010 and the wedge on a block 10 mm and more before it, each seen
+// by the camera as two objects. The step's first scans join its two into one and its box grows
+// over both (a rectangle whose corner holds the wedge's upper end). The wedge's
+// readings there join the step's only along lines, over the shade at the step's foot; they lie
+// in the wedge's box: no surface of the step holds any of them (none under 70 mm, the step's
+// lower top at 74).
+TEST(SurfaceCountTest, ANeighboursReadingsInABoxGrownOverThemAreNoPartOfTheObjectsSurfaces) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "corner",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "step", "pose": {"position": [0.20635, 0.16895, 0.0], "rpy_deg": [0, 0, 45.18]},
+       "shape": {"type": "union", "parts": [
+         {"type": "box", "size": [0.07055, 0.051, 0.07395],
+          "pose": {"position": [-0.03528, 0, 0], "rpy_deg": [0, 0, 0]}},
+         {"type": "box", "size": [0.02657, 0.051, 0.11679],
+          "pose": {"position": [0.01329, 0, 0], "rpy_deg": [0, 0, 0]}}]}},
+      {"id": "wedge", "pose": {"position": [0.2477, 0.08837, 0.0], "rpy_deg": [0, 0, 285.06]},
+       "shape": {"type": "union", "parts": [
+         {"type": "box", "size": [0.06272, 0.09028, 0.02756],
+          "pose": {"position": [0, 0, 0], "rpy_deg": [0, 0, 0]}},
+         {"type": "halfspaces", "planes": [[1, 0, 0, 0.03136], [-1, 0, 0, 0.01047],
+           [0, 1, 0, 0.04514], [0, -1, 0, 0.04514], [0, 0, -1, -0.02556],
+           [0.69913, 0, 0.71499, 0.04163]]}]}}]})",
+               "corner");
+  Sources ks;
+  const EntityId step =
+      cell.PostObject("step", Vec3(0.1865, 0.1339, 0),
+                      Box3(Vec3(0.1349, 0.0884, 0), Vec3(0.2381, 0.1794, 0)), "vision");
+  cell.PostObject("step", Vec3(0.2392, 0.1868, 0),
+                  Box3(Vec3(0.2012, 0.1489, 0), Vec3(0.2772, 0.2248, 0)), "vision");
+  cell.PostObject("wedge", Vec3(0.2482, 0.1038, 0),
+                  Box3(Vec3(0.1987, 0.0804, 0), Vec3(0.2977, 0.1273, 0)), "vision");
+  cell.PostObject("wedge", Vec3(0.2567, 0.0672, 0),
+                  Box3(Vec3(0.2102, 0.0369, 0), Vec3(0.3032, 0.0975, 0)), "vision");
+  for (int k = 0; k < 3 && cell.snapshot()->Current(step, "object.surface_count") == nullptr; ++k)
+    ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], step).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(step, "object.surface_count"), nullptr);
+  const std::vector<Vec3> points = SurfacePoints(s, step);
+  for (const Vec3& p : points) EXPECT_GT(p.z(), 0.07) << "a point on the wedge";
+  EXPECT_GT(points.size(), 100u);
+}
+
 // One block (x 0.08 to 0.16) that the camera saw as two objects side by side, the first's box
 // ending at `first_to` in x, the second's starting at `second_from`: the first's readings run on
 // into the second's box or to near it, the scans of both find one object, and the second's
