@@ -347,12 +347,18 @@ struct ReadingGroups {
   std::vector<Vec3> points;
   std::vector<int> touching;  // per point: the root of the readings it touches
   std::vector<int> group;     // per point: the root of its group
+  // Per point (empty: none): in the box another object's scans measured, no higher than its
+  // top (MarkTheirs).
+  std::vector<bool> theirs;
 
-  // The touching readings with the most of them in `area`: their root, -1 for none.
+  bool Theirs(size_t i) const { return !theirs.empty() && theirs[i]; }
+
+  // The touching readings with the most of them in `area`, not counting another's: their root,
+  // -1 for none.
   int CoreIn(const geometry::Box2& area) const {
     std::map<int, size_t> in;
     for (size_t i = 0; i < points.size(); ++i)
-      in[touching[i]] += area.Contains(points[i].head<2>());
+      in[touching[i]] += area.Contains(points[i].head<2>()) && !Theirs(i);
     int core = -1;
     size_t most = 0;
     for (const auto& [root, count] : in) {
@@ -459,30 +465,59 @@ bool UnderAny(const std::vector<Box3>& boxes, const Vec3& q) {
   });
 }
 
-// The other object whose scans measured what the object's scans did: nine in ten and more of
-// the object's readings (those touching the most in its box `own`, 30 and more) lie in the box
-// its scans measured, no higher than its top. Why the object is no object of its own, or
-// nullopt.
+// Marks the readings of `r` that lie in the box another object's scans measured, no higher than
+// its top: that object's, not one the object's own may be chosen from.
+void MarkTheirs(const State& state, EntityId object, ReadingGroups* r) {
+  const std::vector<Box3> measured = OthersMeasured(state, object);
+  r->theirs.assign(r->points.size(), false);
+  for (size_t i = 0; i < r->points.size(); ++i) r->theirs[i] = UnderAny(measured, r->points[i]);
+}
+
+// Why the object is no object of its own, or nullopt: what its scans measured in its box `own`
+// other objects' scans measured already. Each set of touching readings with 30 and more in the
+// box has nine in ten of those in the box an object's scans measured, no higher than its top
+// (a tall neighbour's readings beside it may be the most there: a set of its own that is not
+// in another's box is the object).
 std::optional<std::string> MeasuredBefore(const State& state, EntityId object,
                                           const geometry::Box2& own, const ReadingGroups& r) {
-  const int core = r.CoreIn(own);
-  size_t ours = 0;
-  for (int t : r.touching) ours += t == core;
-  if (core < 0 || ours < 30) return std::nullopt;
+  std::map<EntityId, Box3> measured;
   for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
     const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-    if (b == nullptr || b->provenance.sensor != "range") continue;
-    const std::vector<Box3> theirs = {std::get<Box3>(b->value)};
-    size_t in = 0;
-    for (size_t i = 0; i < r.points.size(); ++i)
-      in += r.touching[i] == core && UnderAny(theirs, r.points[i]);
-    if (10 * in >= 9 * ours) {
-      return "the laser's scans of its box read object " + std::to_string(o) + " (" +
-             std::to_string(in) + " of " + std::to_string(ours) +
-             " readings in the box its scans measured): the camera saw part of it again";
-    }
+    if (b != nullptr && b->provenance.sensor == "range") measured[o] = std::get<Box3>(b->value);
   }
-  return std::nullopt;
+  if (measured.empty()) return std::nullopt;
+  struct Set {
+    size_t in_box = 0, measured = 0;
+    std::map<EntityId, size_t> by;
+  };
+  std::map<int, Set> sets;  // by the root of the touching readings
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    if (!own.Contains(r.points[i].head<2>())) continue;
+    Set& set = sets[r.touching[i]];
+    ++set.in_box;
+    bool any = false;
+    for (const auto& [o, box] : measured) {
+      if (UnderAny({box}, r.points[i])) ++set.by[o], any = true;
+    }
+    set.measured += any;
+  }
+  std::map<EntityId, size_t> by;
+  size_t readings = 0, theirs = 0;
+  for (const auto& [root, set] : sets) {
+    if (set.in_box < 30) continue;
+    if (10 * set.measured < 9 * set.in_box) return std::nullopt;
+    readings += set.in_box;
+    theirs += set.measured;
+    for (const auto& [o, n] : set.by) by[o] += n;
+  }
+  if (readings == 0) return std::nullopt;
+  EntityId most = by.begin()->first;
+  for (const auto& [o, n] : by) {
+    if (n > by[most]) most = o;
+  }
+  return "the laser's scans of its box read object " + std::to_string(most) + " (" +
+         std::to_string(theirs) + " of " + std::to_string(readings) +
+         " readings in the box its scans measured or another's): the camera saw part of it again";
 }
 
 // Whether `q` lies in one of `plans`.
@@ -601,12 +636,13 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
   std::map<int, std::vector<int>> groups;
   for (size_t i = 0; i < n; ++i) groups[r.group[i]].push_back(static_cast<int>(i));
   const geometry::Box2 own(box.min().head<2>(), box.max().head<2>());
-  // The group with the most readings in the object's own box is the object.
+  // The group with the most readings in the object's own box, not counting another's, is the
+  // object.
   int main = -1;
   size_t most = 0;
   for (const auto& [root, members] : groups) {
     size_t in = 0;
-    for (int i : members) in += own.Contains(points[i].head<2>());
+    for (int i : members) in += own.Contains(points[i].head<2>()) && !r.Theirs(i);
     if (in > most) most = in, main = root;
   }
   const std::vector<geometry::Box2> others = OtherPlans(state, object);
@@ -763,6 +799,7 @@ class SurfaceCountSource final : public KnowledgeSource {
           "target vanished: no scan line found anything above the table in the object's box");
     }
     ReadingGroups groups = GroupReadings(lines, table);
+    MarkTheirs(state, object, &groups);
     // What the scans measured is another object's, as its own scans measured it (the camera
     // saw a part of a tall object a second time, shifted outward on the table): the object is
     // no object, its position and box rejected with the reason.
@@ -778,7 +815,8 @@ class SurfaceCountSource final : public KnowledgeSource {
       Scans both_scans;
       if (!scan(both, &both_scans)) return;
       laser.SetTime(batch);
-      const ReadingGroups wide = GroupReadings(both_scans.lines, table);
+      ReadingGroups wide = GroupReadings(both_scans.lines, table);
+      MarkTheirs(state, object, &wide);
       const int core = wide.CoreIn(geometry::Box2(box.min().head<2>(), box.max().head<2>()));
       Box3 grown = box;
       bool merged = false;
@@ -816,6 +854,7 @@ class SurfaceCountSource final : public KnowledgeSource {
         laser.SetTime(batch);
         scans = std::move(again);
         groups = GroupReadings(lines, table);
+        MarkTheirs(state, object, &groups);
         estimate = EstimateSurfaceCount(counts[0], counts[1]);
       }
     }

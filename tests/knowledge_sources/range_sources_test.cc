@@ -1032,6 +1032,50 @@ TEST(SurfaceCountTest, AnObjectWhoseScansReadOnlyAMeasuredNeighbourIsNoObject) {
   EXPECT_NE(s->Current(first, "object.position"), nullptr);
 }
 
+// The T and the step of random-concave-1025: the step, 17 mm wide, a post 111 mm tall at one end
+// of a bar 16 mm tall, seen by the camera as two objects, which its scans join into one whose box
+// holds a third of the T, measured first. The T's readings are the most in the step's box and
+// lie in the box the T's scans measured; the step's own readings lie in no other's: the step is
+// an object, counted, its surfaces its own.
+TEST(SurfaceCountTest, AnObjectBesideAMeasuredNeighbourWhoseReadingsItsBoxHoldsStands) {
+  SimCell cell(R"({"format": "aex-scene/1", "name": "post",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "T", "pose": {"position": [0.13541, 0.16315, 0.0], "rpy_deg": [0, 0, 230.81]},
+       "shape": {"type": "prism", "height": 0.05869, "polygon": [[-0.01666, -0.04097],
+         [-0.00116, -0.04097], [-0.00116, 0.00655], [0.05252, 0.00655], [0.05252, 0.02786],
+         [-0.03469, 0.02786], [-0.03469, 0.00655], [-0.01666, 0.00655]]}},
+      {"id": "step", "pose": {"position": [0.18352, 0.14181, 0.0], "rpy_deg": [0, 0, 49.47]},
+       "shape": {"type": "union", "parts": [
+         {"type": "box", "size": [0.0925, 0.01693, 0.01622],
+          "pose": {"position": [-0.04625, 0, 0], "rpy_deg": [0, 0, 0]}},
+         {"type": "box", "size": [0.02563, 0.01693, 0.11132],
+          "pose": {"position": [0.01282, 0, 0], "rpy_deg": [0, 0, 0]}}]}}]})",
+               "post");
+  Sources ks;
+  const EntityId t =
+      cell.PostObject("T", Vec3(0.138, 0.1549, 0),
+                      Box3(Vec3(0.0983, 0.0958, 0), Vec3(0.1846, 0.2091, 0)), "vision");
+  const EntityId step =
+      cell.PostObject("step", Vec3(0.1479, 0.0944, 0),
+                      Box3(Vec3(0.1172, 0.0618, 0), Vec3(0.1919, 0.1339, 0)), "vision");
+  cell.PostObject("step", Vec3(0.2076, 0.15, 0),
+                  Box3(Vec3(0.1872, 0.1296, 0), Vec3(0.2279, 0.1703, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], t).failed);
+  for (int k = 0; k < 3 && cell.snapshot()->Current(step, "object.surface_count") == nullptr &&
+                  cell.snapshot()->Current(step, "object.bbox") != nullptr;
+       ++k)
+    ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], step).failed);
+  Snapshot s = cell.snapshot();
+  ASSERT_NE(s->Current(step, "object.bbox"), nullptr);
+  EXPECT_NE(s->Current(step, "object.surface_count"), nullptr);
+  EXPECT_NEAR(std::get<Box3>(s->Current(step, "object.bbox")->value).max().z(), 0.1113, 0.001);
+  // Its surfaces are the post's top (111 mm) and the bar's (16 mm), none the T's (59 mm).
+  const std::vector<Vec3> points = SurfacePoints(s, step);
+  EXPECT_GT(points.size(), 20u);
+  for (const Vec3& p : points) EXPECT_FALSE(p.z() > 0.03 && p.z() < 0.09) << "a point on the T";
+}
+
 // Whether a surface of `object` faces `normal` (in plan) within 1 deg and lies within 1 mm of
 // (`at`, `z`).
 bool HasSurfaceOn(const State& s, EntityId object, const geometry::Vec2& normal,
