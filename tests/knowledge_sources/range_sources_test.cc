@@ -690,6 +690,21 @@ std::vector<Vec3> SurfacePoints(const Snapshot& s, EntityId object) {
   return out;
 }
 
+// range.surface_count run on the object until it counts (three times at most: its scans may
+// first join another of the camera's objects to it or grow its box); then the measured points
+// of its surfaces. Fails the test where an action fails or nothing is counted.
+std::vector<Vec3> CountedSurfacePoints(SimCell& cell, EntityId object) {
+  Sources ks;
+  for (int k = 0; k < 3 && cell.snapshot()->Current(object, "object.surface_count") == nullptr &&
+                  cell.snapshot()->Current(object, "object.bbox") != nullptr;
+       ++k) {
+    EXPECT_FALSE(cell.RunOn(ks["range.surface_count"], object).failed);
+  }
+  Snapshot s = cell.snapshot();
+  EXPECT_NE(s->Current(object, "object.surface_count"), nullptr);
+  return SurfacePoints(s, object);
+}
+
 // Two blocks of one height 8 mm apart, the camera's box 6 mm wider than the first: the coarse
 // scans reach 6 mm beyond that, 4 mm over the second's edge, too little to be an object of its
 // own. None of those readings becomes part of the first's surfaces (its top grouped with the
@@ -861,16 +876,12 @@ TEST(SurfaceCountTest, ANeighboursReadingsJoinedAlongALineAreNoPartOfTheObjectsS
          [-0.66483, -0.4943, -0.56006, 0.02416], [0.28877, -0.77006, 0.56888, 0.08985],
          [0.46109, 0.88649, 0.03912, 0.04285], [0.77217, 0.09732, -0.62792, 0.00701]]}}]})",
                "shade");
-  Sources ks;
   cell.PostObject("block", Vec3(0.076, 0.128, 0),
                   Box3(Vec3(0.0161, 0.0576, 0), Vec3(0.1354, 0.1987, 0)), "vision");
   const EntityId tower =
       cell.PostObject("tower", Vec3(0.095, 0.246, 0),
                       Box3(Vec3(0.0418, 0.1897, 0), Vec3(0.1477, 0.3032, 0.0999)), "vision");
-  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], tower).failed);
-  Snapshot s = cell.snapshot();
-  ASSERT_NE(s->Current(tower, "object.surface_count"), nullptr);
-  const std::vector<Vec3> points = SurfacePoints(s, tower);
+  const std::vector<Vec3> points = CountedSurfacePoints(cell, tower);
   for (const Vec3& p : points) EXPECT_GT(p.y(), 0.195) << "a point on the block";
   EXPECT_GT(points.size(), 100u);
 }
@@ -910,11 +921,7 @@ TEST(SurfaceCountTest, ANeighboursReadingsInItsMeasuredBoxAreNoPartOfTheObjectsS
   cell.PostObject("end", Vec3(0.0821, 0.1957, 0),
                   Box3(Vec3(0.0398, 0.1452, 0), Vec3(0.1244, 0.2455, 0)), "vision");
   ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], u).failed);
-  for (int k = 0; k < 3 && cell.snapshot()->Current(notch, "object.surface_count") == nullptr; ++k)
-    ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], notch).failed);
-  Snapshot s = cell.snapshot();
-  ASSERT_NE(s->Current(notch, "object.surface_count"), nullptr);
-  const std::vector<Vec3> points = SurfacePoints(s, notch);
+  const std::vector<Vec3> points = CountedSurfacePoints(cell, notch);
   for (const Vec3& p : points) EXPECT_GT(p.z(), 0.06) << "a point on the U";
   EXPECT_GT(points.size(), 100u);
 }
@@ -943,7 +950,6 @@ TEST(SurfaceCountTest, ANeighboursReadingsInABoxGrownOverThemAreNoPartOfTheObjec
            [0, 1, 0, 0.04514], [0, -1, 0, 0.04514], [0, 0, -1, -0.02556],
            [0.69913, 0, 0.71499, 0.04163]]}]}}]})",
                "corner");
-  Sources ks;
   const EntityId step =
       cell.PostObject("step", Vec3(0.1865, 0.1339, 0),
                       Box3(Vec3(0.1349, 0.0884, 0), Vec3(0.2381, 0.1794, 0)), "vision");
@@ -953,11 +959,7 @@ TEST(SurfaceCountTest, ANeighboursReadingsInABoxGrownOverThemAreNoPartOfTheObjec
                   Box3(Vec3(0.1987, 0.0804, 0), Vec3(0.2977, 0.1273, 0)), "vision");
   cell.PostObject("wedge", Vec3(0.2567, 0.0672, 0),
                   Box3(Vec3(0.2102, 0.0369, 0), Vec3(0.3032, 0.0975, 0)), "vision");
-  for (int k = 0; k < 3 && cell.snapshot()->Current(step, "object.surface_count") == nullptr; ++k)
-    ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], step).failed);
-  Snapshot s = cell.snapshot();
-  ASSERT_NE(s->Current(step, "object.surface_count"), nullptr);
-  const std::vector<Vec3> points = SurfacePoints(s, step);
+  const std::vector<Vec3> points = CountedSurfacePoints(cell, step);
   for (const Vec3& p : points) EXPECT_GT(p.z(), 0.07) << "a point on the wedge";
   EXPECT_GT(points.size(), 100u);
 }
@@ -1062,16 +1064,11 @@ TEST(SurfaceCountTest, AnObjectBesideAMeasuredNeighbourWhoseReadingsItsBoxHoldsS
   cell.PostObject("step", Vec3(0.2076, 0.15, 0),
                   Box3(Vec3(0.1872, 0.1296, 0), Vec3(0.2279, 0.1703, 0)), "vision");
   ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], t).failed);
-  for (int k = 0; k < 3 && cell.snapshot()->Current(step, "object.surface_count") == nullptr &&
-                  cell.snapshot()->Current(step, "object.bbox") != nullptr;
-       ++k)
-    ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], step).failed);
+  // Its surfaces are the post's top (111 mm) and the bar's (16 mm), none the T's (59 mm).
+  const std::vector<Vec3> points = CountedSurfacePoints(cell, step);
   Snapshot s = cell.snapshot();
   ASSERT_NE(s->Current(step, "object.bbox"), nullptr);
-  EXPECT_NE(s->Current(step, "object.surface_count"), nullptr);
   EXPECT_NEAR(std::get<Box3>(s->Current(step, "object.bbox")->value).max().z(), 0.1113, 0.001);
-  // Its surfaces are the post's top (111 mm) and the bar's (16 mm), none the T's (59 mm).
-  const std::vector<Vec3> points = SurfacePoints(s, step);
   EXPECT_GT(points.size(), 20u);
   for (const Vec3& p : points) EXPECT_FALSE(p.z() > 0.03 && p.z() < 0.09) << "a point on the T";
 }
