@@ -1682,10 +1682,26 @@ class ViewFacesSource final : public KnowledgeSource {
     if (first.part) at_the_limit_first(0);
     // A turned look: 40 deg to the one side, then the other; where the arm cannot take the
     // beam so far turned (a face near the cell's edge), 30 and then 20 deg (not the direction
-    // of the looks before, which found nothing new). Each call puts its beams first: the
-    // smallest turn goes in first, so that 40 deg is tried first.
+    // of the looks before, which found nothing new: where none of the three can be taken, the
+    // look is not). Each call puts its beams first: the smallest turn goes in first, so that
+    // 40 deg is tried first.
     if (looks > 0) {
-      const double turn_deg = looks == 1 ? 40 : -40;
+      // The turn no look aimed at the face took yet (the part a view is for may move a few
+      // millimetres as the model grows, and count fewer looks before it than there were).
+      std::set<double> taken;
+      for (const nlohmann::json& w : views) {
+        if (w.is_object() && w.contains("face") && w["face"].is_object() && AimedAt(w, first))
+          taken.insert(w.value("turn_deg", 0.0));
+      }
+      const double turn_deg = !taken.count(40.0) ? 40 : (!taken.count(-40.0) ? -40 : 0);
+      if (turn_deg == 0) {
+        view["outcome"] = "impossible";
+        view["reason"] = "looked at along it and turned 40 deg to either side already";
+        laser.SetTime(batch);
+        return Record(state, object, view, batch);
+      }
+      // Turned or not taken: the unturned directions are the looks before.
+      beams.clear();
       for (const double share : {0.5, 0.75, 1.0})
         at_the_limit_first(geometry::Radians(share * turn_deg));
       view["turn_deg"] = turn_deg;
