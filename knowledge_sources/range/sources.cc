@@ -448,72 +448,67 @@ std::vector<geometry::Box2> OtherPlans(const State& state, EntityId object) {
 }
 
 // The boxes of the other objects that their scans measured (with the height of their tops).
-std::vector<Box3> OthersMeasured(const State& state, EntityId object) {
-  std::vector<Box3> out;
+std::map<EntityId, Box3> OthersMeasured(const State& state, EntityId object) {
+  std::map<EntityId, Box3> out;
   for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
     const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-    if (b != nullptr && b->provenance.sensor == "range") out.push_back(std::get<Box3>(b->value));
+    if (b != nullptr && b->provenance.sensor == "range") out[o] = std::get<Box3>(b->value);
   }
   return out;
 }
 
-// Whether `q` lies in one of `boxes` in plan, no higher than 2 mm above its top.
-bool UnderAny(const std::vector<Box3>& boxes, const Vec3& q) {
-  return std::any_of(boxes.begin(), boxes.end(), [&](const Box3& b) {
-    return geometry::Box2(b.min().head<2>(), b.max().head<2>()).Contains(q.head<2>()) &&
-           q.z() <= b.max().z() + 0.002;
-  });
+// Whether `q` lies in `box` in plan, no higher than 2 mm above its top.
+bool Under(const Box3& box, const Vec3& q) {
+  return geometry::Box2(box.min().head<2>(), box.max().head<2>()).Contains(q.head<2>()) &&
+         q.z() <= box.max().z() + 0.002;
 }
 
 // Marks the readings of `r` that lie in the box another object's scans measured, no higher than
 // its top: that object's, not one the object's own may be chosen from.
 void MarkTheirs(const State& state, EntityId object, ReadingGroups* r) {
-  const std::vector<Box3> measured = OthersMeasured(state, object);
+  const std::map<EntityId, Box3> measured = OthersMeasured(state, object);
   r->theirs.assign(r->points.size(), false);
-  for (size_t i = 0; i < r->points.size(); ++i) r->theirs[i] = UnderAny(measured, r->points[i]);
+  for (size_t i = 0; i < r->points.size(); ++i) {
+    r->theirs[i] = std::any_of(measured.begin(), measured.end(),
+                               [&](const auto& m) { return Under(m.second, r->points[i]); });
+  }
 }
 
-// Why the object is no object of its own, or nullopt: what its scans measured in its box `own`
-// other objects' scans measured already. Each set of touching readings with 30 and more in the
-// box has nine in ten of those in the box an object's scans measured, no higher than its top
-// (a tall neighbour's readings beside it may be the most there: a set of its own that is not
-// in another's box is the object).
+// Why the object is no object of its own, or nullopt: what its scans `r` (marked by MarkTheirs)
+// measured in its box `own` other objects' scans measured already. Each set of touching
+// readings with 30 and more in the box has nine in ten of those in the box an object's scans
+// measured, no higher than its top (a tall neighbour's readings beside it may be the most
+// there: a set of its own that is not in another's box is the object).
 std::optional<std::string> MeasuredBefore(const State& state, EntityId object,
                                           const geometry::Box2& own, const ReadingGroups& r) {
-  std::map<EntityId, Box3> measured;
-  for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
-    const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-    if (b != nullptr && b->provenance.sensor == "range") measured[o] = std::get<Box3>(b->value);
-  }
-  if (measured.empty()) return std::nullopt;
   struct Set {
-    size_t in_box = 0, measured = 0;
-    std::map<EntityId, size_t> by;
+    size_t in_box = 0, theirs = 0;
   };
   std::map<int, Set> sets;  // by the root of the touching readings
   for (size_t i = 0; i < r.points.size(); ++i) {
     if (!own.Contains(r.points[i].head<2>())) continue;
     Set& set = sets[r.touching[i]];
     ++set.in_box;
-    bool any = false;
-    for (const auto& [o, box] : measured) {
-      if (UnderAny({box}, r.points[i])) ++set.by[o], any = true;
-    }
-    set.measured += any;
+    set.theirs += r.Theirs(i);
   }
-  std::map<EntityId, size_t> by;
   size_t readings = 0, theirs = 0;
   for (const auto& [root, set] : sets) {
     if (set.in_box < 30) continue;
-    if (10 * set.measured < 9 * set.in_box) return std::nullopt;
+    if (10 * set.theirs < 9 * set.in_box) return std::nullopt;
     readings += set.in_box;
-    theirs += set.measured;
-    for (const auto& [o, n] : set.by) by[o] += n;
+    theirs += set.theirs;
   }
   if (readings == 0) return std::nullopt;
-  EntityId most = by.begin()->first;
-  for (const auto& [o, n] : by) {
-    if (n > by[most]) most = o;
+  // Named: the object whose measured box holds the most of them.
+  EntityId most = 0;
+  size_t most_n = 0;
+  for (const auto& [o, box] : OthersMeasured(state, object)) {
+    size_t n = 0;
+    for (size_t i = 0; i < r.points.size(); ++i) {
+      n += own.Contains(r.points[i].head<2>()) && sets[r.touching[i]].in_box >= 30 &&
+           Under(box, r.points[i]);
+    }
+    if (n > most_n) most = o, most_n = n;
   }
   return "the laser's scans of its box read object " + std::to_string(most) + " (" +
          std::to_string(theirs) + " of " + std::to_string(readings) +
@@ -627,7 +622,7 @@ bool OneObject(const ReadingGroups& r, int core, const geometry::Box2& other) {
 // or more, the largest stays with `object` (`seen` becomes its extent) and each other is posted
 // as a new object beside it. False when the scans measured one object in its box; then `stray`
 // holds the readings of the groups other than the object's (the edge of a neighbour the lines
-// reached into, a speck), which are not the object's.
+// reached into, a speck), which are not the object's. `r` marked by MarkTheirs.
 bool Regroup(const State& state, EntityId object, const Box3& box, double table,
              const ReadingGroups& r, Box3* seen, std::vector<Vec3>* stray, ActionBatch* batch) {
   const std::vector<Vec3>& points = r.points;
@@ -652,12 +647,10 @@ bool Regroup(const State& state, EntityId object, const Box3& box, double table,
   // in the box another object's scans measured, no higher than its top: its own box may hold
   // them too (where the camera's boxes overlap, or a box grown over two of the camera's).
   const int core = r.CoreIn(own);
-  const std::vector<Box3> measured = OthersMeasured(state, object);
   for (const auto& [root, members] : groups) {
     for (int i : members) {
       const geometry::Vec2 q = points[i].head<2>();
-      const bool apart =
-          r.touching[i] != core && (InAny(others, q) || UnderAny(measured, points[i]));
+      const bool apart = r.touching[i] != core && (InAny(others, q) || r.Theirs(i));
       if (root != main || apart) stray->push_back(points[i]);
     }
   }
