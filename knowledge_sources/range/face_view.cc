@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "geometry/angles.h"
+#include "geometry/polytope.h"
 
 namespace aex::knowledge_sources::range {
 
@@ -13,6 +14,62 @@ using geometry::Vec3;
 
 double Incidence(const Vec3& beam, const Vec3& normal) {
   return std::acos(std::clamp(-beam.normalized().dot(normal.normalized()), -1.0, 1.0));
+}
+
+namespace {
+
+// Whether the segment from `x` to `y` passes through the inside of `solid` (by more than 1 mm).
+bool Crosses(const Vec3& x, const Vec3& y, const Solid& solid) {
+  double t0 = 0, t1 = 1;
+  const Vec3 d = y - x;
+  for (const geometry::Plane& p : solid) {
+    const double a = p.normal().dot(d), b = p.SignedDistance(x) + 0.001;
+    if (std::abs(a) < 1e-12) {
+      if (b > 0) return false;
+      continue;
+    }
+    const double t = -b / a;  // where the segment crosses the plane grown inward by 1 mm
+    if (a > 0)
+      t1 = std::min(t1, t);
+    else
+      t0 = std::max(t0, t);
+    if (t0 >= t1) return false;
+  }
+  return !solid.empty();
+}
+
+}  // namespace
+
+double ClearShare(const FaceToView& face, const Vec3& beam, const std::vector<Solid>& solids,
+                  double reach_m) {
+  std::vector<Vec3> samples = {face.point};
+  for (const Vec3& c : face.corners) samples.push_back(c + 0.25 * (face.point - c));
+  const Vec3 back = -beam.normalized() * reach_m;
+  int clear = 0;
+  for (const Vec3& x : samples) {
+    // From 2 mm off the face, so that the face's own object (never among `solids`) and the
+    // table under an edge do not count.
+    const Vec3 from = x - 0.002 * beam.normalized();
+    clear += std::none_of(solids.begin(), solids.end(),
+                          [&](const Solid& s) { return Crosses(from, x + back, s); });
+  }
+  return static_cast<double>(clear) / static_cast<double>(samples.size());
+}
+
+std::vector<Vec3> CutOfTheModel(const std::vector<geometry::Plane>& planes, double table,
+                                const geometry::Plane& cut, const geometry::Box3& around) {
+  geometry::ConvexPolytope model = geometry::ConvexPolytope::FromBox(around.Inflated(0.1));
+  constexpr double kEps = 1e-6;
+  model.Clip(*geometry::Plane::Create(-Vec3::UnitZ(), -table), 0, kEps);
+  for (size_t i = 0; i < planes.size(); ++i) model.Clip(planes[i], static_cast<int>(i) + 1, kEps);
+  const int id = static_cast<int>(planes.size()) + 1;
+  std::vector<Vec3> out;
+  if (!model.Clip(cut, id, kEps)) return out;
+  for (const geometry::ConvexPolytope::Face& f : model.faces()) {
+    if (f.id != id) continue;
+    for (int v : f.loop) out.push_back(model.vertices()[v]);
+  }
+  return out;
 }
 
 Vec3 BeamFor(const FaceToView& face, const FaceViewOptions& o, double tilt_rad, double turn_rad,

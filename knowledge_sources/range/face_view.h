@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "geometry/box.h"
+#include "geometry/plane.h"
 #include "geometry/pose.h"
 
 namespace aex::knowledge_sources::range {
@@ -75,6 +77,25 @@ FaceView PlanView(const std::vector<FaceToView>& faces, const geometry::Vec3& be
 bool ViewCovers(const geometry::Vec3& beam, const geometry::Vec3& corner,
                 const geometry::Vec3& along_row, const geometry::Vec3& along_col,
                 const geometry::Vec3& x, double inset_m);
+
+// What may stand between a face and the laser: another object as the half-spaces n·x <= d of
+// its convex model, or of its box where it has no convex model.
+using Solid = std::vector<geometry::Plane>;
+
+// The share of `face`'s samples (its centre, and its corners drawn a quarter of the way to the
+// centre) from which the way back toward the laser, against `beam` and `reach_m` long, meets no
+// solid: where a neighbour stands in front of a face (an undercut facing it), a look from the
+// face's own direction reads the neighbour, one turned past it the face.
+double ClearShare(const FaceToView& face, const geometry::Vec3& beam,
+                  const std::vector<Solid>& solids, double reach_m);
+
+// The face a plane `cut` (outward) would make on a convex model, its `planes` closed by the
+// table at height `table` and a box 100 mm around `around`: the corners of the cut, on the
+// plane, counter-clockwise seen from outside; empty where the plane cuts nothing off. Where a
+// face the model misses is suspected, the look is aimed there, between its foot and the faces
+// above it.
+std::vector<geometry::Vec3> CutOfTheModel(const std::vector<geometry::Plane>& planes, double table,
+                                          const geometry::Plane& cut, const geometry::Box3& around);
 
 // Where table readings inside an object's convex model say that the model misses a face that
 // meets the table (an undercut below a side the model carries down to the table): the line on

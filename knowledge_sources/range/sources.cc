@@ -1638,6 +1638,7 @@ class ViewFacesSource final : public KnowledgeSource {
     // The directions that meet the first face, best first: those that see the most of the
     // listed faces, weighted by area and by how squarely.
     std::string why;
+    const std::vector<Solid> solids = OtherSolids(state, object);
     std::vector<Vec3> beams = CandidateBeams(first, options);
     // The beam tilted as far as the wrist lets it, turned `turn_rad`, first of the candidates.
     // For a part, the limit is the flange's, and the beam the laser's through the calibrated
@@ -1686,7 +1687,21 @@ class ViewFacesSource final : public KnowledgeSource {
         if (w.is_object() && w.contains("face") && w["face"].is_object() && AimedAt(w, first))
           taken.insert(w.value("turn_deg", 0.0));
       }
-      const double turn_deg = !taken.count(40.0) ? 40 : (!taken.count(-40.0) ? -40 : 0);
+      // For a part, of the two sides first the one from which more of it is clear of the
+      // other objects (an undercut facing a neighbour; generated convex objects 90 -> 91 %
+      // exact). Not the order of the directions for the first look: a beam clear of a
+      // neighbour off the wrist's limit meets an undercut beyond the incidence limit (90 -> 89).
+      const auto clear_at = [&](double turn_deg) {
+        const Vec3 b =
+            BeamFor(first, options, options.max_tilt_rad, geometry::Radians(turn_deg), nullptr);
+        return b.norm() < 0.5 ? 0.0 : ClearShare(first, b, solids, kReachM);
+      };
+      double turn_deg = !taken.count(40.0) ? 40 : (!taken.count(-40.0) ? -40 : 0);
+      if (first.part && !taken.count(40.0) && !taken.count(-40.0)) {
+        // Each side's beam 20 deg turned meets the face within the incidence limit wherever
+        // the one 40 deg turned does.
+        if (clear_at(-20) > clear_at(20)) turn_deg = -40;
+      }
       if (turn_deg == 0) {
         view["outcome"] = "impossible";
         view["reason"] = "looked at along it and turned 40 deg to either side already";
@@ -1833,6 +1848,46 @@ class ViewFacesSource final : public KnowledgeSource {
   static constexpr double kMountTiltRad = 0.0087;
   static constexpr double kFlangeMarginRad = 1e-4;  // inside the wrist's limit, for rounding
   static constexpr double kReadDistanceM = 0.1;     // from the laser's window to what it reads
+  // How far from a face the way to the laser must be clear: its standoff and measuring range.
+  static constexpr double kReachM = 0.14;
+
+  // The other objects as solids: a convex object's model (its planes and the table), any
+  // other's box.
+  static std::vector<Solid> OtherSolids(const State& state, EntityId object) {
+    std::vector<Solid> out;
+    for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
+      if (o == object) continue;
+      Solid solid;
+      const Descriptor* category = state.Current(o, "object.category");
+      const Descriptor* model = state.Current(o, "object.model");
+      if (category != nullptr && std::get<std::string>(category->value) == "convex" &&
+          model != nullptr) {
+        const nlohmann::json m =
+            nlohmann::json::parse(std::get<JsonText>(model->value).text, nullptr, false);
+        if (m.is_object() && m.contains("planes") && m["planes"].is_array()) {
+          for (const nlohmann::json& p : m["planes"]) {
+            if (!p.is_object() || !p.contains("offset") || !p["offset"].is_number()) continue;
+            Result<Plane> plane = Plane::Create(ToVec(p.value("normal", nlohmann::json())),
+                                                p["offset"].get<double>());
+            if (plane.ok()) solid.push_back(*plane);
+          }
+        }
+      }
+      const Descriptor* b = state.Current(o, "object.bbox");
+      if (solid.size() < 4 && b != nullptr) {
+        solid.clear();
+        const Box3 box = std::get<Box3>(b->value);
+        for (int axis = 0; axis < 3; ++axis) {
+          Vec3 n = Vec3::Zero();
+          n[axis] = 1;
+          solid.push_back(*Plane::Create(n, box.max()[axis]));
+          solid.push_back(*Plane::Create(-n, -box.min()[axis]));
+        }
+      }
+      if (solid.size() >= 4) out.push_back(std::move(solid));
+    }
+    return out;
+  }
 
   static nlohmann::json Json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -1869,9 +1924,10 @@ class ViewFacesSource final : public KnowledgeSource {
   // that the model is too big there: a face it misses meets the table along the line that bounds
   // them on the object's side (FootOfMissingFace, within 75 deg of the part's face). Each group
   // of them (readings within 3 mm of one another) suspects such a face, kept with the view
-  // (object.views "suspected_faces") for a look of its own: its normal a guess, 30 deg below the
+  // (object.views "suspected_faces") for looks of its own: its normal a guess, 30 deg below the
   // horizontal (the look is at the wrist's limit along the foot whatever the slope), its corners
-  // the foot's ends and the part's. Not a face turned less than 8 deg from the part's (the look
+  // those of the face the plane through the foot would cut off the model (CutOfTheModel). Not a
+  // face turned less than 8 deg from the part's (the look
   // at the part would have met it), nor one that a view already suspected (its foot within
   // 10 deg and 15 mm). From other views than a part's, such readings suspected faces where the
   // box only closed the model (generated convex objects 72 -> 69 % exact).
@@ -1956,8 +2012,21 @@ class ViewFacesSource final : public KnowledgeSource {
       const double down = geometry::Radians(30);
       const Vec3 out(std::cos(foot->azimuth_rad), std::sin(foot->azimuth_rad), 0);
       const Vec3 normal = std::cos(down) * out - std::sin(down) * Vec3::UnitZ();
-      std::vector<Vec3> corners = {foot->a, foot->b};
-      corners.insert(corners.end(), first.corners.begin(), first.corners.end());
+      Box3 around(mid, mid);
+      for (const Vec3& c : first.corners) around.Extend(c);
+      std::vector<Vec3> corners =
+          CutOfTheModel(planes, table, *Plane::Create(normal, normal.dot(mid)), around);
+      double area = 0;
+      if (corners.size() >= 3) {
+        Vec3 twice = Vec3::Zero();
+        for (size_t k = 0; k < corners.size(); ++k)
+          twice += corners[k].cross(corners[(k + 1) % corners.size()]);
+        area = std::abs(twice.dot(normal)) / 2;
+      } else {
+        corners = {foot->a, foot->b};
+        corners.insert(corners.end(), first.corners.begin(), first.corners.end());
+        area = first.area_m2;
+      }
       Vec3 centre = Vec3::Zero();
       nlohmann::json list = nlohmann::json::array();
       for (const Vec3& c : corners) {
@@ -1969,7 +2038,7 @@ class ViewFacesSource final : public KnowledgeSource {
            {"normal", Json(normal)},
            {"foot", Json(mid)},
            {"corners", list},
-           {"area_m2", first.area_m2},
+           {"area_m2", area},
            {"reason", std::to_string(readings.size()) +
                           " readings of the table inside the model, " +
                           std::to_string(foot->readings) + " of them along a line turned " +
@@ -1995,15 +2064,15 @@ class ViewFacesSource final : public KnowledgeSource {
     if (!j.is_object() || !j.contains("faces") || !j["faces"].is_array()) return out;
     const nlohmann::json views = Views(state, object);
     const FaceViewOptions options;
-    // First the faces the views suspected (Suspect), once each: a look of its own, at the
-    // wrist's limit.
+    // First the faces the views suspected (Suspect): looks of their own at the wrist's limit,
+    // along the face and then turned (AimedLooks), as a part of a face gets.
     for (const nlohmann::json& w : views) {
       if (!w.is_object() || !w.contains("suspected_faces")) continue;
       for (const nlohmann::json& f : w["suspected_faces"]) {
         std::optional<FaceToView> face = FaceFromJson(f);
         if (!face) continue;
         face->part = true;
-        if (CoveredBy(*face, views) != Coverage::kAimed) out.push_back(std::move(*face));
+        if (AimedLooks(*face, views) < 3) out.push_back(std::move(*face));
       }
     }
     for (const nlohmann::json& f : j["faces"]) {

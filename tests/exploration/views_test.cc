@@ -1,5 +1,6 @@
-// The looks of range.view_faces through the engine, on a generated scene: a turned look that the
-// arm cannot take as far as 40 deg is turned less, never the look before it again.
+// The looks of range.view_faces through the engine, on generated scenes: a turned look that the
+// arm cannot take as far as 40 deg is turned less, never the look before it again; a suspected
+// undercut facing a neighbour is looked at from the side clear of it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,32 +32,48 @@ bool AtTheSameFace(const nlohmann::json& a, const nlohmann::json& b) {
 // beyond the arm's reach. That look is taken turned less (30 or 20 deg), not along the side again
 // (as it was: the model then lacked the undercut, 14 surfaces of 15). Every turned look's beam
 // is 10 deg and more from each earlier look's at the same face; the model is exact.
-TEST(ViewsTest, ATurnedLookTheArmCannotTakeSoFarIsTurnedLessNotRepeated) {
+// The generated convex scene of `seed`.
+nlohmann::json ConvexScene(uint64_t seed) {
   const std::string profiles = testing::kSource + "/rules/sensor_profiles.json";
   drivers::sim::RandomSceneOptions options;
-  options.seed = 1036;
+  options.seed = seed;
   options.kind = drivers::sim::RandomKind::kConvex;
   Result<std::string> text =
       drivers::sim::RandomSceneJson(options, *drivers::sim::LoadProfileKeys(profiles));
-  ASSERT_TRUE(text.ok()) << text.status().ToString();
-  const aex::testing::TempDir dir;
-  const Explored run = Explore(nlohmann::json::parse(*text), dir);
-  ASSERT_TRUE(run.engine);
-  const nlohmann::json* object = nullptr;
+  EXPECT_TRUE(text.ok()) << text.status().ToString();
+  return text.ok() ? nlohmann::json::parse(*text) : nlohmann::json::object();
+}
+
+// The report's object whose truth is `id`; null when there is none.
+const nlohmann::json* ReportOf(const Explored& run, const std::string& id) {
   for (const nlohmann::json& o : run.report["objects"]) {
-    if (o.contains("truth") && o["truth"].is_object() && o["truth"]["id"] == "o3-15-faces")
-      object = &o;
+    if (o.contains("truth") && o["truth"].is_object() && o["truth"]["id"] == id) return &o;
   }
+  return nullptr;
+}
+
+// The views of every object on the blackboard.
+std::vector<nlohmann::json> AllViews(const Explored& run) {
+  std::vector<nlohmann::json> out;
+  Snapshot s = run.engine->snapshot();
+  for (EntityId o : s->EntitiesOfKind(EntityKind::kObject)) {
+    if (const Descriptor* d = s->Current(o, "object.views"))
+      out.push_back(nlohmann::json::parse(std::get<JsonText>(d->value).text));
+  }
+  return out;
+}
+
+TEST(ViewsTest, ATurnedLookTheArmCannotTakeSoFarIsTurnedLessNotRepeated) {
+  const aex::testing::TempDir dir;
+  const Explored run = Explore(ConvexScene(1036), dir);
+  ASSERT_TRUE(run.engine);
+  const nlohmann::json* object = ReportOf(run, "o3-15-faces");
   ASSERT_NE(object, nullptr);
   EXPECT_EQ((*object)["features"]["surfaces"], 15);
   EXPECT_EQ((*object)["features"]["vertices"], 26);
 
-  Snapshot s = run.engine->snapshot();
   int turned = 0;
-  for (EntityId o : s->EntitiesOfKind(EntityKind::kObject)) {
-    const Descriptor* d = s->Current(o, "object.views");
-    if (d == nullptr) continue;
-    const nlohmann::json views = nlohmann::json::parse(std::get<JsonText>(d->value).text);
+  for (const nlohmann::json& views : AllViews(run)) {
     for (size_t i = 0; i < views.size(); ++i) {
       const nlohmann::json& v = views[i];
       if (!v.contains("turn_deg") || !v.contains("beam")) continue;
@@ -68,12 +85,69 @@ TEST(ViewsTest, ATurnedLookTheArmCannotTakeSoFarIsTurnedLessNotRepeated) {
         const geometry::Vec3 before = Vec(w["beam"]);
         const double apart =
             std::acos(std::clamp(beam.normalized().dot(before.normalized()), -1.0, 1.0));
-        EXPECT_GT(apart, geometry::Radians(10))
-            << "object " << o << ": look " << i << " repeats look " << k;
+        EXPECT_GT(apart, geometry::Radians(10)) << "look " << i << " repeats look " << k;
       }
     }
   }
   EXPECT_GT(turned, 0);
+}
+
+// random-convex-1063's o1-13-faces has an undercut (1125 mm2, facing 35 deg down toward -y, +x)
+// that faces its neighbour o3-11-faces, 70 mm off: from the undercut's own direction the way to
+// the laser runs through o3. A look at a part of the side above it reads table inside the
+// model and suspects the face; the suspected face is the model's cut by the plane through its
+// foot (before, the centre of the foot and the whole part: 21 mm from the face), and the looks
+// at it are turned first to the side clear of o3. The model is exact.
+TEST(ViewsTest, AnUndercutFacingANeighbourIsFoundByTheLooksAtItsSuspectedFace) {
+  const nlohmann::json scene = ConvexScene(1063);
+  const aex::testing::TempDir dir;
+  const Explored run = Explore(scene, dir);
+  ASSERT_TRUE(run.engine);
+  const nlohmann::json* object = ReportOf(run, "o1-13-faces");
+  ASSERT_NE(object, nullptr);
+  EXPECT_EQ((*object)["features"]["surfaces"], 13);
+  EXPECT_EQ((*object)["features"]["vertices"], 22);
+  // The undercut: of the truth's faces turned down (by the object's yaw), the one facing o3.
+  geometry::Vec3 at, toward;
+  for (const nlohmann::json& o : scene["objects"]) {
+    const nlohmann::json& p = o["pose"]["position"];
+    (o["id"] == "o1-13-faces" ? at : toward) = geometry::Vec3(p[0], p[1], 0);
+    if (o["id"] == "o3-11-faces") break;
+  }
+  geometry::Vec3 undercut = geometry::Vec3::Zero();
+  for (const nlohmann::json& o : scene["objects"]) {
+    if (o["id"] != "o1-13-faces") continue;
+    const double yaw = geometry::Radians(o["pose"]["rpy_deg"][2].get<double>());
+    for (const nlohmann::json& p : o["shape"]["planes"]) {
+      const geometry::Vec3 n =
+          geometry::Vec3(std::cos(yaw) * p[0].get<double>() - std::sin(yaw) * p[1].get<double>(),
+                         std::sin(yaw) * p[0].get<double>() + std::cos(yaw) * p[1].get<double>(),
+                         p[2].get<double>())
+              .normalized();
+      if (n.z() < -0.3 && n.z() > -0.9 &&
+          n.dot((toward - at).normalized()) > undercut.dot((toward - at).normalized()))
+        undercut = n;
+    }
+  }
+  ASSERT_GT(undercut.norm(), 0.5);
+  // A view suspected it (its guessed normal within 5 deg), and a look aimed at that suspicion
+  // measured it, turned.
+  bool suspected = false, found_turned = false;
+  for (const nlohmann::json& views : AllViews(run)) {
+    for (const nlohmann::json& v : views) {
+      for (const nlohmann::json& f : v.value("suspected_faces", nlohmann::json::array()))
+        suspected = suspected ||
+                    Vec(f["normal"]).normalized().dot(undercut) > std::cos(geometry::Radians(5));
+      if (!v.contains("turn_deg") ||
+          Vec(v["face"]["normal"]).normalized().dot(undercut) < std::cos(geometry::Radians(5)))
+        continue;
+      for (const nlohmann::json& n : v.value("new_surfaces", nlohmann::json::array()))
+        found_turned = found_turned ||
+                       Vec(n["normal"]).normalized().dot(undercut) > std::cos(geometry::Radians(2));
+    }
+  }
+  EXPECT_TRUE(suspected);
+  EXPECT_TRUE(found_turned);
 }
 
 }  // namespace
