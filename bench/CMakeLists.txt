@@ -28,7 +28,7 @@ target_compile_definitions(service_bench PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_
 add_dependencies(service_bench aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)
 
 add_executable(generality generality.cc)
-target_link_libraries(generality PRIVATE aex_daemon aex_sim nlohmann_json::nlohmann_json)
+target_link_libraries(generality PRIVATE aex_evidence)
 target_compile_definitions(generality PRIVATE AEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
 add_dependencies(generality aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)

@@ -13,35 +13,25 @@
 // sensors' noise, the arm's repeatability and the calibration drawn anew each time (the scene's
 // seed), so that a change is judged on K times as many explorations, not on one draw of the
 // noise. The seeds from 1000 on are the ones looked at while
-// tuning; the sample test (tests/exploration/) keeps others aside.
+// tuning, those from 5000 on are held out, and the sample test (tests/evidence/generated_test.cc)
+// keeps those from 9000 on aside.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "daemon/explore.h"
-#include "drivers/sim/profiles.h"
-#include "drivers/sim/random_scene.h"
-#include "drivers/sim/reachability.h"
+#include "evidence/generated.h"
 
 namespace {
 
-using aex::Result;
-using nlohmann::json;
 namespace sim = aex::drivers::sim;
+using aex::evidence::GeneratedObject;
 
-const std::string kRules = std::string(AEX_SOURCE_DIR) + "/rules";
-
-struct Row {
-  std::string kind, scene, id, category;
-  bool exact = false, all_reachable = true, found = false, modelled = false;
-  int surfaces = 0, truth_surfaces = 0, vertices = 0, truth_vertices = 0;
-  double normal_mean = 0, normal_max = 0, vertex_rms = 0, iou = 0;
+struct Row : GeneratedObject {
+  std::string kind;
 };
 
 double Quantile(std::vector<double> v, double q) {
@@ -78,89 +68,37 @@ int main(int argc, char** argv) {
     }
   }
   const std::string dir = std::filesystem::temp_directory_path() / "aex-generality";
-  std::filesystem::create_directories(dir);
-  Result<sim::ProfileKeys> keys = sim::LoadProfileKeys(kRules + "/sensor_profiles.json");
-  if (!keys.ok()) {
-    std::fprintf(stderr, "%s\n", keys.status().message().c_str());
-    return 1;
-  }
+  aex::evidence::Paths paths;
+  paths.source_dir = AEX_SOURCE_DIR;
+  paths.plugin_dir = AEX_PLUGIN_DIR;
   const uint64_t first_seed = seed;
   std::vector<Row> rows;
   std::map<std::string, double> actions, robot_s;
   int scene_objects = 0;
   for (int turn = 0; scene_objects < objects; ++turn, ++seed) {
     const std::string kind = kinds == "both" ? (turn % 2 == 0 ? "convex" : "concave") : kinds;
-    sim::RandomSceneOptions options;
-    options.seed = seed;
-    options.kind = *sim::ParseRandomKind(kind);
-    Result<std::string> text = sim::RandomSceneJson(options, *keys);
-    if (!text.ok()) {
-      std::fprintf(stderr, "%s\n", text.status().message().c_str());
-      return 1;
-    }
     for (int draw = 0; draw < noise_seeds; ++draw) {
-      if (draw > 0) {
-        json j = json::parse(*text);
-        j["seed"] = seed + 1000000ull * static_cast<uint64_t>(draw);
-        *text = j.dump(1);
-      }
-      const std::string path = dir + "/scene.json";
-      std::ofstream(path) << *text;
-      Result<sim::Scene> scene = sim::ParseScene(*text, path, *keys);
-      Result<sim::Profiles> profiles =
-          sim::Profiles::Load(kRules + "/sensor_profiles.json", *scene);
-      Result<std::vector<sim::ObjectReach>> reach = sim::Reachability(*scene, *profiles);
-      aex::daemon::ExploreOptions explore;
-      explore.scene_path = path;
-      explore.rules_dir = kRules;
-      explore.plugin_dir = AEX_PLUGIN_DIR;
-      Result<aex::daemon::ExploreResult> result = aex::daemon::Explore(explore);
-      if (!result.ok() || !reach.ok()) {
+      aex::evidence::GeneratedOptions options;
+      options.kind = *sim::ParseRandomKind(kind);
+      options.seed = seed;
+      options.draw = draw;
+      options.work_dir = dir;
+      aex::Result<aex::evidence::GeneratedRun> run = ExploreGenerated(paths, options);
+      if (!run.ok()) {
         std::fprintf(stderr, "seed %llu: %s\n", static_cast<unsigned long long>(seed),
-                     (result.ok() ? reach.status() : result.status()).message().c_str());
+                     run.status().message().c_str());
         return 1;
       }
-      const json report = json::parse(result->report_json);
-      std::map<std::string, Row> by_truth;
-      for (const sim::ObjectReach& o : *reach) {
+      for (const GeneratedObject& o : run->objects) {
         Row r;
+        static_cast<GeneratedObject&>(r) = o;
         r.kind = kind;
-        r.scene = scene->name;
-        r.id = o.id;
-        for (const sim::FaceReach& f : o.faces)
-          r.all_reachable = r.all_reachable && (f.reachable || f.limit == "it rests on the table");
-        by_truth[o.id] = r;
+        if (r.found && !r.modelled) r.category += " (no model)";
+        rows.push_back(r);
       }
-      for (const json& o : report["objects"]) {
-        if (!o.contains("truth") || o["truth"].is_null()) continue;
-        Row& r = by_truth[o["truth"]["id"].get<std::string>()];
-        if (r.found) continue;  // a second model of one object: the first counts
-        r.found = true;
-        r.category = o["category"];
-        const json& f = o["features"];
-        const json& t = o["truth"]["features"];
-        if (!o["truth"].contains("errors")) {  // no solid model: nothing to compare
-          r.category += " (no model)";
-          continue;
-        }
-        r.modelled = true;
-        const json& e = o["truth"]["errors"];
-        r.surfaces = f.value("surfaces", 0);
-        r.vertices = f.value("vertices", 0);
-        r.truth_surfaces = t["surfaces"];
-        r.truth_vertices = t["vertices"];
-        r.exact = f.value("surfaces", -1) == t["surfaces"] &&
-                  f.value("vertices", -1) == t["vertices"] &&
-                  f.value("parallel_pairs", -1) == t["parallel_pairs"];
-        r.normal_mean = e.value("normal_deg_mean", 0.0);
-        r.normal_max = e.value("normal_deg_max", 0.0);
-        r.vertex_rms = e.value("vertex_mm_rms", 0.0);
-        r.iou = e.value("volume_iou", 0.0);
-      }
-      for (auto& [id, r] : by_truth) rows.push_back(r);
-      if (draw == 0) scene_objects += static_cast<int>(by_truth.size());
-      actions[kind] += report["actions"]["total"].get<double>();
-      robot_s[kind] += report["time"]["robot_s"].get<double>();
+      if (draw == 0) scene_objects += static_cast<int>(run->objects.size());
+      actions[kind] += run->actions;
+      robot_s[kind] += run->robot_s;
     }
   }
   if (list) {
@@ -170,7 +108,7 @@ int main(int argc, char** argv) {
       std::printf("%-22s %-22s %-9s %5s %4d/%-4d %4d/%-4d %7.2f %7.2f %7.2f %6.3f%s\n",
                   r.scene.c_str(), r.id.c_str(), r.found ? r.category.c_str() : "MISSED",
                   r.exact ? "yes" : "no", r.surfaces, r.truth_surfaces, r.vertices,
-                  r.truth_vertices, r.normal_mean, r.normal_max, r.vertex_rms, r.iou,
+                  r.truth_vertices, r.normal_mean_deg, r.normal_max_deg, r.vertex_rms_mm, r.iou,
                   r.all_reachable ? "" : "  (a face unreachable)");
     }
     std::printf("\n");
@@ -195,9 +133,9 @@ int main(int argc, char** argv) {
       }
       reachable += r.all_reachable;
       exact += r.exact && r.all_reachable;
-      over3 += r.normal_max > 3;
-      normal.push_back(r.normal_mean);
-      vertex.push_back(r.vertex_rms);
+      over3 += r.normal_max_deg > 3;
+      normal.push_back(r.normal_mean_deg);
+      vertex.push_back(r.vertex_rms_mm);
       iou.push_back(r.iou);
     }
     if (n == 0) continue;

@@ -2,7 +2,7 @@
 # docs/experiments.md with pictures (scripts/evidence.sh), and the checks the integration
 # tests assert.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-add_library(aex_evidence run.cc pictures.cc experiments.cc sweep.cc performance.cc)
+add_library(aex_evidence run.cc generated.cc pictures.cc experiments.cc sweep.cc performance.cc)
 target_link_libraries(aex_evidence PUBLIC aex_daemon aex_blackboard aex_modeler aex_exploration
                       aex_ks_range nlohmann_json::nlohmann_json PRIVATE ${OpenCV_LIBS})
 

@@ -86,6 +86,7 @@ add_dependencies(daemon_tests aex_vision_plugin aex_range_plugin aex_force_plugi
 add_dependencies(daemon_tests aexd aex aex_test_plugin_old_version aex_test_plugin_bad_spec)
 aex_test(evidence_tests
   SOURCES evidence/experiments_test.cc evidence/sweep_test.cc evidence/performance_test.cc
+          evidence/generated_test.cc
   LIBS aex_evidence ${OpenCV_LIBS})
 target_compile_definitions(evidence_tests PRIVATE AEX_PLUGIN_DIR="${AEX_PLUGIN_DIR}")
 add_dependencies(evidence_tests aex_vision_plugin aex_range_plugin aex_force_plugin aex_tactile_plugin)
