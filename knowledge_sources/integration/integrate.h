@@ -41,14 +41,18 @@ inline constexpr const char* kName = "integration.fuse";
 
 struct Options {
   modeler::FusionOptions fusion;
-  // Vertices merge within 2 sigmas of the posted planes' uncertainty, not the modeler's 3 (right
-  // for sigmas that are the noise's own): the sigmas the sources post carry the calibration's
-  // limits besides, and at 3 the model of a generated object merged corners 10-12 mm apart into
-  // one (build/bin/generality --kind convex --noise-seeds 3: 74 -> 76 % exact at 2, held out
-  // 71 -> 76 %).
+  // Vertices merge within 1.5 sigmas of the posted planes' uncertainty, not the modeler's 3
+  // (right for sigmas that are the noise's own): the sigmas the sources post carry the
+  // calibration's limits besides, which shift all of a view's readings alike, and at 3 the
+  // model of a generated object merged corners 10-12 mm apart into one (build/bin/generality
+  // --kind convex --noise-seeds 3: 74 -> 76 % exact at 2, held out 71 -> 76 %). At 2 a plane
+  // measured by a narrow patch, its normal posted 0.9 deg uncertain, still merged a corner
+  // 10.6 mm from the next where the plane runs nearly along their edge (random-convex-1049; the
+  // truth's shortest edge is 10.8 mm): at 1.5, 91 -> 92 % exact, held out (--first-seed 5000,
+  // both kinds) 89 -> 90 %, concave unchanged, no object with a cluster of vertices more.
   modeler::ModelOptions model = [] {
     modeler::ModelOptions o;
-    o.merge_sigmas = 2.0;
+    o.merge_sigmas = 1.5;
     return o;
   }();
   // Used for a plane posted without a covariance.
