@@ -570,12 +570,15 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
       }
     }
     // Then the parts of measured faces that no measurement on them came near (a side
-    // measured half-way up that the model carries down to the table, over an undercut), each
-    // face's largest such part. Not yet of a concave model: a look at such a part past a U's
-    // arm or a notch's tower reads neighbours' faces that a view cannot yet tell from the
-    // object's (generated concave objects 68 -> 63 % exact with them).
+    // measured half-way up that the model carries down to the table, over an undercut; of a
+    // concave model, the face of a cell the evidence filled, such as a T's bar end carried
+    // over its stem's side), each face's largest such part. Of a concave object, a look at
+    // such a part takes only what faces as the part does (range.view_faces): past the
+    // object's arm it reads neighbours' faces too (build/bin/generality --kind concave
+    // --noise-seeds 3: 87 -> 90 % exact, over 3 deg 5 -> 2, 26 -> 34 actions an object; held
+    // out 81 -> 84 %; without that condition, 88 % and 9 over 3 deg).
     json unseen = json::array();
-    for (size_t q = 0; q < poly.planes.size() && !out.concave_model; ++q) {
+    for (size_t q = 0; q < poly.planes.size(); ++q) {
       const int g = group_of[q];
       if (g < 0 || poly.planes[q].normal().z() < -0.99) continue;
       std::vector<std::vector<Vec3>> measurements;

@@ -2256,6 +2256,7 @@ class ViewFacesSource final : public KnowledgeSource {
     int next = static_cast<int>(state.Children(object, EntityKind::kSurface).size());
     const Descriptor* category = state.Current(object, "object.category");
     const bool convex = category != nullptr && std::get<std::string>(category->value) == "convex";
+    const bool concave = category != nullptr && std::get<std::string>(category->value) == "concave";
     nlohmann::json found = nlohmann::json::array(), confirmed = nlohmann::json::array(),
                    rejected = nlohmann::json::array();
     std::vector<EntityId> taken;
@@ -2387,6 +2388,19 @@ class ViewFacesSource final : public KnowledgeSource {
                {"why", "the object's measured points lie outside it: another's face"}});
           continue;
         }
+      }
+      // A look at a part of a concave object's face that nothing measured (a cell the
+      // evidence filled: the end of a T's bar carried over its stem's side) finds the face that
+      // hides there set back from it, facing as it does; one facing otherwise is what the look
+      // met past the object's arm or tower (a close neighbour's face, a patch across an edge),
+      // not a face of the object (random-concave-1044: a notch's face 34 deg off the U's own).
+      // Only of an object called concave: of one not yet called either, an undercut a part's
+      // look finds faces otherwise (held-out convex objects 90 -> 86 % exact with it so).
+      if (concave && !pending.empty() && pending.front().part &&
+          measured.normal().dot(pending.front().normal) < std::cos(geometry::Radians(10))) {
+        rejected.push_back({{"points", patch.points.size()},
+                            {"why", "not facing as the part looked at: past the object"}});
+        continue;
       }
       // A new face: verified when it faces as a listed face did (the face was there), or when
       // the view measured it squarely and densely enough to stand alone (within 50 deg of its

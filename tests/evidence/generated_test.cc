@@ -5,11 +5,11 @@
 //
 // The issue asks that every object come out exact, normal error mean within 1 deg, vertex RMS
 // within 2 mm, volume overlap 0.9, and none with a normal over 3 deg. The code does not yet
-// make every object exact (the README's generality report: 91 % of convex objects, 87 % of
-// concave), so this asserts of every object what holds of every object today (found, given a
-// solid model, its normal error's mean within 1 deg and its largest within 3 deg), and of the
+// make every object exact (build/bin/generality on the tuning seeds: 92 % of convex objects,
+// 91 % of concave), so this asserts of every object what holds of every object today (found, given
+// a solid model, its normal error's mean within 1 deg and its largest within 3 deg), and of the
 // objects whose faces are all reachable the share that meets all four aims: no lower than 80 %
-// (on 2026-12-25 it measured 21 of 25 convex objects and 30 of 34 concave), a floor that is to
+// (on 2026-12-25 it measured 23 of 25 convex objects and 30 of 34 concave), a floor that is to
 // rise to every object as the exploration gets there. Each object's figures are printed, so a
 // run shows which objects miss and how.
 #include "evidence/generated.h"

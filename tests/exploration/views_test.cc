@@ -1,6 +1,7 @@
 // The looks of range.view_faces through the engine, on generated scenes: a turned look that the
 // arm cannot take as far as 40 deg is turned less, never the look before it again; a suspected
-// undercut facing a neighbour is looked at from the side clear of it.
+// undercut facing a neighbour is looked at from the side clear of it; a concave model's part
+// that nothing measured is looked at, and what the look finds facing otherwise is not taken.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -32,12 +33,13 @@ bool AtTheSameFace(const nlohmann::json& a, const nlohmann::json& b) {
 // beyond the arm's reach. That look is taken turned less (30 or 20 deg), not along the side again
 // (as it was: the model then lacked the undercut, 14 surfaces of 15). Every turned look's beam
 // is 10 deg and more from each earlier look's at the same face; the model is exact.
-// The generated convex scene of `seed`.
-nlohmann::json ConvexScene(uint64_t seed) {
+// The generated scene of `seed`, convex or concave.
+nlohmann::json GeneratedScene(uint64_t seed,
+                              drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConvex) {
   const std::string profiles = testing::kSource + "/rules/sensor_profiles.json";
   drivers::sim::RandomSceneOptions options;
   options.seed = seed;
-  options.kind = drivers::sim::RandomKind::kConvex;
+  options.kind = kind;
   Result<std::string> text =
       drivers::sim::RandomSceneJson(options, *drivers::sim::LoadProfileKeys(profiles));
   EXPECT_TRUE(text.ok()) << text.status().ToString();
@@ -65,7 +67,7 @@ std::vector<nlohmann::json> AllViews(const Explored& run) {
 
 TEST(ViewsTest, ATurnedLookTheArmCannotTakeSoFarIsTurnedLessNotRepeated) {
   const aex::testing::TempDir dir;
-  const Explored run = Explore(ConvexScene(1036), dir);
+  const Explored run = Explore(GeneratedScene(1036), dir);
   ASSERT_TRUE(run.engine);
   const nlohmann::json* object = ReportOf(run, "o3-15-faces");
   ASSERT_NE(object, nullptr);
@@ -99,7 +101,7 @@ TEST(ViewsTest, ATurnedLookTheArmCannotTakeSoFarIsTurnedLessNotRepeated) {
 // foot (before, the centre of the foot and the whole part: 21 mm from the face), and the looks
 // at it are turned first to the side clear of o3. The model is exact.
 TEST(ViewsTest, AnUndercutFacingANeighbourIsFoundByTheLooksAtItsSuspectedFace) {
-  const nlohmann::json scene = ConvexScene(1063);
+  const nlohmann::json scene = GeneratedScene(1063);
   const aex::testing::TempDir dir;
   const Explored run = Explore(scene, dir);
   ASSERT_TRUE(run.engine);
@@ -148,6 +150,71 @@ TEST(ViewsTest, AnUndercutFacingANeighbourIsFoundByTheLooksAtItsSuspectedFace) {
   }
   EXPECT_TRUE(suspected);
   EXPECT_TRUE(found_turned);
+}
+
+// A view aimed at a part of a face that its measurements left unseen, which found a new surface
+// facing as that face does (within 5 deg): the face hidden there.
+bool FoundBehindAPart(const std::vector<nlohmann::json>& all) {
+  for (const nlohmann::json& views : all) {
+    for (const nlohmann::json& v : views) {
+      if (!v.value("focused", false)) continue;
+      const geometry::Vec3 n = Vec(v["face"]["normal"]).normalized();
+      for (const nlohmann::json& f : v.value("new_surfaces", nlohmann::json::array())) {
+        if (Vec(f["normal"]).normalized().dot(n) > std::cos(geometry::Radians(5))) return true;
+      }
+    }
+  }
+  return false;
+}
+
+// The report's object `id` (null when there is none) and every object's views, from an
+// exploration of the generated concave scene of `seed`.
+struct Looked {
+  nlohmann::json object;
+  std::vector<nlohmann::json> views;
+};
+Looked ExploreConcave(uint64_t seed, const std::string& id) {
+  const aex::testing::TempDir dir;
+  const Explored run = Explore(GeneratedScene(seed, drivers::sim::RandomKind::kConcave), dir);
+  Looked out;
+  if (!run.engine) return out;
+  if (const nlohmann::json* o = ReportOf(run, id)) out.object = *o;
+  out.views = AllViews(run);
+  return out;
+}
+
+// random-concave-1037's o1-T: the side of the T's stem under the bar's +x end is seen by no
+// view of the bar's end, and the concave model carried the end's plane down over it (an L: 8
+// surfaces, 12 vertices, in every draw of the noise before). The part of the end's face that
+// nothing measured is asked for and looked at along it, which finds the stem's side set back
+// from it: the model is exact.
+TEST(ViewsTest, TheFaceAConcaveModelFilledOverIsFoundByTheLookAtThatPart) {
+  const Looked t = ExploreConcave(1037, "o1-T");
+  ASSERT_TRUE(t.object.is_object());
+  EXPECT_EQ(t.object["category"], "concave");
+  EXPECT_EQ(t.object["features"]["surfaces"], 9);
+  EXPECT_EQ(t.object["features"]["vertices"], 16);
+  EXPECT_TRUE(FoundBehindAPart(t.views));
+}
+
+// random-concave-1044's o2-U stands 10 mm from a notch turned 15 deg from it: a look at a part
+// of the U's side past its arm reads the notch's face too. That face, not facing as the part
+// looked at, is no face of the U (before, it became one, 34 deg off every face of the U): the
+// U is exact, every normal within 1 deg.
+TEST(ViewsTest, ANeighboursFaceALookAtAPartReadsIsNoFaceOfTheObject) {
+  const Looked u = ExploreConcave(1044, "o2-U");
+  ASSERT_TRUE(u.object.is_object());
+  EXPECT_EQ(u.object["features"]["surfaces"], 9);
+  EXPECT_EQ(u.object["features"]["vertices"], 16);
+  EXPECT_LT(u.object["truth"]["errors"]["normal_deg_max"].get<double>(), 1.0);
+  int rejected = 0;
+  for (const nlohmann::json& views : u.views) {
+    for (const nlohmann::json& v : views) {
+      for (const nlohmann::json& r : v.value("rejected_patches", nlohmann::json::array()))
+        rejected += r.value("why", "").starts_with("not facing as the part looked at");
+    }
+  }
+  EXPECT_GT(rejected, 0);
 }
 
 }  // namespace
