@@ -90,11 +90,8 @@ int main(int argc, char** argv) {
         return 1;
       }
       for (const GeneratedObject& o : run->objects) {
-        Row r;
-        static_cast<GeneratedObject&>(r) = o;
-        r.kind = kind;
-        if (r.found && !r.modelled) r.category += " (no model)";
-        rows.push_back(r);
+        rows.push_back(Row{o, kind});
+        if (o.found && !o.modelled) rows.back().category += " (no model)";
       }
       if (draw == 0) scene_objects += static_cast<int>(run->objects.size());
       actions[kind] += run->actions;

@@ -1851,38 +1851,40 @@ class ViewFacesSource final : public KnowledgeSource {
   // How far from a face the way to the laser must be clear: its standoff and measuring range.
   static constexpr double kReachM = 0.14;
 
+  // The planes of a convex object's model (object.model "planes"); none for an object not
+  // called convex or without a model.
+  static std::vector<Plane> ConvexModelPlanes(const State& state, EntityId object) {
+    std::vector<Plane> out;
+    const Descriptor* category = state.Current(object, "object.category");
+    const Descriptor* model = state.Current(object, "object.model");
+    if (category == nullptr || std::get<std::string>(category->value) != "convex" ||
+        model == nullptr)
+      return out;
+    const nlohmann::json m =
+        nlohmann::json::parse(std::get<JsonText>(model->value).text, nullptr, false);
+    if (!m.is_object() || !m.contains("planes") || !m["planes"].is_array()) return out;
+    for (const nlohmann::json& p : m["planes"]) {
+      if (!p.is_object() || !p.contains("offset") || !p["offset"].is_number()) continue;
+      Result<Plane> plane =
+          Plane::Create(ToVec(p.value("normal", nlohmann::json())), p["offset"].get<double>());
+      if (plane.ok()) out.push_back(*plane);
+    }
+    return out;
+  }
+
   // The other objects as solids: a convex object's model (its planes and the table), any
   // other's box.
   static std::vector<Solid> OtherSolids(const State& state, EntityId object) {
     std::vector<Solid> out;
     for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
       if (o == object) continue;
-      Solid solid;
-      const Descriptor* category = state.Current(o, "object.category");
-      const Descriptor* model = state.Current(o, "object.model");
-      if (category != nullptr && std::get<std::string>(category->value) == "convex" &&
-          model != nullptr) {
-        const nlohmann::json m =
-            nlohmann::json::parse(std::get<JsonText>(model->value).text, nullptr, false);
-        if (m.is_object() && m.contains("planes") && m["planes"].is_array()) {
-          for (const nlohmann::json& p : m["planes"]) {
-            if (!p.is_object() || !p.contains("offset") || !p["offset"].is_number()) continue;
-            Result<Plane> plane = Plane::Create(ToVec(p.value("normal", nlohmann::json())),
-                                                p["offset"].get<double>());
-            if (plane.ok()) solid.push_back(*plane);
-          }
-        }
-      }
+      Solid solid = ConvexModelPlanes(state, o);
       const Descriptor* b = state.Current(o, "object.bbox");
       if (solid.size() < 4 && b != nullptr) {
         solid.clear();
-        const Box3 box = std::get<Box3>(b->value);
-        for (int axis = 0; axis < 3; ++axis) {
-          Vec3 n = Vec3::Zero();
-          n[axis] = 1;
-          solid.push_back(*Plane::Create(n, box.max()[axis]));
-          solid.push_back(*Plane::Create(-n, -box.min()[axis]));
-        }
+        const geometry::ConvexPolytope box =
+            geometry::ConvexPolytope::FromBox(std::get<Box3>(b->value));
+        for (const geometry::ConvexPolytope::Face& f : box.faces()) solid.push_back(f.plane);
       }
       if (solid.size() >= 4) out.push_back(std::move(solid));
     }
@@ -1933,21 +1935,10 @@ class ViewFacesSource final : public KnowledgeSource {
   // box only closed the model (generated convex objects 72 -> 69 % exact).
   static void Suspect(const State& state, EntityId object, double table, const PointGrid& grid,
                       const FaceToView& first, const nlohmann::json& views, nlohmann::json* view) {
-    const Descriptor* category = state.Current(object, "object.category");
-    const Descriptor* model = state.Current(object, "object.model");
-    if (!first.part || category == nullptr || std::get<std::string>(category->value) != "convex" ||
-        model == nullptr)
-      return;
-    const nlohmann::json m =
-        nlohmann::json::parse(std::get<JsonText>(model->value).text, nullptr, false);
-    if (!m.is_object() || !m.contains("planes") || !m["planes"].is_array()) return;
-    std::vector<Plane> planes;
-    for (const nlohmann::json& p : m["planes"]) {
-      if (!p.is_object() || !p.contains("offset") || !p["offset"].is_number()) continue;
-      Result<Plane> plane =
-          Plane::Create(ToVec(p.value("normal", nlohmann::json())), p["offset"].get<double>());
-      if (plane.ok() && plane->normal().z() > -0.99) planes.push_back(*plane);
-    }
+    if (!first.part) return;
+    // The model's planes but its base (the table closes the model below).
+    std::vector<Plane> planes = ConvexModelPlanes(state, object);
+    std::erase_if(planes, [](const Plane& p) { return p.normal().z() <= -0.99; });
     std::vector<Plane> found;
     for (const nlohmann::json& f : view->value("new_surfaces", nlohmann::json::array())) {
       Result<Plane> plane =
