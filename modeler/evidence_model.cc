@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "geometry/polytope.h"
 #include "geometry/union_boundary.h"
@@ -72,12 +73,14 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
   }
   out.cells = static_cast<int>(cells.size());
 
-  // Which cells are material. A seed is a measured point taken `patch_depth_m` inside its own
-  // face; it makes a cell material only when it lies inside the cell's other sensed faces by
-  // `seed_margin_sigmas` of their offsets' uncertainty, and at least `seed_margin_m`: a point
-  // at the edge of its face is as near the next face's plane as that plane is certain and as
-  // the sensor's spot reads an edge, and would fill the cell beyond it. It takes
-  // `least_seeds` of them: one reading alone can be a stray's.
+  // Which cells are material. A seed is a measured point put on its face's plane and taken
+  // `patch_depth_m` inside it (a reading off the plane by more than that, a stray or one at an
+  // edge, would sit beyond its own face and fill the cell there: random-concave-1026's U had
+  // its slot filled by two of its wall's readings); it makes a cell material only when it lies
+  // inside the cell's other sensed faces by `seed_margin_sigmas` of their offsets' uncertainty, and
+  // at least `seed_margin_m`: a point at the edge of its face is as near the next face's plane as
+  // that plane is certain and as the sensor's spot reads an edge, and would fill the cell beyond
+  // it. It takes `least_seeds` of them: one reading alone can be a stray's.
   struct Seed {
     Vec3 at;
     int plane;
@@ -85,7 +88,9 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
   std::vector<Seed> seeds;
   for (size_t i = 0; i < planes.size() && i < evidence.patches.size(); ++i) {
     for (const Vec3& q : evidence.patches[i])
-      seeds.push_back({q - options.patch_depth_m * planes[i].normal(), static_cast<int>(i)});
+      seeds.push_back(
+          {q - (planes[i].SignedDistance(q) + options.patch_depth_m) * planes[i].normal(),
+           static_cast<int>(i)});
   }
   std::vector<ConvexPolytope> material;
   for (const Cell& c : cells) {
@@ -117,6 +122,36 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
     if (is_material) material.push_back(c.solid);
   }
   out.material_cells = static_cast<int>(material.size());
+  // Faces whose measured points have material in front of them: the free side of a reading (a
+  // little outside its face, where the beam came through) lies in a material cell. What bounds
+  // that material across from the face is a plane nobody sensed (the far wall of a slot, when
+  // the material beyond it filled the cell the slot is part of).
+  const auto in_material = [&](const Vec3& x) {
+    return std::any_of(material.begin(), material.end(), [&](const ConvexPolytope& m) {
+      return std::all_of(m.faces().begin(), m.faces().end(), [&](const auto& f) {
+        return f.plane.SignedDistance(x) < -options.seed_margin_m;
+      });
+    });
+  };
+  const double reach = options.model.bounds->Size().norm();
+  for (size_t i = 0; i < planes.size() && i < evidence.patches.size(); ++i) {
+    BuriedFace b{static_cast<int>(i), static_cast<int>(evidence.patches[i].size())};
+    b.lowest_z_m = std::numeric_limits<double>::infinity();
+    double depth = 0;
+    for (const Vec3& q : evidence.patches[i]) {
+      const Vec3 n = planes[i].normal();
+      const Vec3 on = q - planes[i].SignedDistance(q) * n;
+      if (!in_material(on + options.free_side_m * n)) continue;
+      ++b.buried;
+      b.lowest_z_m = std::min(b.lowest_z_m, on.z());
+      double t = options.free_side_m;
+      while (t < reach && in_material(on + t * n)) t += options.buried_step_m;
+      depth += t;
+    }
+    if (b.buried == 0) continue;
+    b.depth_m = depth / b.buried;
+    out.buried.push_back(b);
+  }
   if (material.empty()) {
     out.model.status = ModelStatus::kEmpty;
     out.model.message = "sensing leaves no cell of the planes' arrangement with material in it";

@@ -36,6 +36,17 @@ struct EvidenceOptions {
   double seed_margin_m = 0.001;     // and at least this (a laser's spot half over an edge)
   int least_seeds = 2;              // measured points that make a cell material
   double vertex_match_m = 0.004;    // a sensed vertex this close to a model vertex is that vertex
+  double free_side_m = 0.002;       // how far outside its face a reading's beam came through
+  double buried_step_m = 0.001;     // the step along a face's normal through what fronts it
+};
+
+// A face with material in front of its measured points (where the beam came through).
+struct BuriedFace {
+  int plane = 0;
+  int points = 0;         // its measured points
+  int buried = 0;         // of them, those with material in front
+  double depth_m = 0;     // how far the material in front reaches along the normal, on average
+  double lowest_z_m = 0;  // the lowest of the readings with material in front, on the plane
 };
 
 struct EvidenceModel {
@@ -43,6 +54,7 @@ struct EvidenceModel {
   int cells = 0;  // arrangement cells inside the bounds
   int material_cells = 0;
   std::vector<int> unconfirmed;  // model vertices no sensing has confirmed
+  std::vector<BuriedFace> buried;
 };
 
 EvidenceModel BuildFromEvidence(std::span<const SensedPlane> planes, const Evidence& evidence,

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "knowledge_sources/integration/coverage.h"
 #include "knowledge_sources/integration/pose_doubt.h"
@@ -414,6 +415,7 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   // vertices absent: the object is concave. Rebuild it from the planes' arrangement with what
   // sensing touched on each surface.
   out.concave_evidence = touched_outside || !rejected.empty();
+  std::vector<modeler::BuriedFace> buried;
   if (out.concave_evidence && model_options.bounds && planes.size() >= 4) {
     evidence.confirmed_vertices = confirmed;
     evidence.rejected_vertices = rejected;
@@ -423,6 +425,7 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     modeler::EvidenceModel concave = modeler::BuildFromEvidence(planes, evidence, evidence_options);
     if (concave.model.ok()) {
       model = std::move(concave.model);
+      buried = std::move(concave.buried);
       out.concave_model = true;
       // The concave model reaches where the convex one did not (an L's other arm): the box may
       // fall short of the object there too.
@@ -602,13 +605,108 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
                           std::to_string(std::lround(part->area_m2 * 1e6)) + " mm2 of its " +
                           std::to_string(std::lround(part->face_m2 * 1e6)) + " mm2"}});
     }
-    for (json* list : {&faces, &unverified, &unseen}) {
+    // Then the faces across from a surface whose measured points have material in front of
+    // them (where the beam came through): the model filled a cell nobody sensed the far side
+    // of (a U's slot, with the other arm's top in the same cell for want of that arm's inner
+    // wall). A look for a face facing back at the surface, a little in front of it, settles
+    // it. Where a known wall already stands across (both of a slot's walls measured), what
+    // nobody sensed is the slot's floor, below where the walls' readings with material in
+    // front end (a deep notch's floor beyond the laser's window of a look at the top): a look
+    // down between the walls, from their lowest such reading.
+    json across = json::array();
+    const auto patch_frame = [&](int g) -> Vec3 {
+      const std::vector<Vec3>& points = evidence.patches[g];
+      Vec3 centre = Vec3::Zero();
+      for (const Vec3& x : points) centre += x / static_cast<double>(points.size());
+      return centre -
+             (groups[g].plane.normal.dot(centre) - groups[g].plane.offset) * groups[g].plane.normal;
+    };
+    const auto extent = [&](int g, const Vec3& origin, const Vec3& axis) {
+      double lo = 1e9, hi = -1e9;
+      for (const Vec3& x : evidence.patches[g]) {
+        lo = std::min(lo, (x - origin).dot(axis));
+        hi = std::max(hi, (x - origin).dot(axis));
+      }
+      return std::pair{lo, hi};
+    };
+    const auto push_across = [&](int g, const Vec3& normal, const std::vector<Vec3>& corners,
+                                 double area, bool part, const std::string& what) {
+      json c = json::array();
+      Vec3 centre = Vec3::Zero();
+      for (const Vec3& x : corners) {
+        c.push_back(Vec(x));
+        centre += x / static_cast<double>(corners.size());
+      }
+      across.push_back({{"point", Vec(centre)},
+                        {"normal", Vec(normal)},
+                        {"area_m2", area},
+                        {"corners", c},
+                        {"part", part},
+                        {"across", survivor[g]},
+                        {"reason", what}});
+    };
+    std::set<std::pair<int, int>> floors;
+    for (const modeler::BuriedFace& b : buried) {
+      if (b.buried < options.least_buried_points || b.buried * 2 < b.points) continue;
+      const int g = b.plane;
+      const Vec3 n = groups[g].plane.normal;
+      const Vec3 centre = patch_frame(g);
+      const std::string why = std::to_string(b.buried) + " of surface " +
+                              std::to_string(survivor[g]) + "'s " + std::to_string(b.points) +
+                              " measured points have the model's material in front of them, " +
+                              Mm(b.depth_m) + " deep";
+      int facing = -1;
+      for (size_t o = 0; o < groups.size(); ++o) {
+        const double ahead = groups[o].plane.normal.dot(centre) - groups[o].plane.offset;
+        if (groups[o].plane.normal.dot(-n) > std::cos(10 * M_PI / 180) && ahead > 0 &&
+            ahead <= b.depth_m + 0.002)
+          facing = static_cast<int>(o);
+      }
+      if (facing < 0) {
+        if (n.z() > 0.5) continue;  // a floor: the laser does not look up at what is over it
+        const auto [t1, t2] = geometry::PlaneBasis(n);
+        const auto [lo1, hi1] = extent(g, centre, t1);
+        const auto [lo2, hi2] = extent(g, centre, t2);
+        const Vec3 front = centre + std::min(b.depth_m / 2, options.across_gap_m) * n;
+        push_across(g, -n,
+                    {front + lo1 * t1 + lo2 * t2, front + hi1 * t1 + lo2 * t2,
+                     front + hi1 * t1 + hi2 * t2, front + lo1 * t1 + hi2 * t2},
+                    (hi1 - lo1) * (hi2 - lo2), true, "across from it: " + why);
+        continue;
+      }
+      // The floor between two walls, once for the pair, below the lowest reading of either with
+      // material in front.
+      if (std::abs(n.z()) > 0.2 ||
+          !floors.insert({std::min(g, facing), std::max(g, facing)}).second)
+        continue;
+      double lowest = b.lowest_z_m;
+      for (const modeler::BuriedFace& other : buried) {
+        if (other.plane == facing) lowest = std::min(lowest, other.lowest_z_m);
+      }
+      const Vec3 along = n.cross(Vec3::UnitZ()).normalized();
+      const auto [a1, a2] = extent(g, centre, along);
+      const auto [b1, b2] = extent(facing, centre, along);
+      const double lo = std::max(a1, b1), hi = std::min(a2, b2);
+      const double width = groups[facing].plane.normal.dot(centre) - groups[facing].plane.offset;
+      if (hi - lo < 0.005 || width < 0.005) continue;
+      Vec3 base = centre;
+      base.z() = lowest;
+      const Vec3 near_wall = 0.001 * n, far_wall = (width - 0.001) * n;
+      push_across(
+          g, Vec3::UnitZ(),
+          {base + lo * along + near_wall, base + hi * along + near_wall,
+           base + hi * along + far_wall, base + lo * along + far_wall},
+          (hi - lo) * (width - 0.002), false,
+          "the floor between it and surface " + std::to_string(survivor[facing]) + ": " + why);
+    }
+    for (json* list : {&faces, &unverified, &across, &unseen}) {
       std::stable_sort(list->begin(), list->end(), [](const json& a, const json& b) {
         return a["area_m2"].get<double>() > b["area_m2"].get<double>();
       });
     }
-    for (json& f : unverified) faces.push_back(std::move(f));
-    for (json& f : unseen) faces.push_back(std::move(f));
+    for (json* list : {&unverified, &unseen, &across}) {
+      for (json& f : *list) faces.push_back(std::move(f));
+    }
     const std::string pending_text =
         json{{"vertices", requests}, {"surfaces", surfaces}, {"faces", faces}}.dump();
     const Descriptor* old_pending = s->Current(object, "object.verification");

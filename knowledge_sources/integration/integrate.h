@@ -71,6 +71,10 @@ struct Options {
   // How much of a measured face no measurement may have come near before that part is asked
   // to be verified.
   CoverageOptions coverage;
+  // A surface with material in front of this many of its measured points, and of half of
+  // them, asks for the face across from it, looked for this far in front of it at most.
+  int least_buried_points = 5;
+  double across_gap_m = 0.015;
 };
 
 struct Outcome {

@@ -24,6 +24,7 @@ struct FaceToView {
   double area_m2 = 0;
   int64_t surface = 0;  // the surface measured there (not verified), 0 for a box face
   bool part = false;    // a part of a measured face that no measurement came near
+  int64_t across = 0;   // the surface this face would be across from (material in front of it)
 };
 
 struct FaceViewOptions {

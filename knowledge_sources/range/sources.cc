@@ -1614,6 +1614,7 @@ class ViewFacesSource final : public KnowledgeSource {
     const FaceToView& first = pending.front();
     nlohmann::json view = {
         {"face", {{"point", Json(first.point)}, {"normal", Json(first.normal)}}}};
+    if (first.across != 0) view["face"]["across"] = first.across;
     // A face a wide view covered and left unsettled is looked at alone, every millimetre; a
     // side of the box such a look found nothing new on, again from 40 deg to either side (a
     // face under an overhang is seen only from near its own direction, which the box's axes
@@ -1622,7 +1623,7 @@ class ViewFacesSource final : public KnowledgeSource {
     const Coverage coverage = CoveredBy(first, views);
     // A part of a face is looked at alone from the first (a wide view is aimed at faces the
     // model has, not at what may hide there).
-    const bool focused = coverage != Coverage::kNone || first.part;
+    const bool focused = coverage != Coverage::kNone || first.part || first.across != 0;
     const int looks = coverage == Coverage::kAimed ? AimedLooks(first, views) : 0;
     FaceViewOptions options;
     if (first.part) {
@@ -2076,7 +2077,7 @@ class ViewFacesSource final : public KnowledgeSource {
       if (covered == Coverage::kNone ||
           (covered == Coverage::kWide && (face->surface == 0 || face->part)) ||
           (covered == Coverage::kAimed && (face->surface == 0 || face->part) &&
-           AimedLooks(*face, views) < 3))
+           AimedLooks(*face, views) < (face->across != 0 ? 1 : 3)))
         out.push_back(std::move(*face));
     }
     return out;
@@ -2092,6 +2093,7 @@ class ViewFacesSource final : public KnowledgeSource {
     face.area_m2 = f.value("area_m2", 0.0);
     face.surface = f.value("surface", int64_t{0});
     face.part = f.value("part", false);
+    face.across = f.value("across", int64_t{0});
     if (face.normal.norm() < 0.5) return std::nullopt;
     face.normal.normalize();
     for (const nlohmann::json& c : f["corners"]) face.corners.push_back(ToVec(c));
@@ -2386,8 +2388,10 @@ class ViewFacesSource final : public KnowledgeSource {
       // met past the object's arm or tower (a close neighbour's face, a patch across an edge),
       // not a face of the object (random-concave-1044: a notch's face 34 deg off the U's own).
       // Only of an object called concave: of one not yet called either, an undercut a part's
-      // look finds faces otherwise (held-out convex objects 90 -> 86 % exact with it so).
-      if (concave && !pending.empty() && pending.front().part &&
+      // look finds faces otherwise (held-out convex objects 90 -> 86 % exact with it so). So
+      // does a look for the face across from a surface with material in front of it (the
+      // integration's): it is that material's bound, facing back at the surface.
+      if (concave && !pending.empty() && (pending.front().part || pending.front().across != 0) &&
           measured.normal().dot(pending.front().normal) < std::cos(geometry::Radians(10))) {
         rejected.push_back({{"points", patch.points.size()},
                             {"why", "not facing as the part looked at: past the object"}});

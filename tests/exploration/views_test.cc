@@ -1,7 +1,8 @@
 // The looks of range.view_faces through the engine, on generated scenes: a turned look that the
 // arm cannot take as far as 40 deg is turned less, never the look before it again; a suspected
 // undercut facing a neighbour is looked at from the side clear of it; a concave model's part
-// that nothing measured is looked at, and what the look finds facing otherwise is not taken.
+// that nothing measured is looked at, and what the look finds facing otherwise is not taken; the
+// face across from a surface with the model's material in front of it is looked for and found.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -215,6 +216,45 @@ TEST(ViewsTest, ANeighboursFaceALookAtAPartReadsIsNoFaceOfTheObject) {
     }
   }
   EXPECT_GT(rejected, 0);
+}
+
+// A view for a face across from a surface with the model's material in front of it (the
+// integration's), which found a new surface facing as that face does (within 5 deg).
+bool FoundAcross(const std::vector<nlohmann::json>& all) {
+  for (const nlohmann::json& views : all) {
+    for (const nlohmann::json& v : views) {
+      if (!v["face"].contains("across")) continue;
+      const geometry::Vec3 n = Vec(v["face"]["normal"]).normalized();
+      for (const nlohmann::json& f : v.value("new_surfaces", nlohmann::json::array())) {
+        if (Vec(f["normal"]).normalized().dot(n) > std::cos(geometry::Radians(5))) return true;
+      }
+    }
+  }
+  return false;
+}
+
+// random-concave-1023's o2-U, 20 mm tall: no view saw the inner wall of one arm, and the cell
+// of the slot, one with that arm, was filled by the arm's top (a box, 6 surfaces and 8 vertices,
+// in every draw of the noise before). The other arm's inner wall has that material in front of
+// its readings; the look for the face across from it finds the missing wall: the U is exact.
+TEST(ViewsTest, TheWallAcrossFromOneTheModelFilledInFrontOfIsFound) {
+  const Looked u = ExploreConcave(1023, "o2-U");
+  ASSERT_TRUE(u.object.is_object());
+  EXPECT_EQ(u.object["features"]["surfaces"], 9);
+  EXPECT_EQ(u.object["features"]["vertices"], 16);
+  EXPECT_TRUE(FoundAcross(u.views));
+}
+
+// random-concave-1027's o2-notch: a notch 25 mm wide and 79 mm deep, whose floor a look at the
+// top does not reach (beyond the laser's 140 mm). Both walls were measured, each with the
+// model's material in front (the notch filled: a box in every draw before); the look down
+// between them, from where their readings end, finds the floor: the notch is exact.
+TEST(ViewsTest, TheFloorBetweenTwoWallsTheModelFilledBetweenIsFound) {
+  const Looked n = ExploreConcave(1027, "o2-notch");
+  ASSERT_TRUE(n.object.is_object());
+  EXPECT_EQ(n.object["features"]["surfaces"], 9);
+  EXPECT_EQ(n.object["features"]["vertices"], 16);
+  EXPECT_TRUE(FoundAcross(n.views));
 }
 
 }  // namespace

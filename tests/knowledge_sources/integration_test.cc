@@ -567,6 +567,104 @@ TEST(IntegrationTest, ANarrowSliverABoxSideCutsOffAConcaveModelGivesWay) {
   for (const auto& p : m["planes"]) EXPECT_NE(p["status"], "bounding_box") << p.dump();
 }
 
+// A notch (two towers 40 mm tall on a middle 15 mm tall, 70 x 30 mm) whose faces the laser
+// measured, each at points over all of it, but for `unmeasured` (its outward normal and
+// offset): the integration's verification, parsed.
+nlohmann::json VerificationOfANotch(const Vec3& unmeasured_normal, double unmeasured_offset,
+                                    std::vector<EntityId>* surfaces) {
+  auto bb = OpenWithRules();
+  using modeler::testing::Box;
+  std::vector<std::vector<modeler::SensedPlane>> cells;
+  for (const auto& c : {Box({0, 0, 0}, {0.02, 0.03, 0.04}), Box({0.02, 0, 0}, {0.05, 0.03, 0.015}),
+                        Box({0.05, 0, 0}, {0.07, 0.03, 0.04})})
+    cells.push_back(modeler::ExactPlanes(c));
+  const modeler::Model truth = modeler::BuildUnion(cells);
+  EXPECT_TRUE(truth.ok());
+  const auto& poly = truth.polyhedron;
+  Cell c = MakeObject(*bb, Vec3(0.035, 0.015, 0.04), poly.Bounds());
+  std::vector<std::vector<Vec3>> points(poly.planes.size());
+  for (const modeler::Triangle& t : modeler::Triangulate(poly)) {
+    const Vec3 centre = (poly.vertices[t.vertices[0]] + poly.vertices[t.vertices[1]] +
+                         poly.vertices[t.vertices[2]]) /
+                        3.0;
+    points[t.plane].push_back(centre);
+    for (int k : t.vertices) points[t.plane].push_back(centre + (poly.vertices[k] - centre) / 2.0);
+  }
+  for (size_t q = 0; q < poly.planes.size(); ++q) {
+    if (poly.planes[q].normal().dot(unmeasured_normal) > 0.999 &&
+        std::abs(poly.planes[q].offset() - unmeasured_offset) < 1e-9)
+      continue;
+    ActionId a = *bb->BeginAction({c.session, "range.view_faces", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    PostOptions o = PostOptions::WithStatus(DescriptorStatus::kVerified);
+    o.uncertainty.covariance = {1e-6, 0, 0, 1e-8};
+    b.PostDescriptor(surface, "surface.plane", poly.planes[q], o);
+    b.PostDescriptor(surface, "surface.points", points[q]);
+    CommitReceipt r = *bb->Commit(a, std::move(b));
+    surfaces->push_back(r.entities[0]);
+  }
+  EXPECT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+  return nlohmann::json::parse(
+      std::get<JsonText>(bb->snapshot()->Current(c.object, "object.verification")->value).text);
+}
+
+// The notch with the far tower's inner wall unmeasured: the model fills the notch (the far
+// tower's top is in the cell over it), and the near tower's inner wall, with that material in
+// front of it, asks for the face across from it: facing back at it (-x), 15 mm in front of it,
+// as tall and as wide as the wall was measured, a part to look at. The notch's floor, with the
+// material above it, asks for nothing: the laser does not look up at a face across from it.
+TEST(IntegrationTest, AWallWithTheModelsMaterialInFrontOfItAsksForTheFaceAcrossFromIt) {
+  std::vector<EntityId> surfaces;
+  const nlohmann::json v = VerificationOfANotch(-Vec3::UnitX(), -0.05, &surfaces);
+  std::vector<nlohmann::json> across;
+  for (const nlohmann::json& f : v["faces"]) {
+    if (f.contains("across")) across.push_back(f);
+  }
+  ASSERT_EQ(across.size(), 1u) << v.dump();
+  const nlohmann::json& f = across[0];
+  EXPECT_NEAR(f["normal"][0].get<double>(), -1, 1e-9);
+  EXPECT_NEAR(f["point"][0].get<double>(), 0.035, 1e-6);
+  EXPECT_NEAR(f["point"][2].get<double>(), 0.0275, 0.002);
+  EXPECT_TRUE(f["part"].get<bool>());
+  EXPECT_NE(std::find(surfaces.begin(), surfaces.end(), f["across"].get<EntityId>()),
+            surfaces.end());
+  for (const nlohmann::json& corner : f["corners"]) {
+    EXPECT_NEAR(corner[0].get<double>(), 0.035, 1e-6);
+    EXPECT_GT(corner[2].get<double>(), 0.015);
+    EXPECT_LT(corner[2].get<double>(), 0.04);
+  }
+  EXPECT_TRUE(f["reason"].get<std::string>().starts_with("across from it: ")) << f.dump();
+}
+
+// The notch with its floor unmeasured and both towers' inner walls measured: the model fills
+// the notch down to the table (the middle's sides are in the cell), and the walls, each with
+// the other across, ask for the floor between them: facing up, below the lowest of their
+// readings with material in front, from wall to wall (1 mm in from each).
+TEST(IntegrationTest, TwoWallsFacingAcrossTheModelsMaterialAskForTheFloorBetweenThem) {
+  std::vector<EntityId> surfaces;
+  const nlohmann::json v = VerificationOfANotch(Vec3::UnitZ(), 0.015, &surfaces);
+  std::vector<nlohmann::json> across;
+  for (const nlohmann::json& f : v["faces"]) {
+    if (f.contains("across")) across.push_back(f);
+  }
+  ASSERT_EQ(across.size(), 1u) << v.dump();
+  const nlohmann::json& f = across[0];
+  EXPECT_NEAR(f["normal"][2].get<double>(), 1, 1e-9);
+  EXPECT_FALSE(f["part"].get<bool>());
+  double lo = 1, hi = 0;
+  for (const nlohmann::json& corner : f["corners"]) {
+    lo = std::min(lo, corner[0].get<double>());
+    hi = std::max(hi, corner[0].get<double>());
+    EXPECT_GT(corner[2].get<double>(), 0.015);
+    EXPECT_LT(corner[2].get<double>(), 0.025);
+  }
+  EXPECT_NEAR(lo, 0.021, 1e-6);
+  EXPECT_NEAR(hi, 0.049, 1e-6);
+  EXPECT_TRUE(f["reason"].get<std::string>().starts_with("the floor between it and surface "))
+      << f.dump();
+}
+
 // A side measured 6 mm beyond the object's box: a coarse box before any contact (no doubt);
 // after the wrist pressed the object, the doubt that it moved, with what was detected and the
 // contact; raised once for that contact, and raised again (superseding the check that stood)

@@ -143,6 +143,70 @@ TEST(EvidenceModelTest, AReadingAtAnEdgeWithinThePlanesUncertaintyFillsNoCellBey
   EXPECT_EQ(features().vertices, 8);
 }
 
+// The same notch, a reading on a tower's inner wall 1.5 mm off the wall's plane into the notch
+// (a stray, or the spot half over the wall's edge): it is material just inside the wall,
+// wherever the fit put the plane, not over the notch. Two such readings taken where they lie
+// would fill the notch (random-concave-1026's U had its slot filled so).
+TEST(EvidenceModelTest, AReadingOffItsOwnFacesPlaneFillsNoCellBeyondIt) {
+  Sensed s = SenseUnion({Box({0, 0, 0}, {0.02, 0.03, 0.04}), Box({0.02, 0, 0}, {0.05, 0.03, 0.015}),
+                         Box({0.05, 0, 0}, {0.07, 0.03, 0.04})},
+                        true);
+  size_t wall = s.planes.size();
+  for (size_t q = 0; q < s.planes.size(); ++q) {
+    if (s.planes[q].normal.x() > 0.999 && std::abs(s.planes[q].offset - 0.02) < 1e-9) wall = q;
+  }
+  ASSERT_LT(wall, s.planes.size());
+  s.evidence.patches[wall].push_back(Vec3(0.0215, 0.012, 0.03));
+  s.evidence.patches[wall].push_back(Vec3(0.0215, 0.018, 0.03));
+  EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, OptionsFor(s));
+  ASSERT_TRUE(m.model.ok()) << m.model.message;
+  const Features f = ComputeFeatures(m.model.polyhedron);
+  EXPECT_EQ(f.surfaces, 9);
+  EXPECT_EQ(f.vertices, 16);
+  EXPECT_TRUE(m.buried.empty());
+}
+
+// The notch without the far tower's inner wall (nobody sensed it): the cell over the notch is
+// one with the far tower, whose top fills it, and the model is the bounding block. The near
+// tower's inner wall has that material in front of every reading on it, to the far tower's
+// outer side 50 mm beyond; so has the notch's floor, to the towers' top 25 mm above.
+TEST(EvidenceModelTest, FacesWithMaterialInFrontOfTheirReadingsAreListedWithHowDeep) {
+  Sensed s = SenseUnion({Box({0, 0, 0}, {0.02, 0.03, 0.04}), Box({0.02, 0, 0}, {0.05, 0.03, 0.015}),
+                         Box({0.05, 0, 0}, {0.07, 0.03, 0.04})},
+                        true);
+  const auto find = [&](const Vec3& normal, double offset) {
+    for (size_t q = 0; q < s.planes.size(); ++q) {
+      if (s.planes[q].normal.dot(normal) > 0.999 && std::abs(s.planes[q].offset - offset) < 1e-9)
+        return static_cast<int>(q);
+    }
+    return -1;
+  };
+  const int far = find(-Vec3::UnitX(), -0.05);
+  ASSERT_GE(far, 0);
+  s.planes.erase(s.planes.begin() + far);
+  s.evidence.patches.erase(s.evidence.patches.begin() + far);
+  const int wall = find(Vec3::UnitX(), 0.02), floor = find(Vec3::UnitZ(), 0.015);
+  ASSERT_GE(wall, 0);
+  ASSERT_GE(floor, 0);
+  EvidenceModel m = BuildFromEvidence(s.planes, s.evidence, OptionsFor(s));
+  ASSERT_TRUE(m.model.ok()) << m.model.message;
+  EXPECT_EQ(ComputeFeatures(m.model.polyhedron).vertices, 8);
+  ASSERT_EQ(m.buried.size(), 2u);
+  for (const BuriedFace& b : m.buried) {
+    EXPECT_EQ(b.buried, b.points);
+    EXPECT_GT(b.points, 2);
+    if (b.plane == wall) {
+      EXPECT_NEAR(b.depth_m, 0.05, 0.0015);
+      EXPECT_GT(b.lowest_z_m, 0.015);
+      EXPECT_LT(b.lowest_z_m, 0.025);
+    } else {
+      EXPECT_EQ(b.plane, floor);
+      EXPECT_NEAR(b.depth_m, 0.025, 0.0015);
+      EXPECT_NEAR(b.lowest_z_m, 0.015, 1e-9);
+    }
+  }
+}
+
 TEST(EvidenceModelTest, ConfirmedVerticesAreNotAskedForAndRejectedOnesAreRemoved) {
   Sensed s = SenseUnion(EllOfTwoBoxes());
   EvidenceOptions options = OptionsFor(s);
