@@ -546,6 +546,22 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     // those measured but not verified, each kind largest first, each with its reason, its
     // centre, outward normal and corners, for a measurement that settles it: the model-driven
     // verification of reference section 5.3, made general.
+    // A measured face's patch: its centre on the plane, and its points' extent along an axis.
+    const auto patch_frame = [&](int g) -> Vec3 {
+      const std::vector<Vec3>& points = evidence.patches[g];
+      Vec3 centre = Vec3::Zero();
+      for (const Vec3& x : points) centre += x / static_cast<double>(points.size());
+      return centre -
+             (groups[g].plane.normal.dot(centre) - groups[g].plane.offset) * groups[g].plane.normal;
+    };
+    const auto extent = [&](int g, const Vec3& origin, const Vec3& axis) {
+      double lo = 1e9, hi = -1e9;
+      for (const Vec3& x : evidence.patches[g]) {
+        lo = std::min(lo, (x - origin).dot(axis));
+        hi = std::max(hi, (x - origin).dot(axis));
+      }
+      return std::pair{lo, hi};
+    };
     json faces = json::array(), unverified = json::array();
     for (const auto& f : poly.faces) {
       if (f.is_hole || f.loop.size() < 3) continue;
@@ -571,6 +587,36 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
         face["reason"] = "measured once, not verified";
         unverified.push_back(face);
       }
+    }
+    // A surface measured once that the model has no face on (its corners merged, within their
+    // uncertainty, into its neighbours'; or another estimate of the face bounds it): looked at
+    // where it was measured, which verifies it or replaces it (random-convex-1008: two
+    // estimates of one side 6 deg apart, neither with a face, and nothing asked of them).
+    for (size_t g = 0; g < groups.size(); ++g) {
+      if (status[g] != DescriptorStatus::kHypothesized || evidence.patches[g].size() < 3 ||
+          groups[g].plane.normal.z() < -0.99)
+        continue;
+      const bool has_face = std::any_of(poly.faces.begin(), poly.faces.end(), [&](const auto& f) {
+        return !f.is_hole && f.loop.size() >= 3 && group_of[f.plane] == static_cast<int>(g);
+      });
+      if (has_face) continue;
+      const Vec3 n = groups[g].plane.normal;
+      const Vec3 centre = patch_frame(static_cast<int>(g));
+      const auto [t1, t2] = geometry::PlaneBasis(n);
+      const auto [lo1, hi1] = extent(static_cast<int>(g), centre, t1);
+      const auto [lo2, hi2] = extent(static_cast<int>(g), centre, t2);
+      const double area = (hi1 - lo1) * (hi2 - lo2);
+      if (area < options.least_face_m2) continue;
+      json corners = json::array();
+      for (const auto& [u, w] : {std::pair{lo1, lo2}, {hi1, lo2}, {hi1, hi2}, {lo1, hi2}})
+        corners.push_back(Vec(centre + u * t1 + w * t2));
+      unverified.push_back(
+          {{"point", Vec(centre + (lo1 + hi1) / 2 * t1 + (lo2 + hi2) / 2 * t2)},
+           {"normal", Vec(n)},
+           {"area_m2", area},
+           {"corners", corners},
+           {"surface", survivor[g]},
+           {"reason", "measured once, not verified, and the model has no face on it"}});
     }
     // Then the parts of measured faces that no measurement on them came near (a side
     // measured half-way up that the model carries down to the table, over an undercut; of a
@@ -614,21 +660,6 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     // front end (a deep notch's floor beyond the laser's window of a look at the top): a look
     // down between the walls, from their lowest such reading.
     json across = json::array();
-    const auto patch_frame = [&](int g) -> Vec3 {
-      const std::vector<Vec3>& points = evidence.patches[g];
-      Vec3 centre = Vec3::Zero();
-      for (const Vec3& x : points) centre += x / static_cast<double>(points.size());
-      return centre -
-             (groups[g].plane.normal.dot(centre) - groups[g].plane.offset) * groups[g].plane.normal;
-    };
-    const auto extent = [&](int g, const Vec3& origin, const Vec3& axis) {
-      double lo = 1e9, hi = -1e9;
-      for (const Vec3& x : evidence.patches[g]) {
-        lo = std::min(lo, (x - origin).dot(axis));
-        hi = std::max(hi, (x - origin).dot(axis));
-      }
-      return std::pair{lo, hi};
-    };
     const auto push_across = [&](int g, const Vec3& normal, const std::vector<Vec3>& corners,
                                  double area, bool part, const std::string& what) {
       json c = json::array();

@@ -1757,34 +1757,60 @@ class ViewFacesSource final : public KnowledgeSource {
     Pose start;
     std::string blocked;
     int tries = 0;
-    for (size_t k = 0; k < order.size() && k < 12 && !planned && tries < 3; ++k) {
-      const Vec3& beam = beams[order[k].second];
-      std::vector<FaceToView> seen;
-      for (const FaceToView& f : pending) {
-        if (Incidence(beam, f.normal) <= options.max_incidence_rad && (!focused || &f == &first))
-          seen.push_back(f);
+    const auto try_beams = [&](const std::vector<Vec3>& in_order, int most) -> Status {
+      int tried = 0;
+      for (size_t k = 0; k < in_order.size() && k < 12 && !planned && tried < most; ++k) {
+        const Vec3& beam = in_order[k];
+        std::vector<FaceToView> seen;
+        for (const FaceToView& f : pending) {
+          if (Incidence(beam, f.normal) <= options.max_incidence_rad && (!focused || &f == &first))
+            seen.push_back(f);
+        }
+        const FaceView p = PlanView(seen, beam, options);
+        std::string unreachable;
+        if (!GridReachable(laser, p, &unreachable)) {
+          if (why.empty()) why = unreachable;
+          continue;
+        }
+        const Status moved = move_to(p, p.corners[0], &start);
+        if (moved.ok()) {
+          plan = p;
+          planned = true;
+        } else if (FailureOf(moved).kind == FailureKind::kAborted) {
+          return moved;
+        } else {
+          blocked = FailureOf(moved).reason;
+          ++tried;
+          ++tries;
+          view["beam"] = Json(p.beam);  // the last direction tried, for the coverage of faces
+          view["corner"] = Json(p.corners[0]);
+          view["along_row"] = Json(p.along_row);
+          view["along_col"] = Json(p.along_col);
+        }
       }
-      const FaceView p = PlanView(seen, beam, options);
-      std::string unreachable;
-      if (!GridReachable(laser, p, &unreachable)) {
-        if (why.empty()) why = unreachable;
-        continue;
+      return Status::Ok();
+    };
+    std::vector<Vec3> in_order;
+    for (const auto& [score, i] : order) in_order.push_back(beams[i]);
+    Status aborted = try_beams(in_order, 3);
+    // A first look at a box's side or a part whose every direction a neighbour blocks: turned
+    // 40 deg to either side, in the same action (a neighbour before a face blocks the
+    // directions along it, not those turned; as turned looks of their own, each an action that
+    // found nothing, they would end the object's exploration for want of progress first).
+    if (aborted.ok() && !planned && !blocked.empty() && looks == 0 &&
+        (first.surface == 0 || first.part)) {
+      for (const double turn_deg : {40.0, -40.0}) {
+        const Vec3 b =
+            BeamFor(first, options, options.max_tilt_rad, geometry::Radians(turn_deg), nullptr);
+        if (b.norm() < 0.5 || planned) continue;
+        aborted = try_beams({b}, 1);
+        if (!aborted.ok()) break;
+        if (planned) view["turn_deg"] = turn_deg;
       }
-      const Status moved = move_to(p, p.corners[0], &start);
-      if (moved.ok()) {
-        plan = p;
-        planned = true;
-      } else if (FailureOf(moved).kind == FailureKind::kAborted) {
-        laser.SetTime(batch);
-        return batch->Fail(FailureOf(moved));
-      } else {
-        blocked = FailureOf(moved).reason;
-        ++tries;
-        view["beam"] = Json(p.beam);  // the last direction tried, for the coverage of faces
-        view["corner"] = Json(p.corners[0]);
-        view["along_row"] = Json(p.along_row);
-        view["along_col"] = Json(p.along_col);
-      }
+    }
+    if (!aborted.ok()) {
+      laser.SetTime(batch);
+      return batch->Fail(FailureOf(aborted));
     }
     if (tries > 0) view["blocked_directions"] = tries;
     if (!planned) {
@@ -1811,15 +1837,21 @@ class ViewFacesSource final : public KnowledgeSource {
     grid.valid.assign(cells, false);
     std::vector<drivers::RangeReading> all;
     for (size_t layer = 0; layer < plan.corners.size(); ++layer) {
+      // A deeper layer the arm cannot get to (the tool nearer the object, a neighbour in its
+      // way): what the layers before read is the view's (they were all of it, discarded, on
+      // random-concave-1006's notch end).
       if (layer > 0) {
         const Status moved = move_to(plan, plan.corners[layer], &start);
         if (!moved.ok()) {
-          laser.SetTime(batch);
           const blackboard::Failure failure = FailureOf(moved);
-          if (failure.kind == FailureKind::kAborted) return batch->Fail(failure);
-          view["outcome"] = "blocked";
-          view["reason"] = failure.reason;
-          return Record(state, object, view, batch);
+          if (failure.kind == FailureKind::kAborted) {
+            laser.SetTime(batch);
+            return batch->Fail(failure);
+          }
+          view["layers"] = layer;
+          view["blocked_layers"] = {{"layers", plan.corners.size() - layer},
+                                    {"reason", failure.reason}};
+          break;
         }
       }
       Result<std::vector<drivers::RangeReading>> r = RetryOnTimeout([&] {

@@ -2,7 +2,8 @@
 // arm cannot take as far as 40 deg is turned less, never the look before it again; a suspected
 // undercut facing a neighbour is looked at from the side clear of it; a concave model's part
 // that nothing measured is looked at, and what the look finds facing otherwise is not taken; the
-// face across from a surface with the model's material in front of it is looked for and found.
+// face across from a surface with the model's material in front of it is looked for and found;
+// a look whose deeper layer the arm cannot reach keeps what its first layers read.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -255,6 +256,29 @@ TEST(ViewsTest, TheFloorBetweenTwoWallsTheModelFilledBetweenIsFound) {
   EXPECT_EQ(n.object["features"]["surfaces"], 9);
   EXPECT_EQ(n.object["features"]["vertices"], 16);
   EXPECT_TRUE(FoundAcross(n.views));
+}
+
+// random-concave-1044's o3-notch stands with a neighbour close before its -y side: the first
+// look at the box's side there reads its first layer and then cannot get the tool to the
+// second. What the first layer read is the view's (before, the whole view was dropped as
+// blocked, and the notch's side toward the neighbour was closed by the box: 8 surfaces of 9 in
+// every draw of the noise): the notch is exact.
+TEST(ViewsTest, ALookWhoseDeeperLayerIsBlockedKeepsWhatItsFirstLayersRead) {
+  const Looked n = ExploreConcave(1044, "o3-notch");
+  ASSERT_TRUE(n.object.is_object());
+  EXPECT_EQ(n.object["features"]["surfaces"], 9);
+  EXPECT_EQ(n.object["features"]["vertices"], 16);
+  bool kept = false;
+  for (const nlohmann::json& views : n.views) {
+    for (const nlohmann::json& v : views) {
+      if (!v.contains("blocked_layers")) continue;
+      EXPECT_NE(v["outcome"], "blocked") << v.dump();
+      EXPECT_GE(v["layers"].get<int>(), 1);
+      EXPECT_TRUE(v["blocked_layers"]["reason"].get<std::string>().starts_with("unreachable"));
+      kept = kept || !v.value("new_surfaces", nlohmann::json::array()).empty();
+    }
+  }
+  EXPECT_TRUE(kept);
 }
 
 }  // namespace

@@ -515,6 +515,53 @@ TEST(IntegrationTest, ABoxSideAViewFoundNoFaceOnGivesWayToTheMeasuredFaces) {
   EXPECT_NEAR(after["features"]["volume_m3"].get<double>(), 0.04 * 0.04 * 0.03, 1e-7);
 }
 
+// The block with every face verified, and one estimate more of its +x side, tilted 6 deg and
+// its points 2 mm beyond the side (a scan line's patch that reached over the edge): the model
+// has no face on it (the verified side bounds the block first), and the verification asks for
+// it where it was measured (before, nothing asked, and it stood hypothesized for good).
+TEST(IntegrationTest, AnEstimateTheModelHasNoFaceOnIsAskedToBeVerifiedWhereItWasMeasured) {
+  auto bb = OpenWithRules();
+  Cell c = MakeObject(*bb, Vec3(0.1, 0.1, 0.015),
+                      geometry::Box3(Vec3(0.08, 0.08, 0), Vec3(0.12, 0.12, 0.03)));
+  const auto post = [&](const geometry::Plane& plane, const std::vector<Vec3>& points,
+                        DescriptorStatus status) {
+    ActionId a = *bb->BeginAction({c.session, "range.side_surfaces", "range", c.object});
+    ActionBatch b;
+    EntityRef surface = b.NewEntity(EntityKind::kSurface, c.object, "");
+    PostOptions o = PostOptions::WithStatus(status);
+    o.uncertainty.covariance = {1e-4, 0, 0, 1e-6};
+    b.PostDescriptor(surface, "surface.plane", plane, o);
+    if (!points.empty()) b.PostDescriptor(surface, "surface.points", points);
+    CommitReceipt r = *bb->Commit(a, std::move(b));
+    return r.entities[0];
+  };
+  for (const geometry::Plane& f : BlockFaces()) post(f, {}, DescriptorStatus::kVerified);
+  const Vec3 n = Vec3(std::cos(geometry::Radians(6)), std::sin(geometry::Radians(6)), 0);
+  std::vector<Vec3> points;
+  for (double y : {0.09, 0.1, 0.11}) {
+    for (double z : {0.01, 0.02}) points.push_back(Vec3(0.122 - (y - 0.1) * n.y() / n.x(), y, z));
+  }
+  const EntityId extra = post(*geometry::Plane::FromPointNormal(points[0], n), points,
+                              DescriptorStatus::kHypothesized);
+  ASSERT_TRUE(IntegrateObject(*bb, c.session, c.object).ok());
+  const auto snapshot = bb->snapshot();
+  const nlohmann::json m = nlohmann::json::parse(
+      std::get<JsonText>(snapshot->Current(c.object, "object.model")->value).text);
+  EXPECT_EQ(m["features"]["surfaces"], 6);
+  const nlohmann::json v = nlohmann::json::parse(
+      std::get<JsonText>(snapshot->Current(c.object, "object.verification")->value).text);
+  int asked = 0;
+  for (const nlohmann::json& f : v["faces"]) {
+    if (f.value("surface", EntityId{0}) != extra) continue;
+    ++asked;
+    EXPECT_EQ(f["reason"], "measured once, not verified, and the model has no face on it");
+    EXPECT_NEAR(f["point"][1].get<double>(), 0.1, 1e-6);
+    EXPECT_NEAR(f["point"][2].get<double>(), 0.015, 1e-6);
+    EXPECT_GT(Vec3(f["normal"][0], f["normal"][1], f["normal"][2]).dot(n), 0.9999);
+  }
+  EXPECT_EQ(asked, 1) << v.dump();
+}
+
 // An L 30 mm high turned 15 deg, every face measured (its plane and a point on it, the top and
 // the base at both arms), in a box whose +y side stops 3.5 mm short of the L's highest corner:
 // with the box's 3 mm margin its side cuts a sliver 0.5 mm deep and 2 mm wide off that corner,
