@@ -7,7 +7,9 @@
 // Scenes of the kind (both: convex and concave by turns) from seed S on, until N objects
 // (200 by default) were explored, each with `aexd explore`'s engine in auto mode on the default
 // sensor profile. Prints the share of objects whose surfaces, vertices and parallel pairs are
-// exact (of those whose faces are all reachable, the one on the table aside), the distributions
+// exact (of those whose faces are all reachable, the one on the table aside; one the exploration
+// gave no model counts as not exact), how many objects the reports had beyond one per object of
+// the truth (an object seen as two, or what is none), the distributions
 // of the normal error, the vertex error and the volume overlap, and the actions and robot time
 // per object; --list prints every object. --noise-seeds K explores each scene K times, the
 // sensors' noise, the arm's repeatability and the calibration drawn anew each time (the scene's
@@ -74,6 +76,7 @@ int main(int argc, char** argv) {
   const uint64_t first_seed = seed;
   std::vector<Row> rows;
   std::map<std::string, double> actions, robot_s;
+  std::map<std::string, int> extra;
   int scene_objects = 0;
   for (int turn = 0; scene_objects < objects; ++turn, ++seed) {
     const std::string kind = kinds == "both" ? (turn % 2 == 0 ? "convex" : "concave") : kinds;
@@ -94,6 +97,7 @@ int main(int argc, char** argv) {
         if (o.found && !o.modelled) rows.back().category += " (no model)";
       }
       if (draw == 0) scene_objects += static_cast<int>(run->objects.size());
+      extra[kind] += run->extra_objects;
       actions[kind] += run->actions;
       robot_s[kind] += run->robot_s;
     }
@@ -114,21 +118,22 @@ int main(int argc, char** argv) {
       "generality: %zu objects of the scenes of seeds %llu to %llu, %d draw%s of the noise\n\n",
       rows.size() / noise_seeds, static_cast<unsigned long long>(first_seed),
       static_cast<unsigned long long>(seed - 1), noise_seeds, noise_seeds > 1 ? "s" : "");
-  std::printf("%-8s %7s %8s %8s %9s %12s %12s %12s %10s %10s\n", "kind", "objects", "unmodelled",
-              "exact", "over 3 deg", "normal mean", "vertex rms", "iou", "actions", "robot s");
-  std::printf("%-8s %7s %8s %8s %9s %12s %12s %12s %10s %10s\n", "", "", "", "", "", "med/p90 deg",
-              "med/p90 mm", "med/p10", "/object", "/object");
+  std::printf("%-8s %7s %8s %6s %8s %9s %12s %12s %12s %10s %10s\n", "kind", "objects",
+              "unmodelled", "extra", "exact", "over 3 deg", "normal mean", "vertex rms", "iou",
+              "actions", "robot s");
+  std::printf("%-8s %7s %8s %6s %8s %9s %12s %12s %12s %10s %10s\n", "", "", "", "", "", "",
+              "med/p90 deg", "med/p90 mm", "med/p10", "/object", "/object");
   for (const std::string kind : {"convex", "concave"}) {
     std::vector<double> normal, vertex, iou;
     int n = 0, missed = 0, exact = 0, reachable = 0, over3 = 0;
     for (const Row& r : rows) {
       if (r.kind != kind) continue;
       ++n;
+      reachable += r.all_reachable;
       if (!r.found || !r.modelled) {
         ++missed;
         continue;
       }
-      reachable += r.all_reachable;
       exact += r.exact && r.all_reachable;
       over3 += r.normal_max_deg > 3;
       normal.push_back(r.normal_mean_deg);
@@ -136,14 +141,17 @@ int main(int argc, char** argv) {
       iou.push_back(r.iou);
     }
     if (n == 0) continue;
-    std::printf("%-8s %7d %8d %7.0f%% %9d %5.2f/%-6.2f %5.2f/%-6.2f %5.3f/%-6.3f %10.1f %10.0f\n",
-                kind.c_str(), n, missed, reachable > 0 ? 100.0 * exact / reachable : 0.0, over3,
-                Quantile(normal, 0.5), Quantile(normal, 0.9), Quantile(vertex, 0.5),
-                Quantile(vertex, 0.9), Quantile(iou, 0.5), Quantile(iou, 0.1), actions[kind] / n,
-                robot_s[kind] / n);
+    std::printf(
+        "%-8s %7d %8d %6d %7.0f%% %9d %5.2f/%-6.2f %5.2f/%-6.2f %5.3f/%-6.3f %10.1f %10.0f\n",
+        kind.c_str(), n, missed, extra[kind], reachable > 0 ? 100.0 * exact / reachable : 0.0,
+        over3, Quantile(normal, 0.5), Quantile(normal, 0.9), Quantile(vertex, 0.5),
+        Quantile(vertex, 0.9), Quantile(iou, 0.5), Quantile(iou, 0.1), actions[kind] / n,
+        robot_s[kind] / n);
   }
   std::printf(
       "\nexact: surfaces, vertices and parallel pairs as the truth's, of the objects whose "
-      "faces are all reachable; over 3 deg: objects with a normal error above 3 deg\n");
+      "faces are all reachable (one with no model is not); extra: objects of the reports beyond "
+      "one per object of the truth (an object seen as two, or what is no object); over 3 deg: "
+      "objects with a normal error above 3 deg\n");
   return 0;
 }

@@ -54,11 +54,18 @@ Result<GeneratedRun> ExploreGenerated(const Paths& paths, const GeneratedOptions
     out.objects.push_back(g);
   }
   for (const json& o : run->report["objects"]) {
-    if (!o.contains("truth") || !o["truth"].is_object()) continue;
-    const auto at = index.find(o["truth"].value("id", ""));
-    if (at == index.end()) continue;
+    const auto at = o.contains("truth") && o["truth"].is_object()
+                        ? index.find(o["truth"].value("id", ""))
+                        : index.end();
+    if (at == index.end()) {
+      ++out.extra_objects;
+      continue;
+    }
     GeneratedObject& g = out.objects[at->second];
-    if (g.found) continue;  // a second model of one object: the first counts
+    if (g.found) {  // a second model of one object: the first counts
+      ++out.extra_objects;
+      continue;
+    }
     g.found = true;
     g.category = o.value("category", "");
     if (!o["truth"].contains("errors")) continue;  // no solid model: nothing to compare

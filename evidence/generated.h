@@ -35,7 +35,10 @@ struct GeneratedObject {
 
 struct GeneratedRun {
   std::vector<GeneratedObject> objects;  // one per object of the truth, in its order
-  double actions = 0, robot_s = 0;       // of the whole exploration
+  // Objects of the report beyond one per object of the truth: a second model of one (an object
+  // seen as two), or one that is no object of the truth.
+  int extra_objects = 0;
+  double actions = 0, robot_s = 0;  // of the whole exploration
 };
 
 struct GeneratedOptions {

@@ -4,14 +4,15 @@
 // stop in auto mode on the default sensor profile, every object judged against its truth.
 //
 // The issue asks that every object come out exact, normal error mean within 1 deg, vertex RMS
-// within 2 mm, volume overlap 0.9, and none with a normal over 3 deg. The code does not yet
-// make every object exact (build/bin/generality on the tuning seeds: 92 % of convex objects,
-// 91 % of concave), so this asserts of every object what holds of every object today (found, given
-// a solid model, its normal error's mean within 1 deg and its largest within 3 deg), and of the
-// objects whose faces are all reachable the share that meets all four aims: no lower than 80 %
-// (on 2026-12-25 it measured 23 of 25 convex objects and 30 of 34 concave), a floor that is to
-// rise to every object as the exploration gets there. Each object's figures are printed, so a
-// run shows which objects miss and how.
+// within 2 mm, volume overlap 0.9, and none with a normal over 3 deg. The code does not yet make
+// every object exact (build/bin/generality --noise-seeds 3 on the tuning seeds: 92 % of convex
+// objects, 95 % of concave), so this asserts of every object what holds of every object today
+// (found, given a solid model, its normal error's mean within 1 deg and its largest within 3 deg),
+// that the reports have no more objects beyond one per object of the truth than today (none of the
+// convex scenes, one of the concave), and of the objects whose faces are all reachable the share
+// that meets all four aims: no lower than 85 % (80 % at first; on 2026-12-25 it measured 23 of 25
+// convex objects and 31 of 34 concave), a floor that is to rise to every object as the exploration
+// gets there. Each object's figures are printed, so a run shows which objects miss and how.
 #include "evidence/generated.h"
 
 #include <gtest/gtest.h>
@@ -24,12 +25,13 @@ namespace aex::evidence {
 namespace {
 
 struct Sample {
-  int objects = 0, reachable = 0, meeting = 0;
+  int objects = 0, reachable = 0, meeting = 0, extra = 0;
 };
 
 // Explores the sample's twelve scenes of `kind`; the share of objects with every face reachable
-// that meet the aims is to be `floor` or more.
-void RunSample(drivers::sim::RandomKind kind, double floor) {
+// that meet the aims is to be `floor` or more, and the reports are to have no more than
+// `most_extra` objects beyond one per object of the truth (an object seen as two, or none).
+void RunSample(drivers::sim::RandomKind kind, double floor, int most_extra) {
   aex::testing::TempDir dir;
   Paths paths;
   paths.source_dir = AEX_SOURCE_DIR;
@@ -43,6 +45,10 @@ void RunSample(drivers::sim::RandomKind kind, double floor) {
     Result<GeneratedRun> run = ExploreGenerated(paths, o);
     EXPECT_TRUE(run.ok()) << "seed " << seed << ": " << run.status().ToString();
     if (!run.ok()) continue;
+    s.extra += run->extra_objects;
+    if (run->extra_objects > 0)
+      std::printf("seed %llu: %d objects of the report beyond one per object of the truth\n",
+                  static_cast<unsigned long long>(seed), run->extra_objects);
     for (const GeneratedObject& g : run->objects) {
       ++s.objects;
       EXPECT_TRUE(g.found) << g.scene << " " << g.id << ": no object of the report is it";
@@ -67,14 +73,15 @@ void RunSample(drivers::sim::RandomKind kind, double floor) {
               s.meeting, s.reachable, 100 * share, s.objects);
   EXPECT_GE(share, floor) << s.meeting << " of " << s.reachable
                           << " objects with every face reachable meet the aims";
+  EXPECT_LE(s.extra, most_extra) << "objects of the reports beyond one per object of the truth";
 }
 
 TEST(GeneratedSampleTest, ConvexObjectsAreFoundModelledAndMostlyExact) {
-  RunSample(drivers::sim::RandomKind::kConvex, 0.8);
+  RunSample(drivers::sim::RandomKind::kConvex, 0.85, 0);
 }
 
 TEST(GeneratedSampleTest, ConcaveObjectsAreFoundModelledAndMostlyExact) {
-  RunSample(drivers::sim::RandomKind::kConcave, 0.8);
+  RunSample(drivers::sim::RandomKind::kConcave, 0.85, 1);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "drivers/sim/profiles.h"
 #include "drivers/sim/random_scene.h"
@@ -154,12 +155,13 @@ TEST(ViewsTest, AnUndercutFacingANeighbourIsFoundByTheLooksAtItsSuspectedFace) {
   EXPECT_TRUE(found_turned);
 }
 
-// A view aimed at a part of a face that its measurements left unseen, which found a new surface
-// facing as that face does (within 5 deg): the face hidden there.
-bool FoundBehindAPart(const std::vector<nlohmann::json>& all) {
+// Whether a view that `picked` takes found a new surface facing as the face it was aimed at
+// (within 5 deg): the face looked for there.
+bool FoundWhereAimed(const std::vector<nlohmann::json>& all,
+                     const std::function<bool(const nlohmann::json&)>& picked) {
   for (const nlohmann::json& views : all) {
     for (const nlohmann::json& v : views) {
-      if (!v.value("focused", false)) continue;
+      if (!picked(v)) continue;
       const geometry::Vec3 n = Vec(v["face"]["normal"]).normalized();
       for (const nlohmann::json& f : v.value("new_surfaces", nlohmann::json::array())) {
         if (Vec(f["normal"]).normalized().dot(n) > std::cos(geometry::Radians(5))) return true;
@@ -167,6 +169,18 @@ bool FoundBehindAPart(const std::vector<nlohmann::json>& all) {
     }
   }
   return false;
+}
+
+// A view aimed at a part of a face that its measurements left unseen (a focused one) found the
+// face hidden there.
+bool FoundBehindAPart(const std::vector<nlohmann::json>& all) {
+  return FoundWhereAimed(all, [](const nlohmann::json& v) { return v.value("focused", false); });
+}
+
+// A view for a face across from a surface with the model's material in front of it (the
+// integration's) found that face.
+bool FoundAcross(const std::vector<nlohmann::json>& all) {
+  return FoundWhereAimed(all, [](const nlohmann::json& v) { return v["face"].contains("across"); });
 }
 
 // The report's object `id` (null when there is none) and every object's views, from an
@@ -185,6 +199,12 @@ Looked ExploreConcave(uint64_t seed, const std::string& id) {
   return out;
 }
 
+// The object's surfaces and vertices as reported; -1 and -1 when the report has no such object.
+std::pair<int, int> Counts(const Looked& l) {
+  if (!l.object.is_object()) return {-1, -1};
+  return {l.object["features"]["surfaces"].get<int>(), l.object["features"]["vertices"].get<int>()};
+}
+
 // random-concave-1037's o1-T: the side of the T's stem under the bar's +x end is seen by no
 // view of the bar's end, and the concave model carried the end's plane down over it (an L: 8
 // surfaces, 12 vertices, in every draw of the noise before). The part of the end's face that
@@ -192,10 +212,8 @@ Looked ExploreConcave(uint64_t seed, const std::string& id) {
 // from it: the model is exact.
 TEST(ViewsTest, TheFaceAConcaveModelFilledOverIsFoundByTheLookAtThatPart) {
   const Looked t = ExploreConcave(1037, "o1-T");
-  ASSERT_TRUE(t.object.is_object());
-  EXPECT_EQ(t.object["category"], "concave");
-  EXPECT_EQ(t.object["features"]["surfaces"], 9);
-  EXPECT_EQ(t.object["features"]["vertices"], 16);
+  EXPECT_EQ(t.object.value("category", ""), "concave");
+  EXPECT_EQ(Counts(t), std::pair(9, 16));
   EXPECT_TRUE(FoundBehindAPart(t.views));
 }
 
@@ -205,9 +223,7 @@ TEST(ViewsTest, TheFaceAConcaveModelFilledOverIsFoundByTheLookAtThatPart) {
 // U is exact, every normal within 1 deg.
 TEST(ViewsTest, ANeighboursFaceALookAtAPartReadsIsNoFaceOfTheObject) {
   const Looked u = ExploreConcave(1044, "o2-U");
-  ASSERT_TRUE(u.object.is_object());
-  EXPECT_EQ(u.object["features"]["surfaces"], 9);
-  EXPECT_EQ(u.object["features"]["vertices"], 16);
+  EXPECT_EQ(Counts(u), std::pair(9, 16));
   EXPECT_LT(u.object["truth"]["errors"]["normal_deg_max"].get<double>(), 1.0);
   int rejected = 0;
   for (const nlohmann::json& views : u.views) {
@@ -219,30 +235,13 @@ TEST(ViewsTest, ANeighboursFaceALookAtAPartReadsIsNoFaceOfTheObject) {
   EXPECT_GT(rejected, 0);
 }
 
-// A view for a face across from a surface with the model's material in front of it (the
-// integration's), which found a new surface facing as that face does (within 5 deg).
-bool FoundAcross(const std::vector<nlohmann::json>& all) {
-  for (const nlohmann::json& views : all) {
-    for (const nlohmann::json& v : views) {
-      if (!v["face"].contains("across")) continue;
-      const geometry::Vec3 n = Vec(v["face"]["normal"]).normalized();
-      for (const nlohmann::json& f : v.value("new_surfaces", nlohmann::json::array())) {
-        if (Vec(f["normal"]).normalized().dot(n) > std::cos(geometry::Radians(5))) return true;
-      }
-    }
-  }
-  return false;
-}
-
 // random-concave-1023's o2-U, 20 mm tall: no view saw the inner wall of one arm, and the cell
 // of the slot, one with that arm, was filled by the arm's top (a box, 6 surfaces and 8 vertices,
 // in every draw of the noise before). The other arm's inner wall has that material in front of
 // its readings; the look for the face across from it finds the missing wall: the U is exact.
 TEST(ViewsTest, TheWallAcrossFromOneTheModelFilledInFrontOfIsFound) {
   const Looked u = ExploreConcave(1023, "o2-U");
-  ASSERT_TRUE(u.object.is_object());
-  EXPECT_EQ(u.object["features"]["surfaces"], 9);
-  EXPECT_EQ(u.object["features"]["vertices"], 16);
+  EXPECT_EQ(Counts(u), std::pair(9, 16));
   EXPECT_TRUE(FoundAcross(u.views));
 }
 
@@ -252,9 +251,7 @@ TEST(ViewsTest, TheWallAcrossFromOneTheModelFilledInFrontOfIsFound) {
 // between them, from where their readings end, finds the floor: the notch is exact.
 TEST(ViewsTest, TheFloorBetweenTwoWallsTheModelFilledBetweenIsFound) {
   const Looked n = ExploreConcave(1027, "o2-notch");
-  ASSERT_TRUE(n.object.is_object());
-  EXPECT_EQ(n.object["features"]["surfaces"], 9);
-  EXPECT_EQ(n.object["features"]["vertices"], 16);
+  EXPECT_EQ(Counts(n), std::pair(9, 16));
   EXPECT_TRUE(FoundAcross(n.views));
 }
 
@@ -265,9 +262,7 @@ TEST(ViewsTest, TheFloorBetweenTwoWallsTheModelFilledBetweenIsFound) {
 // every draw of the noise): the notch is exact.
 TEST(ViewsTest, ALookWhoseDeeperLayerIsBlockedKeepsWhatItsFirstLayersRead) {
   const Looked n = ExploreConcave(1044, "o3-notch");
-  ASSERT_TRUE(n.object.is_object());
-  EXPECT_EQ(n.object["features"]["surfaces"], 9);
-  EXPECT_EQ(n.object["features"]["vertices"], 16);
+  EXPECT_EQ(Counts(n), std::pair(9, 16));
   bool kept = false;
   for (const nlohmann::json& views : n.views) {
     for (const nlohmann::json& v : views) {
