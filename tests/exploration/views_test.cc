@@ -3,7 +3,8 @@
 // undercut facing a neighbour is looked at from the side clear of it; a concave model's part
 // that nothing measured is looked at, and what the look finds facing otherwise is not taken; the
 // face across from a surface with the model's material in front of it is looked for and found;
-// a look whose deeper layer the arm cannot reach keeps what its first layers read.
+// a look whose deeper layer the arm cannot reach keeps what its first layers read; a first look
+// blocked along a face is taken turned.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -184,14 +185,15 @@ bool FoundAcross(const std::vector<nlohmann::json>& all) {
 }
 
 // The report's object `id` (null when there is none) and every object's views, from an
-// exploration of the generated concave scene of `seed`.
+// exploration of the generated scene of `seed` (concave unless told).
 struct Looked {
   nlohmann::json object;
   std::vector<nlohmann::json> views;
 };
-Looked ExploreConcave(uint64_t seed, const std::string& id) {
+Looked ExploreConcave(uint64_t seed, const std::string& id,
+                      drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConcave) {
   const aex::testing::TempDir dir;
-  const Explored run = Explore(GeneratedScene(seed, drivers::sim::RandomKind::kConcave), dir);
+  const Explored run = Explore(GeneratedScene(seed, kind), dir);
   Looked out;
   if (!run.engine) return out;
   if (const nlohmann::json* o = ReportOf(run, id)) out.object = *o;
@@ -274,6 +276,29 @@ TEST(ViewsTest, ALookWhoseDeeperLayerIsBlockedKeepsWhatItsFirstLayersRead) {
     }
   }
   EXPECT_TRUE(kept);
+}
+
+// random-convex-1045's o2-8-faces has a neighbour close before its -y side: every direction
+// along the box's side there is blocked (the tool would hit the neighbour), and so are the
+// looks turned 40 deg to the one side. The first look aimed at the side alone takes the beam
+// turned 40 deg to the other side in the same action, and measures the object's faces there
+// (as turned looks of their own, actions that found nothing, the object's exploration ended
+// for want of progress: 6 of its 8 surfaces): the object is exact.
+TEST(ViewsTest, AFirstLookBlockedAlongAFaceIsTakenTurnedInTheSameAction) {
+  const Looked o = ExploreConcave(1045, "o2-8-faces", drivers::sim::RandomKind::kConvex);
+  EXPECT_EQ(Counts(o), std::pair(8, 12));
+  bool turned = false;
+  for (const nlohmann::json& views : o.views) {
+    for (size_t i = 0; i < views.size(); ++i) {
+      const nlohmann::json& v = views[i];
+      if (!v.contains("turn_deg") || v.value("blocked_directions", 0) == 0) continue;
+      bool first = true;  // no focused look at the face before it
+      for (size_t k = 0; k < i; ++k)
+        first = first && !(views[k].value("focused", false) && AtTheSameFace(views[k], v));
+      turned = turned || (first && !v.value("new_surfaces", nlohmann::json::array()).empty());
+    }
+  }
+  EXPECT_TRUE(turned);
 }
 
 }  // namespace
