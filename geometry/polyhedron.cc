@@ -105,6 +105,13 @@ int Polyhedron::UsedVertexCount() const {
   return static_cast<int>(used.size());
 }
 
+double PolygonArea(const std::vector<Vec3>& corners) {
+  Vec3 twice = Vec3::Zero();
+  for (size_t i = 0; i < corners.size(); ++i)
+    twice += corners[i].cross(corners[(i + 1) % corners.size()]);
+  return 0.5 * twice.norm();
+}
+
 double SixfoldConeVolume(const std::vector<Vec3>& vertices, const std::vector<int>& loop) {
   double six_v = 0.0;
   if (loop.empty()) return six_v;

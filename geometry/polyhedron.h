@@ -21,6 +21,10 @@ namespace aex::geometry {
 // a closed, outward-oriented boundary it is six times the enclosed volume.
 double SixfoldConeVolume(const std::vector<Vec3>& vertices, const std::vector<int>& loop);
 
+// The area of a planar polygon in space, its corners in order (half the length of the sum of
+// its edges' cross products).
+double PolygonArea(const std::vector<Vec3>& corners);
+
 struct PolyFace {
   int plane = -1;         // index of the input plane the face lies on
   std::vector<int> loop;  // vertex indices

@@ -89,8 +89,7 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
   for (size_t i = 0; i < planes.size() && i < evidence.patches.size(); ++i) {
     for (const Vec3& q : evidence.patches[i])
       seeds.push_back(
-          {q - (planes[i].SignedDistance(q) + options.patch_depth_m) * planes[i].normal(),
-           static_cast<int>(i)});
+          {planes[i].Project(q) - options.patch_depth_m * planes[i].normal(), static_cast<int>(i)});
   }
   std::vector<ConvexPolytope> material;
   for (const Cell& c : cells) {
@@ -138,9 +137,9 @@ EvidenceModel BuildFromEvidence(std::span<const SensedPlane> in, const Evidence&
     BuriedFace b{static_cast<int>(i), static_cast<int>(evidence.patches[i].size())};
     b.lowest_z_m = std::numeric_limits<double>::infinity();
     double depth = 0;
+    const Vec3 n = planes[i].normal();
     for (const Vec3& q : evidence.patches[i]) {
-      const Vec3 n = planes[i].normal();
-      const Vec3 on = q - planes[i].SignedDistance(q) * n;
+      const Vec3 on = planes[i].Project(q);
       if (!in_material(on + options.free_side_m * n)) continue;
       ++b.buried;
       b.lowest_z_m = std::min(b.lowest_z_m, on.z());

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "geometry/polyhedron.h"
 #include "knowledge_sources/integration/coverage.h"
 #include "knowledge_sources/integration/pose_doubt.h"
 #include "modeler/evidence_model.h"
@@ -46,13 +47,23 @@ PostOptions Posted(DescriptorStatus status, const Descriptor* old) {
 
 json Vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-// The area of a face of the polyhedron (half the length of the sum of its edges' cross
-// products).
+// The area of a face of the polyhedron.
 double FaceArea(const geometry::Polyhedron& poly, const geometry::PolyFace& f) {
-  Vec3 twice = Vec3::Zero();
-  for (size_t i = 0; i < f.loop.size(); ++i)
-    twice += poly.vertices[f.loop[i]].cross(poly.vertices[f.loop[(i + 1) % f.loop.size()]]);
-  return 0.5 * twice.norm();
+  std::vector<Vec3> corners;
+  for (int v : f.loop) corners.push_back(poly.vertices[v]);
+  return geometry::PolygonArea(corners);
+}
+
+// A face for a measurement to settle: the centre of its corners, its outward normal, its area
+// and its corners.
+json FaceToVerify(const std::vector<Vec3>& corners, const Vec3& normal, double area) {
+  Vec3 centre = Vec3::Zero();
+  json list = json::array();
+  for (const Vec3& c : corners) {
+    centre += c / static_cast<double>(corners.size());
+    list.push_back(Vec(c));
+  }
+  return {{"point", Vec(centre)}, {"normal", Vec(normal)}, {"area_m2", area}, {"corners", list}};
 }
 
 std::string Mm(double m) {
@@ -562,23 +573,31 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
       }
       return std::pair{lo, hi};
     };
+    // The rectangle a face's measured points span on its plane, moved `ahead_m` along its
+    // normal: its corners and its area.
+    const auto patch_rectangle = [&](int g, double ahead_m) {
+      const Vec3 n = groups[g].plane.normal;
+      const Vec3 centre = patch_frame(g) + ahead_m * n;
+      const auto [t1, t2] = geometry::PlaneBasis(n);
+      const auto [lo1, hi1] = extent(g, centre, t1);
+      const auto [lo2, hi2] = extent(g, centre, t2);
+      std::vector<Vec3> corners;
+      for (const auto& [u, w] : {std::pair{lo1, lo2}, {hi1, lo2}, {hi1, hi2}, {lo1, hi2}})
+        corners.push_back(centre + u * t1 + w * t2);
+      return std::pair{corners, (hi1 - lo1) * (hi2 - lo2)};
+    };
     json faces = json::array(), unverified = json::array();
     for (const auto& f : poly.faces) {
       if (f.is_hole || f.loop.size() < 3) continue;
       const int g = group_of[f.plane];
       if (is_sensed[f.plane] && (g < 0 || status[g] == DescriptorStatus::kVerified)) continue;
-      Vec3 centroid = Vec3::Zero();
-      json corners = json::array();
-      for (int v : f.loop) {
-        centroid += poly.vertices[v] / static_cast<double>(f.loop.size());
-        corners.push_back(Vec(poly.vertices[v]));
-      }
       const double area = FaceArea(poly, f);
       const Vec3 n = poly.planes[f.plane].normal();
       // Slivers the box cuts; the base on the table (it rests there).
       if (area < options.least_face_m2 || n.z() < -0.99) continue;
-      json face = {
-          {"point", Vec(centroid)}, {"normal", Vec(n)}, {"area_m2", area}, {"corners", corners}};
+      std::vector<Vec3> corners;
+      for (int v : f.loop) corners.push_back(poly.vertices[v]);
+      json face = FaceToVerify(corners, n, area);
       if (!is_sensed[f.plane]) {
         face["reason"] = "no sensor measured it: the bounding box closes the model there";
         faces.push_back(face);
@@ -600,23 +619,12 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
         return !f.is_hole && f.loop.size() >= 3 && group_of[f.plane] == static_cast<int>(g);
       });
       if (has_face) continue;
-      const Vec3 n = groups[g].plane.normal;
-      const Vec3 centre = patch_frame(static_cast<int>(g));
-      const auto [t1, t2] = geometry::PlaneBasis(n);
-      const auto [lo1, hi1] = extent(static_cast<int>(g), centre, t1);
-      const auto [lo2, hi2] = extent(static_cast<int>(g), centre, t2);
-      const double area = (hi1 - lo1) * (hi2 - lo2);
+      const auto [corners, area] = patch_rectangle(static_cast<int>(g), 0);
       if (area < options.least_face_m2) continue;
-      json corners = json::array();
-      for (const auto& [u, w] : {std::pair{lo1, lo2}, {hi1, lo2}, {hi1, hi2}, {lo1, hi2}})
-        corners.push_back(Vec(centre + u * t1 + w * t2));
-      unverified.push_back(
-          {{"point", Vec(centre + (lo1 + hi1) / 2 * t1 + (lo2 + hi2) / 2 * t2)},
-           {"normal", Vec(n)},
-           {"area_m2", area},
-           {"corners", corners},
-           {"surface", survivor[g]},
-           {"reason", "measured once, not verified, and the model has no face on it"}});
+      json face = FaceToVerify(corners, groups[g].plane.normal, area);
+      face["surface"] = survivor[g];
+      face["reason"] = "measured once, not verified, and the model has no face on it";
+      unverified.push_back(std::move(face));
     }
     // Then the parts of measured faces that no measurement on them came near (a side
     // measured half-way up that the model carries down to the table, over an undercut; of a
@@ -662,19 +670,11 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
     json across = json::array();
     const auto push_across = [&](int g, const Vec3& normal, const std::vector<Vec3>& corners,
                                  double area, bool part, const std::string& what) {
-      json c = json::array();
-      Vec3 centre = Vec3::Zero();
-      for (const Vec3& x : corners) {
-        c.push_back(Vec(x));
-        centre += x / static_cast<double>(corners.size());
-      }
-      across.push_back({{"point", Vec(centre)},
-                        {"normal", Vec(normal)},
-                        {"area_m2", area},
-                        {"corners", c},
-                        {"part", part},
-                        {"across", survivor[g]},
-                        {"reason", what}});
+      json face = FaceToVerify(corners, normal, area);
+      face["part"] = part;
+      face["across"] = survivor[g];
+      face["reason"] = what;
+      across.push_back(std::move(face));
     };
     std::set<std::pair<int, int>> floors;
     for (const modeler::BuriedFace& b : buried) {
@@ -695,14 +695,9 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
       }
       if (facing < 0) {
         if (n.z() > 0.5) continue;  // a floor: the laser does not look up at what is over it
-        const auto [t1, t2] = geometry::PlaneBasis(n);
-        const auto [lo1, hi1] = extent(g, centre, t1);
-        const auto [lo2, hi2] = extent(g, centre, t2);
-        const Vec3 front = centre + std::min(b.depth_m / 2, options.across_gap_m) * n;
-        push_across(g, -n,
-                    {front + lo1 * t1 + lo2 * t2, front + hi1 * t1 + lo2 * t2,
-                     front + hi1 * t1 + hi2 * t2, front + lo1 * t1 + hi2 * t2},
-                    (hi1 - lo1) * (hi2 - lo2), true, "across from it: " + why);
+        const auto [corners, area] =
+            patch_rectangle(g, std::min(b.depth_m / 2, options.across_gap_m));
+        push_across(g, -n, corners, area, true, "across from it: " + why);
         continue;
       }
       // The floor between two walls, once for the pair, below the lowest reading of either with

@@ -11,6 +11,7 @@
 
 #include "geometry/angles.h"
 #include "geometry/polygon.h"
+#include "geometry/polyhedron.h"
 #include "geometry/polytope.h"
 #include "knowledge_sources/common/post_objects.h"
 #include "knowledge_sources/common/retry.h"
@@ -2042,10 +2043,7 @@ class ViewFacesSource final : public KnowledgeSource {
           CutOfTheModel(planes, table, *Plane::Create(normal, normal.dot(mid)), around);
       double area = 0;
       if (corners.size() >= 3) {
-        Vec3 twice = Vec3::Zero();
-        for (size_t k = 0; k < corners.size(); ++k)
-          twice += corners[k].cross(corners[(k + 1) % corners.size()]);
-        area = std::abs(twice.dot(normal)) / 2;
+        area = geometry::PolygonArea(corners);
       } else {
         corners = {foot->a, foot->b};
         corners.insert(corners.end(), first.corners.begin(), first.corners.end());

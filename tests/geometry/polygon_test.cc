@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "geometry/box.h"
+#include "geometry/polyhedron.h"
 
 namespace aex::geometry {
 namespace {
@@ -20,6 +24,23 @@ TEST(PolygonTest, AreaCentroidOrientation) {
   // Shoelace by hand for the quad: 0.5 * (0*0 - 0.07*0 + 0.07*0.05 - 0.06*0 + 0.06*0.04 -
   // 0*0.05 + 0 - 0) = 0.5 * (0.0035 + 0.0024) = 0.00295.
   EXPECT_NEAR(Quad().Area(), 0.00295, 1e-15);
+}
+
+// A polygon in space: the quad's area wherever it stands, turned 40 deg about x and moved off
+// the origin, in either order of its corners; an L, not convex, in a vertical plane.
+TEST(PolygonTest, TheAreaOfAPolygonInSpace) {
+  const Eigen::AngleAxisd turn(0.698, Vec3::UnitX());
+  const Polygon2 flat = Quad();
+  std::vector<Vec3> quad;
+  for (const Vec2& v : flat.vertices())
+    quad.push_back(turn * Vec3(v.x(), v.y(), 0) + Vec3(1, 2, 3));
+  EXPECT_NEAR(PolygonArea(quad), 0.00295, 1e-15);
+  std::reverse(quad.begin(), quad.end());
+  EXPECT_NEAR(PolygonArea(quad), 0.00295, 1e-15);
+  const std::vector<Vec3> ell = {{0, 0, 0},       {0.03, 0, 0},    {0.03, 0, 0.01},
+                                 {0.01, 0, 0.01}, {0.01, 0, 0.02}, {0, 0, 0.02}};
+  EXPECT_NEAR(PolygonArea(ell), 0.03 * 0.01 + 0.01 * 0.01, 1e-15);
+  EXPECT_EQ(PolygonArea({}), 0.0);
 }
 
 TEST(PolygonTest, SimpleConvexAndContains) {
