@@ -273,13 +273,25 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
 
   // A surface measured once whose points lie on a verified surface's plane (80 % of them within
   // 1 mm; the planes within 15 deg) is that face, its plane tilted by a patch too small to tell
-  // it (or one that reached over an edge): superseded by it, and no plane of the model.
+  // it (or one that reached over an edge): superseded by it, and no plane of the model. So is
+  // one whose points lie, within the laser's noise, on two or more verified surfaces near them
+  // (80 % of them within 0.3 mm of one or another, each within 15 mm of that surface's points):
+  // a patch a few millimetres across that straddled their edge and passed the patch's flatness
+  // check, its plane a blend of theirs, 16-22 deg off each (random-convex-1001 o3's and
+  // random-convex-1023 o2's sides: a 70 mm2 face of the model, never verified).
   {
     std::vector<bool> drop(groups.size(), false);
+    std::vector<std::vector<Vec3>> group_points(groups.size());
+    for (size_t g = 0; g < groups.size(); ++g) group_points[g] = points_of(groups[g]);
     for (size_t g = 0; g < groups.size(); ++g) {
       if (status[g] == DescriptorStatus::kVerified) continue;
-      const std::vector<Vec3> points = points_of(groups[g]);
+      const std::vector<Vec3>& points = group_points[g];
       if (points.size() < 3) continue;
+      const auto supersede = [&](const std::string& why) {
+        drop[g] = true;
+        for (int m : groups[g].members)
+          batch.ChangeStatus(estimates[m].plane->id, DescriptorStatus::kSuperseded, why);
+      };
       for (size_t h = 0; h < groups.size() && !drop[g]; ++h) {
         const modeler::SensedPlane& q = groups[h].plane;
         if (h == g || drop[h] || status[h] != DescriptorStatus::kVerified ||
@@ -288,14 +300,32 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
         size_t on = 0;
         for (const Vec3& x : points) on += std::abs(q.normal.dot(x) - q.offset) < 0.001;
         if (on * 10 < points.size() * 8) continue;
-        drop[g] = true;
-        for (int m : groups[g].members) {
-          batch.ChangeStatus(estimates[m].plane->id, DescriptorStatus::kSuperseded,
-                             std::to_string(on) + " of its " + std::to_string(points.size()) +
-                                 " points lie on surface " + std::to_string(survivor[h]) +
-                                 "'s plane: the same face");
+        supersede(std::to_string(on) + " of its " + std::to_string(points.size()) +
+                  " points lie on surface " + std::to_string(survivor[h]) +
+                  "'s plane: the same face");
+      }
+      if (drop[g] || points.size() < 5) continue;
+      size_t explained = 0;
+      std::set<EntityId> on_whom;
+      for (const Vec3& x : points) {
+        for (size_t h = 0; h < groups.size(); ++h) {
+          const modeler::SensedPlane& q = groups[h].plane;
+          if (h == g || drop[h] || status[h] != DescriptorStatus::kVerified ||
+              std::abs(q.normal.dot(x) - q.offset) > options.explained_m ||
+              std::none_of(group_points[h].begin(), group_points[h].end(),
+                           [&](const Vec3& y) { return (x - y).norm() < 0.015; }))
+            continue;
+          ++explained;
+          on_whom.insert(survivor[h]);
+          break;
         }
       }
+      if (on_whom.size() < 2 || explained * 10 < points.size() * 8) continue;
+      std::string whom;
+      for (EntityId e : on_whom) whom += (whom.empty() ? "" : ", ") + std::to_string(e);
+      supersede(std::to_string(explained) + " of its " + std::to_string(points.size()) +
+                " points lie within " + Mm(options.explained_m) + " of surfaces " + whom +
+                "' planes: a patch across their edge");
     }
     size_t kept = 0;
     for (size_t g = 0; g < groups.size(); ++g) {

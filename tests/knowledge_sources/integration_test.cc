@@ -214,12 +214,8 @@ void PostWithPoints(Blackboard& bb, const Cell& c, const char* ks, const geometr
   ASSERT_TRUE(bb.Commit(a, std::move(b)).ok());
 }
 
-void ExpectTheTiltedPatch(bool on_the_face) {
-  auto bb = OpenWithRules();
-  const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
-  Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02),
-                      geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
-  // Every face but the base, verified, with its points over its middle.
+// Every face of `truth` but the base, verified, with its points over its middle (20 mm square).
+void PostVerifiedFaces(Blackboard& bb, const Cell& c, const std::vector<geometry::Plane>& truth) {
   const auto centres = FaceCentres(truth);
   for (size_t q = 0; q < truth.size(); ++q) {
     if (truth[q].normal().z() < -0.5) continue;
@@ -228,8 +224,16 @@ void ExpectTheTiltedPatch(bool on_the_face) {
     for (double a = -0.01; a <= 0.01; a += 0.005) {
       for (double b = -0.01; b <= 0.01; b += 0.005) points.push_back(centres[q] + a * u + b * v);
     }
-    PostWithPoints(*bb, c, "range.view_faces", truth[q], points, DescriptorStatus::kVerified);
+    PostWithPoints(bb, c, "range.view_faces", truth[q], points, DescriptorStatus::kVerified);
   }
+}
+
+void ExpectTheTiltedPatch(bool on_the_face) {
+  auto bb = OpenWithRules();
+  const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
+  Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02),
+                      geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
+  PostVerifiedFaces(*bb, c, truth);
   // The +x side (x = 0.04) measured again low down by a patch 4 mm across, its plane tilted
   // 6 deg about the y axis through the patch.
   const Vec3 at(0.04, 0.02, 0.008);
@@ -276,6 +280,54 @@ TEST(IntegrationTest, ASurfaceWhosePointsLieOnAVerifiedFaceIsThatFace) {
 
 TEST(IntegrationTest, ASurfaceWhosePointsLieOffTheVerifiedFaceStaysApart) {
   ExpectTheTiltedPatch(false);
+}
+
+// A surface measured once by a patch 3 mm across at the cube's vertical edge (x = y = 0.04),
+// its plane 22 deg from the +x side toward the +y: with its points on the two verified sides
+// (half on each, within the laser's noise), a patch that straddled their edge: superseded. With
+// its points 1 mm and more inside both (on a chamfer of its own), it stays.
+void ExpectThePatchAtTheEdge(bool across_the_edge) {
+  auto bb = OpenWithRules();
+  const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
+  Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02),
+                      geometry::Box3(Vec3(0, 0, 0), Vec3(0.04, 0.04, 0.04)));
+  PostVerifiedFaces(*bb, c, truth);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.00005);
+  std::vector<Vec3> points;
+  for (double z : {0.0185, 0.02, 0.0215}) {
+    const double inside = across_the_edge ? 0 : 0.001;
+    points.push_back(Vec3(0.04 - inside + noise(rng), 0.0385 - inside, z));
+    points.push_back(Vec3(0.0385 - inside, 0.04 - inside + noise(rng), z));
+  }
+  const double turn = geometry::Radians(22);
+  const geometry::Plane blend = *geometry::Plane::FromPointNormal(
+      Vec3(0.0395, 0.0395, 0.02), Vec3(std::cos(turn), std::sin(turn), 0));
+  PostWithPoints(*bb, c, "range.side_surfaces", blend, points, DescriptorStatus::kHypothesized);
+  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
+  ASSERT_TRUE(r.ok());
+  Snapshot s = bb->snapshot();
+  const auto surfaces = s->Children(c.object, EntityKind::kSurface);
+  const Descriptor* patch = s->Current(surfaces.back(), "surface.plane");
+  if (across_the_edge) {
+    EXPECT_EQ(patch, nullptr);
+    EXPECT_EQ(r->surfaces, 5);
+    const std::vector<const Descriptor*> history = s->History(surfaces.back(), "surface.plane");
+    ASSERT_FALSE(history.empty());
+    EXPECT_EQ(history.back()->status, DescriptorStatus::kSuperseded);
+  } else {
+    ASSERT_NE(patch, nullptr);
+    EXPECT_EQ(patch->status, DescriptorStatus::kHypothesized);
+    EXPECT_EQ(r->surfaces, 6);
+  }
+}
+
+TEST(IntegrationTest, ASmallPatchWhosePointsLieOnTwoVerifiedFacesStraddledTheirEdge) {
+  ExpectThePatchAtTheEdge(true);
+}
+
+TEST(IntegrationTest, ASmallPatchWhosePointsLieInsideTheVerifiedFacesStays) {
+  ExpectThePatchAtTheEdge(false);
 }
 
 // Two corners 10 mm apart on one edge, fixed by planes a small patch each measured (2 deg and
