@@ -2,7 +2,7 @@
 // model against its truth, by kind.
 //
 //   build/bin/generality [--objects N] [--first-seed S] [--kind convex|concave|both]
-//                        [--noise-seeds K] [--list]
+//                        [--noise-seeds K] [--first-draw D] [--list]
 //
 // Scenes of the kind (both: convex and concave by turns) from seed S on, until N objects
 // (200 by default) were explored, each with `aexd explore`'s engine in auto mode on the default
@@ -14,7 +14,8 @@
 // per object; --list prints every object. --noise-seeds K explores each scene K times, the
 // sensors' noise, the arm's repeatability and the calibration drawn anew each time (the scene's
 // seed), so that a change is judged on K times as many explorations, not on one draw of the
-// noise. The seeds from 1000 on are the ones looked at while
+// noise; --first-draw D takes draws D to D + K - 1 (more draws of a run already made). The
+// seeds from 1000 on are the ones looked at while
 // tuning, those from 5000 on are held out, and the sample test (tests/evidence/generated_test.cc)
 // keeps those from 9000 on aside.
 #include <algorithm>
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
   uint64_t seed = 1000;
   std::string kinds = "both";
   bool list = false;
-  int noise_seeds = 1;
+  int noise_seeds = 1, first_draw = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--list") {
@@ -62,10 +63,12 @@ int main(int argc, char** argv) {
       kinds = argv[++i];
     } else if (i + 1 < argc && a == "--noise-seeds") {
       noise_seeds = std::max(1, std::atoi(argv[++i]));
+    } else if (i + 1 < argc && a == "--first-draw") {
+      first_draw = std::max(0, std::atoi(argv[++i]));
     } else {
       std::fprintf(stderr,
                    "usage: generality [--objects N] [--first-seed S] "
-                   "[--kind convex|concave|both] [--noise-seeds K] [--list]\n");
+                   "[--kind convex|concave|both] [--noise-seeds K] [--first-draw D] [--list]\n");
       return 2;
     }
   }
@@ -80,7 +83,7 @@ int main(int argc, char** argv) {
   int scene_objects = 0;
   for (int turn = 0; scene_objects < objects; ++turn, ++seed) {
     const std::string kind = kinds == "both" ? (turn % 2 == 0 ? "convex" : "concave") : kinds;
-    for (int draw = 0; draw < noise_seeds; ++draw) {
+    for (int draw = first_draw; draw < first_draw + noise_seeds; ++draw) {
       aex::evidence::GeneratedOptions options;
       options.kind = *sim::ParseRandomKind(kind);
       options.seed = seed;
@@ -96,7 +99,7 @@ int main(int argc, char** argv) {
         rows.push_back(Row{o, kind});
         if (o.found && !o.modelled) rows.back().category += " (no model)";
       }
-      if (draw == 0) scene_objects += static_cast<int>(run->objects.size());
+      if (draw == first_draw) scene_objects += static_cast<int>(run->objects.size());
       extra[kind] += run->extra_objects;
       actions[kind] += run->actions;
       robot_s[kind] += run->robot_s;
