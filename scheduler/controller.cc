@@ -69,6 +69,14 @@ Controller::Held Controller::HeldBy(const State& state, EntityId object) {
       }
     }
   }
+  // A face of the model's list to verify settled (measured, or covered where nobody had) is
+  // progress too: random-concave-1065's U ended after three looks that each settled a part of
+  // a side, before the look across its slot that would have found the slot's far wall.
+  if (const blackboard::Descriptor* v = state.Current(object, "object.verification")) {
+    const json list = json::parse(std::get<blackboard::JsonText>(v->value).text, nullptr, false);
+    if (list.is_object() && list.contains("faces") && list["faces"].is_array())
+      h.to_verify = list["faces"].size();
+  }
   if (const blackboard::Descriptor* m = state.Current(object, "object.model")) {
     const json model = json::parse(std::get<blackboard::JsonText>(m->value).text, nullptr, false);
     if (model.is_object() && model.contains("features")) {
@@ -355,7 +363,8 @@ void Controller::Settle(EntityId object, const State& now) {
     const Held held = HeldBy(now, object);
     const Held& before = *u.before;
     for (const auto& d : held.descriptors) changed = changed || !before.descriptors.count(d);
-    changed = changed || held.features != before.features || held.suspected > before.suspected;
+    changed = changed || held.features != before.features || held.suspected > before.suspected ||
+              held.to_verify < before.to_verify;
     changed = changed || std::abs(held.volume_m3 - before.volume_m3) >=
                              policy_.min_progress * std::max(before.volume_m3, 1e-12);
   }

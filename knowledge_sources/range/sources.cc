@@ -2103,9 +2103,13 @@ class ViewFacesSource final : public KnowledgeSource {
       // A face no sensor measured, or a part of one that no measurement came near, that a
       // view covered, and that is still there, gets a look of its own (a view aimed at it
       // alone, with a finer grid: a small face a wide view passed over).
+      // So does a face measured once that a wide view covered and left unsettled, where a
+      // beam within the limits meets it (random-convex-1033 o1's small top: one wide look
+      // passed over it, 3.9 deg off; an undercut no such beam meets would waste a view).
       const Coverage covered = CoveredBy(*face, views);
       if (covered == Coverage::kNone ||
-          (covered == Coverage::kWide && (face->surface == 0 || face->part)) ||
+          (covered == Coverage::kWide &&
+           (face->surface == 0 || face->part || !CandidateBeams(*face, options).empty())) ||
           (covered == Coverage::kAimed && (face->surface == 0 || face->part) &&
            AimedLooks(*face, views) < (face->across != 0 ? 1 : 3)))
         out.push_back(std::move(*face));

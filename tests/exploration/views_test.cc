@@ -190,10 +190,15 @@ struct Looked {
   nlohmann::json object;
   std::vector<nlohmann::json> views;
 };
+// `draw` draws the noise anew, as the generality report's draws do (the scene's seed plus a
+// million times the draw).
 Looked ExploreConcave(uint64_t seed, const std::string& id,
-                      drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConcave) {
+                      drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConcave,
+                      uint64_t draw = 0) {
   const aex::testing::TempDir dir;
-  const Explored run = Explore(GeneratedScene(seed, kind), dir);
+  nlohmann::json scene = GeneratedScene(seed, kind);
+  scene["seed"] = scene["seed"].get<uint64_t>() + 1000000 * draw;
+  const Explored run = Explore(scene, dir);
   Looked out;
   if (!run.engine) return out;
   if (const nlohmann::json* o = ReportOf(run, id)) out.object = *o;
@@ -249,12 +254,22 @@ TEST(ViewsTest, TheWallAcrossFromOneTheModelFilledInFrontOfIsFound) {
 
 // random-concave-1027's o2-notch: a notch 25 mm wide and 79 mm deep, whose floor a look at the
 // top does not reach (beyond the laser's 140 mm). Both walls were measured, each with the
-// model's material in front (the notch filled: a box in every draw before); the look down
-// between them, from where their readings end, finds the floor: the notch is exact.
+// model's material in front (the notch filled: a box in every draw before); a focused look (the
+// one down between the walls, from where their readings end, or, now that looks settling the
+// model's faces to verify count as progress, the one at the part of the side below the notch
+// that comes before it) finds the floor: the notch is exact.
 TEST(ViewsTest, TheFloorBetweenTwoWallsTheModelFilledBetweenIsFound) {
   const Looked n = ExploreConcave(1027, "o2-notch");
   EXPECT_EQ(Counts(n), std::pair(9, 16));
-  EXPECT_TRUE(FoundAcross(n.views));
+  bool floor = false;
+  for (const nlohmann::json& views : n.views) {
+    for (const nlohmann::json& v : views) {
+      if (!v.value("focused", false)) continue;
+      for (const nlohmann::json& f : v.value("new_surfaces", nlohmann::json::array()))
+        floor = floor || Vec(f["normal"]).normalized().z() > std::cos(geometry::Radians(2));
+    }
+  }
+  EXPECT_TRUE(floor);
 }
 
 // random-concave-1044's o3-notch stands with a neighbour close before its -y side: the first
@@ -299,6 +314,38 @@ TEST(ViewsTest, AFirstLookBlockedAlongAFaceIsTakenTurnedInTheSameAction) {
     }
   }
   EXPECT_TRUE(turned);
+}
+
+// random-convex-1033's o1-10-faces, in the noise's draw 2: its small level top (222 mm2) was
+// measured once by a patch, 3.4 deg off, and then covered by a wide view of a side that did not
+// settle it; a face measured once that a wide view covered got no look of its own, and the
+// exploration ended with it unverified. It gets a look aimed at it alone: the top is verified,
+// every normal within 1 deg.
+TEST(ViewsTest, AFaceMeasuredOnceThatAWideViewLeftUnsettledGetsALookOfItsOwn) {
+  const Looked o = ExploreConcave(1033, "o1-10-faces", drivers::sim::RandomKind::kConvex, 2);
+  EXPECT_EQ(Counts(o), std::pair(10, 16));
+  ASSERT_TRUE(o.object.is_object());
+  EXPECT_LT(o.object["truth"]["errors"]["normal_deg_max"].get<double>(), 1.0);
+  bool aimed_at_the_top = false;
+  for (const nlohmann::json& views : o.views) {
+    for (const nlohmann::json& v : views) {
+      aimed_at_the_top =
+          aimed_at_the_top || (v.value("focused", false) && Vec(v["face"]["normal"]).z() > 0.99 &&
+                               !v.value("confirmed_surfaces", nlohmann::json::array()).empty());
+    }
+  }
+  EXPECT_TRUE(aimed_at_the_top);
+}
+
+// random-concave-1065's o3-U, in the noise's draw 4: a tall U (104 mm) whose slot's far wall no
+// view saw; the slot, one cell with that arm, was filled. Three looks each settled a part of a
+// side the model asked for and measured nothing new, and the scheduler ended the object for
+// want of progress before the look across the slot (a box: 6 surfaces, 8 vertices). A face of
+// the model's list settled is progress: the look across finds the wall, and the U is exact.
+TEST(ViewsTest, LooksThatSettleFacesToVerifyKeepTheObjectGoingToTheLookAcross) {
+  const Looked u = ExploreConcave(1065, "o3-U", drivers::sim::RandomKind::kConcave, 4);
+  EXPECT_EQ(Counts(u), std::pair(9, 16));
+  EXPECT_TRUE(FoundAcross(u.views));
 }
 
 }  // namespace

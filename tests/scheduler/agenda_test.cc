@@ -511,6 +511,34 @@ TEST(ControllerTest, AViewSuspectingAFaceIsProgress) {
   EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
 }
 
+// A look that settles a face of the model's list to verify (the list shrinks) is progress,
+// though it measured nothing new; one after which the list is as long, or longer, is not.
+TEST(ControllerTest, AFaceToVerifySettledIsProgress) {
+  Board b;
+  SchedulingPolicy policy = Policy(b.rules);
+  policy.progress_window = 2;
+  Controller c(&b.rules, policy);
+  const auto look = [&](int faces) {
+    const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+    ASSERT_TRUE(choice.run.has_value());
+    nlohmann::json list = {{"vertices", nlohmann::json::array()},
+                           {"surfaces", nlohmann::json::array()},
+                           {"faces", nlohmann::json::array()}};
+    for (int k = 0; k < faces; ++k) list["faces"].push_back({{"area_m2", 1e-4 * (k + 1)}});
+    b.Post(b.object, "object.verification", JsonText{list.dump()}, choice.run->sensor);
+    c.Record(*choice.run, {false, FailureKind::kNone, "", 1, 1.0}, *b.bb->snapshot());
+  };
+  look(4);  // a new descriptor: progress
+  look(3);  // a face settled
+  look(2);
+  c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_TRUE(c.finished_objects().empty());
+  look(2);  // nothing settled
+  look(3);  // one more to verify, none settled
+  c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+}
+
 // Given a sensing action whose finding the data integration settles, the integration runs
 // before anything else — before an operator's pending choice, in operator mode — and the
 // sensing action's progress is what the object held after the integration.
