@@ -274,11 +274,12 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
   // A surface measured once whose points lie on a verified surface's plane (80 % of them within
   // 1 mm; the planes within 15 deg) is that face, its plane tilted by a patch too small to tell
   // it (or one that reached over an edge): superseded by it, and no plane of the model. So is
-  // one whose points lie, within the laser's noise, on two or more verified surfaces near them
-  // (80 % of them within 0.3 mm of one or another, each within 15 mm of that surface's points):
-  // a patch a few millimetres across that straddled their edge and passed the patch's flatness
-  // check, its plane a blend of theirs, 16-22 deg off each (random-convex-1001 o3's and
-  // random-convex-1023 o2's sides: a 70 mm2 face of the model, never verified).
+  // one of five points or more that lie, within the laser's noise, on verified surfaces near
+  // them (80 % of them within 0.6 mm of one or another, each within 15 mm of that surface's
+  // points), whatever its plane: a patch a few millimetres across at an edge or straddling it,
+  // that passed the patch's flatness check with a plane a blend of the faces', 16-23 deg off
+  // (random-convex-1001 o3's and 1023 o2's sides, 1021 o3's corner: a face of the model of
+  // 70-80 mm2, never verified).
   {
     std::vector<bool> drop(groups.size(), false);
     std::vector<std::vector<Vec3>> group_points(groups.size());
@@ -320,12 +321,13 @@ Outcome Integrate(const State& state, EntityId object, const Options& options,
           break;
         }
       }
-      if (on_whom.size() < 2 || explained * 10 < points.size() * 8) continue;
+      if (explained * 10 < points.size() * 8) continue;
       std::string whom;
       for (EntityId e : on_whom) whom += (whom.empty() ? "" : ", ") + std::to_string(e);
       supersede(std::to_string(explained) + " of its " + std::to_string(points.size()) +
-                " points lie within " + Mm(options.explained_m) + " of surfaces " + whom +
-                "' planes: a patch across their edge");
+                " points lie within " + Mm(options.explained_m) + " of " +
+                (on_whom.size() > 1 ? "surfaces " + whom + "' planes: a patch across their edge"
+                                    : "surface " + whom + "'s plane: a patch at its edge"));
     }
     size_t kept = 0;
     for (size_t g = 0; g < groups.size(); ++g) {

@@ -69,9 +69,10 @@ struct Options {
   // A face of the model smaller than this is not asked to be verified (a sliver the box cuts).
   double least_face_m2 = 25e-6;
   // A reading this near a surface's plane lies on it, within the laser's noise (0.05 mm, up to
-  // 0.25 mm at grazing incidence): how a surface measured once is found to be explained by
-  // verified ones.
-  double explained_m = 0.0003;
+  // 0.25 mm at grazing incidence) and its mount's calibration (0.3 mm, 0.5 deg: two poses of the
+  // beam read one face up to 0.4 mm apart, random-convex-1021 o3's corner): how a surface
+  // measured once is found to be explained by verified ones.
+  double explained_m = 0.0006;
   // How much of a measured face no measurement may have come near before that part is asked
   // to be verified.
   CoverageOptions coverage;

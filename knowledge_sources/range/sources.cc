@@ -475,6 +475,45 @@ void MarkTheirs(const State& state, EntityId object, ReadingGroups* r) {
   }
 }
 
+// What the readings of scan lines read: how many there were, how many the laser returned, how
+// many lay at the table (within 1.5 mm) and, of those above it, how many in each of `measured`'s
+// boxes (another object's measured box, Under).
+struct ReadingTally {
+  size_t readings = 0, valid = 0, on_table = 0;
+  std::map<EntityId, size_t> theirs;
+
+  size_t Explained() const {
+    size_t n = on_table;
+    for (const auto& [o, k] : theirs) n += k;
+    return n;
+  }
+  // Half the readings and more returned, 98 % of those at the table or in another's box (the
+  // others lost in the shade of something tall beside).
+  bool MostlyExplained() const { return 2 * valid >= readings && 50 * Explained() >= 49 * valid; }
+};
+
+ReadingTally TallyReadings(const std::vector<std::vector<drivers::RangeReading>>& lines,
+                           double table, const std::map<EntityId, Box3>& measured) {
+  ReadingTally t;
+  for (const auto& line : lines) {
+    for (const drivers::RangeReading& r : line) {
+      ++t.readings;
+      if (!r.valid) continue;
+      ++t.valid;
+      if (std::abs(r.point.z() - table) <= 0.0015) {
+        ++t.on_table;
+        continue;
+      }
+      for (const auto& [o, box] : measured) {
+        if (!Under(box, r.point)) continue;
+        ++t.theirs[o];
+        break;
+      }
+    }
+  }
+  return t;
+}
+
 // Why the object is no object of its own, or nullopt: what its scans `r` (marked by MarkTheirs)
 // measured in its box `own` other objects' scans measured already. Each set of touching
 // readings with 30 and more in the box has nine in ten of those in the box an object's scans
@@ -772,19 +811,12 @@ class SurfaceCountSource final : public KnowledgeSource {
       // stands where the camera saw something (the top of a tall object seen shifted outward
       // on the table, which another of the camera's objects holds). The object is no object:
       // its position and box rejected, with the reason.
-      size_t readings = 0, valid = 0, on_table = 0;
-      for (const auto& line : lines) {
-        for (const drivers::RangeReading& r : line) {
-          ++readings;
-          valid += r.valid;
-          on_table += r.valid && std::abs(r.point.z() - table) <= 0.0015;
-        }
-      }
-      if (state.Current(object, "object.position") != nullptr && valid > 0 &&
-          2 * valid >= readings && 50 * on_table >= 49 * valid) {
+      const ReadingTally tally = TallyReadings(lines, table, {});
+      if (state.Current(object, "object.position") != nullptr && tally.valid > 0 &&
+          tally.MostlyExplained()) {
         const std::string why =
             "the laser's scans of its box and 6 mm around read only the table (" +
-            std::to_string(on_table) + " of " + std::to_string(readings) +
+            std::to_string(tally.on_table) + " of " + std::to_string(tally.readings) +
             " readings, the others lost): nothing stands there";
         return RejectObject(state, object, why, batch);
       }
@@ -800,6 +832,28 @@ class SurfaceCountSource final : public KnowledgeSource {
     if (std::optional<std::string> why = MeasuredBefore(
             state, object, geometry::Box2(box.min().head<2>(), box.max().head<2>()), groups))
       return RejectObject(state, object, *why, batch);
+    // The laser read the table there and, above it, only what another object's scans measured
+    // (98 % of the readings; too few above the table for a set of their own): the camera saw a
+    // part of that object, or its shadow, as an object (random-convex-1023 o1's 15 faces, a
+    // second object of 25 x 50 mm inside its box, 23 of 578 readings above the table, all in
+    // the box its scans had measured).
+    {
+      const ReadingTally tally = TallyReadings(lines, table, OthersMeasured(state, object));
+      if (state.Current(object, "object.position") != nullptr && !tally.theirs.empty() &&
+          tally.MostlyExplained()) {
+        const auto most =
+            std::max_element(tally.theirs.begin(), tally.theirs.end(),
+                             [](const auto& x, const auto& y) { return x.second < y.second; });
+        return RejectObject(
+            state, object,
+            "the laser's scans of its box and 6 mm around read the table and, above it, only "
+            "what object " +
+                std::to_string(most->first) + "'s scans measured (" +
+                std::to_string(tally.Explained()) + " of " + std::to_string(tally.valid) +
+                " readings): the camera saw part of it again",
+            batch);
+      }
+    }
     // The readings run on into the box of an object the camera saw beside this one: the scans
     // look at both boxes, and where they measure the two as one object the other is this one
     // (its position and box rejected, this box grown over it, for scans again).

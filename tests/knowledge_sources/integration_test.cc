@@ -284,9 +284,12 @@ TEST(IntegrationTest, ASurfaceWhosePointsLieOffTheVerifiedFaceStaysApart) {
 
 // A surface measured once by a patch 3 mm across at the cube's vertical edge (x = y = 0.04),
 // its plane 22 deg from the +x side toward the +y: with its points on the two verified sides
-// (half on each, within the laser's noise), a patch that straddled their edge: superseded. With
-// its points 1 mm and more inside both (on a chamfer of its own), it stays.
-void ExpectThePatchAtTheEdge(bool across_the_edge) {
+// (half on each, within the laser's noise), a patch that straddled their edge; with all of them
+// on the +x side, one at its edge: superseded either way. With its points 1 mm and more inside
+// both (on a chamfer of its own), it stays.
+enum class Patch { kAcrossTheEdge, kOnOneSide, kInside };
+void ExpectThePatchAtTheEdge(Patch where) {
+  const bool across_the_edge = where != Patch::kInside;
   auto bb = OpenWithRules();
   const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
   Cell c = MakeObject(*bb, Vec3(0.02, 0.02, 0.02),
@@ -298,7 +301,10 @@ void ExpectThePatchAtTheEdge(bool across_the_edge) {
   for (double z : {0.0185, 0.02, 0.0215}) {
     const double inside = across_the_edge ? 0 : 0.001;
     points.push_back(Vec3(0.04 - inside + noise(rng), 0.0385 - inside, z));
-    points.push_back(Vec3(0.0385 - inside, 0.04 - inside + noise(rng), z));
+    if (where == Patch::kOnOneSide)
+      points.push_back(Vec3(0.04 + noise(rng), 0.0375, z));
+    else
+      points.push_back(Vec3(0.0385 - inside, 0.04 - inside + noise(rng), z));
   }
   const double turn = geometry::Radians(22);
   const geometry::Plane blend = *geometry::Plane::FromPointNormal(
@@ -323,11 +329,15 @@ void ExpectThePatchAtTheEdge(bool across_the_edge) {
 }
 
 TEST(IntegrationTest, ASmallPatchWhosePointsLieOnTwoVerifiedFacesStraddledTheirEdge) {
-  ExpectThePatchAtTheEdge(true);
+  ExpectThePatchAtTheEdge(Patch::kAcrossTheEdge);
+}
+
+TEST(IntegrationTest, ASmallPatchWhosePointsLieOnOneVerifiedFaceFarFromItsPlaneIsThatFace) {
+  ExpectThePatchAtTheEdge(Patch::kOnOneSide);
 }
 
 TEST(IntegrationTest, ASmallPatchWhosePointsLieInsideTheVerifiedFacesStays) {
-  ExpectThePatchAtTheEdge(false);
+  ExpectThePatchAtTheEdge(Patch::kInside);
 }
 
 // Two corners 10 mm apart on one edge, fixed by planes a small patch each measured (2 deg and

@@ -1034,6 +1034,69 @@ TEST(SurfaceCountTest, AnObjectWhoseScansReadOnlyAMeasuredNeighbourIsNoObject) {
   EXPECT_NE(s->Current(first, "object.position"), nullptr);
 }
 
+// A block 60 x 60 x 40 mm turned 45 deg: the box its scans measured holds the table at its
+// four corners. An object the camera saw in one of them, 20 x 20 mm, is scanned: the readings
+// are the table's and, in the scans' margin, a few of the block's side, all in the box the
+// block's scans measured, too few for a set of their own. With nothing standing there it is no
+// object (its position and box rejected, with the reason). A block 14 mm square and 20 mm tall
+// beside the turned block's corner, outside the box its scans measured, whose scans read a few
+// of the turned block's readings as well, is an object, its top counted.
+void ExpectTheObjectByTheMeasuredBlock(bool something_there) {
+  std::string scene = R"({"format": "aex-scene/1", "name": "corner",
+    "workspace": {"min": [0, 0, 0], "max": [0.305, 0.305, 0.2]},
+    "objects": [
+      {"id": "block", "pose": {"position": [0.15, 0.15, 0.0], "rpy_deg": [0, 0, 45]},
+       "shape": {"type": "box", "size": [0.06, 0.06, 0.04]}})";
+  if (something_there) {
+    scene += R"(,
+      {"id": "small", "pose": {"position": [0.092, 0.15, 0.0], "rpy_deg": [0, 0, 0]},
+       "shape": {"type": "box", "size": [0.014, 0.014, 0.02]}})";
+  }
+  scene += "]}";
+  SimCell cell(scene, "corner");
+  Sources ks;
+  const EntityId block = cell.PostObject(
+      "block", Vec3(0.15, 0.15, 0), Box3(Vec3(0.107, 0.107, 0), Vec3(0.193, 0.193, 0)), "vision");
+  const EntityId other =
+      something_there
+          ? cell.PostObject("small", Vec3(0.093, 0.15, 0),
+                            Box3(Vec3(0.084, 0.142, 0), Vec3(0.104, 0.158, 0)), "vision")
+          : cell.PostObject("nothing", Vec3(0.119, 0.119, 0),
+                            Box3(Vec3(0.109, 0.109, 0), Vec3(0.129, 0.129, 0)), "vision");
+  ASSERT_FALSE(cell.RunOn(ks["range.surface_count"], block).failed);
+  ASSERT_NE(cell.snapshot()->Current(block, "object.surface_count"), nullptr);
+  const SimCell::Outcome scanned = cell.RunOn(ks["range.surface_count"], other);
+  EXPECT_FALSE(scanned.failed) << scanned.reason;
+  Snapshot s = cell.snapshot();
+  EXPECT_NE(s->Current(block, "object.bbox"), nullptr);
+  EXPECT_NE(s->Current(block, "object.position"), nullptr);
+  if (something_there) {
+    ASSERT_NE(s->Current(other, "object.bbox"), nullptr);
+    EXPECT_NEAR(std::get<Box3>(s->Current(other, "object.bbox")->value).max().z(), 0.02, 0.001);
+    EXPECT_NE(s->Current(other, "object.surface_count"), nullptr);
+    return;
+  }
+  EXPECT_EQ(s->Current(other, "object.bbox"), nullptr);
+  EXPECT_EQ(s->Current(other, "object.position"), nullptr);
+  EXPECT_EQ(s->Current(other, "object.surface_count"), nullptr);
+  const std::vector<const blackboard::Descriptor*> was = s->History(other, "object.position");
+  ASSERT_FALSE(was.empty());
+  EXPECT_EQ(was.back()->status, blackboard::DescriptorStatus::kRejected);
+  const std::vector<blackboard::StatusChange> why = s->StatusHistory(was.back()->id);
+  ASSERT_FALSE(why.empty());
+  EXPECT_NE(why.back().reason.find("only what object " + std::to_string(block) + "'s scans"),
+            std::string::npos)
+      << why.back().reason;
+}
+
+TEST(SurfaceCountTest, AnObjectInAMeasuredNeighboursCornerWhereTheTableIsIsNoObject) {
+  ExpectTheObjectByTheMeasuredBlock(false);
+}
+
+TEST(SurfaceCountTest, ABlockBesideAMeasuredNeighbourWhoseScansReadItToIsAnObject) {
+  ExpectTheObjectByTheMeasuredBlock(true);
+}
+
 // The T and the step of random-concave-1025: the step, 17 mm wide, a post 111 mm tall at one end
 // of a bar 16 mm tall, seen by the camera as two objects, which its scans join into one whose box
 // holds a third of the T, measured first. The T's readings are the most in the step's box and
