@@ -2296,16 +2296,44 @@ class ViewFacesSource final : public KnowledgeSource {
       for (const Vec3& q : points) best = std::min(best, (q - x).squaredNorm());
       return best;
     };
+    // An object's verified faces that bound every point measured on it (98 % of them within
+    // 1.5 mm behind the plane): faces of its hull, which nothing of it lies beyond.
+    const auto bounding_faces = [&](EntityId o, const std::vector<Vec3>& points) {
+      std::vector<std::pair<EntityId, Plane>> out;
+      if (points.empty()) return out;
+      for (EntityId e : state.Children(o, EntityKind::kSurface)) {
+        const Descriptor* d = state.Current(e, "surface.plane");
+        if (d == nullptr || d->status != DescriptorStatus::kVerified) continue;
+        const Plane& plane = std::get<Plane>(d->value);
+        size_t beyond = 0;
+        for (const Vec3& x : points) beyond += plane.SignedDistance(x) > 0.0015;
+        if (50 * beyond <= points.size()) out.emplace_back(e, plane);
+      }
+      return out;
+    };
+    // The face of `faces` that a point lies 5 mm and more beyond, or 0.
+    const auto beyond_which = [](const std::vector<std::pair<EntityId, Plane>>& faces,
+                                 const Vec3& x) -> EntityId {
+      for (const auto& [e, plane] : faces) {
+        if (plane.SignedDistance(x) > 0.005) return e;
+      }
+      return 0;
+    };
     struct Other {
       Box3 box;
       std::vector<Vec3> points;
+      std::vector<std::pair<EntityId, Plane>> bounding;
     };
     std::vector<Other> others;
     for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
       const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
-      if (b != nullptr) others.push_back({std::get<Box3>(b->value), measured_points(o)});
+      if (b == nullptr) continue;
+      std::vector<Vec3> points = measured_points(o);
+      std::vector<std::pair<EntityId, Plane>> bounding = bounding_faces(o, points);
+      others.push_back({std::get<Box3>(b->value), std::move(points), std::move(bounding)});
     }
     const std::vector<Vec3> own_points = measured_points(object);
+    const std::vector<std::pair<EntityId, Plane>> own_bounding = bounding_faces(object, own_points);
     // Where the boxes overlap (those of objects turned in plan do), a point is the object's
     // whose measured points lie nearest it.
     const auto ours = [&](const Vec3& x) {
@@ -2434,6 +2462,31 @@ class ViewFacesSource final : public KnowledgeSource {
         }
         confirmed.push_back(same);
         continue;
+      }
+      // A patch beyond a face of the object's hull (80 % of its points 5 mm and more), in a
+      // neighbour's box and beyond no face of the neighbour's hull, is the neighbour's: a face
+      // of it not yet measured, that no measured point of the neighbour's lies nearer
+      // (random-concave-1025's T took in the step's bar top, 24 mm beyond the T's verified
+      // back, in the step's box, while the step had measured its post's top only). Beyond both
+      // objects' hulls, it is the object's, as the box says (the step's own bar).
+      {
+        size_t beyond = 0;
+        EntityId past = 0;
+        for (const Vec3& x : on) {
+          const EntityId e = beyond_which(own_bounding, x);
+          if (e == 0) continue;
+          const bool theirs = std::any_of(others.begin(), others.end(), [&](const Other& o) {
+            return BoxDistance(o.box, x) == 0 && beyond_which(o.bounding, x) == 0;
+          });
+          if (theirs) ++beyond, past = e;
+        }
+        if (beyond * 10 >= on.size() * 8) {
+          rejected.push_back({{"points", patch.points.size()},
+                              {"beyond", beyond},
+                              {"surface", past},
+                              {"why", "beyond a face that bounds the object, in another's box"}});
+          continue;
+        }
       }
       // A face of a convex object bounds every point measured on it: a plane with the
       // object's points well outside it (3 mm and more) is another's face, seen past the

@@ -31,12 +31,6 @@ bool AtTheSameFace(const nlohmann::json& a, const nlohmann::json& b) {
          (Vec(a["face"]["point"]) - Vec(b["face"]["point"])).norm() < 0.010;
 }
 
-// random-convex-1036's o3-15-faces stands 20 mm from the cell's -x edge with a small undercut
-// (311 mm2) below its side facing -y, turned 41 deg from it toward the edge: the looks along the
-// side and 40 deg to the other side miss it, and the look 40 deg toward the edge needs the laser
-// beyond the arm's reach. That look is taken turned less (30 or 20 deg), not along the side again
-// (as it was: the model then lacked the undercut, 14 surfaces of 15). Every turned look's beam
-// is 10 deg and more from each earlier look's at the same face; the model is exact.
 // The generated scene of `seed`, convex or concave.
 nlohmann::json GeneratedScene(uint64_t seed,
                               drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConvex) {
@@ -69,6 +63,12 @@ std::vector<nlohmann::json> AllViews(const Explored& run) {
   return out;
 }
 
+// random-convex-1036's o3-15-faces stands 20 mm from the cell's -x edge with a small undercut
+// (311 mm2) below its side facing -y, turned 41 deg from it toward the edge: the looks along the
+// side and 40 deg to the other side miss it, and the look 40 deg toward the edge needs the laser
+// beyond the arm's reach. That look is taken turned less (30 or 20 deg), not along the side again
+// (as it was: the model then lacked the undercut, 14 surfaces of 15). Every turned look's beam
+// is 10 deg and more from each earlier look's at the same face; the model is exact.
 TEST(ViewsTest, ATurnedLookTheArmCannotTakeSoFarIsTurnedLessNotRepeated) {
   const aex::testing::TempDir dir;
   const Explored run = Explore(GeneratedScene(1036), dir);
@@ -240,6 +240,38 @@ TEST(ViewsTest, ANeighboursFaceALookAtAPartReadsIsNoFaceOfTheObject) {
     }
   }
   EXPECT_GT(rejected, 0);
+}
+
+// random-concave-1025's o2-T: the step's bar, 16 mm tall, runs through the T's box 13 mm beyond
+// the T's back, and the step's coarse scans, read from high above its 111 mm post, measured the
+// post's top only. A view of the T read the bar's top where the boxes overlap, 24 mm beyond the
+// T's verified back, which bounds every point measured on the T, and beyond no face of the
+// step's: that patch is the step's, rejected (before, the T took it as a face of its own: 10
+// surfaces and 18 vertices, 23 mm off, in four draws of six). The T is exact, and so is the
+// step, whose own views measured its bar.
+TEST(ViewsTest, APatchBeyondAFaceThatBoundsTheObjectInANeighboursBoxIsTheNeighbours) {
+  const aex::testing::TempDir dir;
+  nlohmann::json scene = GeneratedScene(1025, drivers::sim::RandomKind::kConcave);
+  scene["seed"] = scene["seed"].get<uint64_t>() + 1000000;
+  const Explored run = Explore(scene, dir);
+  ASSERT_TRUE(run.engine);
+  const nlohmann::json* t = ReportOf(run, "o2-T");
+  const nlohmann::json* step = ReportOf(run, "o3-step");
+  ASSERT_NE(t, nullptr);
+  ASSERT_NE(step, nullptr);
+  EXPECT_EQ((*t)["features"]["surfaces"], 9);
+  EXPECT_EQ((*t)["features"]["vertices"], 16);
+  EXPECT_LT((*t)["truth"]["errors"]["vertex_mm_rms"].get<double>(), 2.0);
+  EXPECT_EQ((*step)["features"]["surfaces"], 8);
+  EXPECT_EQ((*step)["features"]["vertices"], 12);
+  int beyond = 0;
+  for (const nlohmann::json& views : AllViews(run)) {
+    for (const nlohmann::json& v : views) {
+      for (const nlohmann::json& r : v.value("rejected_patches", nlohmann::json::array()))
+        beyond += r.value("why", "").starts_with("beyond a face that bounds the object");
+    }
+  }
+  EXPECT_GT(beyond, 0);
 }
 
 // random-concave-1023's o2-U, 20 mm tall: no view saw the inner wall of one arm, and the cell
