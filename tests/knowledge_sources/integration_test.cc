@@ -228,6 +228,33 @@ void PostVerifiedFaces(Blackboard& bb, const Cell& c, const std::vector<geometry
   }
 }
 
+// Integrates the cube of PostVerifiedFaces with a patch posted last: `superseded`, the patch's
+// plane superseded and the model of the five verified faces (every plane sensed); else the
+// patch stays, hypothesized, a sixth plane of the model.
+void ExpectTheLastPatch(Blackboard& bb, const Cell& c, bool superseded) {
+  Result<Outcome> r = IntegrateObject(bb, c.session, c.object);
+  ASSERT_TRUE(r.ok());
+  Snapshot s = bb.snapshot();
+  const auto surfaces = s->Children(c.object, EntityKind::kSurface);
+  const Descriptor* patch = s->Current(surfaces.back(), "surface.plane");
+  const auto j =
+      nlohmann::json::parse(std::get<JsonText>(s->Current(c.object, "object.model")->value).text);
+  int sensed = 0;
+  for (const auto& p : j["planes"]) sensed += p["status"] != "bounding_box";
+  const int faces = superseded ? 5 : 6;
+  EXPECT_EQ(r->surfaces, faces);
+  EXPECT_EQ(sensed, faces);
+  if (superseded) {
+    EXPECT_EQ(patch, nullptr);
+    const std::vector<const Descriptor*> history = s->History(surfaces.back(), "surface.plane");
+    ASSERT_FALSE(history.empty());
+    EXPECT_EQ(history.back()->status, DescriptorStatus::kSuperseded);
+  } else {
+    ASSERT_NE(patch, nullptr);
+    EXPECT_EQ(patch->status, DescriptorStatus::kHypothesized);
+  }
+}
+
 void ExpectTheTiltedPatch(bool on_the_face) {
   auto bb = OpenWithRules();
   const auto truth = modeler::testing::Box({0, 0, 0}, {0.04, 0.04, 0.04});
@@ -250,28 +277,7 @@ void ExpectTheTiltedPatch(bool on_the_face) {
   }
   const geometry::Plane tilted = *geometry::Plane::FromPointNormal(at, n);
   PostWithPoints(*bb, c, "range.side_surfaces", tilted, points, DescriptorStatus::kHypothesized);
-  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
-  ASSERT_TRUE(r.ok());
-  Snapshot s = bb->snapshot();
-  const auto surfaces = s->Children(c.object, EntityKind::kSurface);
-  const Descriptor* patch = s->Current(surfaces.back(), "surface.plane");
-  const auto j =
-      nlohmann::json::parse(std::get<JsonText>(s->Current(c.object, "object.model")->value).text);
-  int sensed = 0;
-  for (const auto& p : j["planes"]) sensed += p["status"] != "bounding_box";
-  if (on_the_face) {
-    EXPECT_EQ(patch, nullptr);  // superseded
-    EXPECT_EQ(r->surfaces, 5);
-    EXPECT_EQ(sensed, 5);
-    const std::vector<const Descriptor*> history = s->History(surfaces.back(), "surface.plane");
-    ASSERT_FALSE(history.empty());
-    EXPECT_EQ(history.back()->status, DescriptorStatus::kSuperseded);
-  } else {
-    ASSERT_NE(patch, nullptr);
-    EXPECT_EQ(patch->status, DescriptorStatus::kHypothesized);
-    EXPECT_EQ(r->surfaces, 6);
-    EXPECT_EQ(sensed, 6);
-  }
+  ExpectTheLastPatch(*bb, c, on_the_face);
 }
 
 TEST(IntegrationTest, ASurfaceWhosePointsLieOnAVerifiedFaceIsThatFace) {
@@ -310,22 +316,7 @@ void ExpectThePatchAtTheEdge(Patch where) {
   const geometry::Plane blend = *geometry::Plane::FromPointNormal(
       Vec3(0.0395, 0.0395, 0.02), Vec3(std::cos(turn), std::sin(turn), 0));
   PostWithPoints(*bb, c, "range.side_surfaces", blend, points, DescriptorStatus::kHypothesized);
-  Result<Outcome> r = IntegrateObject(*bb, c.session, c.object);
-  ASSERT_TRUE(r.ok());
-  Snapshot s = bb->snapshot();
-  const auto surfaces = s->Children(c.object, EntityKind::kSurface);
-  const Descriptor* patch = s->Current(surfaces.back(), "surface.plane");
-  if (across_the_edge) {
-    EXPECT_EQ(patch, nullptr);
-    EXPECT_EQ(r->surfaces, 5);
-    const std::vector<const Descriptor*> history = s->History(surfaces.back(), "surface.plane");
-    ASSERT_FALSE(history.empty());
-    EXPECT_EQ(history.back()->status, DescriptorStatus::kSuperseded);
-  } else {
-    ASSERT_NE(patch, nullptr);
-    EXPECT_EQ(patch->status, DescriptorStatus::kHypothesized);
-    EXPECT_EQ(r->surfaces, 6);
-  }
+  ExpectTheLastPatch(*bb, c, across_the_edge);
 }
 
 TEST(IntegrationTest, ASmallPatchWhosePointsLieOnTwoVerifiedFacesStraddledTheirEdge) {
