@@ -2298,8 +2298,9 @@ class ViewFacesSource final : public KnowledgeSource {
     };
     // An object's verified faces that bound every point measured on it (98 % of them within
     // 1.5 mm behind the plane): faces of its hull, which nothing of it lies beyond.
+    using HullFaces = std::vector<std::pair<EntityId, Plane>>;
     const auto bounding_faces = [&](EntityId o, const std::vector<Vec3>& points) {
-      std::vector<std::pair<EntityId, Plane>> out;
+      HullFaces out;
       if (points.empty()) return out;
       for (EntityId e : state.Children(o, EntityKind::kSurface)) {
         const Descriptor* d = state.Current(e, "surface.plane");
@@ -2312,8 +2313,7 @@ class ViewFacesSource final : public KnowledgeSource {
       return out;
     };
     // The face of `faces` that a point lies 5 mm and more beyond, or 0.
-    const auto beyond_which = [](const std::vector<std::pair<EntityId, Plane>>& faces,
-                                 const Vec3& x) -> EntityId {
+    const auto beyond_which = [](const HullFaces& faces, const Vec3& x) -> EntityId {
       for (const auto& [e, plane] : faces) {
         if (plane.SignedDistance(x) > 0.005) return e;
       }
@@ -2322,18 +2322,18 @@ class ViewFacesSource final : public KnowledgeSource {
     struct Other {
       Box3 box;
       std::vector<Vec3> points;
-      std::vector<std::pair<EntityId, Plane>> bounding;
+      HullFaces bounding;
     };
     std::vector<Other> others;
     for (EntityId o : state.EntitiesOfKind(EntityKind::kObject)) {
       const Descriptor* b = o == object ? nullptr : state.Current(o, "object.bbox");
       if (b == nullptr) continue;
       std::vector<Vec3> points = measured_points(o);
-      std::vector<std::pair<EntityId, Plane>> bounding = bounding_faces(o, points);
+      HullFaces bounding = bounding_faces(o, points);
       others.push_back({std::get<Box3>(b->value), std::move(points), std::move(bounding)});
     }
     const std::vector<Vec3> own_points = measured_points(object);
-    const std::vector<std::pair<EntityId, Plane>> own_bounding = bounding_faces(object, own_points);
+    const HullFaces own_bounding = bounding_faces(object, own_points);
     // Where the boxes overlap (those of objects turned in plan do), a point is the object's
     // whose measured points lie nearest it.
     const auto ours = [&](const Vec3& x) {

@@ -31,9 +31,11 @@ bool AtTheSameFace(const nlohmann::json& a, const nlohmann::json& b) {
          (Vec(a["face"]["point"]) - Vec(b["face"]["point"])).norm() < 0.010;
 }
 
-// The generated scene of `seed`, convex or concave.
+// The generated scene of `seed`, convex or concave, in the noise's draw `draw` (drawn anew as
+// the generality report's draws are: the scene's seed plus a million times the draw).
 nlohmann::json GeneratedScene(uint64_t seed,
-                              drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConvex) {
+                              drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConvex,
+                              uint64_t draw = 0) {
   const std::string profiles = testing::kSource + "/rules/sensor_profiles.json";
   drivers::sim::RandomSceneOptions options;
   options.seed = seed;
@@ -41,7 +43,10 @@ nlohmann::json GeneratedScene(uint64_t seed,
   Result<std::string> text =
       drivers::sim::RandomSceneJson(options, *drivers::sim::LoadProfileKeys(profiles));
   EXPECT_TRUE(text.ok()) << text.status().ToString();
-  return text.ok() ? nlohmann::json::parse(*text) : nlohmann::json::object();
+  if (!text.ok()) return nlohmann::json::object();
+  nlohmann::json scene = nlohmann::json::parse(*text);
+  scene["seed"] = scene["seed"].get<uint64_t>() + 1000000 * draw;
+  return scene;
 }
 
 // The report's object whose truth is `id`; null when there is none.
@@ -190,15 +195,13 @@ struct Looked {
   nlohmann::json object;
   std::vector<nlohmann::json> views;
 };
-// `draw` draws the noise anew, as the generality report's draws do (the scene's seed plus a
-// million times the draw).
-Looked ExploreConcave(uint64_t seed, const std::string& id,
-                      drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConcave,
-                      uint64_t draw = 0) {
+// Object `id` of the generated scene of `seed` as explored, in the noise's draw `draw`, with
+// every object's views.
+Looked ExploreGenerated(uint64_t seed, const std::string& id,
+                        drivers::sim::RandomKind kind = drivers::sim::RandomKind::kConcave,
+                        uint64_t draw = 0) {
   const aex::testing::TempDir dir;
-  nlohmann::json scene = GeneratedScene(seed, kind);
-  scene["seed"] = scene["seed"].get<uint64_t>() + 1000000 * draw;
-  const Explored run = Explore(scene, dir);
+  const Explored run = Explore(GeneratedScene(seed, kind, draw), dir);
   Looked out;
   if (!run.engine) return out;
   if (const nlohmann::json* o = ReportOf(run, id)) out.object = *o;
@@ -218,7 +221,7 @@ std::pair<int, int> Counts(const Looked& l) {
 // nothing measured is asked for and looked at along it, which finds the stem's side set back
 // from it: the model is exact.
 TEST(ViewsTest, TheFaceAConcaveModelFilledOverIsFoundByTheLookAtThatPart) {
-  const Looked t = ExploreConcave(1037, "o1-T");
+  const Looked t = ExploreGenerated(1037, "o1-T");
   EXPECT_EQ(t.object.value("category", ""), "concave");
   EXPECT_EQ(Counts(t), std::pair(9, 16));
   EXPECT_TRUE(FoundBehindAPart(t.views));
@@ -229,7 +232,7 @@ TEST(ViewsTest, TheFaceAConcaveModelFilledOverIsFoundByTheLookAtThatPart) {
 // looked at, is no face of the U (before, it became one, 34 deg off every face of the U): the
 // U is exact, every normal within 1 deg.
 TEST(ViewsTest, ANeighboursFaceALookAtAPartReadsIsNoFaceOfTheObject) {
-  const Looked u = ExploreConcave(1044, "o2-U");
+  const Looked u = ExploreGenerated(1044, "o2-U");
   EXPECT_EQ(Counts(u), std::pair(9, 16));
   EXPECT_LT(u.object["truth"]["errors"]["normal_deg_max"].get<double>(), 1.0);
   int rejected = 0;
@@ -251,9 +254,7 @@ TEST(ViewsTest, ANeighboursFaceALookAtAPartReadsIsNoFaceOfTheObject) {
 // step, whose own views measured its bar.
 TEST(ViewsTest, APatchBeyondAFaceThatBoundsTheObjectInANeighboursBoxIsTheNeighbours) {
   const aex::testing::TempDir dir;
-  nlohmann::json scene = GeneratedScene(1025, drivers::sim::RandomKind::kConcave);
-  scene["seed"] = scene["seed"].get<uint64_t>() + 1000000;
-  const Explored run = Explore(scene, dir);
+  const Explored run = Explore(GeneratedScene(1025, drivers::sim::RandomKind::kConcave, 1), dir);
   ASSERT_TRUE(run.engine);
   const nlohmann::json* t = ReportOf(run, "o2-T");
   const nlohmann::json* step = ReportOf(run, "o3-step");
@@ -279,7 +280,7 @@ TEST(ViewsTest, APatchBeyondAFaceThatBoundsTheObjectInANeighboursBoxIsTheNeighbo
 // in every draw of the noise before). The other arm's inner wall has that material in front of
 // its readings; the look for the face across from it finds the missing wall: the U is exact.
 TEST(ViewsTest, TheWallAcrossFromOneTheModelFilledInFrontOfIsFound) {
-  const Looked u = ExploreConcave(1023, "o2-U");
+  const Looked u = ExploreGenerated(1023, "o2-U");
   EXPECT_EQ(Counts(u), std::pair(9, 16));
   EXPECT_TRUE(FoundAcross(u.views));
 }
@@ -291,7 +292,7 @@ TEST(ViewsTest, TheWallAcrossFromOneTheModelFilledInFrontOfIsFound) {
 // model's faces to verify count as progress, the one at the part of the side below the notch
 // that comes before it) finds the floor: the notch is exact.
 TEST(ViewsTest, TheFloorBetweenTwoWallsTheModelFilledBetweenIsFound) {
-  const Looked n = ExploreConcave(1027, "o2-notch");
+  const Looked n = ExploreGenerated(1027, "o2-notch");
   EXPECT_EQ(Counts(n), std::pair(9, 16));
   bool floor = false;
   for (const nlohmann::json& views : n.views) {
@@ -310,7 +311,7 @@ TEST(ViewsTest, TheFloorBetweenTwoWallsTheModelFilledBetweenIsFound) {
 // blocked, and the notch's side toward the neighbour was closed by the box: 8 surfaces of 9 in
 // every draw of the noise): the notch is exact.
 TEST(ViewsTest, ALookWhoseDeeperLayerIsBlockedKeepsWhatItsFirstLayersRead) {
-  const Looked n = ExploreConcave(1044, "o3-notch");
+  const Looked n = ExploreGenerated(1044, "o3-notch");
   EXPECT_EQ(Counts(n), std::pair(9, 16));
   bool kept = false;
   for (const nlohmann::json& views : n.views) {
@@ -332,7 +333,7 @@ TEST(ViewsTest, ALookWhoseDeeperLayerIsBlockedKeepsWhatItsFirstLayersRead) {
 // (as turned looks of their own, actions that found nothing, the object's exploration ended
 // for want of progress: 6 of its 8 surfaces): the object is exact.
 TEST(ViewsTest, AFirstLookBlockedAlongAFaceIsTakenTurnedInTheSameAction) {
-  const Looked o = ExploreConcave(1045, "o2-8-faces", drivers::sim::RandomKind::kConvex);
+  const Looked o = ExploreGenerated(1045, "o2-8-faces", drivers::sim::RandomKind::kConvex);
   EXPECT_EQ(Counts(o), std::pair(8, 12));
   bool turned = false;
   for (const nlohmann::json& views : o.views) {
@@ -354,7 +355,7 @@ TEST(ViewsTest, AFirstLookBlockedAlongAFaceIsTakenTurnedInTheSameAction) {
 // exploration ended with it unverified. It gets a look aimed at it alone: the top is verified,
 // every normal within 1 deg.
 TEST(ViewsTest, AFaceMeasuredOnceThatAWideViewLeftUnsettledGetsALookOfItsOwn) {
-  const Looked o = ExploreConcave(1033, "o1-10-faces", drivers::sim::RandomKind::kConvex, 2);
+  const Looked o = ExploreGenerated(1033, "o1-10-faces", drivers::sim::RandomKind::kConvex, 2);
   EXPECT_EQ(Counts(o), std::pair(10, 16));
   ASSERT_TRUE(o.object.is_object());
   EXPECT_LT(o.object["truth"]["errors"]["normal_deg_max"].get<double>(), 1.0);
@@ -375,7 +376,7 @@ TEST(ViewsTest, AFaceMeasuredOnceThatAWideViewLeftUnsettledGetsALookOfItsOwn) {
 // want of progress before the look across the slot (a box: 6 surfaces, 8 vertices). A face of
 // the model's list settled is progress: the look across finds the wall, and the U is exact.
 TEST(ViewsTest, LooksThatSettleFacesToVerifyKeepTheObjectGoingToTheLookAcross) {
-  const Looked u = ExploreConcave(1065, "o3-U", drivers::sim::RandomKind::kConcave, 4);
+  const Looked u = ExploreGenerated(1065, "o3-U", drivers::sim::RandomKind::kConcave, 4);
   EXPECT_EQ(Counts(u), std::pair(9, 16));
   EXPECT_TRUE(FoundAcross(u.views));
 }

@@ -1093,7 +1093,7 @@ TEST(SurfaceCountTest, AnObjectInAMeasuredNeighboursCornerWhereTheTableIsIsNoObj
   ExpectTheObjectByTheMeasuredBlock(false);
 }
 
-TEST(SurfaceCountTest, ABlockBesideAMeasuredNeighbourWhoseScansReadItToIsAnObject) {
+TEST(SurfaceCountTest, ABlockBesideAMeasuredNeighbourWhoseScansReadItTooIsAnObject) {
   ExpectTheObjectByTheMeasuredBlock(true);
 }
 
