@@ -12,6 +12,51 @@ using geometry::Polygon2;
 using geometry::Vec2;
 using geometry::Vec3;
 
+namespace {
+
+// The width of a part of a grid's cells (indices r * cols + c): twice the largest distance from
+// a cell's middle to the edge of the part, in cells (a chamfer distance transform, steps of 1
+// and sqrt 2). A strip one cell wide is 1, a disc of diameter D about D: a part is as wide as
+// the thickest place in it, not as its area spread along its longest chord (an undercut's
+// corner, which joins a strip along the table, random-convex-1050 o3).
+double InscribedWidth(const std::vector<int>& part, int cols, int rows) {
+  int c0 = cols, c1 = -1, r0 = rows, r1 = -1;
+  for (int i : part) {
+    c0 = std::min(c0, i % cols), c1 = std::max(c1, i % cols);
+    r0 = std::min(r0, i / cols), r1 = std::max(r1, i / cols);
+  }
+  if (c1 < c0) return 0;
+  // The part's bounds and a cell outside all round.
+  const int w = c1 - c0 + 3, h = r1 - r0 + 3;
+  std::vector<double> d(static_cast<size_t>(w) * h, 0);
+  for (int i : part) d[static_cast<size_t>(i / cols - r0 + 1) * w + (i % cols - c0 + 1)] = 1e9;
+  const double diagonal = std::sqrt(2.0);
+  const auto relax = [&](int r, int c, int dr, int dc, double cost) {
+    const int rr = r + dr, cc = c + dc;
+    if (rr < 0 || rr >= h || cc < 0 || cc >= w) return;
+    double& here = d[static_cast<size_t>(r) * w + c];
+    here = std::min(here, d[static_cast<size_t>(rr) * w + cc] + cost);
+  };
+  for (int r = 0; r < h; ++r) {
+    for (int c = 0; c < w; ++c) {
+      relax(r, c, 0, -1, 1), relax(r, c, -1, 0, 1);
+      relax(r, c, -1, -1, diagonal), relax(r, c, -1, 1, diagonal);
+    }
+  }
+  double deepest = 0;
+  for (int r = h - 1; r >= 0; --r) {
+    for (int c = w - 1; c >= 0; --c) {
+      relax(r, c, 0, 1, 1), relax(r, c, 1, 0, 1);
+      relax(r, c, 1, 1, diagonal), relax(r, c, 1, -1, diagonal);
+      deepest = std::max(deepest, d[static_cast<size_t>(r) * w + c]);
+    }
+  }
+  // From a cell's middle to the edge of the nearest cell outside: half a cell less.
+  return 2 * (deepest - 0.5);
+}
+
+}  // namespace
+
 std::optional<UnseenPart> LargestUnseenPart(const geometry::Polyhedron& poly, int plane,
                                             std::span<const std::vector<Vec3>> measurements,
                                             const CoverageOptions& options) {
@@ -109,11 +154,7 @@ std::optional<UnseenPart> LargestUnseenPart(const geometry::Polyhedron& poly, in
       cells.push_back(s + step * Vec2(du, dv));
   }
   const std::vector<Vec2> hull = geometry::ConvexHull(std::move(cells));
-  double chord = 0;
-  for (const Vec2& a : hull) {
-    for (const Vec2& b : hull) chord = std::max(chord, (a - b).norm());
-  }
-  if (chord <= 0 || area / chord < options.least_width_m) return std::nullopt;
+  if (InscribedWidth(best, cols, rows) * step < options.least_width_m) return std::nullopt;
   UnseenPart out;
   const auto lift = [&](const Vec2& q) { return q.x() * u + q.y() * v + p.offset() * p.normal(); };
   for (const Vec2& q : hull) out.corners.push_back(lift(q));

@@ -19,8 +19,9 @@ namespace aex::knowledge_sources::integration {
 struct CoverageOptions {
   double step_m = 0.002;    // the face is sampled on a grid this fine
   double margin_m = 0.003;  // a sample this near a measurement's hull was seen
-  // A part smaller than this, or narrower (its area over its longest chord), is what lies
-  // between measurements and along a face's edges, where no reading lands.
+  // A part smaller than this, or narrower (twice the largest distance from a point of it to
+  // its edge), is what lies between measurements and along a face's edges, where no reading
+  // lands.
   double least_area_m2 = 100e-6;
   double least_width_m = 0.005;
 };

@@ -66,15 +66,22 @@ PatchSegmentation SegmentPlanarPatches(const RangeImage& image, double table_z,
   out.labels.assign(all.labels.size(), 0);
   std::vector<int> renumbered(all.patches.size() + 1, 0);
   for (size_t i = 0; i < all.patches.size(); ++i) {
-    const geometry::Plane& pl = all.patches[i].plane;
-    const bool table = pl.normal().z() > 0.999 &&
-                       std::abs(pl.offset() / pl.normal().z() - table_z) < options.table_band_m;
-    if (table) continue;
+    if (IsTablePatch(all.patches[i], table_z, options.table_band_m, 0.999)) continue;
     out.patches.push_back(std::move(all.patches[i]));
     renumbered[i + 1] = static_cast<int>(out.patches.size());
   }
   for (size_t i = 0; i < all.labels.size(); ++i) out.labels[i] = renumbered[all.labels[i]];
   return out;
+}
+
+bool IsTablePatch(const PlanarPatch& patch, double table_z, double band_m, double least_normal_z) {
+  const geometry::Vec3 n = patch.plane.normal();
+  if (n.z() < least_normal_z || patch.points.empty()) return false;
+  geometry::Vec3 middle = geometry::Vec3::Zero();
+  for (const geometry::Vec3& x : patch.points)
+    middle += x / static_cast<double>(patch.points.size());
+  const double height = (patch.plane.offset() - n.x() * middle.x() - n.y() * middle.y()) / n.z();
+  return std::abs(height - table_z) < band_m;
 }
 
 PatchSegmentation SegmentPointGrid(const PointGrid& grid, const PatchOptions& options) {

@@ -56,4 +56,10 @@ struct PointGrid {
 };
 PatchSegmentation SegmentPointGrid(const PointGrid& grid, const PatchOptions& options = {});
 
+// Whether `patch` is the table at height `table_z`: its normal's z at least `least_normal_z`
+// and its plane, over the middle of its points, within `band_m` of the table. (Not its offset
+// over the frame's origin: a patch of the table tilted 0.4 deg by its noise, 0.25 m out,
+// stands 1.6 mm higher there than where it was read.)
+bool IsTablePatch(const PlanarPatch& patch, double table_z, double band_m, double least_normal_z);
+
 }  // namespace aex::knowledge_sources::range

@@ -1931,7 +1931,10 @@ class ViewFacesSource final : public KnowledgeSource {
   }
 
  private:
-  static constexpr size_t kMaxViews = 16;
+  // Views of one object, at most: the faces of a many-faced object and the parts of them that
+  // no measurement came near can take more than 16 (random-convex-1050's 16 faces did in every
+  // draw, and stopped with a face it had suspected unlooked at).
+  static constexpr size_t kMaxViews = 24;
   static constexpr size_t kMinPoints = 20;
   static constexpr double kMountTiltRad = 0.0087;
   static constexpr double kFlangeMarginRad = 1e-4;  // inside the wrist's limit, for rounding
@@ -2370,9 +2373,7 @@ class ViewFacesSource final : public KnowledgeSource {
                    rejected = nlohmann::json::array();
     std::vector<EntityId> taken;
     for (const PlanarPatch& patch : seg.patches) {
-      const Plane& plane = patch.plane;
-      if (plane.normal().z() > 0.99 &&
-          std::abs(plane.offset() / plane.normal().z() - table) < 0.0015) {
+      if (IsTablePatch(patch, table, 0.0015, 0.99)) {
         rejected.push_back({{"points", patch.points.size()}, {"why", "the table"}});
         continue;
       }

@@ -57,12 +57,33 @@ TEST(CoverageTest, StripsBetweenMeasurementsAreNoPartAndAnUnmeasuredFaceIsOneWho
   std::vector<std::vector<Vec3>> lines;
   for (double z = 0.002; z < 0.05; z += 0.006) lines.push_back(SidePoints(0.002, 0.058, z, z));
   EXPECT_FALSE(LargestUnseenPart(block, 2, lines).has_value());
+  // Lines 10 mm apart leave strips 4 mm wide and over 200 mm2 each between them: too narrow.
+  lines.clear();
+  for (double z = 0.002; z < 0.05; z += 0.010) lines.push_back(SidePoints(0.002, 0.058, z, z));
+  EXPECT_FALSE(LargestUnseenPart(block, 2, lines).has_value());
   const std::optional<UnseenPart> whole = LargestUnseenPart(block, 2, {});
   ASSERT_TRUE(whole.has_value());
   EXPECT_NEAR(whole->area_m2, 0.06 * 0.05, 1e-6);
   // A plane the polyhedron has no face on, and one out of range, have no part.
   EXPECT_FALSE(LargestUnseenPart(block, 17, {}).has_value());
   EXPECT_FALSE(LargestUnseenPart(block, -1, {}).has_value());
+}
+
+// A side measured all over but for a corner 10 x 13 mm at the table and a strip 2-4 mm high along
+// the table (where an undercut cuts the model's corner off, and the readings end above the
+// table): the part joins the strip to the corner, 220 mm2 spread along 61 mm, but the corner is
+// as wide as a part must be, so the part is what no measurement came near.
+TEST(CoverageTest, AWideCornerJoinedToAStripAlongTheTableIsAPart) {
+  const geometry::Polyhedron block = Block();
+  const std::vector<std::vector<Vec3>> measured = {SidePoints(0.002, 0.058, 0.016, 0.048),
+                                                   SidePoints(0.002, 0.047, 0.005, 0.016)};
+  const std::optional<UnseenPart> part = LargestUnseenPart(block, 2, measured);
+  ASSERT_TRUE(part.has_value());
+  EXPECT_NEAR(part->area_m2, 264e-6, 30e-6);
+  double right = 0, top = 0;
+  for (const Vec3& c : part->corners) right = std::max(right, c.x()), top = std::max(top, c.z());
+  EXPECT_NEAR(right, 0.06, 1e-9);  // the part reaches the corner
+  EXPECT_NEAR(top, 0.012, 0.0021);
 }
 
 }  // namespace

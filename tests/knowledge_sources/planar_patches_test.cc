@@ -131,5 +131,25 @@ TEST(PlanarPatchesTest, TheTableAloneGivesNoPatch) {
   EXPECT_TRUE(SegmentPlanarPatches(empty, 0).patches.empty());
 }
 
+// The table read 0.25 m out from the frame's origin, tilted 0.4 deg by the pose error of the
+// image: its plane's offset over the origin is 1.7 mm, but where it was read it is within a
+// third of a millimetre of the table, so it is the table still; a plate 3 mm thick read there
+// is a patch.
+TEST(PlanarPatchesTest, TheTableTiltedFarFromTheOriginIsTheTableStill) {
+  const double slope = std::tan(geometry::Radians(0.4));
+  const auto far_out = [](RangeImage im) {
+    im.origin = geometry::Vec2(0.2, 0.1);
+    return im;
+  };
+  const PatchSegmentation table =
+      SegmentPlanarPatches(far_out(Image([&](double x, double) { return slope * (x - 0.05); })), 0);
+  EXPECT_TRUE(table.patches.empty()) << table.patches.front().plane.offset();
+  const PatchSegmentation plate = SegmentPlanarPatches(
+      far_out(Image([&](double x, double) { return 0.003 + slope * (x - 0.05); })), 0);
+  ASSERT_EQ(plate.patches.size(), 1u);
+  EXPECT_TRUE(IsTablePatch(plate.patches[0], 0.003, 0.0015, 0.999));
+  EXPECT_FALSE(IsTablePatch(plate.patches[0], 0, 0.0015, 0.999));
+}
+
 }  // namespace
 }  // namespace aex::knowledge_sources::range

@@ -1265,10 +1265,14 @@ int SidesThenViews(SimCell& cell, EntityId o, int limit,
   return views;
 }
 
-// SidesThenViews, which ends within 16 views with a model of `surfaces` and `vertices`;
+// How many views range.view_faces takes of one object, at most: views that end before it ended
+// because nothing was left to look at.
+constexpr int kViewBudget = 24;
+
+// SidesThenViews, which ends within the budget with a model of `surfaces` and `vertices`;
 // returns the model.
 nlohmann::json ViewsEndWith(SimCell& cell, EntityId o, int surfaces, int vertices) {
-  EXPECT_LT(SidesThenViews(cell, o, 16), 16) << "the views never ended";
+  EXPECT_LT(SidesThenViews(cell, o, kViewBudget), kViewBudget) << "the views never ended";
   const nlohmann::json model = nlohmann::json::parse(
       std::get<JsonText>(cell.snapshot()->Current(o, "object.model")->value).text);
   EXPECT_EQ(model["features"]["surfaces"], surfaces) << model.dump();
@@ -1343,7 +1347,7 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1)
                "undercut");
   UndercutOutcome out;
   const EntityId o = PostSeenObject(cell, 0);
-  out.views = SidesThenViews(cell, o, 16, [&](const State& s) {
+  out.views = SidesThenViews(cell, o, kViewBudget, [&](const State& s) {
     const nlohmann::json pending =
         nlohmann::json::parse(std::get<JsonText>(s.Current(o, "object.verification")->value).text);
     for (const nlohmann::json& f : pending["faces"]) out.part_listed |= f.value("part", false);
@@ -1380,7 +1384,7 @@ UndercutOutcome ExploreUndercut(double below_deg, double turn_deg, int seed = 1)
 // the undercut's within 2 deg.
 void ExpectTheUndercutFound(double below_deg, double turn_deg) {
   const UndercutOutcome r = ExploreUndercut(below_deg, turn_deg);
-  EXPECT_LT(r.views, 16) << "the views never ended";
+  EXPECT_LT(r.views, kViewBudget) << "the views never ended";
   EXPECT_TRUE(r.part_listed);
   EXPECT_EQ(r.surfaces, 7);
   EXPECT_LT(r.undercut_deg, 2.0);
