@@ -1,7 +1,13 @@
 #include "scheduler/controller.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <variant>
 
 #include "scheduler/explanation.h"
 
@@ -42,6 +48,27 @@ EntityId ObjectOf(const State& state, EntityId id) {
   return o != nullptr ? o->id : 0;
 }
 
+// Where view `w` of object.views was aimed: its face's point and unit normal; nullopt when
+// the record has none.
+std::optional<std::array<double, 6>> AimedPlace(const json& w) {
+  if (!w.contains("face") || !w["face"].is_object()) return std::nullopt;
+  const json& point = w["face"].value("point", json());
+  const json& normal = w["face"].value("normal", json());
+  if (!point.is_array() || !normal.is_array() || point.size() != 3 || normal.size() != 3)
+    return std::nullopt;
+  std::array<double, 6> out{};
+  double norm = 0;
+  for (size_t i = 0; i < 3; ++i) {
+    if (!point[i].is_number() || !normal[i].is_number()) return std::nullopt;
+    out[i] = point[i].get<double>();
+    out[3 + i] = normal[i].get<double>();
+    norm += out[3 + i] * out[3 + i];
+  }
+  if (norm < 0.25) return std::nullopt;
+  for (size_t i = 3; i < 6; ++i) out[i] /= std::sqrt(norm);
+  return out;
+}
+
 }  // namespace
 
 Controller::Held Controller::HeldBy(const State& state, EntityId object) {
@@ -63,10 +90,35 @@ Controller::Held Controller::HeldBy(const State& state, EntityId object) {
   if (const blackboard::Descriptor* v = state.Current(object, "object.views")) {
     const json views = json::parse(std::get<blackboard::JsonText>(v->value).text, nullptr, false);
     if (views.is_array()) {
+      // A look aimed at a place no look was aimed at before settles a hypothesis of its own
+      // (a part of a face, a face of the box): progress, as a suspected face is, whatever it
+      // found (random-convex-1071's o2 ended after four looks at one part of one face, with a
+      // part of another side, over an undercut, not looked at). Places 10 mm and 10 deg apart.
+      std::vector<std::array<double, 6>> places;
       for (const json& w : views) {
-        if (w.is_object() && w.contains("suspected_faces") && w["suspected_faces"].is_array())
+        if (!w.is_object()) continue;
+        if (w.contains("suspected_faces") && w["suspected_faces"].is_array())
           h.suspected += w["suspected_faces"].size();
+        const std::optional<std::array<double, 6>> place = AimedPlace(w);
+        if (!place) continue;
+        const bool known = std::any_of(places.begin(), places.end(), [&](const auto& q) {
+          double d2 = 0, dot = 0;
+          for (int i = 0; i < 3; ++i) {
+            d2 += ((*place)[i] - q[i]) * ((*place)[i] - q[i]);
+            dot += (*place)[3 + i] * q[3 + i];
+          }
+          return d2 < 0.01 * 0.01 && dot > std::cos(10 * M_PI / 180);
+        });
+        if (!known) places.push_back(*place);
       }
+      // Not of an object called concave: its looks at new places, past its arms and towers,
+      // read its neighbours more than they settle its own faces (generality --kind concave
+      // --noise-seeds 6: misses 40 -> 42, 37.7 -> 40.7 actions an object, with them counted).
+      const blackboard::Descriptor* category = state.Current(object, "object.category");
+      const bool concave = category != nullptr &&
+                           std::holds_alternative<std::string>(category->value) &&
+                           std::get<std::string>(category->value) == "concave";
+      if (!concave) h.aimed_at = places.size();
     }
   }
   // A face of the model's list to verify settled (measured, or covered where nobody had) is
@@ -364,7 +416,7 @@ void Controller::Settle(EntityId object, const State& now) {
     const Held& before = *u.before;
     for (const auto& d : held.descriptors) changed = changed || !before.descriptors.count(d);
     changed = changed || held.features != before.features || held.suspected > before.suspected ||
-              held.to_verify < before.to_verify;
+              held.to_verify < before.to_verify || held.aimed_at > before.aimed_at;
     changed = changed || std::abs(held.volume_m3 - before.volume_m3) >=
                              policy_.min_progress * std::max(before.volume_m3, 1e-12);
   }

@@ -166,6 +166,7 @@ class Controller {
     double volume_m3 = 0;
     size_t suspected = 0;  // faces its views suspected (object.views "suspected_faces")
     size_t to_verify = 0;  // faces its model asks to have measured (object.verification)
+    size_t aimed_at = 0;   // places its views were aimed at (object.views "face"), told apart
   };
   std::map<blackboard::EntityId, std::vector<bool>> progress_;
   // What the object of the activation chosen last held when it was chosen.

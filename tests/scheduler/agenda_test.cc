@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -535,6 +536,36 @@ TEST(ControllerTest, AFaceToVerifySettledIsProgress) {
   EXPECT_TRUE(c.finished_objects().empty());
   look(2);  // nothing settled
   look(3);  // one more to verify, none settled
+  c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
+}
+
+// A look aimed at a place no view was aimed at before (another part of a face, 10 mm and more
+// away, or one facing 10 deg and more otherwise) is progress, though it confirmed only what was
+// known; looks again at places looked at before, or within 10 mm and 10 deg of them, are not.
+TEST(ControllerTest, ALookAimedAtANewPlaceIsProgress) {
+  Board b;
+  SchedulingPolicy policy = Policy(b.rules);
+  policy.progress_window = 2;
+  Controller c(&b.rules, policy);
+  nlohmann::json views = nlohmann::json::array();
+  const auto look = [&](double x, double nz) {
+    const Choice choice = c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+    ASSERT_TRUE(choice.run.has_value());
+    views.push_back(
+        {{"outcome", "confirmed"},
+         {"face", {{"point", {x, 0.1, 0.02}}, {"normal", {0, -std::sqrt(1 - nz * nz), nz}}}}});
+    b.Post(b.object, "object.views", JsonText{views.dump()}, choice.run->sensor);
+    c.Record(*choice.run, {false, FailureKind::kNone, "", 1, 1.0}, *b.bb->snapshot());
+  };
+  look(0.10, 0);     // a new descriptor: progress
+  look(0.10, 0);     // the same place: the descriptor changed, but only as it had
+  look(0.115, 0);    // 15 mm along the face: a new place
+  look(0.115, 0.5);  // the same point, facing 30 deg otherwise: a new place
+  c.Decide(*b.bb->snapshot(), TwoCandidates(b));
+  EXPECT_TRUE(c.finished_objects().empty());
+  look(0.108, 0.1);  // 8 mm and 6 deg from the first: no new place
+  look(0.115, 0.5);  // again
   c.Decide(*b.bb->snapshot(), TwoCandidates(b));
   EXPECT_EQ(c.finished_objects().at(b.object), "no progress over its last 2 actions");
 }
