@@ -1,10 +1,11 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
 add_library(aex_ks_integration integration/coverage.cc integration/integrate.cc integration/pose_doubt.cc
             integration/source.cc)
 target_link_libraries(aex_ks_integration
   PUBLIC aex_blackboard aex_modeler aex_drivers
-  PRIVATE nlohmann_json::nlohmann_json)
-
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  PRIVATE nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+target_include_directories(aex_ks_integration PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # What several modalities' knowledge sources share.
 add_library(aex_ks_common common/post_objects.cc common/flange.cc common/png.cc)

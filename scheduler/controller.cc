@@ -48,24 +48,36 @@ EntityId ObjectOf(const State& state, EntityId id) {
   return o != nullptr ? o->id : 0;
 }
 
-// Where view `w` of object.views was aimed: its face's point and unit normal; nullopt when
-// the record has none.
-std::optional<std::array<double, 6>> AimedPlace(const json& w) {
+// A place a view was aimed at: its face's point and unit normal.
+struct Place {
+  std::array<double, 3> point, normal;
+  // Within 10 mm and 10 deg of `other`.
+  bool Near(const Place& other) const {
+    double d2 = 0, dot = 0;
+    for (size_t i = 0; i < 3; ++i) {
+      d2 += (point[i] - other.point[i]) * (point[i] - other.point[i]);
+      dot += normal[i] * other.normal[i];
+    }
+    return d2 < 0.01 * 0.01 && dot > std::cos(10 * M_PI / 180);
+  }
+};
+// Where view `w` of object.views was aimed; nullopt when the record has none.
+std::optional<Place> AimedPlace(const json& w) {
   if (!w.contains("face") || !w["face"].is_object()) return std::nullopt;
   const json& point = w["face"].value("point", json());
   const json& normal = w["face"].value("normal", json());
   if (!point.is_array() || !normal.is_array() || point.size() != 3 || normal.size() != 3)
     return std::nullopt;
-  std::array<double, 6> out{};
+  Place out{};
   double norm = 0;
   for (size_t i = 0; i < 3; ++i) {
     if (!point[i].is_number() || !normal[i].is_number()) return std::nullopt;
-    out[i] = point[i].get<double>();
-    out[3 + i] = normal[i].get<double>();
-    norm += out[3 + i] * out[3 + i];
+    out.point[i] = point[i].get<double>();
+    out.normal[i] = normal[i].get<double>();
+    norm += out.normal[i] * out.normal[i];
   }
   if (norm < 0.25) return std::nullopt;
-  for (size_t i = 3; i < 6; ++i) out[i] /= std::sqrt(norm);
+  for (double& n : out.normal) n /= std::sqrt(norm);
   return out;
 }
 
@@ -94,21 +106,15 @@ Controller::Held Controller::HeldBy(const State& state, EntityId object) {
       // (a part of a face, a face of the box): progress, as a suspected face is, whatever it
       // found (random-convex-1071's o2 ended after four looks at one part of one face, with a
       // part of another side, over an undercut, not looked at). Places 10 mm and 10 deg apart.
-      std::vector<std::array<double, 6>> places;
+      std::vector<Place> places;
       for (const json& w : views) {
         if (!w.is_object()) continue;
         if (w.contains("suspected_faces") && w["suspected_faces"].is_array())
           h.suspected += w["suspected_faces"].size();
-        const std::optional<std::array<double, 6>> place = AimedPlace(w);
+        const std::optional<Place> place = AimedPlace(w);
         if (!place) continue;
-        const bool known = std::any_of(places.begin(), places.end(), [&](const auto& q) {
-          double d2 = 0, dot = 0;
-          for (int i = 0; i < 3; ++i) {
-            d2 += ((*place)[i] - q[i]) * ((*place)[i] - q[i]);
-            dot += (*place)[3 + i] * q[3 + i];
-          }
-          return d2 < 0.01 * 0.01 && dot > std::cos(10 * M_PI / 180);
-        });
+        const bool known = std::any_of(places.begin(), places.end(),
+                                       [&](const Place& q) { return place->Near(q); });
         if (!known) places.push_back(*place);
       }
       // Not of an object called concave: its looks at new places, past its arms and towers,

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <opencv2/imgproc.hpp>
 
 #include "geometry/plane.h"
 #include "geometry/polygon.h"
@@ -15,10 +17,10 @@ using geometry::Vec3;
 namespace {
 
 // The width of a part of a grid's cells (indices r * cols + c): twice the largest distance from
-// a cell's middle to the edge of the part, in cells (a chamfer distance transform, steps of 1
-// and sqrt 2). A strip one cell wide is 1, a disc of diameter D about D: a part is as wide as
-// the thickest place in it, not as its area spread along its longest chord (an undercut's
-// corner, which joins a strip along the table, random-convex-1050 o3).
+// a cell's middle to the edge of the part, in cells (the Euclidean distance to the nearest cell
+// outside, less half a cell). A strip one cell wide is 1, a disc of diameter D about D: a part
+// is as wide as the thickest place in it, not as its area spread along its longest chord (an
+// undercut's corner, which joins a strip along the table, random-convex-1050 o3).
 double InscribedWidth(const std::vector<int>& part, int cols, int rows) {
   int c0 = cols, c1 = -1, r0 = rows, r1 = -1;
   for (int i : part) {
@@ -27,31 +29,12 @@ double InscribedWidth(const std::vector<int>& part, int cols, int rows) {
   }
   if (c1 < c0) return 0;
   // The part's bounds and a cell outside all round.
-  const int w = c1 - c0 + 3, h = r1 - r0 + 3;
-  std::vector<double> d(static_cast<size_t>(w) * h, 0);
-  for (int i : part) d[static_cast<size_t>(i / cols - r0 + 1) * w + (i % cols - c0 + 1)] = 1e9;
-  const double diagonal = std::sqrt(2.0);
-  const auto relax = [&](int r, int c, int dr, int dc, double cost) {
-    const int rr = r + dr, cc = c + dc;
-    if (rr < 0 || rr >= h || cc < 0 || cc >= w) return;
-    double& here = d[static_cast<size_t>(r) * w + c];
-    here = std::min(here, d[static_cast<size_t>(rr) * w + cc] + cost);
-  };
-  for (int r = 0; r < h; ++r) {
-    for (int c = 0; c < w; ++c) {
-      relax(r, c, 0, -1, 1), relax(r, c, -1, 0, 1);
-      relax(r, c, -1, -1, diagonal), relax(r, c, -1, 1, diagonal);
-    }
-  }
+  cv::Mat inside = cv::Mat::zeros(r1 - r0 + 3, c1 - c0 + 3, CV_8U);
+  for (int i : part) inside.at<uint8_t>(i / cols - r0 + 1, i % cols - c0 + 1) = 1;
+  cv::Mat distance;
+  cv::distanceTransform(inside, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   double deepest = 0;
-  for (int r = h - 1; r >= 0; --r) {
-    for (int c = w - 1; c >= 0; --c) {
-      relax(r, c, 0, 1, 1), relax(r, c, 1, 0, 1);
-      relax(r, c, 1, 1, diagonal), relax(r, c, 1, -1, diagonal);
-      deepest = std::max(deepest, d[static_cast<size_t>(r) * w + c]);
-    }
-  }
-  // From a cell's middle to the edge of the nearest cell outside: half a cell less.
+  cv::minMaxLoc(distance, nullptr, &deepest);
   return 2 * (deepest - 0.5);
 }
 

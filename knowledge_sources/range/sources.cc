@@ -1651,7 +1651,8 @@ class ViewFacesSource final : public KnowledgeSource {
         if (category == "thin" || category == "compliant") continue;
       }
       if (ThinBox(state, o)) continue;
-      if (Views(state, o).size() < kMaxViews && !Pending(state, o).empty()) out.push_back(o);
+      if (Views(state, o).size() < kMaxViewsOfAnObject && !Pending(state, o).empty())
+        out.push_back(o);
     }
     return out;
   }
@@ -1931,10 +1932,6 @@ class ViewFacesSource final : public KnowledgeSource {
   }
 
  private:
-  // Views of one object, at most: the faces of a many-faced object and the parts of them that
-  // no measurement came near can take more than 16 (random-convex-1050's 16 faces did in every
-  // draw, and stopped with a face it had suspected unlooked at).
-  static constexpr size_t kMaxViews = 24;
   static constexpr size_t kMinPoints = 20;
   static constexpr double kMountTiltRad = 0.0087;
   static constexpr double kFlangeMarginRad = 1e-4;  // inside the wrist's limit, for rounding

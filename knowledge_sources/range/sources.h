@@ -15,10 +15,18 @@
 //                          camera cannot (5.5; d1-d4)
 #pragma once
 
+#include <cstddef>
+
 #include "knowledge_sources/knowledge_source.h"
 
 namespace aex::knowledge_sources::range {
 
 void AddRangeSources(KnowledgeSourceList* list);
+
+// How many views range.view_faces takes of one object, at most: the faces of a many-faced
+// object and the parts of them that no measurement came near can take more than 16
+// (random-convex-1050's 16 faces did in every draw, and stopped with a face it had suspected
+// unlooked at).
+inline constexpr size_t kMaxViewsOfAnObject = 24;
 
 }  // namespace aex::knowledge_sources::range

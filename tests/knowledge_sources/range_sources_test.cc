@@ -1265,9 +1265,9 @@ int SidesThenViews(SimCell& cell, EntityId o, int limit,
   return views;
 }
 
-// How many views range.view_faces takes of one object, at most: views that end before it ended
-// because nothing was left to look at.
-constexpr int kViewBudget = 24;
+// Views that end before range.view_faces' budget (kMaxViewsOfAnObject) ended because nothing
+// was left to look at.
+constexpr int kViewBudget = static_cast<int>(kMaxViewsOfAnObject);
 
 // SidesThenViews, which ends within the budget with a model of `surfaces` and `vertices`;
 // returns the model.
